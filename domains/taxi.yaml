@@ -1,0 +1,199 @@
+# The interactive taxi of Cuayáhuitl, Kruijff-Korbayová & Dethlefs (ACM TiiS 2014), section 3:
+# Fig. 1 (state variables and actions), Table I (hierarchy), Table II (goal and terminal states),
+# Table III (a passenger who changes their destination while the taxi navigates).
+# User manual: docs/domains/taxi.md.  Format reference: docs/domain-spec.md.
+format: 1
+name: taxi
+description: >
+  A taxi on a 10x5 grid must pick a passenger up at one of four landmarks, ask where they
+  want to go (speech recognition is right 80 % of the time), drive there (each move goes
+  the wrong way 20 % of the time), collect the fare and say goodbye. The passenger may
+  change their mind about the destination while the taxi drives.
+discount: 0.95
+grammar: ../grammars/taxi.cfg
+
+variables:
+  # --- the seven state variables of Fig. 1 (6,000,000 state-actions as one flat MDP) ---
+  taxiLoc: {grid: {width: 10, height: 5}}          # values "x,y"; north is y+1, east is x+1
+  passengerLoc: [R, G, B, Y, Taxi]
+  passengerDest: [R, G, B, Y, unknown]             # the destination the taxi has acknowledged
+  destination: [unrequested, requested, confirmed, rejected, acknowledged]
+  payment: [unrequested, requested, confirmed, rejected, acknowledged]
+  salutation: [none, greeted, closed]
+  confScore: [none, low, medium, high]
+  # --- what only the simulated world knows (not part of any subtask's state) ---
+  wantedDest: {values: [R, G, B, Y], hidden: true}    # where the passenger really wants to go
+  heardDest: {values: [R, G, B, Y], hidden: true}     # what speech recognition heard
+  fareHeard: {values: [right, wrong], hidden: true}   # whether the fare exchange was understood
+  changedMind: {values: ["no", "yes"], hidden: true}  # the passenger changes their mind once at most
+
+maps:
+  landmark: {R: "0,4", B: "3,0", G: "4,4", Y: "8,0"}
+
+start:
+  - uniform: {taxiLoc: all, passengerLoc: [R, G, B, Y]}
+  - copy: {wantedDest: passengerLoc}       # p = 0: always "a random other value"
+    p: 0.0
+    otherwise: other
+  - set: {passengerDest: unknown, destination: unrequested, payment: unrequested,
+          salutation: none, confScore: none, heardDest: R, fareHeard: right, changedMind: "no"}
+
+success: "passengerLoc == wantedDest and payment == acknowledged and salutation == closed"
+
+episode: {max_steps: 400}
+
+learning:
+  episodes: 4000
+  alpha: 0.2
+  epsilon: {start: 1.0, end: 0.01, decay: 0.8}    # linear decay over the first 80 % of episodes
+
+actions:
+  north: &move
+    say: "[drives north]"
+    effects:
+      - move: {taxiLoc: north}
+        p: 0.8
+        otherwise: neighbour                # a random neighbouring cell otherwise
+  south: {say: "[drives south]", effects: [{move: {taxiLoc: south}, p: 0.8, otherwise: neighbour}]}
+  east: {say: "[drives east]", effects: [{move: {taxiLoc: east}, p: 0.8, otherwise: neighbour}]}
+  west: {say: "[drives west]", effects: [{move: {taxiLoc: west}, p: 0.8, otherwise: neighbour}]}
+  pickup:
+    say: "[picks the passenger up]"
+    precondition: "passengerLoc != Taxi and taxiLoc == landmark[passengerLoc]"
+    effects: [{set: {passengerLoc: Taxi}}]
+  putdown:
+    say: "[puts the passenger down]"
+    precondition: "passengerLoc == Taxi and taxiLoc in [\"0,4\", \"3,0\", \"4,4\", \"8,0\"]"
+    effects:
+      - {set: {passengerLoc: R}, when: "taxiLoc == landmark[R]"}
+      - {set: {passengerLoc: B}, when: "taxiLoc == landmark[B]"}
+      - {set: {passengerLoc: G}, when: "taxiLoc == landmark[G]"}
+      - {set: {passengerLoc: Y}, when: "taxiLoc == landmark[Y]"}
+  askDestination:
+    say: "Where are you going?"
+    precondition: "destination == unrequested"
+    effects: &hear
+      - copy: {heardDest: wantedDest}       # speech recognition: right with p = 0.8
+        p: 0.8
+        otherwise: other
+        user: "To location '{wantedDest}' please."
+      - {set: {destination: requested}}
+      - {choose: {confScore: {high: 0.3, medium: 0.6, low: 0.1}}, when: "heardDest == wantedDest"}
+      - {choose: {confScore: {high: 0.1, medium: 0.3, low: 0.6}}, when: "heardDest != wantedDest"}
+  rejectDestination:
+    say: "Say that again."
+    precondition: "destination in [requested, rejected]"
+    effects: *hear
+  confirmDestination:
+    say: "Location '{heardDest}'?"
+    precondition: "destination == requested"
+    effects:
+      - {set: {destination: confirmed, confScore: high}, when: "heardDest == wantedDest", user: "Yes."}
+      - {set: {destination: rejected, confScore: low}, when: "heardDest != wantedDest", user: "No, '{wantedDest}'."}
+  acknowledgeDestination:
+    say: "Okay, to location '{heardDest}'."
+    precondition: "destination in [requested, confirmed]"
+    effects: [{copy: {passengerDest: heardDest}}, {set: {destination: acknowledged}}]
+  askPayment:
+    say: "The fare is £7.50."
+    precondition: "payment == unrequested"
+    effects: &fare
+      - {choose: {fareHeard: {right: 0.8, wrong: 0.2}}, user: "Seven fifty?"}
+      - {set: {payment: requested}}
+      - {choose: {confScore: {high: 0.3, medium: 0.6, low: 0.1}}, when: "fareHeard == right"}
+      - {choose: {confScore: {high: 0.1, medium: 0.3, low: 0.6}}, when: "fareHeard == wrong"}
+  rejectPayment:
+    say: "Sorry, how much did you say?"
+    precondition: "payment in [requested, rejected]"
+    effects: *fare
+  confirmPayment:
+    say: "That's right, seven fifty."
+    precondition: "payment == requested"
+    effects:
+      - {set: {payment: confirmed, confScore: high}, when: "fareHeard == right", user: "There you go."}
+      - {set: {payment: rejected, confScore: low}, when: "fareHeard == wrong", user: "Sorry, what?"}
+  acknowledgePayment:
+    say: "Thank you!"
+    precondition: "payment in [requested, confirmed]"
+    effects: [{set: {payment: acknowledged}}]
+  hello:
+    say: "Hi there!"
+    precondition: "salutation == none"
+    effects: [{set: {salutation: greeted}}]
+  bye:
+    say: "Good bye!"
+    precondition: "salutation == greeted and payment == acknowledged"
+    effects: [{set: {salutation: closed}}]
+
+subtasks:
+  root:
+    variables: [passengerLoc, passengerDest, payment, salutation]
+    actions: [get, put, where, pay, hello, bye]
+    # the goal of Table II, judged against where the passenger really wants to be
+    goal: "passengerLoc == wantedDest and payment == acknowledged and salutation == closed"
+    terminal: "salutation == closed"
+    initial_states: $root
+    q: tabular
+    rewards: {goal: 100}
+  get:
+    variables: [passengerLoc, taxiLoc]
+    actions: ["nav(*)", pickup]
+    precondition: "passengerLoc != Taxi and passengerLoc != passengerDest"
+    terminal: "passengerLoc == Taxi"
+    initial_states: $get
+    q: tabular
+    rewards: {terminal: 100}
+  put:
+    variables: [passengerLoc, passengerDest, taxiLoc]
+    actions: ["nav(*)", putdown]
+    precondition: "passengerLoc == Taxi and passengerDest != unknown"
+    goal: "passengerLoc == passengerDest"
+    terminal: "passengerLoc != Taxi"
+    initial_states: $put
+    q: tabular
+    rewards: {goal: 100}
+  nav:
+    parameters: {L: [R, B, G, Y]}          # four subtasks nav(R), nav(B), nav(G), nav(Y)
+    variables: [taxiLoc]
+    actions: [north, south, east, west]
+    goal: "taxiLoc == landmark[{L}]"
+    q: linear
+    rewards: {goal: 100}
+  where:
+    variables: [destination, confScore]
+    actions: [askDestination, confirmDestination, rejectDestination, acknowledgeDestination]
+    goal: "destination == acknowledged and passengerDest == wantedDest"   # acknowledged right
+    terminal: "destination == acknowledged"
+    initial_states: $where
+    q: linear
+    rewards: {goal: 100}
+  pay:
+    variables: [payment, confScore]
+    actions: [askPayment, confirmPayment, rejectPayment, acknowledgePayment]
+    precondition: "passengerLoc == passengerDest"
+    goal: "payment == acknowledged and fareHeard == right"
+    terminal: "payment == acknowledged"
+    initial_states: $pay
+    q: linear
+    rewards: {goal: 100}
+
+# Table III, line 20: while the taxi drives the passenger, they may ask for another destination.
+events:
+  - name: change of destination
+    probability: 0.08                       # per primitive step while the condition holds
+    subtasks: ["nav(*)"]
+    when: "passengerLoc == Taxi and destination == acknowledged and changedMind == no"
+    effects:
+      - copy: {wantedDest: wantedDest}
+        p: 0.0
+        otherwise: other
+      - copy: {heardDest: wantedDest}
+        p: 0.8
+        otherwise: other
+        user: "Take me to '{wantedDest}' instead."
+      - {set: {destination: requested, changedMind: "yes"}}
+      - {choose: {confScore: {low: 0.6, medium: 0.3, high: 0.1}}}
+
+# The subtask transition function G, declared (honoured under flexible control only).
+transitions:
+  - {from: ["nav(*)", put, get, pay], when: "destination == requested", to: where}

@@ -1,0 +1,1 @@
+"""The ``flexhrl`` command line: one thin typer command per file."""

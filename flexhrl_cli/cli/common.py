@@ -1,0 +1,36 @@
+"""What every command shares: option types and turning library errors into one line + exit 2."""
+
+from __future__ import annotations
+
+import functools
+from enum import Enum
+from typing import Callable, TypeVar
+
+import typer
+
+F = TypeVar("F", bound=Callable)
+
+
+class Control(str, Enum):
+    flexible = "flexible"
+    strict = "strict"
+
+
+def guarded(command: F) -> F:
+    """Run ``command``; a FlexHRLError becomes one line on stderr and exit status 2."""
+
+    @functools.wraps(command)
+    def wrapper(*args, **kwargs):
+        from ..errors import FlexHRLError
+        from ..render.console import err, error_line
+
+        try:
+            return command(*args, **kwargs)
+        except FlexHRLError as exc:
+            error_line(exc.line())
+            raise typer.Exit(2) from None
+        except KeyboardInterrupt:
+            err.print("[yellow]interrupted[/]: nothing was written")
+            raise typer.Exit(130) from None
+
+    return wrapper  # type: ignore[return-value]

@@ -1,0 +1,24 @@
+"""flexhrl info DOMAIN"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Annotated
+
+import typer
+
+from .common import guarded
+
+
+@guarded
+def info(
+    domain: Annotated[Path, typer.Argument(help="Domain YAML file, e.g. domains/taxi.yaml.")],
+) -> None:
+    """Show the hierarchy as a tree and each subtask's variables, actions and |S×A| (Table I)."""
+    from ..render.console import out
+    from ..render.info import hierarchy_tree, space_table
+    from ..spec import load_domain
+
+    spec = load_domain(domain)
+    out.print(hierarchy_tree(spec))
+    out.print(space_table(spec))

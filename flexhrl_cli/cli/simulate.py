@@ -1,0 +1,47 @@
+"""flexhrl simulate DOMAIN [--policy FILE] [--control ...] [--dialogues N] [--seed S]"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Annotated, Optional
+
+import typer
+
+from .common import Control, guarded
+
+
+@guarded
+def simulate(
+    domain: Annotated[Path, typer.Argument(help="Domain YAML file, e.g. domains/taxi.yaml.")],
+    policy: Annotated[Optional[Path], typer.Option(help="A policy.npz written by 'flexhrl "
+                                                   "train' [default: train one now].")] = None,
+    control: Annotated[Optional[Control], typer.Option(help="Control to run under "
+                                                       "[default: the policy's].")] = None,
+    dialogues: Annotated[int, typer.Option(min=1, help="Dialogues to simulate.")] = 100,
+    show: Annotated[int, typer.Option(min=0, help="How many dialogues to print in full.")] = 1,
+    only_flexible: Annotated[bool, typer.Option("--only-flexible", help="Print only dialogues "
+                                                "with a flexible transition.")] = False,
+    summary_only: Annotated[bool, typer.Option("--summary-only", help="Print the summary "
+                                               "alone.")] = False,
+    seed: Annotated[int, typer.Option(help="Seed of the simulated users.")] = 0,
+) -> None:
+    """Print simulated interactions like the paper's Table III, then a summary."""
+    from ..experiment.runs import simulate_policy
+    from ..render.console import err, escape, out
+    from ..render.dialogue import dialogue_table, summary_table
+    from ..spec import load_domain
+
+    spec = load_domain(domain)
+    if policy is None:
+        err.print(f"[yellow]no --policy given:[/] training a {escape(control.value if control else 'flexible')} "
+                  f"policy first ({spec.learning.episodes} episodes, seed {seed}); pass "
+                  "--policy runs/.../policy.npz to use a saved one")
+    result = simulate_policy(spec, policy, control.value if control else None, dialogues,
+                             seed, record=0 if summary_only else show,
+                             only_flexible=only_flexible)
+    for i, dialogue in enumerate(result.dialogues, 1):
+        out.print(dialogue_table(dialogue, i))
+    if only_flexible and not result.dialogues and not summary_only:
+        out.print("[yellow]no dialogue made a flexible transition[/]")
+    out.print(summary_table(result.summary, f"{spec.name}, {result.control} control, "
+                                            f"policy: {result.policy_label}"))

@@ -1,0 +1,34 @@
+"""flexhrl states DOMAIN [--subtask NAME]"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Annotated, Optional
+
+import typer
+
+from .common import guarded
+
+
+@guarded
+def states(
+    domain: Annotated[Path, typer.Argument(help="Domain YAML file, e.g. domains/taxi.yaml.")],
+    subtask: Annotated[Optional[str], typer.Option(help="Only this subtask; lists its states.")
+                       ] = None,
+    limit: Annotated[int, typer.Option(help="How many states to list with --subtask.")] = 50,
+    grammar_limit: Annotated[int, typer.Option(help="Largest initial state space to expand.")
+                             ] = 1_000_000,
+) -> None:
+    """The initial states the grammar expands to, and their count per subtask."""
+    from ..errors import UsageError
+    from ..render.console import out
+    from ..render.info import state_listing, states_table
+    from ..spec import load_domain
+
+    spec = load_domain(domain, grammar_limit=grammar_limit)
+    if subtask is not None and not spec.is_subtask(subtask):
+        raise UsageError("unknown subtask", where="--subtask", found=subtask,
+                         expected=", ".join(s.name for s in spec.subtasks))
+    out.print(states_table(spec, subtask, limit))
+    if subtask is not None:
+        out.print(state_listing(spec, subtask, limit))

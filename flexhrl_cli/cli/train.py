@@ -1,0 +1,46 @@
+"""flexhrl train DOMAIN [--control flexible|strict] [--episodes N] [--seed S] [--out DIR]"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Annotated, Optional
+
+import typer
+
+from .common import Control, guarded
+
+
+@guarded
+def train(
+    domain: Annotated[Path, typer.Argument(help="Domain YAML file, e.g. domains/taxi.yaml.")],
+    control: Annotated[Control, typer.Option(help="Non-strict (FlexHSMQ) or strict (HSMQ) "
+                                             "hierarchical control.")] = Control.flexible,
+    episodes: Annotated[Optional[int], typer.Option(min=1, help="Training dialogues "
+                                                    "[default: the domain's learning.episodes].")
+                        ] = None,
+    seed: Annotated[int, typer.Option(help="Seed of the run's random generator.")] = 0,
+    out: Annotated[Optional[Path], typer.Option(help="Folder for policy.npz, curve.csv and "
+                                                "summary.json [default: runs/NAME-CONTROL].")
+                   ] = None,
+    alpha: Annotated[Optional[float], typer.Option(min=0.0, max=1.0, help="Step size α "
+                                                   "[default: the domain's].")] = None,
+    evaluate: Annotated[int, typer.Option(min=0, help="Greedy dialogues to evaluate the "
+                                          "learnt policy on.")] = 200,
+    quiet: Annotated[bool, typer.Option("--quiet", "-q", help="No progress bar.")] = False,
+) -> None:
+    """Learn a policy with (Flex)HSMQ-Learning; write the policy and the learning curve."""
+    from ..errors import UsageError
+    from ..experiment.runs import train_and_save
+    from ..render.console import out as console
+    from ..render.progress import TrainProgress
+    from ..render.training import training_summary
+    from ..spec import load_domain
+
+    spec = load_domain(domain)
+    folder = out if out is not None else Path("runs") / f"{spec.name}-{control.value}"
+    if folder.exists() and not folder.is_dir():
+        raise UsageError("--out is a file", where=str(folder), expected="a folder")
+    progress = None if quiet else TrainProgress(f"{spec.name} {control.value}")
+    report = train_and_save(spec, control.value, folder, episodes=episodes, seed=seed,
+                            alpha=alpha, evaluate=evaluate, callback=progress)
+    console.print(training_summary(report))

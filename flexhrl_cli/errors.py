@@ -1,0 +1,49 @@
+"""The exception hierarchy every user-facing error comes from.
+
+Each error knows *where* it happened (``file:line[:col]`` or a dotted key path), *what* was found
+and *what* was expected, so that the CLI can print one line a domain author can act on.
+"""
+
+from __future__ import annotations
+
+
+class FlexHRLError(Exception):
+    """Base class of every error flexhrl reports to a user (the CLI exits with status 2)."""
+
+    def __init__(self, message: str, *, where: str | None = None, found: object = None,
+                 expected: str | None = None) -> None:
+        self.message = message
+        self.where = where
+        self.found = found
+        self.expected = expected
+        super().__init__(self.line())
+
+    def line(self) -> str:
+        """The one line the CLI prints: ``where: message (found ..., expected ...)``."""
+        parts = [self.message]
+        details = []
+        if self.found is not None:
+            details.append(f"found {self.found!r}" if not isinstance(self.found, str)
+                           else f"found '{self.found}'")
+        if self.expected is not None:
+            details.append(f"expected {self.expected}")
+        if details:
+            parts.append("(" + ", ".join(details) + ")")
+        text = " ".join(parts)
+        return f"{self.where}: {text}" if self.where else text
+
+
+class SpecError(FlexHRLError):
+    """A domain YAML file is malformed or inconsistent."""
+
+
+class GrammarError(FlexHRLError):
+    """An initial-state grammar does not parse, refers to unknown names, recurses or explodes."""
+
+
+class PolicyFileError(FlexHRLError):
+    """A policy file is missing, corrupt, of another format version or of another domain."""
+
+
+class UsageError(FlexHRLError):
+    """A command-line option or argument has an unusable value."""

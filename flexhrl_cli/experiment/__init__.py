@@ -1,0 +1,1 @@
+"""Runs: seeds, training with callbacks, learning curves, policy files, simulated dialogues."""

@@ -1,0 +1,189 @@
+"""The policy file: a documented, versioned ``.npz`` (no pickle) holding θ and JSON metadata.
+
+Layout (format ``flexhrl-policy``, version 1; see docs/policy-format.md):
+
+* ``meta``: a uint8 array holding UTF-8 JSON: format, version, flexhrl version, domain name,
+  ``spec_hash`` (of the YAML and its grammar), control, seed, episodes, and per subtask its name,
+  actions, feature templates (variable names), whether it has θ0, the number of weights and the
+  state keys its dynamic state space added;
+* ``theta/<i>``: float64 weights of subtask ``i`` (dense), or ``theta/<i>/index`` (int64) and
+  ``theta/<i>/value`` (float64) for a sparse one.
+
+Loading uses ``allow_pickle=False`` and checks every field before anything is used.
+"""
+
+from __future__ import annotations
+
+import io
+import json
+import zipfile
+from collections import defaultdict
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from .. import __version__
+from ..engine import FlexHSMQ
+from ..errors import PolicyFileError
+from ..spec.model import Domain
+from .files import write_atomic
+
+FORMAT = "flexhrl-policy"
+VERSION = 1
+
+
+@dataclass(frozen=True)
+class PolicyInfo:
+    """What a policy file says about itself."""
+
+    domain: str
+    spec_hash: str
+    control: str
+    seed: int | None
+    episodes: int | None
+    meta: dict
+
+
+def save_policy(path: Path, learner: FlexHSMQ, domain: Domain, *, control: str,
+                seed: int | None, episodes: int | None) -> None:
+    """Write ``learner``'s θ and metadata to ``path`` atomically."""
+    arrays: dict[str, np.ndarray] = {}
+    subtasks = []
+    for i, (task, qf, space) in enumerate(zip(learner.tasks, learner.q, learner.spaces)):
+        names = [v.name for v in domain.variables]
+        subtasks.append({
+            "name": task.name, "actions": list(task.actions),
+            "templates": [[names[v] for v in t] for t in task.templates],
+            "bias": qf.bias, "size": qf.size, "dense": qf.dense,
+            "states_added": sorted(int(k) for k in space.added),
+        })
+        if qf.dense:
+            arrays[f"theta/{i}"] = np.asarray(qf.weights, dtype=np.float64)
+        else:
+            items = sorted(qf.weights.items())
+            arrays[f"theta/{i}/index"] = np.asarray([k for k, _ in items], dtype=np.int64)
+            arrays[f"theta/{i}/value"] = np.asarray([v for _, v in items], dtype=np.float64)
+    meta = {"format": FORMAT, "version": VERSION, "flexhrl": __version__,
+            "domain": domain.name, "spec_hash": domain.spec_hash, "control": control,
+            "seed": seed, "episodes": episodes, "subtasks": subtasks}
+    arrays["meta"] = np.frombuffer(json.dumps(meta).encode("utf-8"), dtype=np.uint8)
+    write_atomic(Path(path), lambda handle: np.savez_compressed(handle, **arrays))
+
+
+def load_policy(path: Path, learner: FlexHSMQ, domain: Domain) -> PolicyInfo:
+    """Read ``path`` into ``learner`` (same domain) after checking the whole file."""
+    where = str(path)
+    arrays = _read_arrays(Path(path))
+    meta = _meta(arrays, where)
+    if meta["spec_hash"] != domain.spec_hash:
+        raise PolicyFileError(
+            f"policy was trained on another version of domain '{meta.get('domain')}'",
+            where=where, found=f"spec hash {meta['spec_hash']}",
+            expected=f"{domain.spec_hash} ({domain.source}); retrain with flexhrl train")
+    subtasks = meta["subtasks"]
+    if [s.get("name") for s in subtasks] != [t.name for t in learner.tasks]:
+        raise PolicyFileError("policy's subtasks differ from the domain's", where=where,
+                              found=[s.get("name") for s in subtasks],
+                              expected=str([t.name for t in learner.tasks]))
+    for i, (sub, qf, space) in enumerate(zip(subtasks, learner.q, learner.spaces)):
+        weights = _weights(arrays, i, sub, qf.size, where)
+        if qf.dense:
+            qf.weights[:] = weights.tolist() if isinstance(weights, np.ndarray) else \
+                _densify(weights, qf.size)
+        else:
+            sparse = defaultdict(float)
+            sparse.update(weights if isinstance(weights, dict) else
+                          {i: v for i, v in enumerate(weights.tolist()) if v})
+            qf.weights = sparse
+        space.added = set(int(k) for k in sub.get("states_added", []))
+    return PolicyInfo(meta["domain"], meta["spec_hash"], meta.get("control", "flexible"),
+                      meta.get("seed"), meta.get("episodes"), meta)
+
+
+def read_policy_info(path: Path) -> PolicyInfo:
+    """The metadata of a policy file, checked, without a domain."""
+    meta = _meta(_read_arrays(Path(path)), str(path))
+    return PolicyInfo(meta["domain"], meta["spec_hash"], meta.get("control", "flexible"),
+                      meta.get("seed"), meta.get("episodes"), meta)
+
+
+def _read_arrays(path: Path) -> dict[str, np.ndarray]:
+    where = str(path)
+    if not path.is_file():
+        raise PolicyFileError("policy file not found", where=where,
+                              expected="a file written by 'flexhrl train' (policy.npz)")
+    try:
+        with np.load(path, allow_pickle=False) as data:
+            return {name: data[name] for name in data.files}
+    except (zipfile.BadZipFile, ValueError, OSError, EOFError, KeyError) as exc:
+        raise PolicyFileError("not a readable policy file", where=where,
+                              found=type(exc).__name__,
+                              expected=f"an .npz written by 'flexhrl train' ({FORMAT} v{VERSION})"
+                              ) from None
+
+
+def _meta(arrays: dict[str, np.ndarray], where: str) -> dict[str, Any]:
+    raw = arrays.get("meta")
+    if raw is None or raw.dtype != np.uint8:
+        raise PolicyFileError("policy file has no metadata", where=where,
+                              expected=f"a 'meta' entry ({FORMAT} v{VERSION})")
+    try:
+        meta = json.loads(raw.tobytes().decode("utf-8"))
+    except (UnicodeDecodeError, json.JSONDecodeError):
+        raise PolicyFileError("policy metadata is not valid JSON", where=where) from None
+    if not isinstance(meta, dict) or meta.get("format") != FORMAT:
+        raise PolicyFileError("not a flexhrl policy", where=where,
+                              found=meta.get("format") if isinstance(meta, dict) else type(meta),
+                              expected=FORMAT)
+    if meta.get("version") != VERSION:
+        raise PolicyFileError("unsupported policy format version", where=where,
+                              found=meta.get("version"), expected=str(VERSION))
+    for key, kind in (("domain", str), ("spec_hash", str), ("subtasks", list)):
+        if not isinstance(meta.get(key), kind):
+            raise PolicyFileError(f"policy metadata lacks '{key}'", where=where,
+                                  expected=kind.__name__)
+    for sub in meta["subtasks"]:
+        if not isinstance(sub, dict) or not isinstance(sub.get("size"), int):
+            raise PolicyFileError("policy metadata has a malformed subtask entry", where=where,
+                                  found=sub)
+    return meta
+
+
+def _weights(arrays, i: int, sub: dict, size: int, where: str):
+    if sub["size"] != size:
+        raise PolicyFileError(f"subtask '{sub.get('name')}' has another number of weights",
+                              where=where, found=sub["size"], expected=str(size))
+    dense = arrays.get(f"theta/{i}")
+    if dense is not None:
+        if dense.dtype != np.float64 or dense.shape != (size,):
+            raise PolicyFileError(f"weights of subtask '{sub.get('name')}' are malformed",
+                                  where=where, found=f"{dense.dtype}{list(dense.shape)}",
+                                  expected=f"float64[{size}]")
+        if not np.all(np.isfinite(dense)):
+            raise PolicyFileError(f"weights of subtask '{sub.get('name')}' are not finite",
+                                  where=where)
+        return dense
+    index, value = arrays.get(f"theta/{i}/index"), arrays.get(f"theta/{i}/value")
+    if index is None or value is None or index.shape != value.shape or (
+            index.size and (index.min() < 0 or index.max() >= size)):
+        raise PolicyFileError(f"weights of subtask '{sub.get('name')}' are missing or malformed",
+                              where=where, expected=f"theta/{i} or theta/{i}/index+value")
+    return dict(zip(index.tolist(), value.tolist()))
+
+
+def _densify(weights: dict[int, float], size: int) -> list[float]:
+    out = [0.0] * size
+    for k, v in weights.items():
+        out[k] = v
+    return out
+
+
+def policy_bytes(learner: FlexHSMQ) -> bytes:
+    """θ of every subtask as bytes (for reproducibility checks)."""
+    buffer = io.BytesIO()
+    for qf in learner.q:
+        values = qf.weights if qf.dense else [v for _, v in sorted(qf.weights.items())]
+        buffer.write(np.asarray(values, dtype=np.float64).tobytes())
+    return buffer.getvalue()

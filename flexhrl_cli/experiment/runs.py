@@ -1,0 +1,114 @@
+"""What the train and simulate commands do, as library functions (no terminal output)."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from .. import __version__
+from ..spec.model import Domain
+from .files import write_csv_atomic, write_json_atomic
+from .policy import load_policy, read_policy_info, save_policy
+from .simulate import Dialogue, Summary, run_dialogues
+from .train import CURVE_COLUMNS, TrainCallback, TrainConfig, TrainResult, make_learner, train
+
+EVALUATION_STREAM = 1  # evaluation draws from SeedSequence(seed).spawn(2)[1], training from [0]
+
+
+@dataclass
+class TrainReport:
+    domain: Domain
+    result: TrainResult
+    folder: Path
+    evaluation: Summary | None
+    initial_state_actions: int
+    files: list[Path] = field(default_factory=list)
+
+
+def seeds(seed: int) -> tuple[int, int]:
+    """(training seed, evaluation seed), independent streams of one seed."""
+    train_ss, eval_ss = np.random.SeedSequence(seed).spawn(2)
+    return int(train_ss.generate_state(1)[0]), int(eval_ss.generate_state(1)[0])
+
+
+def train_and_save(domain: Domain, control: str, folder: Path, *, episodes: int | None = None,
+                   seed: int = 0, alpha: float | None = None, evaluate: int = 200,
+                   callback: TrainCallback | None = None) -> TrainReport:
+    """Train, evaluate greedily, and write policy.npz, curve.csv and summary.json to ``folder``.
+
+    Files are written only after training finished, each atomically, so an interrupted run
+    leaves an earlier policy in ``folder`` untouched.
+    """
+    train_seed, eval_seed = seeds(seed)
+    config = TrainConfig(control=control, episodes=episodes, seed=train_seed, alpha=alpha)
+    initial = make_learner(domain, control, np.random.default_rng(0))[0].state_action_size()
+    result = train(domain, config, callback)
+    evaluation = None
+    if evaluate:
+        result.learner.reseed(np.random.default_rng(eval_seed))
+        _, evaluation = run_dialogues(result.learner, domain, evaluate)
+    report = TrainReport(domain, result, Path(folder), evaluation, initial)
+    folder = Path(folder)
+    policy_path, curve_path, summary_path = (folder / "policy.npz", folder / "curve.csv",
+                                             folder / "summary.json")
+    save_policy(policy_path, result.learner, domain, control=control, seed=seed,
+                episodes=result.config.episodes)
+    write_csv_atomic(curve_path, CURVE_COLUMNS, result.curve_dicts())
+    write_json_atomic(summary_path, summary_dict(report))
+    report.files = [policy_path, curve_path, summary_path]
+    return report
+
+
+def summary_dict(report: TrainReport) -> dict:
+    result = report.result
+    learner = result.learner
+    return {
+        "flexhrl": __version__, "domain": report.domain.name,
+        "spec_hash": report.domain.spec_hash, "control": result.config.control,
+        "seed_sequence": "numpy.random.SeedSequence(seed).spawn(2): [0] training, [1] evaluation",
+        "episodes": result.config.episodes, "alpha": result.config.alpha,
+        "epsilon": {"start": result.config.epsilon_start, "end": result.config.epsilon_end,
+                    "decay": result.config.epsilon_decay},
+        "discount": report.domain.discount,
+        "primitive_steps": result.primitive_steps, "seconds": round(result.seconds, 3),
+        "steps_per_second": round(result.primitive_steps / result.seconds)
+        if result.seconds else None,
+        "state_actions": {"initial": report.initial_state_actions,
+                          "final": learner.state_action_size(),
+                          "unseen_states": learner.unseen_states(),
+                          "per_subtask": {t.name: {"states": s.size, "added": len(s.added),
+                                                   "actions": len(t.actions)}
+                                          for t, s in zip(learner.tasks, learner.spaces)}},
+        "evaluation": report.evaluation.as_dict() if report.evaluation else None,
+    }
+
+
+@dataclass
+class SimulationResult:
+    dialogues: list[Dialogue]
+    summary: Summary
+    control: str
+    policy_label: str
+
+
+def simulate_policy(domain: Domain, policy: Path | None, control: str | None, count: int,
+                    seed: int, *, record: int = 1, only_flexible: bool = False
+                    ) -> SimulationResult:
+    """Greedy dialogues with a saved policy, or with one trained now when ``policy`` is None."""
+    if policy is not None:
+        info = read_policy_info(policy)
+        control = control or info.control
+        learner, _ = make_learner(domain, control, np.random.default_rng(seed))
+        load_policy(policy, learner, domain)
+        label = str(policy)
+    else:
+        control = control or "flexible"
+        result = train(domain, TrainConfig(control=control, seed=seeds(seed)[0]))
+        learner = result.learner
+        learner.reseed(np.random.default_rng(seed))
+        label = f"trained now ({result.config.episodes} episodes)"
+    dialogues, summary = run_dialogues(learner, domain, count, record=record,
+                                       only_flexible=only_flexible)
+    return SimulationResult(dialogues, summary, control, label)

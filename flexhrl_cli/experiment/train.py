@@ -1,0 +1,123 @@
+"""Training runs: ε schedule, a learning curve row per episode, progress through callbacks."""
+
+from __future__ import annotations
+
+import time
+from dataclasses import asdict, dataclass, field
+from typing import Protocol
+
+import numpy as np
+
+from ..engine import FlexHSMQ
+from ..spec.model import Domain
+from ..world.world import DeclaredWorld, build, kb_radices
+
+CONTROLS = ("flexible", "strict")
+
+
+@dataclass(frozen=True)
+class TrainConfig:
+    """How to train; fields left ``None`` take the domain's ``learning`` defaults."""
+
+    control: str = "flexible"
+    episodes: int | None = None
+    seed: int = 0
+    alpha: float | None = None
+    epsilon_start: float | None = None
+    epsilon_end: float | None = None
+    epsilon_decay: float | None = None
+
+    def resolved(self, domain: Domain) -> "TrainConfig":
+        d = domain.learning
+        pick = lambda mine, default: default if mine is None else mine  # noqa: E731
+        return TrainConfig(self.control, pick(self.episodes, d.episodes), self.seed,
+                           pick(self.alpha, d.alpha), pick(self.epsilon_start, d.epsilon_start),
+                           pick(self.epsilon_end, d.epsilon_end),
+                           pick(self.epsilon_decay, d.epsilon_decay))
+
+
+def epsilon_at(episode: int, config: TrainConfig) -> float:
+    """Linear decay from start to end over the first ``decay`` fraction of the episodes."""
+    assert config.episodes is not None and config.epsilon_start is not None
+    span = max(1.0, config.epsilon_decay * config.episodes)
+    frac = min(1.0, episode / span)
+    return config.epsilon_start + frac * (config.epsilon_end - config.epsilon_start)
+
+
+@dataclass
+class CurveRow:
+    """One training episode of the learning curve (CSV columns)."""
+
+    episode: int
+    reward: float
+    steps: int
+    success: int
+    epsilon: float
+    state_actions: int
+    unseen_states: int
+    case1: int
+    case2: int
+
+
+CURVE_COLUMNS = tuple(CurveRow.__dataclass_fields__)
+
+
+class TrainCallback(Protocol):
+    def on_start(self, episodes: int) -> None: ...
+    def on_episode(self, row: CurveRow) -> bool: ...  # False stops training early
+    def on_end(self) -> None: ...
+
+
+@dataclass
+class TrainResult:
+    learner: FlexHSMQ
+    world: DeclaredWorld
+    config: TrainConfig
+    curve: list[CurveRow] = field(default_factory=list)
+    seconds: float = 0.0
+    primitive_steps: int = 0
+
+    def curve_dicts(self) -> list[dict]:
+        return [asdict(r) for r in self.curve]
+
+
+def make_learner(domain: Domain, control: str, rng: np.random.Generator,
+                 alpha: float | None = None) -> tuple[FlexHSMQ, DeclaredWorld]:
+    """The learner for ``control`` ('flexible' or 'strict') over ``domain``'s hierarchy."""
+    if control not in CONTROLS:
+        raise ValueError(f"control must be one of {CONTROLS}, not {control!r}")
+    hierarchy, world, _ = build(domain)
+    learner = FlexHSMQ(hierarchy, world, flexible=control == "flexible",
+                       alpha=domain.learning.alpha if alpha is None else alpha, rng=rng,
+                       max_steps=domain.max_steps, kb_radices=kb_radices(domain))
+    return learner, world
+
+
+def train(domain: Domain, config: TrainConfig, callback: TrainCallback | None = None,
+          record_every: int = 1) -> TrainResult:
+    """Train a hierarchy of Q-functions; one seeded Generator drives every draw of the run."""
+    config = config.resolved(domain)
+    assert config.episodes is not None
+    rng = np.random.default_rng(config.seed)
+    learner, world = make_learner(domain, config.control, rng, config.alpha)
+    result = TrainResult(learner, world, config)
+    if callback is not None:
+        callback.on_start(config.episodes)
+    start = time.perf_counter()
+    try:
+        for episode in range(config.episodes):
+            eps = epsilon_at(episode, config)
+            ep = learner.run_episode(eps)
+            result.primitive_steps += ep.steps
+            row = CurveRow(episode + 1, round(ep.reward, 6), ep.steps, int(ep.success),
+                           round(eps, 6), learner.state_action_size(), learner.unseen_states(),
+                           ep.case1, ep.case2)
+            if episode % record_every == 0 or episode == config.episodes - 1:
+                result.curve.append(row)
+            if callback is not None and callback.on_episode(row) is False:
+                break
+    finally:
+        result.seconds = time.perf_counter() - start
+        if callback is not None:
+            callback.on_end()
+    return result

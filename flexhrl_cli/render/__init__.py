@@ -1,0 +1,1 @@
+"""All terminal output (rich) and figures live here; nothing here decides anything."""

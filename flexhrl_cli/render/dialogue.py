@@ -1,0 +1,45 @@
+"""Simulated interactions in the layout of the paper's Table III, with Fig. 4's stack operations."""
+
+from __future__ import annotations
+
+from rich.table import Table
+
+from ..experiment.simulate import Dialogue, Summary
+from .console import escape
+
+
+def dialogue_table(dialogue: Dialogue, number: int) -> Table:
+    outcome = "success" if dialogue.success else "failure"
+    table = Table(title=f"dialogue {number}: {outcome}, reward {dialogue.reward:.2f}, "
+                  f"{dialogue.steps} primitive steps, flexible transitions: case 1 × "
+                  f"{dialogue.case1}, case 2 × {dialogue.case2}", title_justify="left",
+                  show_lines=False, expand=False)
+    table.add_column("No.", justify="right", style="dim", no_wrap=True)
+    table.add_column("Model", style="bold", no_wrap=True)
+    table.add_column("State", min_width=24, overflow="fold")
+    table.add_column("Action", style="cyan", overflow="fold")
+    table.add_column("Description of action  [magenta]⟨stack⟩[/]", min_width=20,
+                     overflow="fold")
+    for i, row in enumerate(dialogue.rows, 1):
+        said = [escape(text) if who == "system" else f"[italic yellow]{escape(text)}[/]"
+                for who, text in row.utterances]
+        if row.note:
+            said.append(f"[dim]{escape(row.note)}[/]")
+        if row.stack:
+            said.append(f"[magenta]⟨{escape(row.stack)}⟩[/]")
+        table.add_row(f"{i:02d}", escape(row.subtask), escape(row.state), escape(row.action),
+                      "\n".join(said))
+    return table
+
+
+def summary_table(summary: Summary, title: str) -> Table:
+    table = Table(title=title, title_justify="left")
+    table.add_column("dialogues", justify="right")
+    table.add_column("success rate", justify="right")
+    table.add_column("average reward", justify="right")
+    table.add_column("average length", justify="right")
+    table.add_column("flexible transitions / dialogue", justify="right")
+    table.add_row(str(summary.dialogues), f"{summary.success_rate:.1%}",
+                  f"{summary.average_reward:.2f}", f"{summary.average_length:.1f}",
+                  f"{summary.flexible_transitions:.2f}")
+    return table

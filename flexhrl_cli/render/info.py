@@ -1,0 +1,114 @@
+"""`validate`, `info` and `states` output: the hierarchy as a tree and a Table I-style table."""
+
+from __future__ import annotations
+
+from rich.table import Table
+from rich.tree import Tree
+
+from ..spec.model import Domain
+from ..world.world import flat_space, subtask_space
+from .console import escape, out
+
+
+def hierarchy_tree(domain: Domain) -> Tree:
+    def add(node: Tree, name: str) -> None:
+        sub = domain.subtask(name)
+        for action in sub.actions:
+            if domain.is_subtask(action):
+                add(node.add(f"[bold]{escape(action)}[/]"), action)
+        prims = [a for a in sub.actions if not domain.is_subtask(a)]
+        if prims:
+            node.add("[dim]" + escape(", ".join(prims)) + "[/]")
+
+    tree = Tree(f"[bold]{escape(domain.root.name)}[/]  [dim](root)[/]")
+    add(tree, domain.root.name)
+    return tree
+
+
+def space_table(domain: Domain) -> Table:
+    table = Table(title=f"{escape(domain.name)}: subtasks (Table I)", title_justify="left")
+    for col, kw in (("subtask", {"no_wrap": True}), ("variables", {}),
+                    ("|A|", {"justify": "right"}), ("|S×A|", {"justify": "right"}),
+                    ("initial |S|", {"justify": "right"}), ("Q", {})):
+        table.add_column(col, **kw)
+    total = 0
+    for sub in domain.subtasks:
+        states, actions = subtask_space(domain, sub)
+        total += states * actions
+        sizes = " × ".join(str(len(domain.variable(v).values)) for v in sub.variables)
+        initial = domain.initial_states_of(sub.name)
+        table.add_row(escape(sub.name), escape(", ".join(sub.variables)), str(actions),
+                      f"{sizes} × {actions} = {states * actions:,}",
+                      f"{len(initial):,}" if initial is not None else f"{states:,} (all)",
+                      sub.q.kind)
+    table.add_section()
+    table.add_row("[bold]total[/]", "", "", f"[bold]{total:,}[/]", "", "")
+    fs, fa = flat_space(domain)
+    table.add_row("flat MDP", f"all {len(domain.observed_variables)} observed variables",
+                  str(fa), f"{fs:,} × {fa} = {fs * fa:,}", "", "")
+    return table
+
+
+def totals(domain: Domain) -> tuple[int, int]:
+    """(hierarchical Σ|S×A|, flat |S×A|)."""
+    total = sum(s * a for s, a in (subtask_space(domain, sub) for sub in domain.subtasks))
+    fs, fa = flat_space(domain)
+    return total, fs * fa
+
+
+def print_validation(domain: Domain) -> None:
+    total, flat = totals(domain)
+    prims = len(domain.actions)
+    out.print(f"[green]✓[/] {escape(domain.source)}: domain '{escape(domain.name)}' is valid")
+    out.print(f"  {len(domain.variables)} variables ({len(domain.observed_variables)} observed), "
+              f"{prims} primitive actions, {len(domain.subtasks)} subtasks, "
+              f"{len(domain.events)} user events, {len(domain.transitions)} G rules")
+    if domain.grammar_path:
+        counts = ", ".join(f"{n} {len(s):,}" for n, s in domain.initial_states)
+        out.print(f"  grammar {escape(_relative(domain.grammar_path))}: initial states "
+                  f"{escape(counts)}")
+    out.print(f"  |S×A| hierarchical {total:,}, flat {flat:,}")
+
+
+def states_table(domain: Domain, subtask: str | None, limit: int) -> Table:
+    table = Table(title="initial state spaces", title_justify="left")
+    table.add_column("subtask")
+    table.add_column("states", justify="right")
+    table.add_column("source")
+    for sub in domain.subtasks:
+        if subtask is not None and sub.name != subtask:
+            continue
+        initial = domain.initial_states_of(sub.name)
+        states, _ = subtask_space(domain, sub)
+        if initial is None:
+            table.add_row(escape(sub.name), f"{states:,}", "product of its variables")
+        else:
+            table.add_row(escape(sub.name), f"{len(initial):,}",
+                          f"grammar symbol {escape(sub.initial_symbol or '')}")
+    return table
+
+
+def state_listing(domain: Domain, subtask: str, limit: int) -> Table:
+    sub = domain.subtask(subtask)
+    initial = domain.initial_states_of(subtask)
+    table = Table(title=f"initial states of {escape(subtask)}", title_justify="left")
+    table.add_column("#", justify="right")
+    table.add_column("state")
+    if initial is None:
+        import itertools
+
+        values = [domain.variable(v).values for v in sub.variables]
+        initial = tuple(itertools.islice(itertools.product(*values), limit))
+    for i, state in enumerate(initial[:limit]):
+        text = " ∧ ".join(f"{v}({x})" for v, x in zip(sub.variables, state))
+        table.add_row(str(i + 1), escape(text))
+    return table
+
+
+def _relative(path: str) -> str:
+    import os
+
+    try:
+        return os.path.relpath(path)
+    except ValueError:
+        return path

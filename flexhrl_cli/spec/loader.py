@@ -1,0 +1,589 @@
+"""Load a domain YAML file into a validated :class:`~flexhrl_cli.spec.model.Domain`.
+
+Everything is checked here, once: names, values, conditions, the hierarchy, the grammar and its
+expansion.  Each failure is a :class:`SpecError` naming ``file:line key.path``.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import itertools
+import json
+import re
+from pathlib import Path
+from typing import Any
+
+from ..errors import FlexHRLError, SpecError
+from .conditions import TRUE, Condition, Literal, Lookup, VarRef, parse_condition
+from .model import (Action, ChooseEffect, CopyEffect, Domain, Effect, Event, Learning, MoveEffect,
+                    QSpec, RewardRule, Rewards, SetEffect, Subtask, TransitionRule, UniformEffect,
+                    Variable)
+from .reader import Reader, suggest
+from .yamlsource import KeyPath, load_yaml
+
+FORMAT_VERSION = 1
+TOP_KEYS = ("format", "name", "description", "discount", "grammar", "root", "variables", "maps",
+            "start", "success", "episode", "learning", "actions", "subtasks", "events",
+            "transitions")
+EFFECT_KINDS = ("set", "copy", "choose", "uniform", "move")
+DIRECTIONS = ("north", "south", "east", "west")
+DEFAULT_GRAMMAR_LIMIT = 1_000_000
+_NAME = re.compile(r"^[A-Za-z_][A-Za-z0-9_\-]*$")
+
+
+def load_domain(path: str | Path, *, grammar_limit: int = DEFAULT_GRAMMAR_LIMIT) -> Domain:
+    """Read, validate and type a domain file (and its grammar, if it names one)."""
+    path = Path(path)
+    data, source = load_yaml(path)
+    return _Builder(path, data, Reader(source), grammar_limit).build()
+
+
+class _Builder:
+    def __init__(self, path: Path, data: Any, reader: Reader, grammar_limit: int) -> None:
+        self.path = path
+        self.r = reader
+        self.top = reader.mapping(data, (), allowed=TOP_KEYS, required=("name", "subtasks"),
+                                  what="a domain mapping")
+        self.grammar_limit = grammar_limit
+        self.variables: dict[str, Variable] = {}
+        self.maps: dict[str, dict[str, str]] = {}
+
+    # -- the whole domain ---------------------------------------------------------------------
+    def build(self) -> Domain:
+        top, r = self.top, self.r
+        version = top.get("format", FORMAT_VERSION)
+        if version != FORMAT_VERSION:
+            raise r.fail(("format",), "unsupported domain format", found=version,
+                         expected=f"format: {FORMAT_VERSION}")
+        name = r.name(top["name"], ("name",))
+        self.variables = self._variables(top.get("variables"))
+        self.maps = self._maps(top.get("maps"))
+        actions = self._actions(top.get("actions"))
+        subtasks = self._subtasks(top.get("subtasks"), actions)
+        learning, max_steps = self._learning(top.get("learning")), self._max_steps()
+        grammar_path, initial = self._initial_states(subtasks)
+        domain = Domain(
+            name=name,
+            description=r.text(top.get("description"), ("description",)) or "",
+            source=str(self.path),
+            spec_hash=self._hash(grammar_path),
+            discount=r.number(top.get("discount", 0.95), ("discount",), low=0.0, high=1.0),
+            variables=tuple(self.variables.values()),
+            maps=tuple((k, tuple(v.items())) for k, v in self.maps.items()),
+            actions=tuple(actions.values()),
+            subtasks=subtasks,
+            start=self._effects(top.get("start"), ("start",)),
+            events=self._events(top.get("events"), subtasks),
+            transitions=self._transitions(top.get("transitions"), subtasks),
+            success=self._optional_condition(top.get("success"), ("success",)),
+            max_steps=max_steps,
+            learning=learning,
+            grammar_path=str(grammar_path) if grammar_path else None,
+            initial_states=initial,
+        )
+        return domain
+
+    def _hash(self, grammar_path: Path | None) -> str:
+        digest = hashlib.sha256(json.dumps(self.top, sort_keys=True, default=str).encode())
+        if grammar_path is not None:
+            digest.update(grammar_path.read_bytes())
+        return digest.hexdigest()[:16]
+
+    # -- variables and maps -------------------------------------------------------------------
+    def _variables(self, raw: Any) -> dict[str, Variable]:
+        r = self.r
+        table = r.mapping(raw, ("variables",), what="a mapping of variable names")
+        if not table:
+            raise r.fail(("variables",), "a domain needs at least one variable",
+                         expected="variables: {name: [value, ...]}")
+        out: dict[str, Variable] = {}
+        for name, spec in table.items():
+            path = ("variables", name)
+            self._check_name(name, path)
+            out[name] = self._variable(name, spec, path)
+        return out
+
+    def _variable(self, name: str, spec: Any, path: KeyPath) -> Variable:
+        r = self.r
+        if isinstance(spec, list):
+            spec = {"values": spec}
+        spec = r.mapping(spec, path, allowed=("values", "grid", "hidden"),
+                         what="a list of values or a mapping with 'values' or 'grid'")
+        hidden = spec.get("hidden", False)
+        if not isinstance(hidden, bool):
+            raise r.fail(path + ("hidden",), "expected true or false", found=hidden)
+        if ("grid" in spec) == ("values" in spec):
+            raise r.fail(path, "a variable needs exactly one of 'values' or 'grid'",
+                         expected="values: [a, b] or grid: {width: W, height: H}")
+        if "grid" in spec:
+            grid = r.mapping(spec["grid"], path + ("grid",), allowed=("width", "height"),
+                             required=("width", "height"))
+            width = r.integer(grid["width"], path + ("grid", "width"), low=1)
+            height = r.integer(grid["height"], path + ("grid", "height"), low=1)
+            values = tuple(f"{x},{y}" for x in range(width) for y in range(height))
+            return Variable(name, values, hidden, (width, height))
+        items = r.sequence(spec["values"], path + ("values",))
+        values = tuple(r.value(v, path + ("values", i)) for i, v in enumerate(items))
+        if not values:
+            raise r.fail(path + ("values",), "a variable needs at least one value",
+                         expected="a non-empty list")
+        if len(set(values)) != len(values):
+            dup = next(v for v in values if values.count(v) > 1)
+            raise r.fail(path + ("values",), "duplicate value", found=dup,
+                         expected="each value once")
+        return Variable(name, values, hidden)
+
+    def _maps(self, raw: Any) -> dict[str, dict[str, str]]:
+        r = self.r
+        out = {}
+        for name, table in r.mapping(raw, ("maps",)).items():
+            self._check_name(name, ("maps", name))
+            if name in self.variables:
+                raise r.fail(("maps", name), "a map may not share a variable's name", found=name)
+            table = r.mapping(table, ("maps", name), what="a mapping of key: value")
+            out[name] = {r.value(k, ("maps", name)): r.value(v, ("maps", name, k))
+                         for k, v in table.items()}
+        return out
+
+    # -- conditions and effects ---------------------------------------------------------------
+    def _condition(self, raw: Any, path: KeyPath) -> Condition:
+        return parse_condition(raw, where=self.r.source.where(path),
+                               variables={k: v.values for k, v in self.variables.items()},
+                               maps=self.maps)
+
+    def _optional_condition(self, raw: Any, path: KeyPath) -> Condition | None:
+        return None if raw is None else self._condition(raw, path)
+
+    def _var(self, name: Any, path: KeyPath) -> Variable:
+        if not isinstance(name, str) or name not in self.variables:
+            raise self.r.fail(path, "unknown variable", found=name,
+                              expected=suggest(str(name), list(self.variables)))
+        return self.variables[name]
+
+    def _val(self, var: Variable, raw: Any, path: KeyPath) -> str:
+        value = self.r.value(raw, path)
+        if value not in var.values:
+            raise self.r.fail(path, f"unknown value for variable '{var.name}'", found=value,
+                              expected=suggest(value, list(var.values)))
+        return value
+
+    def _effects(self, raw: Any, path: KeyPath) -> tuple[Effect, ...]:
+        items = self.r.sequence(raw, path, what="a list of effects")
+        return tuple(self._effect(item, path + (i,)) for i, item in enumerate(items))
+
+    def _effect(self, raw: Any, path: KeyPath) -> Effect:
+        r = self.r
+        spec = r.mapping(raw, path, allowed=EFFECT_KINDS + ("when", "user", "p", "otherwise",
+                                                             "among"), what="an effect mapping")
+        kinds = [k for k in EFFECT_KINDS if k in spec]
+        if len(kinds) != 1:
+            raise r.fail(path, "an effect needs exactly one kind", found=", ".join(kinds) or None,
+                         expected="one of " + ", ".join(EFFECT_KINDS))
+        kind = kinds[0]
+        common = {"when": self._condition(spec["when"], path + ("when",)) if "when" in spec
+                  else TRUE, "user": r.text(spec.get("user"), path + ("user",))}
+        body = r.mapping(spec[kind], path + (kind,), what=f"a mapping under '{kind}'")
+        if not body:
+            raise r.fail(path + (kind,), f"'{kind}' needs at least one variable")
+        kpath = path + (kind,)
+        if kind in ("copy", "choose", "move") and len(body) != 1:
+            raise r.fail(kpath, f"'{kind}' takes exactly one variable", found=len(body))
+        if kind not in ("copy", "move"):
+            for key in ("p", "otherwise", "among"):
+                if key in spec:
+                    raise r.fail(path + (key,), f"'{key}' only applies to copy and move effects")
+        if kind == "set":
+            pairs = tuple((self._var(k, kpath + (k,)).name,
+                           self._val(self.variables[k], v, kpath + (k,))) for k, v in body.items())
+            return SetEffect(pairs, **common)
+        if kind == "uniform":
+            return UniformEffect(tuple(self._uniform(k, v, kpath + (k,))
+                                       for k, v in body.items()), **common)
+        target, value = next(iter(body.items()))
+        var = self._var(target, kpath + (target,))
+        if kind == "choose":
+            return ChooseEffect(var.name, self._distribution(var, value, kpath + (target,)),
+                                **common)
+        p = r.number(spec.get("p", 1.0), path + ("p",), low=0.0, high=1.0)
+        otherwise = spec.get("otherwise", "other" if kind == "copy" else "neighbour")
+        wanted = "other" if kind == "copy" else "neighbour"
+        if otherwise != wanted:
+            raise r.fail(path + ("otherwise",), f"unknown 'otherwise' for {kind}",
+                         found=otherwise, expected=f"'{wanted}'")
+        if kind == "move":
+            if var.grid is None:
+                raise r.fail(kpath + (target,), "'move' needs a grid variable", found=var.name,
+                             expected="a variable declared with grid: {width, height}")
+            if value not in DIRECTIONS:
+                raise r.fail(kpath + (target,), "unknown direction", found=value,
+                             expected=suggest(str(value), list(DIRECTIONS)))
+            return MoveEffect(var.name, value, p, **common)
+        source = self._source(value, kpath + (target,))
+        among = None
+        if "among" in spec:
+            among = tuple(self._val(var, v, path + ("among", i))
+                          for i, v in enumerate(r.sequence(spec["among"], path + ("among",))))
+        return CopyEffect(var.name, source, p, among, **common)
+
+    def _source(self, raw: Any, path: KeyPath) -> VarRef | Lookup:
+        text = self.r.name(raw, path, what="a variable or map[variable] to copy from")
+        match = re.fullmatch(r"\s*([A-Za-z_][\w\-]*)\s*\[\s*([A-Za-z_][\w\-]*)\s*\]\s*", text)
+        if match:
+            mname, key = match.groups()
+            if mname not in self.maps:
+                raise self.r.fail(path, "unknown map", found=mname,
+                                  expected=suggest(mname, list(self.maps)))
+            inner = VarRef(key) if key in self.variables else Literal(key)
+            return Lookup(mname, inner)
+        return VarRef(self._var(text.strip(), path).name)
+
+    def _uniform(self, name: str, raw: Any, path: KeyPath) -> tuple[str, tuple[str, ...]]:
+        var = self._var(name, path)
+        if raw == "all":
+            return var.name, var.values
+        items = self.r.sequence(raw, path, what="'all' or a list of values")
+        return var.name, tuple(self._val(var, v, path + (i,)) for i, v in enumerate(items))
+
+    def _distribution(self, var: Variable, raw: Any, path: KeyPath):
+        table = self.r.mapping(raw, path, what="a mapping value: probability")
+        pairs = tuple((self._val(var, k, path + (k,)),
+                       self.r.number(p, path + (k,), low=0.0, high=1.0)) for k, p in table.items())
+        total = sum(p for _, p in pairs)
+        if abs(total - 1.0) > 1e-6:
+            raise self.r.fail(path, "probabilities must sum to 1", found=round(total, 6),
+                              expected="a total of 1.0")
+        return pairs
+
+    # -- actions ------------------------------------------------------------------------------
+    def _actions(self, raw: Any) -> dict[str, Action]:
+        r = self.r
+        table = r.mapping(raw, ("actions",), what="a mapping of action names")
+        out: dict[str, Action] = {}
+        for base, spec in table.items():
+            for name, member, path in self._members(base, spec, ("actions", base)):
+                spec_m = r.mapping(member, path, allowed=("say", "precondition", "effects"),
+                                   what="an action mapping")
+                if name in out or name in self.variables:
+                    raise r.fail(path, "duplicate name", found=name, expected="a unique name")
+                out[name] = Action(
+                    name=name,
+                    precondition=self._condition(spec_m["precondition"], path + ("precondition",))
+                    if "precondition" in spec_m else TRUE,
+                    effects=self._effects(spec_m.get("effects"), path + ("effects",)),
+                    say=r.text(spec_m.get("say"), path + ("say",)),
+                )
+        return out
+
+    def _members(self, base: str, spec: Any, path: KeyPath):
+        """Expand a parameterised family (``parameters: {L: [R, G]}``) into its members."""
+        self._check_name(base, path)
+        if not isinstance(spec, dict) or "parameters" not in spec:
+            yield base, spec, path
+            return
+        params = self.r.mapping(spec["parameters"], path + ("parameters",),
+                                what="a mapping of parameter: [values]")
+        if not params:
+            raise self.r.fail(path + ("parameters",), "parameters must not be empty")
+        names = list(params)
+        for name in names:
+            if name in self.variables:
+                raise self.r.fail(path + ("parameters", name),
+                                  "a parameter may not share a variable's name", found=name)
+        choices = [[self.r.value(v, path + ("parameters", n, i))
+                    for i, v in enumerate(self.r.sequence(params[n], path + ("parameters", n)))]
+                   for n in names]
+        body = {k: v for k, v in spec.items() if k != "parameters"}
+        for combo in itertools.product(*choices):
+            binding = dict(zip(names, combo))
+            yield f"{base}({','.join(combo)})", _substitute(body, binding), path
+
+    # -- subtasks -----------------------------------------------------------------------------
+    def _subtasks(self, raw: Any, actions: dict[str, Action]) -> tuple[Subtask, ...]:
+        r = self.r
+        table = r.mapping(raw, ("subtasks",), what="a mapping of subtask names")
+        if not table:
+            raise r.fail(("subtasks",), "a domain needs at least one subtask")
+        raw_members: list[tuple[str, str, dict, KeyPath]] = []
+        for base, spec in table.items():
+            for name, member, path in self._members(base, spec, ("subtasks", base)):
+                member = r.mapping(member, path, what="a subtask mapping", allowed=(
+                    "variables", "actions", "precondition", "goal", "terminal", "rewards", "q",
+                    "initial_states"), required=("variables", "actions"))
+                if name in actions or name in self.variables or name in (m[0] for m in raw_members):
+                    raise r.fail(path, "duplicate name", found=name, expected="a unique name")
+                raw_members.append((name, base, member, path))
+        families = {}
+        for name, base, _, _ in raw_members:
+            families.setdefault(base, []).append(name)
+        known = list(actions) + [m[0] for m in raw_members]
+        subtasks = [self._subtask(name, base, spec, path, actions, families, known)
+                    for name, base, spec, path in raw_members]
+        root_name = self.top.get("root", subtasks[0].name)
+        if root_name not in [s.name for s in subtasks]:
+            raise r.fail(("root",), "unknown root subtask", found=root_name,
+                         expected=suggest(str(root_name), [s.name for s in subtasks]))
+        subtasks.sort(key=lambda s: s.name != root_name)
+        self._check_hierarchy(subtasks, {m[0]: m[3] for m in raw_members})
+        return tuple(subtasks)
+
+    def _subtask(self, name, base, spec, path, actions, families, known) -> Subtask:
+        r = self.r
+        variables = []
+        for i, v in enumerate(r.sequence(spec["variables"], path + ("variables",))):
+            var = self._var(v, path + ("variables", i))
+            if var.hidden:
+                raise r.fail(path + ("variables", i), "a hidden variable cannot be part of a "
+                             "subtask's state", found=var.name, expected="an observed variable")
+            if var.name in variables:
+                raise r.fail(path + ("variables", i), "variable listed twice", found=var.name)
+            variables.append(var.name)
+        refs = []
+        for i, a in enumerate(r.sequence(spec["actions"], path + ("actions",))):
+            refs.extend(self._resolve(a, path + ("actions", i), families, known))
+        if not refs:
+            raise r.fail(path + ("actions",), "a subtask needs at least one action")
+        if len(set(refs)) != len(refs):
+            raise r.fail(path + ("actions",), "action listed twice",
+                         found=next(a for a in refs if refs.count(a) > 1))
+        goal = self._optional_condition(spec.get("goal"), path + ("goal",))
+        terminal = self._optional_condition(spec.get("terminal"), path + ("terminal",))
+        if goal is None and terminal is None and name != self.top.get("root", name):
+            pass  # a subtask without an end runs until interrupted or the episode ends
+        initial = spec.get("initial_states")
+        if initial is not None:
+            initial = r.name(initial, path + ("initial_states",), what="a grammar symbol like $root")
+            if "grammar" not in self.top:
+                raise r.fail(path + ("initial_states",), "initial_states needs a grammar file",
+                             expected="a top-level 'grammar: path/to/file.cfg'")
+        return Subtask(
+            name=name, variables=tuple(variables), actions=tuple(refs),
+            q=self._qspec(spec.get("q", "linear"), path + ("q",), variables),
+            precondition=self._condition(spec["precondition"], path + ("precondition",))
+            if "precondition" in spec else TRUE,
+            goal=goal, terminal=terminal,
+            rewards=self._rewards(spec.get("rewards"), path + ("rewards",), known),
+            initial_symbol=initial, family=base if name != base else None,
+        )
+
+    def _resolve(self, raw: Any, path: KeyPath, families: dict[str, list[str]],
+                 known: list[str]) -> list[str]:
+        text = self.r.name(raw, path, what="an action or subtask name")
+        match = re.fullmatch(r"(.+)\(\*\)", text)
+        if match and match.group(1) in families:
+            return list(families[match.group(1)])
+        if text in known:
+            return [text]
+        members = [k for k in known if k.startswith(text + "(")]
+        if members:
+            raise self.r.fail(path, f"'{text}' is a family", found=text,
+                              expected=f"'{text}(*)' for all of it, or one of " + ", ".join(members))
+        raise self.r.fail(path, "unknown action or subtask", found=text,
+                          expected=suggest(text, known))
+
+    def _qspec(self, raw: Any, path: KeyPath, variables: list[str]) -> QSpec:
+        if raw == "tabular":
+            return QSpec("tabular", (tuple(variables),), bias=False)
+        if raw == "linear":
+            return QSpec("linear", tuple((v,) for v in variables), bias=True)
+        spec = self.r.mapping(raw, path, allowed=("features",),
+                              what="'linear', 'tabular' or {features: [[var, ...], ...]}")
+        templates = []
+        for i, t in enumerate(self.r.sequence(spec.get("features"), path + ("features",))):
+            group = [t] if isinstance(t, str) else self.r.sequence(t, path + ("features", i))
+            for v in group:
+                if v not in variables:
+                    raise self.r.fail(path + ("features", i), "feature variable is not one of "
+                                      "the subtask's variables", found=v,
+                                      expected=", ".join(variables))
+            templates.append(tuple(group))
+        if not templates:
+            raise self.r.fail(path + ("features",), "at least one feature template is needed")
+        return QSpec("linear", tuple(templates), bias=True)
+
+    def _rewards(self, raw: Any, path: KeyPath, known: list[str]) -> Rewards:
+        r = self.r
+        spec = r.mapping(raw, path, allowed=("step", "same_state", "goal", "terminal", "rules"))
+        rules = []
+        for i, item in enumerate(r.sequence(spec.get("rules"), path + ("rules",))):
+            ipath = path + ("rules", i)
+            item = r.mapping(item, ipath, allowed=("when", "value", "actions"),
+                             required=("when", "value"))
+            acts = None
+            if "actions" in item:
+                acts = tuple(r.name(a, ipath + ("actions", j))
+                             for j, a in enumerate(r.sequence(item["actions"], ipath + ("actions",))))
+                for j, a in enumerate(acts):
+                    if a not in known:
+                        raise r.fail(ipath + ("actions", j), "unknown action", found=a,
+                                     expected=suggest(a, known))
+            rules.append(RewardRule(self._condition(item["when"], ipath + ("when",)),
+                                    r.number(item["value"], ipath + ("value",)), acts))
+        return Rewards(
+            step=r.number(spec.get("step", 0.0), path + ("step",)),
+            same_state=r.number(spec.get("same_state", 0.0), path + ("same_state",)),
+            goal=r.number(spec.get("goal", 0.0), path + ("goal",)),
+            terminal=r.number(spec.get("terminal", 0.0), path + ("terminal",)),
+            rules=tuple(rules),
+        )
+
+    def _check_hierarchy(self, subtasks: list[Subtask], paths: dict[str, KeyPath]) -> None:
+        children = {s.name: [a for a in s.actions if a in paths] for s in subtasks}
+        state: dict[str, int] = {}
+
+        def visit(name: str, trail: list[str]) -> None:
+            state[name] = 1
+            for child in children[name]:
+                if state.get(child) == 1:
+                    cycle = " -> ".join(trail[trail.index(child):] + [child])
+                    raise self.r.fail(paths[name] + ("actions",), "the hierarchy has a cycle",
+                                      found=cycle, expected="a tree of subtasks (no recursion)")
+                if child not in state:
+                    visit(child, trail + [child])
+            state[name] = 2
+
+        root = subtasks[0].name
+        visit(root, [root])
+        for s in subtasks:
+            if s.name not in state:
+                raise self.r.fail(paths[s.name], "subtask is never invoked", found=s.name,
+                                  expected=f"listed among the actions of '{root}' or a descendant")
+
+    # -- world dynamics -----------------------------------------------------------------------
+    def _subtask_refs(self, raw: Any, path: KeyPath, subtasks) -> tuple[str, ...] | None:
+        if raw is None:
+            return None
+        names = [s.name for s in subtasks]
+        families: dict[str, list[str]] = {}
+        for s in subtasks:
+            if s.family:
+                families.setdefault(s.family, []).append(s.name)
+        out: list[str] = []
+        for i, item in enumerate(self.r.sequence(raw, path, what="a list of subtask names")):
+            out.extend(self._resolve(item, path + (i,), families, names))
+        return tuple(out)
+
+    def _events(self, raw: Any, subtasks) -> tuple[Event, ...]:
+        r = self.r
+        out = []
+        for i, item in enumerate(r.sequence(raw, ("events",))):
+            path = ("events", i)
+            item = r.mapping(item, path, allowed=("name", "probability", "when", "subtasks",
+                                                  "effects"), required=("probability", "effects"))
+            out.append(Event(
+                name=r.text(item.get("name"), path + ("name",)) or f"event {i}",
+                probability=r.number(item["probability"], path + ("probability",), low=0, high=1),
+                when=self._condition(item["when"], path + ("when",)) if "when" in item else TRUE,
+                effects=self._effects(item["effects"], path + ("effects",)),
+                subtasks=self._subtask_refs(item.get("subtasks"), path + ("subtasks",), subtasks),
+            ))
+        return tuple(out)
+
+    def _transitions(self, raw: Any, subtasks) -> tuple[TransitionRule, ...]:
+        r = self.r
+        out = []
+        names = [s.name for s in subtasks]
+        for i, item in enumerate(r.sequence(raw, ("transitions",))):
+            path = ("transitions", i)
+            item = r.mapping(item, path, allowed=("from", "when", "to", "probability"),
+                             required=("when", "to"))
+            target = r.name(item["to"], path + ("to",))
+            if target not in names:
+                raise r.fail(path + ("to",), "unknown subtask", found=target,
+                             expected=suggest(target, names))
+            out.append(TransitionRule(
+                when=self._condition(item["when"], path + ("when",)), target=target,
+                sources=self._subtask_refs(item.get("from"), path + ("from",), subtasks),
+                probability=r.number(item.get("probability", 1.0), path + ("probability",),
+                                     low=0, high=1),
+            ))
+        return tuple(out)
+
+    def _learning(self, raw: Any) -> Learning:
+        r = self.r
+        path = ("learning",)
+        spec = r.mapping(raw, path, allowed=("episodes", "alpha", "epsilon"))
+        eps = r.mapping(spec.get("epsilon"), path + ("epsilon",), allowed=("start", "end", "decay"))
+        default = Learning()
+        return Learning(
+            episodes=r.integer(spec.get("episodes", default.episodes), path + ("episodes",), low=1),
+            alpha=r.number(spec.get("alpha", default.alpha), path + ("alpha",), low=0, high=1),
+            epsilon_start=r.number(eps.get("start", default.epsilon_start),
+                                   path + ("epsilon", "start"), low=0, high=1),
+            epsilon_end=r.number(eps.get("end", default.epsilon_end), path + ("epsilon", "end"),
+                                 low=0, high=1),
+            epsilon_decay=r.number(eps.get("decay", default.epsilon_decay),
+                                   path + ("epsilon", "decay"), low=0, high=1),
+        )
+
+    def _max_steps(self) -> int:
+        spec = self.r.mapping(self.top.get("episode"), ("episode",), allowed=("max_steps",))
+        return self.r.integer(spec.get("max_steps", 1000), ("episode", "max_steps"), low=1)
+
+    # -- initial state spaces -----------------------------------------------------------------
+    def _initial_states(self, subtasks):
+        if "grammar" not in self.top:
+            return None, ()
+        from ..grammar import expand_symbol, load_grammar  # the grammar room owns the notation
+
+        rel = self.r.name(self.top["grammar"], ("grammar",), what="a path to a grammar file")
+        gpath = (self.path.parent / rel).resolve()
+        if not gpath.is_file():
+            raise self.r.fail(("grammar",), "grammar file not found", found=str(gpath),
+                              expected="a path relative to the domain file")
+        grammar = load_grammar(gpath)
+        values = {k: v.values for k, v in self.variables.items()}
+        out = []
+        for sub in subtasks:
+            if sub.initial_symbol is None:
+                continue
+            path = ("subtasks", sub.family or sub.name, "initial_states")
+            symbol = sub.initial_symbol.lstrip("$")
+            if symbol not in grammar.symbols:
+                raise self.r.fail(path, f"symbol not defined in {gpath.name}",
+                                  found=sub.initial_symbol,
+                                  expected=suggest(symbol, list(grammar.symbols)))
+            partial = expand_symbol(grammar, symbol, variables=values, limit=self.grammar_limit)
+            out.append((sub.name, self._complete(sub, partial, path)))
+        return gpath, tuple(out)
+
+    def _complete(self, sub: Subtask, partial: list[dict[str, str]], path: KeyPath):
+        """Full states over the subtask's variables; unmentioned variables take every value."""
+        sizes = {v: len(self.variables[v].values) for v in sub.variables}
+        count = 0
+        for assignment in partial:
+            n = 1
+            for v in sub.variables:
+                if v not in assignment:
+                    n *= sizes[v]
+            count += n
+        if count > self.grammar_limit:
+            raise self.r.fail(path, "initial state space too large", found=f"{count:,} states",
+                              expected=f"at most {self.grammar_limit:,} (raise --grammar-limit)")
+        states: dict[tuple[str, ...], None] = {}
+        for assignment in partial:
+            choices = [(assignment[v],) if v in assignment else self.variables[v].values
+                       for v in sub.variables]
+            for combo in itertools.product(*choices):
+                states[combo] = None
+        return tuple(states)
+
+    def _check_name(self, name: Any, path: KeyPath) -> None:
+        if not isinstance(name, str) or not _NAME.match(name):
+            raise self.r.fail(path, "invalid name", found=name,
+                              expected="letters, digits, '_' or '-', starting with a letter")
+
+
+def _substitute(value: Any, binding: dict[str, str]) -> Any:
+    """Replace ``{param}`` in every string of a family member's spec."""
+    if isinstance(value, str):
+        for key, val in binding.items():
+            value = value.replace("{" + key + "}", val)
+        return value
+    if isinstance(value, list):
+        return [_substitute(v, binding) for v in value]
+    if isinstance(value, dict):
+        return {k: _substitute(v, binding) for k, v in value.items()}
+    return value
+
+
+__all__ = ["load_domain", "FlexHRLError", "SpecError", "FORMAT_VERSION"]

@@ -1,0 +1,212 @@
+"""The typed, immutable domain model the rest of flexhrl works with.
+
+``spec.loader`` builds these from YAML and checks everything once; nothing downstream sees a raw
+dict.  Names follow the paper: a :class:`Subtask` is one SMDP ``M^(i,j)``, ``discount`` is γ.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Union
+
+from .conditions import TRUE, Condition, Lookup, VarRef
+
+
+@dataclass(frozen=True)
+class Variable:
+    """A discrete state variable f_i of the knowledge base."""
+
+    name: str
+    values: tuple[str, ...]
+    hidden: bool = False  # known to the simulated world only, never part of a subtask's state
+    grid: tuple[int, int] | None = None  # (width, height) for grid variables whose values are "x,y"
+
+    def index(self, value: str) -> int:
+        return self.values.index(value)
+
+
+@dataclass(frozen=True)
+class SetEffect:
+    """Assign fixed values: ``set: {destination: requested}``."""
+
+    assignments: tuple[tuple[str, str], ...]
+    when: Condition = TRUE
+    user: str | None = None
+
+
+@dataclass(frozen=True)
+class CopyEffect:
+    """Copy a value, right with probability ``p``, else a random other value (``among``)."""
+
+    target: str
+    source: Union[VarRef, Lookup]
+    p: float = 1.0
+    among: tuple[str, ...] | None = None
+    when: Condition = TRUE
+    user: str | None = None
+
+
+@dataclass(frozen=True)
+class ChooseEffect:
+    """Draw a value from a categorical distribution."""
+
+    target: str
+    distribution: tuple[tuple[str, float], ...]
+    when: Condition = TRUE
+    user: str | None = None
+
+
+@dataclass(frozen=True)
+class UniformEffect:
+    """Draw each variable uniformly from the given values."""
+
+    assignments: tuple[tuple[str, tuple[str, ...]], ...]
+    when: Condition = TRUE
+    user: str | None = None
+
+
+@dataclass(frozen=True)
+class MoveEffect:
+    """Move on a grid variable; with probability 1-p to a random other neighbouring cell."""
+
+    target: str
+    direction: str  # north (y+1), south (y-1), east (x+1), west (x-1)
+    p: float = 1.0
+    when: Condition = TRUE
+    user: str | None = None
+
+
+Effect = Union[SetEffect, CopyEffect, ChooseEffect, UniformEffect, MoveEffect]
+
+
+@dataclass(frozen=True)
+class Action:
+    """A primitive action (a system dialogue act or a motor action)."""
+
+    name: str
+    precondition: Condition = TRUE
+    effects: tuple[Effect, ...] = ()
+    say: str | None = None
+
+
+@dataclass(frozen=True)
+class RewardRule:
+    when: Condition
+    value: float
+    actions: tuple[str, ...] | None = None  # only after these actions (None: any)
+
+
+@dataclass(frozen=True)
+class Rewards:
+    """R^m: what a subtask receives for one of its actions (primitive or composite)."""
+
+    step: float = 0.0
+    same_state: float = 0.0
+    goal: float = 0.0
+    terminal: float = 0.0
+    rules: tuple[RewardRule, ...] = ()
+
+
+@dataclass(frozen=True)
+class QSpec:
+    """How Q^m is represented: linear (bias + one-hot per template) or tabular (one template)."""
+
+    kind: str  # "linear" | "tabular"
+    templates: tuple[tuple[str, ...], ...]
+    bias: bool
+
+
+@dataclass(frozen=True)
+class Subtask:
+    """One SMDP of the hierarchy."""
+
+    name: str
+    variables: tuple[str, ...]
+    actions: tuple[str, ...]  # primitive action names or child subtask names, in order
+    q: QSpec
+    precondition: Condition = TRUE  # when a parent may invoke it
+    goal: Condition | None = None
+    terminal: Condition | None = None
+    rewards: Rewards = field(default_factory=Rewards)
+    initial_symbol: str | None = None
+    family: str | None = None  # "nav" for nav(R)
+
+
+@dataclass(frozen=True)
+class Event:
+    """Something the simulated user may do on their own initiative after a primitive step."""
+
+    name: str
+    probability: float
+    when: Condition
+    effects: tuple[Effect, ...]
+    subtasks: tuple[str, ...] | None = None  # only while one of these is in focus
+
+
+@dataclass(frozen=True)
+class TransitionRule:
+    """One declared rule of the subtask transition function G: m' = target when ``when`` holds."""
+
+    when: Condition
+    target: str
+    sources: tuple[str, ...] | None = None  # subtasks m it applies to (None: all)
+    probability: float = 1.0
+
+
+@dataclass(frozen=True)
+class Learning:
+    episodes: int = 2000
+    alpha: float = 0.1
+    epsilon_start: float = 1.0
+    epsilon_end: float = 0.01
+    epsilon_decay: float = 0.8  # fraction of the episodes over which ε decays linearly
+
+
+@dataclass(frozen=True)
+class Domain:
+    """A whole validated domain: variables, actions, the hierarchy, G, rewards and the world."""
+
+    name: str
+    description: str
+    source: str
+    spec_hash: str
+    discount: float
+    variables: tuple[Variable, ...]
+    maps: tuple[tuple[str, tuple[tuple[str, str], ...]], ...]
+    actions: tuple[Action, ...]
+    subtasks: tuple[Subtask, ...]  # the root first
+    start: tuple[Effect, ...]
+    events: tuple[Event, ...]
+    transitions: tuple[TransitionRule, ...]
+    success: Condition | None
+    max_steps: int
+    learning: Learning
+    grammar_path: str | None = None
+    initial_states: tuple[tuple[str, tuple[tuple[str, ...], ...] | None], ...] = ()
+
+    @property
+    def root(self) -> Subtask:
+        return self.subtasks[0]
+
+    def variable(self, name: str) -> Variable:
+        return next(v for v in self.variables if v.name == name)
+
+    def subtask(self, name: str) -> Subtask:
+        return next(s for s in self.subtasks if s.name == name)
+
+    def action(self, name: str) -> Action:
+        return next(a for a in self.actions if a.name == name)
+
+    def is_subtask(self, name: str) -> bool:
+        return any(s.name == name for s in self.subtasks)
+
+    def map(self, name: str) -> dict[str, str]:
+        return dict(dict(self.maps)[name])
+
+    def initial_states_of(self, subtask: str) -> tuple[tuple[str, ...], ...] | None:
+        """The subtask's initial states as value tuples, or ``None`` for the full product."""
+        return dict(self.initial_states).get(subtask)
+
+    @property
+    def observed_variables(self) -> tuple[Variable, ...]:
+        return tuple(v for v in self.variables if not v.hidden)

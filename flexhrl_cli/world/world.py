@@ -1,0 +1,204 @@
+"""The simulated world of a declared domain, and the engine's view of its hierarchy.
+
+:func:`build` turns a validated :class:`Domain` into the engine's :class:`Hierarchy` (tasks with
+compiled preconditions, end conditions and rewards) and a :class:`DeclaredWorld` that applies
+effects, lets the simulated user take the initiative (events) and answers G from declared rules.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Callable, Sequence
+
+from ..engine.hierarchy import KB, Hierarchy, Task
+from ..spec.conditions import Condition
+from ..spec.model import Domain, Subtask
+from .compile import CompiledEffect, Compiler, fill_template, run_effects
+
+Uniform = Callable[[], float]
+
+
+@dataclass(frozen=True)
+class _Event:
+    name: str
+    probability: float
+    when: Callable[[KB], bool] | None
+    effects: tuple[CompiledEffect, ...]
+
+
+@dataclass(frozen=True)
+class _Rule:
+    when: Callable[[KB], bool] | None
+    target: int
+    probability: float
+
+
+class DeclaredWorld:
+    """Environment whose dynamics, user initiative and G are all declared in the YAML."""
+
+    def __init__(self, domain: Domain, compiler: Compiler, task_index: dict[str, int]) -> None:
+        self.domain = domain
+        self.n_vars = len(domain.variables)
+        self.names = [v.values for v in domain.variables]
+        self.index = dict(compiler.index)
+        self._start = compiler.effects(domain.start)
+        self._actions = [compiler.effects(a.effects) for a in domain.actions]
+        self.says = [a.say for a in domain.actions]
+        self._success = compiler.predicate(domain.success)
+        n = len(task_index)
+        self._events: list[list[_Event]] = [[] for _ in range(n)]
+        for event in domain.events:
+            compiled = _Event(event.name, event.probability, compiler.predicate(event.when),
+                              compiler.effects(event.effects))
+            for name, m in task_index.items():
+                if event.subtasks is None or name in event.subtasks:
+                    self._events[m].append(compiled)
+        self._rules: list[list[_Rule]] = [[] for _ in range(n)]
+        for rule in domain.transitions:
+            compiled_rule = _Rule(compiler.predicate(rule.when), task_index[rule.target],
+                                  rule.probability)
+            for name, m in task_index.items():
+                if rule.sources is None or name in rule.sources:
+                    self._rules[m].append(compiled_rule)
+
+    def reset(self, kb: KB, u: Uniform) -> None:
+        run_effects(self._start, kb, u)
+
+    def execute(self, action: int, kb: KB, u: Uniform, said: list[str] | None) -> None:
+        if said is not None and self.says[action]:
+            said.append(("system", self.fill(self.says[action], kb)))
+        run_effects(self._actions[action], kb, u, said, self.names, self.index)
+
+    def react(self, task: int, kb: KB, u: Uniform, said: list[str] | None) -> None:
+        for event in self._events[task]:
+            if (event.when is None or event.when(kb)) and u() < event.probability:
+                run_effects(event.effects, kb, u, said, self.names, self.index)
+
+    def focus(self, task: int, kb: KB, u: Uniform) -> int:
+        for rule in self._rules[task]:
+            if rule.target != task and (rule.when is None or rule.when(kb)) and (
+                    rule.probability >= 1.0 or u() < rule.probability):
+                return rule.target
+        return task
+
+    def success(self, kb: KB) -> bool:
+        return self._success(kb) if self._success is not None else False
+
+    def fill(self, template: str, kb: KB) -> str:
+        return fill_template(template, kb, self.names, self.index)
+
+
+def build(domain: Domain) -> tuple[Hierarchy, DeclaredWorld, Compiler]:
+    """Compile a domain into the engine's hierarchy and its simulated world."""
+    compiler = Compiler(domain)
+    task_index = {s.name: i for i, s in enumerate(domain.subtasks)}
+    action_index = {a.name: i for i, a in enumerate(domain.actions)}
+    tasks = [_task(i, s, domain, compiler, task_index, action_index)
+             for i, s in enumerate(domain.subtasks)]
+    world = DeclaredWorld(domain, compiler, task_index)
+    return Hierarchy(tasks, domain.discount), world, compiler
+
+
+def kb_radices(domain: Domain) -> list[int]:
+    return [len(v.values) for v in domain.variables]
+
+
+def _task(i: int, sub: Subtask, domain: Domain, compiler: Compiler, task_index: dict[str, int],
+          action_index: dict[str, int]) -> Task:
+    idx = compiler.index
+    state_vars = tuple(idx[v] for v in sub.variables)
+    children = tuple(task_index.get(a, -1) for a in sub.actions)
+    primitives = tuple(action_index.get(a, -1) for a in sub.actions)
+    guards: list[list[Condition | None]] = []
+    for name in sub.actions:
+        if name in task_index:
+            child = domain.subtask(name)
+            guards.append([child.precondition, child.goal, child.terminal])
+        else:
+            guards.append([domain.action(name).precondition])
+    decision = set(state_vars)
+    for conds in guards:
+        for c in conds:
+            if c is not None:
+                decision |= {idx[v] for v in c.variables()}
+    task = Task(
+        index=i, name=sub.name, state_vars=state_vars,
+        radices=tuple(len(domain.variables[v].values) for v in state_vars),
+        actions=sub.actions, children=children, primitives=primitives,
+        available=_available(compiler, sub, guards, children),
+        decision_vars=tuple(sorted(decision)),
+        outcome=_outcome(compiler, sub),
+        reward=_reward(compiler, sub),
+        pseudo=(sub.rewards.goal, sub.rewards.terminal),
+        templates=tuple(tuple(idx[v] for v in t) for t in sub.q.templates),
+        bias=sub.q.bias, kind=sub.q.kind,
+    )
+    initial = domain.initial_states_of(sub.name)
+    if initial is not None:
+        task.initial_states = frozenset(
+            sum(domain.variables[v].values.index(x) * s
+                for v, x, s in zip(state_vars, values, task.state_strides))
+            for values in initial)
+    return task
+
+
+def _available(compiler: Compiler, sub: Subtask, guards, children) -> Callable[[KB], tuple]:
+    lines = ["def _f(kb):", "    out = []"]
+    for pos, conds in enumerate(guards):
+        parts = []
+        pre = conds[0]
+        if pre is not None and compiler.predicate(pre) is not None:
+            parts.append(compiler.source(pre))
+        if children[pos] >= 0:  # a child may not be invoked in its own terminal or goal state
+            for end in conds[1:]:
+                if end is not None:
+                    parts.append(f"(not {compiler.source(end)})")
+        test = " and ".join(parts) or "True"
+        lines.append(f"    if {test}: out.append({pos})")
+    lines.append("    return tuple(out)")
+    return compiler.function("\n".join(lines) + "\n", f"preconditions of {sub.name}")
+
+
+def _outcome(compiler: Compiler, sub: Subtask) -> Callable[[KB], int]:
+    goal = compiler.source(sub.goal) if sub.goal is not None else "False"
+    terminal = compiler.source(sub.terminal) if sub.terminal is not None else "False"
+    code = f"def _f(kb):\n    return 2 if {goal} else (1 if {terminal} else 0)\n"
+    return compiler.function(code, f"end of {sub.name}")
+
+
+def _reward(compiler: Compiler, sub: Subtask) -> Callable[[int, bool, int, KB], float]:
+    rw = sub.rewards
+    lines = ["def _f(a, same, outcome, kb):", f"    r = {rw.step!r}"]
+    if rw.same_state:
+        lines.append(f"    if same: r += {rw.same_state!r}")
+    for rule in rw.rules:
+        test = compiler.source(rule.when)
+        if rule.actions is not None:
+            positions = tuple(p for p, name in enumerate(sub.actions) if name in rule.actions)
+            test = f"a in {positions!r} and {test}"
+        lines.append(f"    if {test}: r += {rule.value!r}")
+    lines.append("    return r")
+    return compiler.function("\n".join(lines) + "\n", f"rewards of {sub.name}")
+
+
+def describe_state(domain: Domain, variables: Sequence[str], kb: KB) -> str:
+    """``passengerLoc(R) ∧ taxiLoc(0,3)``: a subtask's state in the paper's notation."""
+    index = {v.name: i for i, v in enumerate(domain.variables)}
+    return " ∧ ".join(f"{v}({domain.variables[index[v]].values[kb[index[v]]]})"
+                      for v in variables)
+
+
+def subtask_space(domain: Domain, sub: Subtask) -> tuple[int, int]:
+    """(|S^m| over the full product of its variables, |A^m|)."""
+    states = 1
+    for v in sub.variables:
+        states *= len(domain.variable(v).values)
+    return states, len(sub.actions)
+
+
+def flat_space(domain: Domain) -> tuple[int, int]:
+    """(|S|, |A|) of one flat MDP over every observed variable and every primitive action."""
+    states = 1
+    for v in domain.observed_variables:
+        states *= len(v.values)
+    return states, len(domain.actions)
