@@ -49,11 +49,20 @@ class Episode:
 
 @dataclass
 class StateSpace:
-    """S^m_t: the initial state space and the unseen states added to it (or just met)."""
+    """S^m_t: the initial state space S^m_0 and the unseen states met since.
+
+    A dynamic space (flexible control) adds them: S_{t+1} = S_t ∪ {s̄}.  A static one (strict
+    control) only counts them; its size stays |S_0|.
+    """
 
     initial: frozenset[int] | None
     size0: int
-    added: set[int] = field(default_factory=set)
+    dynamic: bool
+    unseen: set[int] = field(default_factory=set)
+
+    @property
+    def added(self) -> set[int]:
+        return self.unseen if self.dynamic else set()
 
     @property
     def size(self) -> int:
@@ -75,7 +84,7 @@ class FlexHSMQ:
         self.q = [LinearQ(t, kb_radices) for t in self.tasks]
         self.spaces = [StateSpace(t.initial_states,
                                   t.state_count if t.initial_states is None
-                                  else len(t.initial_states)) for t in self.tasks]
+                                  else len(t.initial_states), flexible) for t in self.tasks]
         self._cache: list[dict[int, tuple]] = [{} for _ in self.tasks]
         self._decision_strides = [self._strides(t.decision_vars, kb_radices) for t in self.tasks]
         self.epsilon = 0.0
@@ -105,7 +114,8 @@ class FlexHSMQ:
         return sum(s.size * len(t.actions) for s, t in zip(self.spaces, self.tasks))
 
     def unseen_states(self) -> int:
-        return sum(len(s.added) for s in self.spaces)
+        """Distinct states met outside the initial state spaces (added to them if dynamic)."""
+        return sum(len(s.unseen) for s in self.spaces)
 
     def _observe(self, m: int, kb: KB) -> tuple:
         """(available actions, feature offsets, state key) of subtask ``m`` in ``kb``."""
@@ -118,7 +128,7 @@ class FlexHSMQ:
             state = task.state_key(kb)
             space = self.spaces[m]
             if space.initial is not None and state not in space.initial:
-                space.added.add(state)  # a dynamic space grows; a static one just counts it
+                space.unseen.add(state)  # a dynamic space grows by it; a static one counts it
             entry = (task.available(kb), self.q[m].offsets(kb), state)
             self._cache[m][key] = entry
         return entry
@@ -214,13 +224,12 @@ class FlexHSMQ:
                 r, tau = 0.0, 1
             else:
                 r, tau = self._run(child, "invoke")
-            if self.flexible:
+            if self.flexible and stack.focus >= depth:  # an interrupted subtask just ends
                 target = env.focus(m, kb, u)
                 if target != m:
-                    self._flexible_transition(m, target)
+                    tau_total += tau + self._flexible_transition(m, target)
                     available, offsets, state = self._observe(m, kb)
                     outcome = task.outcome(kb)
-                    tau_total += tau
                     continue
             nxt_available, nxt_offsets, nxt_state = self._observe(m, kb)
             nxt_outcome = task.outcome(kb)
@@ -246,8 +255,11 @@ class FlexHSMQ:
             self._root_total = with_pseudo
         return total, tau_total
 
-    def _flexible_transition(self, m: int, target: int) -> None:
-        """Lines 9–14 of Algorithm 1: interrupt down to ``target`` or push it, then go to root."""
+    def _flexible_transition(self, m: int, target: int) -> int:
+        """Lines 9–14 of Algorithm 1: interrupt down to ``target`` or push it, then go to root.
+
+        Returns the primitive steps the transition took (those of the pushed subtask in case 2).
+        """
         stack, trace = self.stack, self.trace
         depth = stack.depth_of(target)
         if depth >= 0:  # case 1: the new subtask is on the stack: interrupt all above it
@@ -255,11 +267,12 @@ class FlexHSMQ:
             self._episode.case1 += 1
             if trace is not None:
                 trace.flexible(1, m, target, interrupted)
-            return
+            return 0
         self._episode.case2 += 1  # case 2: push it, run it, then control goes back to the root
         if trace is not None:
             trace.flexible(2, m, target, [])
-        self._run(target, "flexible")
+        _, tau = self._run(target, "flexible")
         interrupted = stack.interrupt_to(0)
         if trace is not None and interrupted:
             trace.flexible(0, target, self.tasks[0].index, interrupted)
+        return tau
