@@ -47,3 +47,7 @@ class PolicyFileError(FlexHRLError):
 
 class UsageError(FlexHRLError):
     """A command-line option or argument has an unusable value."""
+
+
+class OutputError(FlexHRLError):
+    """A result file could not be written (nothing half-written is left behind)."""

@@ -4,11 +4,17 @@ from __future__ import annotations
 
 import functools
 from enum import Enum
-from typing import Callable, TypeVar
+from typing import Annotated, Callable, Optional, TypeVar
 
 import typer
 
 F = TypeVar("F", bound=Callable)
+
+
+SetOption = Annotated[Optional[list[str]], typer.Option(
+    "--set", metavar="KEY=VALUE",
+    help="Override a value of the domain YAML before loading, e.g. --set "
+         "events.0.probability=0 (repeatable; part of the domain's hash).")]
 
 
 class Control(str, Enum):

@@ -7,18 +7,19 @@ from typing import Annotated
 
 import typer
 
-from .common import guarded
+from .common import SetOption, guarded
 
 
 @guarded
 def info(
     domain: Annotated[Path, typer.Argument(help="Domain YAML file, e.g. domains/taxi.yaml.")],
+    set_: SetOption = None,
 ) -> None:
     """Show the hierarchy as a tree and each subtask's variables, actions and |S×A| (Table I)."""
     from ..render.console import out
     from ..render.info import hierarchy_tree, space_table
     from ..spec import load_domain
 
-    spec = load_domain(domain)
+    spec = load_domain(domain, overrides=set_ or ())
     out.print(hierarchy_tree(spec))
     out.print(space_table(spec))

@@ -7,7 +7,7 @@ from typing import Annotated, Optional
 
 import typer
 
-from .common import Control, guarded
+from .common import Control, SetOption, guarded
 
 
 @guarded
@@ -24,6 +24,7 @@ def simulate(
     summary_only: Annotated[bool, typer.Option("--summary-only", help="Print the summary "
                                                "alone.")] = False,
     seed: Annotated[int, typer.Option(help="Seed of the simulated users.")] = 0,
+    set_: SetOption = None,
 ) -> None:
     """Print simulated interactions like the paper's Table III, then a summary."""
     from ..experiment.runs import simulate_policy
@@ -31,7 +32,7 @@ def simulate(
     from ..render.dialogue import dialogue_table, summary_table
     from ..spec import load_domain
 
-    spec = load_domain(domain)
+    spec = load_domain(domain, overrides=set_ or ())
     if policy is None:
         err.print(f"[yellow]no --policy given:[/] training a {escape(control.value if control else 'flexible')} "
                   f"policy first ({spec.learning.episodes} episodes, seed {seed}); pass "

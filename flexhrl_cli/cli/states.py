@@ -7,7 +7,7 @@ from typing import Annotated, Optional
 
 import typer
 
-from .common import guarded
+from .common import SetOption, guarded
 
 
 @guarded
@@ -18,6 +18,7 @@ def states(
     limit: Annotated[int, typer.Option(help="How many states to list with --subtask.")] = 50,
     grammar_limit: Annotated[int, typer.Option(help="Largest initial state space to expand.")
                              ] = 1_000_000,
+    set_: SetOption = None,
 ) -> None:
     """The initial states the grammar expands to, and their count per subtask."""
     from ..errors import UsageError
@@ -25,7 +26,7 @@ def states(
     from ..render.info import state_listing, states_table
     from ..spec import load_domain
 
-    spec = load_domain(domain, grammar_limit=grammar_limit)
+    spec = load_domain(domain, grammar_limit=grammar_limit, overrides=set_ or ())
     if subtask is not None and not spec.is_subtask(subtask):
         raise UsageError("unknown subtask", where="--subtask", found=subtask,
                          expected=", ".join(s.name for s in spec.subtasks))

@@ -7,7 +7,7 @@ from typing import Annotated, Optional
 
 import typer
 
-from .common import Control, guarded
+from .common import Control, SetOption, guarded
 
 
 @guarded
@@ -27,6 +27,7 @@ def train(
     evaluate: Annotated[int, typer.Option(min=0, help="Greedy dialogues to evaluate the "
                                           "learnt policy on.")] = 200,
     quiet: Annotated[bool, typer.Option("--quiet", "-q", help="No progress bar.")] = False,
+    set_: SetOption = None,
 ) -> None:
     """Learn a policy with (Flex)HSMQ-Learning; write the policy and the learning curve."""
     from ..errors import UsageError
@@ -36,7 +37,7 @@ def train(
     from ..render.training import training_summary
     from ..spec import load_domain
 
-    spec = load_domain(domain)
+    spec = load_domain(domain, overrides=set_ or ())
     folder = out if out is not None else Path("runs") / f"{spec.name}-{control.value}"
     if folder.exists() and not folder.is_dir():
         raise UsageError("--out is a file", where=str(folder), expected="a folder")

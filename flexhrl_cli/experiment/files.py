@@ -10,10 +10,21 @@ import tempfile
 from pathlib import Path
 from typing import Callable, Iterable, Mapping, Sequence
 
+from ..errors import OutputError
+
 
 def write_atomic(path: Path, writer: Callable[[io.BufferedWriter], None]) -> None:
     """Call ``writer`` on a temporary binary file next to ``path``, then rename it over ``path``."""
     path = Path(path)
+    try:
+        _write_atomic(path, writer)
+    except OSError as exc:
+        raise OutputError(f"cannot write file: {exc.strerror or exc}", where=str(path),
+                          expected="a writable folder (an earlier file there is left as it was)"
+                          ) from None
+
+
+def _write_atomic(path: Path, writer: Callable[[io.BufferedWriter], None]) -> None:
     path.parent.mkdir(parents=True, exist_ok=True)
     fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
     umask = os.umask(0)

@@ -5,7 +5,7 @@ Layout (format ``flexhrl-policy``, version 1; see docs/policy-format.md):
 * ``meta``: a uint8 array holding UTF-8 JSON: format, version, flexhrl version, domain name,
   ``spec_hash`` (of the YAML and its grammar), control, seed, episodes, and per subtask its name,
   actions, feature templates (variable names), whether it has θ0, the number of weights and the
-  state keys its dynamic state space added;
+  state keys met outside its initial state space (``states_unseen``);
 * ``theta/<i>``: float64 weights of subtask ``i`` (dense), or ``theta/<i>/index`` (int64) and
   ``theta/<i>/value`` (float64) for a sparse one.
 
@@ -57,7 +57,7 @@ def save_policy(path: Path, learner: FlexHSMQ, domain: Domain, *, control: str,
             "name": task.name, "actions": list(task.actions),
             "templates": [[names[v] for v in t] for t in task.templates],
             "bias": qf.bias, "size": qf.size, "dense": qf.dense,
-            "states_added": sorted(int(k) for k in space.added),
+            "states_unseen": sorted(int(k) for k in space.unseen),
         })
         if qf.dense:
             arrays[f"theta/{i}"] = np.asarray(qf.weights, dtype=np.float64)
@@ -97,7 +97,7 @@ def load_policy(path: Path, learner: FlexHSMQ, domain: Domain) -> PolicyInfo:
             sparse.update(weights if isinstance(weights, dict) else
                           {i: v for i, v in enumerate(weights.tolist()) if v})
             qf.weights = sparse
-        space.added = set(int(k) for k in sub.get("states_added", []))
+        space.unseen = set(int(k) for k in sub.get("states_unseen", []))
     return PolicyInfo(meta["domain"], meta["spec_hash"], meta.get("control", "flexible"),
                       meta.get("seed"), meta.get("episodes"), meta)
 

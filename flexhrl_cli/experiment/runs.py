@@ -78,7 +78,7 @@ def summary_dict(report: TrainReport) -> dict:
         "state_actions": {"initial": report.initial_state_actions,
                           "final": learner.state_action_size(),
                           "unseen_states": learner.unseen_states(),
-                          "per_subtask": {t.name: {"states": s.size, "added": len(s.added),
+                          "per_subtask": {t.name: {"states": s.size, "unseen": len(s.unseen),
                                                    "actions": len(t.actions)}
                                           for t, s in zip(learner.tasks, learner.spaces)}},
         "evaluation": report.evaluation.as_dict() if report.evaluation else None,

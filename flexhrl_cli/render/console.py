@@ -15,7 +15,7 @@ err = Console(stderr=True, highlight=False)
 
 def error_line(text: str) -> None:
     """The one line a user-facing error prints (no markup interpretation of the message)."""
-    err.print(f"[bold red]error:[/] {escape(text)}")
+    err.print(f"[bold red]error:[/] {escape(text)}", soft_wrap=True)
 
 
 def escape(text: str) -> str:

@@ -11,15 +11,17 @@ import itertools
 import json
 import re
 from pathlib import Path
-from typing import Any
+from typing import Any, Sequence
 
-from ..errors import FlexHRLError, SpecError
+import yaml
+
+from ..errors import FlexHRLError, SpecError, UsageError
 from .conditions import TRUE, Condition, Literal, Lookup, VarRef, parse_condition
 from .model import (Action, ChooseEffect, CopyEffect, Domain, Effect, Event, Learning, MoveEffect,
                     QSpec, RewardRule, Rewards, SetEffect, Subtask, TransitionRule, UniformEffect,
                     Variable)
 from .reader import Reader, suggest
-from .yamlsource import KeyPath, load_yaml
+from .yamlsource import KeyPath, SpecLoader, load_yaml
 
 FORMAT_VERSION = 1
 TOP_KEYS = ("format", "name", "description", "discount", "grammar", "root", "variables", "maps",
@@ -31,11 +33,51 @@ DEFAULT_GRAMMAR_LIMIT = 1_000_000
 _NAME = re.compile(r"^[A-Za-z_][A-Za-z0-9_\-]*$")
 
 
-def load_domain(path: str | Path, *, grammar_limit: int = DEFAULT_GRAMMAR_LIMIT) -> Domain:
-    """Read, validate and type a domain file (and its grammar, if it names one)."""
+def load_domain(path: str | Path, *, grammar_limit: int = DEFAULT_GRAMMAR_LIMIT,
+                overrides: Sequence[str] = ()) -> Domain:
+    """Read, validate and type a domain file (and its grammar, if it names one).
+
+    ``overrides`` are ``key.path=value`` strings (the CLI's ``--set``) applied to the YAML data
+    before validation, e.g. ``events.0.probability=0``; the spec hash covers them.
+    """
     path = Path(path)
     data, source = load_yaml(path)
+    for override in overrides:
+        apply_override(data, override)
     return _Builder(path, data, Reader(source), grammar_limit).build()
+
+
+def apply_override(data: Any, override: str) -> None:
+    """Set one ``key.path=value`` in raw YAML data (value read as YAML: numbers, lists, ...)."""
+    where = f"--set {override}"
+    key, sep, text = override.partition("=")
+    parts = [p for p in key.strip().split(".") if p]
+    if not sep or not parts:
+        raise UsageError("expected KEY.PATH=VALUE", where=where, found=override,
+                         expected="e.g. learning.episodes=500 or events.0.probability=0")
+    try:
+        value = yaml.load(text, Loader=SpecLoader)  # noqa: S506 - a SafeLoader subclass
+    except yaml.YAMLError:
+        raise UsageError("value is not valid YAML", where=where, found=text) from None
+    node = data
+    for depth, part in enumerate(parts):
+        last = depth == len(parts) - 1
+        if isinstance(node, list):
+            if not part.isdigit() or int(part) >= len(node):
+                raise UsageError("no such list item", where=where, found=part,
+                                 expected=f"an index below {len(node)} at {'.'.join(parts[:depth]) or 'top'}")
+            if last:
+                node[int(part)] = value
+            node = node[int(part)]
+        elif isinstance(node, dict):
+            if last:
+                node[part] = value
+            elif part not in node or node[part] is None:
+                node[part] = {}
+            node = node[part]
+        else:
+            raise UsageError("cannot descend into a plain value", where=where, found=part,
+                             expected=f"a mapping or list at {'.'.join(parts[:depth])}")
 
 
 class _Builder:

@@ -1,0 +1,152 @@
+"""The CLI through typer's CliRunner, with tiny budgets."""
+
+from __future__ import annotations
+
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+from typer.testing import CliRunner
+
+from flexhrl_cli import __version__
+from flexhrl_cli.cli.main import app
+
+runner = CliRunner()
+
+
+def invoke(*args: str):
+    return runner.invoke(app, [str(a) for a in args], env={"COLUMNS": "200"})
+
+
+def one_error_line(result) -> str:
+    """A failing command prints exactly one line and exits 2, never a traceback."""
+    assert result.exit_code == 2, result.output
+    text = result.output.strip()
+    assert "Traceback" not in text
+    assert len(text.splitlines()) == 1, text
+    return text
+
+
+def test_help_and_version() -> None:
+    assert invoke("--help").exit_code == 0
+    result = invoke("--version")
+    assert result.exit_code == 0 and __version__ in result.output
+    for command in ("validate", "info", "states", "train", "simulate"):
+        assert invoke(command, "--help").exit_code == 0
+
+
+def test_startup_imports_nothing_heavy() -> None:
+    code = ("import sys; from typer.testing import CliRunner; from flexhrl_cli.cli.main import app;"
+            "CliRunner().invoke(app, ['--help']); CliRunner().invoke(app, ['--version']);"
+            "print(sorted(m for m in ('pgmpy', 'pandas', 'scipy', 'matplotlib', 'ray')"
+            " if m in sys.modules))")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert out.stdout.strip() == "[]"
+
+
+def test_info_shows_table_one(taxi_path: Path) -> None:
+    result = invoke("info", taxi_path)
+    assert result.exit_code == 0, result.output
+    text = result.output
+    for figure in ("= 2,250", "= 1,250", "= 6,250", "50 × 4 = 200", "5 × 4 × 4 = 80", "10,710",
+                   "6,000,000"):
+        assert figure in text
+    assert text.count("50 × 4 = 200") == 4
+    assert text.count("5 × 4 × 4 = 80") == 2
+
+
+def test_validate_and_states(taxi_path: Path) -> None:
+    result = invoke("validate", taxi_path)
+    assert result.exit_code == 0 and "is valid" in result.output
+    result = invoke("states", taxi_path)
+    assert result.exit_code == 0
+    for name, count in (("root", "114"), ("get", "250"), ("put", "1,000"), ("where", "9")):
+        assert any(name in line and count in line for line in result.output.splitlines())
+    result = invoke("states", taxi_path, "--subtask", "where")
+    assert "destination(unrequested) ∧ confScore(none)" in result.output
+    one_error_line(invoke("states", taxi_path, "--subtask", "nowhere"))
+
+
+def test_train_then_simulate(taxi_path: Path, tmp_path: Path) -> None:
+    out = tmp_path / "run"
+    result = invoke("train", taxi_path, "--episodes", "60", "--evaluate", "5", "--quiet",
+                    "--out", out, "--seed", "3")
+    assert result.exit_code == 0, result.output
+    assert {p.name for p in out.iterdir()} == {"policy.npz", "curve.csv", "summary.json"}
+    lines = (out / "curve.csv").read_text().splitlines()
+    assert lines[0].startswith("episode,reward,steps,success") and len(lines) == 61
+    result = invoke("simulate", taxi_path, "--policy", out / "policy.npz", "--dialogues", "3")
+    assert result.exit_code == 0, result.output
+    assert "push root" in result.output and "success rate" in result.output
+    result = invoke("simulate", taxi_path, "--policy", out / "policy.npz", "--dialogues", "3",
+                    "--summary-only")
+    assert "push root" not in result.output and "success rate" in result.output
+
+
+def test_simulate_without_policy_says_what_it_runs(small_taxi: Path) -> None:
+    result = invoke("simulate", small_taxi, "--dialogues", "2", "--summary-only")
+    assert result.exit_code == 0, result.output
+    assert "no --policy given" in result.output and "training" in result.output
+
+
+def test_same_seed_same_files(taxi_path: Path, tmp_path: Path) -> None:
+    for name in ("a", "b"):
+        invoke("train", taxi_path, "--episodes", "40", "--evaluate", "3", "--quiet", "--out",
+               tmp_path / name, "--seed", "5")
+    assert (tmp_path / "a" / "curve.csv").read_bytes() == (tmp_path / "b" / "curve.csv").read_bytes()
+    with np.load(tmp_path / "a" / "policy.npz") as a, np.load(tmp_path / "b" / "policy.npz") as b:
+        assert a.files == b.files
+        for key in a.files:
+            assert np.array_equal(a[key], b[key])
+
+
+# -- bad input ---------------------------------------------------------------------------------
+def test_missing_and_broken_domain(tmp_path: Path) -> None:
+    text = one_error_line(invoke("info", tmp_path / "nope.yaml"))
+    assert "nope.yaml" in text and "not found" in text
+    broken = tmp_path / "broken.yaml"
+    broken.write_text("name: x\nsubtasks: [a, b\n")
+    text = one_error_line(invoke("validate", broken))
+    assert "broken.yaml:" in text and "does not parse" in text
+
+
+def test_bad_options(taxi_path: Path) -> None:
+    result = invoke("train", taxi_path, "--control", "sideways")
+    assert result.exit_code == 2
+    result = invoke("train", taxi_path, "--episodes", "0")
+    assert result.exit_code == 2
+
+
+def test_corrupt_and_foreign_policy(taxi_path: Path, small_taxi: Path, tmp_path: Path) -> None:
+    junk = tmp_path / "junk.npz"
+    junk.write_bytes(b"this is not a zip file")
+    text = one_error_line(invoke("simulate", taxi_path, "--policy", junk))
+    assert "junk.npz" in text and "not a readable policy file" in text
+    text = one_error_line(invoke("simulate", taxi_path, "--policy", tmp_path / "missing.npz"))
+    assert "not found" in text
+    out = tmp_path / "small"
+    invoke("train", small_taxi, "--episodes", "5", "--evaluate", "0", "--quiet", "--out", out)
+    text = one_error_line(invoke("simulate", taxi_path, "--policy", out / "policy.npz"))
+    assert "another version of domain" in text
+
+
+def test_failed_write_keeps_the_earlier_policy(taxi_path: Path, tmp_path: Path,
+                                               monkeypatch: pytest.MonkeyPatch) -> None:
+    out = tmp_path / "run"
+    invoke("train", taxi_path, "--episodes", "10", "--evaluate", "0", "--quiet", "--out", out)
+    before = (out / "policy.npz").read_bytes()
+
+    def half_write(handle, **arrays):
+        handle.write(b"PK\x03\x04 half a file")
+        raise OSError(28, "No space left on device")
+
+    monkeypatch.setattr(np, "savez_compressed", half_write)
+    result = invoke("train", taxi_path, "--episodes", "10", "--evaluate", "0", "--quiet",
+                    "--out", out, "--seed", "9")
+    text = one_error_line(result)
+    assert "No space left" in text and "policy.npz" in text
+    assert (out / "policy.npz").read_bytes() == before
+    assert sorted(os.listdir(out)) == ["curve.csv", "policy.npz", "summary.json"]
