@@ -1,0 +1,244 @@
+#!/usr/bin/env python
+"""Primitive steps per second: flexhrl's taxi training vs Gymnasium's Taxi under tabular Q-learning.
+
+A benchmark, not a test: it prints figures and asserts nothing about time.
+
+    pip install -e ".[bench]"
+    python bench/taxi_speed.py [--episodes 4000] [--gym-steps 600000] [--repeats 3] [--seed 0]
+    python bench/taxi_speed.py --json        # only the JSON line
+
+The two sides do different work (see bench/README.md): flexhrl runs the *interactive* taxi
+(7 observed variables, a hierarchy of 9 subtasks with linear/tabular Q, a simulated passenger),
+Gymnasium runs Dietterich's flat 500-state taxi.  The ratio says how expensive one flexhrl
+primitive step is next to the cheapest tabular loop one can write in Python; it is not a
+comparison of learning quality.
+"""
+
+from __future__ import annotations
+
+import argparse
+import datetime as _dt
+import json
+import os
+import platform
+import statistics
+import sys
+import time
+from pathlib import Path
+
+REPO_ROOT = Path(__file__).resolve().parent.parent
+TAXI_YAML = REPO_ROOT / "domains" / "taxi.yaml"
+
+
+def parse_args(argv: list[str] | None = None) -> argparse.Namespace:
+    p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0],
+                                formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument("--episodes", type=int, default=4000,
+                   help="flexhrl training episodes per run (default: 4000)")
+    p.add_argument("--gym-steps", type=int, default=150_000,
+                   help="primitive steps of the Gymnasium Q-learning loop per run; the episode "
+                        "in progress is finished, so a run may take a few more (default: 150000, a few seconds: Gymnasium's Taxi does ~15-20k steps/s on a 2-core VM)")
+    p.add_argument("--repeats", type=int, default=3,
+                   help="runs of each implementation; the best and the median are reported "
+                        "(default: 3)")
+    p.add_argument("--seed", type=int, default=0, help="seed of every run (default: 0)")
+    p.add_argument("--gym-alpha", type=float, default=0.1, help="Gymnasium loop α (default: 0.1)")
+    p.add_argument("--gym-gamma", type=float, default=0.99, help="Gymnasium loop γ (default: 0.99)")
+    p.add_argument("--gym-epsilon", type=float, default=0.1,
+                   help="Gymnasium loop ε, constant (default: 0.1)")
+    p.add_argument("--controls", default="strict,flexible",
+                   help="comma-separated flexhrl controls to run (default: strict,flexible)")
+    p.add_argument("--domain", type=Path, default=TAXI_YAML,
+                   help=f"flexhrl domain file (default: {TAXI_YAML.relative_to(REPO_ROOT)})")
+    p.add_argument("--json", action="store_true", help="print only the JSON line")
+    args = p.parse_args(argv)
+    if args.episodes < 1 or args.gym_steps < 1 or args.repeats < 1:
+        p.error("--episodes, --gym-steps and --repeats must be positive")
+    return args
+
+
+# -- the two implementations ----------------------------------------------------------------------
+def make_gym_env(gymnasium):
+    """Taxi-v4, or Taxi-v3 on a Gymnasium that does not have v4; returns (env, id, note)."""
+    try:
+        return gymnasium.make("Taxi-v4"), "Taxi-v4", None
+    except gymnasium.error.Error as exc:  # NameNotFound / VersionNotFound / DeprecatedEnv
+        env = gymnasium.make("Taxi-v3")
+        return env, "Taxi-v3", f"Taxi-v4 is not available in this Gymnasium ({exc}); used Taxi-v3"
+
+
+def run_gym(env, np, steps: int, seed: int, alpha: float, gamma: float, eps: float) -> dict:
+    """The textbook tabular Q-learning loop; times the loop only (not env creation)."""
+    n_s, n_a = env.observation_space.n, env.action_space.n
+    Q = np.zeros((n_s, n_a))
+    rng = np.random.default_rng(seed)
+    env.action_space.seed(seed)
+    total, episodes = 0, 0
+    s, _ = env.reset(seed=seed)
+    start = time.perf_counter()
+    while total < steps:
+        if episodes:
+            s, _ = env.reset()
+        episodes += 1
+        while True:
+            if rng.random() < eps:
+                a = env.action_space.sample()
+            else:
+                a = int(np.argmax(Q[s]))
+            s2, r, terminated, truncated, _ = env.step(a)
+            Q[s, a] += alpha * (r + gamma * np.max(Q[s2]) * (not terminated) - Q[s, a])
+            s = s2
+            total += 1
+            if terminated or truncated:
+                break
+    seconds = time.perf_counter() - start
+    return {"steps": total, "seconds": seconds, "episodes": episodes}
+
+
+def run_flexhrl(domain, control: str, episodes: int, seed: int) -> dict:
+    from flexhrl_cli.experiment.train import TrainConfig, train
+
+    wall = time.perf_counter()
+    result = train(domain, TrainConfig(control=control, episodes=episodes, seed=seed))
+    wall = time.perf_counter() - wall
+    return {"steps": result.primitive_steps, "seconds": result.seconds,
+            "episodes": len(result.curve), "setup_seconds": wall - result.seconds,
+            "success_last_100": sum(r.success for r in result.curve[-100:])
+            / max(1, len(result.curve[-100:]))}
+
+
+# -- reporting ------------------------------------------------------------------------------------
+def summarise(runs: list[dict]) -> dict:
+    rates = [r["steps"] / r["seconds"] for r in runs]
+    best = max(range(len(runs)), key=lambda i: rates[i])
+    return {"steps": runs[best]["steps"], "seconds_best": runs[best]["seconds"],
+            "seconds_median": statistics.median(r["seconds"] for r in runs),
+            "steps_per_s_best": rates[best], "steps_per_s_median": statistics.median(rates),
+            "runs": [{k: (round(v, 6) if isinstance(v, float) else v) for k, v in r.items()}
+                     for r in runs]}
+
+
+def machine() -> dict:
+    return {"platform": platform.platform(), "machine": platform.machine(),
+            "processor": platform.processor() or None,
+            "python": f"{platform.python_implementation()} {platform.python_version()}",
+            "cpus": os.cpu_count(),
+            "cpus_usable": len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity")
+            else None}
+
+
+def print_table(rows: list[dict], meta: dict) -> None:
+    headers = ["implementation", "control", "steps", "s best", "s median",
+               "steps/s best", "steps/s median", "ratio best", "ratio median"]
+    body = [[r["implementation"], r["control"], f"{r['steps']:,}", f"{r['seconds_best']:.3f}",
+             f"{r['seconds_median']:.3f}", f"{r['steps_per_s_best']:,.0f}",
+             f"{r['steps_per_s_median']:,.0f}", f"{r['ratio_best']:.3f}",
+             f"{r['ratio_median']:.3f}"] for r in rows]
+    title = (f"taxi: primitive steps per second, best and median of {meta['repeats']} "
+             f"(ratio = steps/s ÷ Gymnasium loop steps/s)")
+    try:
+        from rich.console import Console
+        from rich.table import Table
+    except ImportError:
+        widths = [max(len(h), *(len(b[i]) for b in body)) for i, h in enumerate(headers)]
+        print(title)
+        print("  ".join(h.ljust(w) if i < 2 else h.rjust(w)
+                        for i, (h, w) in enumerate(zip(headers, widths))))
+        print("  ".join("-" * w for w in widths))
+        for b in body:
+            print("  ".join(c.ljust(w) if i < 2 else c.rjust(w)
+                            for i, (c, w) in enumerate(zip(b, widths))))
+    else:
+        table = Table(title=title)
+        for i, h in enumerate(headers):
+            table.add_column(h, justify="left" if i < 2 else "right", no_wrap=True)
+        for b in body:
+            table.add_row(*b)
+        console = Console()
+        console.width = max(console.width, 140)  # rich assumes 80 columns when piped
+        console.print(table)
+    m = meta["machine"]
+    print(f"machine: {m['platform']} ({m['machine']}), {m['python']}, "
+          f"{m['cpus']} CPUs ({m['cpus_usable']} usable)")
+    v = meta["versions"]
+    print(f"versions: flexhrl {v['flexhrl']}, numpy {v['numpy']}, gymnasium {v['gymnasium']} "
+          f"({meta['gym_env']})")
+    print(f"flexhrl: {meta['episodes']} episodes of {meta['domain']}, seed {meta['seed']}; "
+          f"setup (build + learner) not timed: "
+          + ", ".join(f"{r['control']} {r['setup_seconds']:.3f}s" for r in rows
+                      if r["implementation"] == "flexhrl"))
+    print(f"gymnasium: ≥{meta['gym_steps']:,} steps, α={meta['gym_alpha']}, "
+          f"γ={meta['gym_gamma']}, ε={meta['gym_epsilon']}, seed {meta['seed']}")
+
+
+def main(argv: list[str] | None = None) -> int:
+    args = parse_args(argv)
+    try:
+        import gymnasium
+    except ImportError:
+        print('bench/taxi_speed.py: gymnasium is not installed; run `pip install -e ".[bench]"` '
+              '(or `pip install "gymnasium>=1.0"`)', file=sys.stderr)
+        return 2
+    import numpy as np
+
+    import flexhrl_cli
+    from flexhrl_cli.spec import load_domain
+
+    controls = [c.strip() for c in args.controls.split(",") if c.strip()]
+    say = (lambda *a: None) if args.json else (lambda *a: print(*a, file=sys.stderr, flush=True))
+
+    t = time.perf_counter()
+    domain = load_domain(args.domain)
+    load_seconds = time.perf_counter() - t
+    env, gym_id, note = make_gym_env(gymnasium)
+    if note:
+        print(note, file=sys.stderr)
+
+    flex_runs: dict[str, list[dict]] = {c: [] for c in controls}
+    gym_runs: list[dict] = []
+    # Interleave the implementations so drifts of the machine (thermal, neighbours) hit them alike.
+    for rep in range(args.repeats):
+        for c in controls:
+            say(f"[{rep + 1}/{args.repeats}] flexhrl {c}: {args.episodes} episodes ...")
+            flex_runs[c].append(run_flexhrl(domain, c, args.episodes, args.seed))
+        say(f"[{rep + 1}/{args.repeats}] gymnasium {gym_id}: {args.gym_steps:,} steps ...")
+        gym_runs.append(run_gym(env, np, args.gym_steps, args.seed, args.gym_alpha,
+                                args.gym_gamma, args.gym_epsilon))
+    env.close()
+
+    gym = summarise(gym_runs)
+    rows = []
+    for impl, control, runs in ([("flexhrl", c, flex_runs[c]) for c in controls]
+                                + [(f"gymnasium {gym_id}", "flat tabular Q", gym_runs)]):
+        s = summarise(runs)
+        s.update(implementation=impl, control=control,
+                 ratio_best=s["steps_per_s_best"] / gym["steps_per_s_best"],
+                 ratio_median=s["steps_per_s_median"] / gym["steps_per_s_median"])
+        if impl == "flexhrl":
+            s["setup_seconds"] = statistics.median(r["setup_seconds"] for r in runs)
+        rows.append(s)
+
+    try:
+        domain_name = str(Path(args.domain).resolve().relative_to(REPO_ROOT))
+    except ValueError:
+        domain_name = str(args.domain)
+    meta = {"date": _dt.datetime.now().astimezone().isoformat(timespec="seconds"),
+            "machine": machine(),
+            "versions": {"flexhrl": getattr(flexhrl_cli, "__version__", "?"),
+                         "numpy": np.__version__, "gymnasium": gymnasium.__version__},
+            "gym_env": gym_id, "gym_note": note, "domain": domain_name,
+            "domain_load_seconds": round(load_seconds, 6), "episodes": args.episodes,
+            "gym_steps": args.gym_steps, "gym_alpha": args.gym_alpha,
+            "gym_gamma": args.gym_gamma, "gym_epsilon": args.gym_epsilon,
+            "repeats": args.repeats, "seed": args.seed}
+    if not args.json:
+        print_table(rows, meta)
+    out = dict(meta)
+    out["results"] = [{k: (round(v, 6) if isinstance(v, float) else v) for k, v in r.items()}
+                      for r in rows]
+    print(json.dumps(out, ensure_ascii=False, separators=(",", ":")))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
