@@ -149,7 +149,7 @@ class _Builder:
         r = self.r
         if isinstance(spec, list):
             spec = {"values": spec}
-        spec = r.mapping(spec, path, allowed=("values", "grid", "hidden"),
+        spec = r.mapping(spec, path, allowed=("values", "grid", "hidden", "default"),
                          what="a list of values or a mapping with 'values' or 'grid'")
         hidden = spec.get("hidden", False)
         if not isinstance(hidden, bool):
@@ -163,7 +163,8 @@ class _Builder:
             width = r.integer(grid["width"], path + ("grid", "width"), low=1)
             height = r.integer(grid["height"], path + ("grid", "height"), low=1)
             values = tuple(f"{x},{y}" for x in range(width) for y in range(height))
-            return Variable(name, values, hidden, (width, height))
+            return Variable(name, values, hidden, (width, height),
+                            self._default(spec, values, path))
         items = r.sequence(spec["values"], path + ("values",))
         values = tuple(r.value(v, path + ("values", i)) for i, v in enumerate(items))
         if not values:
@@ -173,7 +174,16 @@ class _Builder:
             dup = next(v for v in values if values.count(v) > 1)
             raise r.fail(path + ("values",), "duplicate value", found=dup,
                          expected="each value once")
-        return Variable(name, values, hidden)
+        return Variable(name, values, hidden, None, self._default(spec, values, path))
+
+    def _default(self, spec: dict, values: tuple[str, ...], path: KeyPath) -> str | None:
+        if "default" not in spec:
+            return None
+        value = self.r.value(spec["default"], path + ("default",))
+        if value not in values:
+            raise self.r.fail(path + ("default",), "default is not one of the values",
+                              found=value, expected=suggest(value, list(values)))
+        return value
 
     def _maps(self, raw: Any) -> dict[str, dict[str, str]]:
         r = self.r
@@ -391,7 +401,16 @@ class _Builder:
         terminal = self._optional_condition(spec.get("terminal"), path + ("terminal",))
         if goal is None and terminal is None and name != self.top.get("root", name):
             pass  # a subtask without an end runs until interrupted or the episode ends
-        initial = spec.get("initial_states")
+        initial, select = spec.get("initial_states"), ()
+        if isinstance(initial, dict):
+            ipath = path + ("initial_states",)
+            table = r.mapping(initial, ipath, allowed=("symbol", "select"), required=("symbol",))
+            chosen = r.mapping(table.get("select"), ipath + ("select",),
+                               what="a mapping variable: value")
+            select = tuple((self._var(k, ipath + ("select", k)).name,
+                            self._val(self.variables[k], v, ipath + ("select", k)))
+                           for k, v in chosen.items())
+            initial = table["symbol"]
         if initial is not None:
             initial = r.name(initial, path + ("initial_states",), what="a grammar symbol like $root")
             if "grammar" not in self.top:
@@ -404,7 +423,8 @@ class _Builder:
             if "precondition" in spec else TRUE,
             goal=goal, terminal=terminal,
             rewards=self._rewards(spec.get("rewards"), path + ("rewards",), known),
-            initial_symbol=initial, family=base if name != base else None,
+            initial_symbol=initial, initial_select=select,
+            family=base if name != base else None,
         )
 
     def _resolve(self, raw: Any, path: KeyPath, families: dict[str, list[str]],
@@ -585,12 +605,18 @@ class _Builder:
                                   found=sub.initial_symbol,
                                   expected=suggest(symbol, list(grammar.symbols)))
             partial = expand_symbol(grammar, symbol, variables=values, limit=self.grammar_limit)
+            partial = [a for a in partial
+                       if all(a.get(var) == value for var, value in sub.initial_select)]
             out.append((sub.name, self._complete(sub, partial, path)))
         return gpath, tuple(out)
 
     def _complete(self, sub: Subtask, partial: list[dict[str, str]], path: KeyPath):
-        """Full states over the subtask's variables; unmentioned variables take every value."""
-        sizes = {v: len(self.variables[v].values) for v in sub.variables}
+        """Full states over the subtask's variables.
+
+        A variable a rule does not mention takes its declared ``default``, or every value.
+        """
+        sizes = {v: 1 if self.variables[v].default is not None else
+                 len(self.variables[v].values) for v in sub.variables}
         count = 0
         for assignment in partial:
             n = 1
@@ -603,8 +629,9 @@ class _Builder:
                               expected=f"at most {self.grammar_limit:,} (raise --grammar-limit)")
         states: dict[tuple[str, ...], None] = {}
         for assignment in partial:
-            choices = [(assignment[v],) if v in assignment else self.variables[v].values
-                       for v in sub.variables]
+            choices = [(assignment[v],) if v in assignment else
+                       (self.variables[v].default,) if self.variables[v].default is not None
+                       else self.variables[v].values for v in sub.variables]
             for combo in itertools.product(*choices):
                 states[combo] = None
         return tuple(states)

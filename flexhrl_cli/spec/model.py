@@ -20,6 +20,7 @@ class Variable:
     values: tuple[str, ...]
     hidden: bool = False  # known to the simulated world only, never part of a subtask's state
     grid: tuple[int, int] | None = None  # (width, height) for grid variables whose values are "x,y"
+    default: str | None = None  # the value a grammar expansion gives it when it is not mentioned
 
     def index(self, value: str) -> int:
         return self.values.index(value)
@@ -129,6 +130,7 @@ class Subtask:
     terminal: Condition | None = None
     rewards: Rewards = field(default_factory=Rewards)
     initial_symbol: str | None = None
+    initial_select: tuple[tuple[str, str], ...] = ()  # keep expansions with these values only
     family: str | None = None  # "nav" for nav(R)
 
 

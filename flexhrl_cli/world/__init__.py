@@ -1,0 +1,1 @@
+"""The simulated world: compiled effects of declared domains, the user simulator and G."""
