@@ -17,20 +17,23 @@ import yaml
 
 from ..errors import FlexHRLError, SpecError, UsageError
 from .conditions import TRUE, Condition, Literal, Lookup, VarRef, parse_condition
-from .model import (Action, ChooseEffect, CopyEffect, Domain, Effect, Event, Learning, MoveEffect,
+from .model import (Action, BetaEffect, ChooseEffect, CopyEffect, Domain, Effect, Event, Learning, MoveEffect,
                     QSpec, RewardRule, Rewards, SetEffect, Subtask, TransitionRule, UniformEffect,
                     Variable)
 from .reader import Reader, suggest
 from .yamlsource import KeyPath, SpecLoader, load_yaml
 
 FORMAT_VERSION = 1
-TOP_KEYS = ("format", "name", "description", "discount", "grammar", "root", "variables", "maps",
+TOP_KEYS = ("format", "name", "description", "discount", "grammar", "root", "focus_variable",
+            "unresponsive", "variables", "maps",
             "start", "success", "episode", "learning", "actions", "subtasks", "events",
             "transitions")
-EFFECT_KINDS = ("set", "copy", "choose", "uniform", "move")
+EFFECT_KINDS = ("set", "copy", "choose", "uniform", "move", "beta")
 DIRECTIONS = ("north", "south", "east", "west")
 DEFAULT_GRAMMAR_LIMIT = 1_000_000
 _NAME = re.compile(r"^[A-Za-z_][A-Za-z0-9_\-]*$")
+# actions and subtasks may be named as speech acts with parameters: Feedback(IncorrectAnswer)
+_ACT_NAME = re.compile(r"^[A-Za-z_][A-Za-z0-9_\-+=(),.]*$")
 
 
 def load_domain(path: str | Path, *, grammar_limit: int = DEFAULT_GRAMMAR_LIMIT,
@@ -84,6 +87,8 @@ class _Builder:
     def __init__(self, path: Path, data: Any, reader: Reader, grammar_limit: int) -> None:
         self.path = path
         self.r = reader
+        if isinstance(data, dict):  # "x-..." keys hold YAML anchors for reuse, as in Compose files
+            data = {k: v for k, v in data.items() if not (isinstance(k, str) and k.startswith("x-"))}
         self.top = reader.mapping(data, (), allowed=TOP_KEYS, required=("name", "subtasks"),
                                   what="a domain mapping")
         self.grammar_limit = grammar_limit
@@ -121,9 +126,31 @@ class _Builder:
             max_steps=max_steps,
             learning=learning,
             grammar_path=str(grammar_path) if grammar_path else None,
+            focus_variable=self._focus_variable(subtasks),
+            **self._unresponsive(),
             initial_states=initial,
         )
         return domain
+
+    def _unresponsive(self) -> dict:
+        spec = self.r.mapping(self.top.get("unresponsive"), ("unresponsive",),
+                              allowed=("when", "user"), required=() if
+                              self.top.get("unresponsive") is None else ("when",))
+        if not spec:
+            return {}
+        return {"unresponsive": self._condition(spec["when"], ("unresponsive", "when")),
+                "unresponsive_user": self.r.text(spec.get("user"), ("unresponsive", "user"))}
+
+    def _focus_variable(self, subtasks) -> str | None:
+        raw = self.top.get("focus_variable")
+        if raw is None:
+            return None
+        var = self._var(raw, ("focus_variable",))
+        names = {s.name for s in subtasks}
+        if not names & set(var.values):
+            raise self.r.fail(("focus_variable",), "none of the variable's values names a "
+                              "subtask", found=var.name, expected=", ".join(sorted(names)))
+        return var.name
 
     def _hash(self, grammar_path: Path | None) -> str:
         digest = hashlib.sha256(json.dumps(self.top, sort_keys=True, default=str).encode())
@@ -238,7 +265,7 @@ class _Builder:
         if not body:
             raise r.fail(path + (kind,), f"'{kind}' needs at least one variable")
         kpath = path + (kind,)
-        if kind in ("copy", "choose", "move") and len(body) != 1:
+        if kind in ("copy", "choose", "move", "beta") and len(body) != 1:
             raise r.fail(kpath, f"'{kind}' takes exactly one variable", found=len(body))
         if kind not in ("copy", "move"):
             for key in ("p", "otherwise", "among"):
@@ -256,6 +283,8 @@ class _Builder:
         if kind == "choose":
             return ChooseEffect(var.name, self._distribution(var, value, kpath + (target,)),
                                 **common)
+        if kind == "beta":
+            return self._beta(var, value, kpath + (target,), common)
         p = r.number(spec.get("p", 1.0), path + ("p",), low=0.0, high=1.0)
         otherwise = spec.get("otherwise", "other" if kind == "copy" else "neighbour")
         wanted = "other" if kind == "copy" else "neighbour"
@@ -276,6 +305,23 @@ class _Builder:
             among = tuple(self._val(var, v, path + ("among", i))
                           for i, v in enumerate(r.sequence(spec["among"], path + ("among",))))
         return CopyEffect(var.name, source, p, among, **common)
+
+    def _beta(self, var: Variable, raw: Any, path: KeyPath, common: dict) -> BetaEffect:
+        params = self.r.sequence(raw, path, what="[alpha, beta]")
+        if len(params) != 2 or not all(isinstance(p, int) and not isinstance(p, bool) and p >= 1
+                                       for p in params):
+            raise self.r.fail(path, "beta takes two whole numbers", found=raw,
+                              expected="[alpha, beta] such as [6, 2]")
+        numeric = []
+        for value in var.values:
+            try:
+                numeric.append(float(value))
+            except ValueError:
+                continue
+        if not numeric or any(not 0.0 < x <= 1.0 for x in numeric) or numeric != sorted(numeric):
+            raise self.r.fail(path, "beta needs a variable with increasing numeric values in "
+                              "(0, 1]", found=var.name, expected="values like 0.1, 0.2, ..., 1.0")
+        return BetaEffect(var.name, params[0], params[1], **common)
 
     def _source(self, raw: Any, path: KeyPath) -> VarRef | Lookup:
         text = self.r.name(raw, path, what="a variable or map[variable] to copy from")
@@ -311,8 +357,11 @@ class _Builder:
         r = self.r
         table = r.mapping(raw, ("actions",), what="a mapping of action names")
         out: dict[str, Action] = {}
+        self.action_families: dict[str, list[str]] = {}
         for base, spec in table.items():
             for name, member, path in self._members(base, spec, ("actions", base)):
+                if name != base:
+                    self.action_families.setdefault(base, []).append(name)
                 spec_m = r.mapping(member, path, allowed=("say", "precondition", "effects"),
                                    what="an action mapping")
                 if name in out or name in self.variables:
@@ -327,8 +376,11 @@ class _Builder:
         return out
 
     def _members(self, base: str, spec: Any, path: KeyPath):
-        """Expand a parameterised family (``parameters: {L: [R, G]}``) into its members."""
-        self._check_name(base, path)
+        """Expand a parameterised family (``parameters: {L: [R, G]}``) into its members.
+
+        Members are named ``base(v1,v2)``, or ``Act(X,v1)`` when the base already ends in ``)``.
+        """
+        self._check_name(base, path, act=True)
         if not isinstance(spec, dict) or "parameters" not in spec:
             yield base, spec, path
             return
@@ -344,10 +396,17 @@ class _Builder:
         choices = [[self.r.value(v, path + ("parameters", n, i))
                     for i, v in enumerate(self.r.sequence(params[n], path + ("parameters", n)))]
                    for n in names]
+        for n, options in zip(names, choices):
+            if not options:
+                raise self.r.fail(path + ("parameters", n), "a parameter needs at least one value")
         body = {k: v for k, v in spec.items() if k != "parameters"}
         for combo in itertools.product(*choices):
             binding = dict(zip(names, combo))
-            yield f"{base}({','.join(combo)})", _substitute(body, binding), path
+            if not combo:
+                continue
+            member = (f"{base[:-1]},{','.join(combo)})" if base.endswith(")")
+                      else f"{base}({','.join(combo)})")
+            yield member, _substitute(body, binding), path
 
     # -- subtasks -----------------------------------------------------------------------------
     def _subtasks(self, raw: Any, actions: dict[str, Action]) -> tuple[Subtask, ...]:
@@ -364,9 +423,10 @@ class _Builder:
                 if name in actions or name in self.variables or name in (m[0] for m in raw_members):
                     raise r.fail(path, "duplicate name", found=name, expected="a unique name")
                 raw_members.append((name, base, member, path))
-        families = {}
+        families = {k: list(v) for k, v in self.action_families.items()}
         for name, base, _, _ in raw_members:
-            families.setdefault(base, []).append(name)
+            if name != base:
+                families.setdefault(base, []).append(name)
         known = list(actions) + [m[0] for m in raw_members]
         subtasks = [self._subtask(name, base, spec, path, actions, families, known)
                     for name, base, spec, path in raw_members]
@@ -433,6 +493,9 @@ class _Builder:
         match = re.fullmatch(r"(.+)\(\*\)", text)
         if match and match.group(1) in families:
             return list(families[match.group(1)])
+        if match:
+            raise self.r.fail(path, "unknown family", found=text, expected=suggest(
+                match.group(1), list(families)) if families else "a parameterised action or subtask")
         if text in known:
             return [text]
         members = [k for k in known if k.startswith(text + "(")]
@@ -636,10 +699,12 @@ class _Builder:
                 states[combo] = None
         return tuple(states)
 
-    def _check_name(self, name: Any, path: KeyPath) -> None:
-        if not isinstance(name, str) or not _NAME.match(name):
-            raise self.r.fail(path, "invalid name", found=name,
-                              expected="letters, digits, '_' or '-', starting with a letter")
+    def _check_name(self, name: Any, path: KeyPath, *, act: bool = False) -> None:
+        pattern = _ACT_NAME if act else _NAME
+        if not isinstance(name, str) or not pattern.match(name) or name.endswith("(*)"):
+            raise self.r.fail(path, "invalid name", found=name, expected=(
+                "letters, digits and _ - + = ( ) , . starting with a letter" if act else
+                "letters, digits, '_' or '-', starting with a letter"))
 
 
 def _substitute(value: Any, binding: dict[str, str]) -> Any:

@@ -77,7 +77,18 @@ class MoveEffect:
     user: str | None = None
 
 
-Effect = Union[SetEffect, CopyEffect, ChooseEffect, UniformEffect, MoveEffect]
+@dataclass(frozen=True)
+class BetaEffect:
+    """A confidence score: x ~ Beta(alpha, beta) put in the numeric value bin (v_prev, v]."""
+
+    target: str
+    alpha: int
+    beta: int
+    when: Condition = TRUE
+    user: str | None = None
+
+
+Effect = Union[SetEffect, CopyEffect, ChooseEffect, UniformEffect, MoveEffect, BetaEffect]
 
 
 @dataclass(frozen=True)
@@ -184,6 +195,9 @@ class Domain:
     max_steps: int
     learning: Learning
     grammar_path: str | None = None
+    focus_variable: str | None = None  # set to the name of the subtask in focus
+    unresponsive: Condition | None = None  # while it holds, primitive actions have no effect
+    unresponsive_user: str | None = None  # what the user says instead
     initial_states: tuple[tuple[str, tuple[tuple[str, ...], ...] | None], ...] = ()
 
     @property
