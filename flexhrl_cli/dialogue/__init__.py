@@ -1,0 +1,1 @@
+"""Dialogue: NLU, NLG templates, question bank, user profiles and questionnaires."""
