@@ -80,6 +80,9 @@ class Environment(Protocol):
     def success(self, kb: KB) -> bool:
         """Did the episode achieve what the domain calls success?"""
 
+    def on_focus(self, task: int, kb: KB) -> None:
+        """The subtask in focus changed to ``task`` (e.g. to record it in the knowledge base)."""
+
 
 @dataclass(frozen=True)
 class Hierarchy:

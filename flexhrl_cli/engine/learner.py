@@ -198,6 +198,7 @@ class FlexHSMQ:
         task, env, kb, stack, u = self.tasks[m], self.env, self.kb, self.stack, self.u
         gamma, trace = self.gamma, self.trace
         depth = stack.push(m)
+        env.on_focus(m, kb)
         if trace is not None:
             trace.push(m, depth, list(kb), reason)
         total, with_pseudo, discount, tau_total = 0.0, 0.0, 1.0, 0
@@ -251,6 +252,8 @@ class FlexHSMQ:
                 "no action" if not available else "step limit")
             trace.pop(m, depth, list(kb), why)
         stack.pop()
+        if stack.focus >= 0:
+            env.on_focus(stack.items[stack.focus], kb)
         if depth == 0:
             self._root_total = with_pseudo
         return total, tau_total

@@ -12,7 +12,7 @@ from typing import Callable, Sequence
 
 from ..spec.conditions import (And, Compare, Condition, Const, Literal, Lookup, Member, Not, Or,
                                VarRef)
-from ..spec.model import (ChooseEffect, CopyEffect, Domain, Effect, MoveEffect, SetEffect,
+from ..spec.model import (BetaEffect, ChooseEffect, CopyEffect, Domain, Effect, MoveEffect, SetEffect,
                           UniformEffect)
 
 KB = list[int]
@@ -154,6 +154,8 @@ class Compiler:
             return self._copy(effect)
         if isinstance(effect, MoveEffect):
             return self._move(effect)
+        if isinstance(effect, BetaEffect):
+            return self._beta(effect)
         raise TypeError(f"unknown effect {effect!r}")
 
     def _set(self, effect: SetEffect):
@@ -228,6 +230,18 @@ class Compiler:
             texts = [mapping.get(v) for v in self.values[k]]
         table = tuple(target_values.index(x) if x in target_values else -1 for x in texts)
         return k, table
+
+    def _beta(self, effect: BetaEffect):
+        from .usersim import BetaConfidence, confidence_bins, confidence_value_indices
+
+        i = self.index[effect.target]
+        values = self.values[i]
+        score = BetaConfidence(effect.alpha, effect.beta, bins=confidence_bins(values))
+        value_of_bin = confidence_value_indices(values)
+
+        def apply(kb: KB, u: Uniform) -> None:
+            kb[i] = value_of_bin[score.sample(u)]
+        return apply
 
     def _move(self, effect: MoveEffect):
         t = self.index[effect.target]

@@ -45,6 +45,15 @@ class DeclaredWorld:
         self._actions = [compiler.effects(a.effects) for a in domain.actions]
         self.says = [a.say for a in domain.actions]
         self._success = compiler.predicate(domain.success)
+        self._unresponsive = compiler.predicate(domain.unresponsive)
+        self._unresponsive_user = domain.unresponsive_user
+        self._focus_var = -1
+        self._focus_value: list[int] = [-1] * len(task_index)
+        if domain.focus_variable is not None:
+            self._focus_var = compiler.index[domain.focus_variable]
+            values = compiler.values[self._focus_var]
+            for name, m in task_index.items():
+                self._focus_value[m] = values.index(name) if name in values else -1
         n = len(task_index)
         self._events: list[list[_Event]] = [[] for _ in range(n)]
         for event in domain.events:
@@ -67,6 +76,10 @@ class DeclaredWorld:
     def execute(self, action: int, kb: KB, u: Uniform, said: list[str] | None) -> None:
         if said is not None and self.says[action]:
             said.append(("system", self.fill(self.says[action], kb)))
+        if self._unresponsive is not None and self._unresponsive(kb):
+            if said is not None and self._unresponsive_user:
+                said.append(("user", self.fill(self._unresponsive_user, kb)))
+            return
         run_effects(self._actions[action], kb, u, said, self.names, self.index)
 
     def react(self, task: int, kb: KB, u: Uniform, said: list[str] | None) -> None:
@@ -80,6 +93,10 @@ class DeclaredWorld:
                     rule.probability >= 1.0 or u() < rule.probability):
                 return rule.target
         return task
+
+    def on_focus(self, task: int, kb: KB) -> None:
+        if self._focus_var >= 0 and self._focus_value[task] >= 0:
+            kb[self._focus_var] = self._focus_value[task]
 
     def success(self, kb: KB) -> bool:
         return self._success(kb) if self._success is not None else False

@@ -127,6 +127,9 @@ class ScriptedEnv:
         target = TARGET_OF.get(kb[SIGNAL], task)
         return task if target == task else target
 
+    def on_focus(self, task, kb):
+        pass
+
     def success(self, kb):
         return kb[A_DONE] == 1 and kb[C_DONE] == 1
 

@@ -97,6 +97,9 @@ class TickEnv:
     def focus(self, task, kb, u):
         return task
 
+    def on_focus(self, task, kb):
+        pass
+
     def success(self, kb):
         return kb[END] == 1
 
