@@ -1,0 +1,412 @@
+# The quiz robot of Cuayáhuitl, Kruijff-Korbayová & Dethlefs (ACM TiiS 2014), sections 5–6:
+# the 18 state variables of Table IV, the hierarchy root -> RobotAsks, UserAsks, system actions
+# as speech-act types with parameters (footnotes 2–3; Table V), the reward of equation (8), and
+# initial state spaces from Appendix A (grammars/quiz.cfg).
+#
+# This version declares the simulated user (events: role switches, stop and resume at any
+# point; the user insists until the robot follows or they give up).  Fitting the user and the
+# transition functions T and G to example dialogues is the next step (see the README's status).
+# User manual: docs/domains/quiz.md.  Format reference: docs/domain-spec.md.
+format: 1
+name: quiz
+description: >
+  A humanoid robot plays quiz games with a person: it greets them, asks whether they want to
+  play, explains the game, and then the two take turns asking each other multiple-choice
+  questions, in rounds of three with a role switch after each round, until the person wants
+  to stop. The person may switch roles, stop or resume at any moment.
+discount: 0.99
+grammar: ../grammars/quiz.cfg
+focus_variable: Quiz          # f1 names the subtask in focus
+
+# While the person insists on something the robot has not followed, they do not play along.
+unresponsive:
+  when: >-
+    (wants == userAsks and Quiz != UserAsks) or (wants == robotAsks and Quiz != RobotAsks)
+    or (wants == stop and Quiz != root)
+  user: "{insist}"
+
+variables:
+  # --- Table IV (f1..f18), every value as printed; null is the value of an unset variable ---
+  Quiz: {values: [root, UserAsks, RobotAsks], default: root}
+  Salutation: {values: ["null", none, greeting, withName, regreeting, closing], default: "null"}
+  UserName: {values: ["null", unknown, filled, known], default: "null"}
+  ConfScore: {values: ["null", "0.1", "0.2", "0.3", "0.4", "0.5", "0.6", "0.7", "0.8", "0.9", "1.0"], default: "null"}
+  Confirmed: {values: ["null", "no", "yes"], default: "null"}
+  PlayGame: {values: ["null", unknown, "no", "yes", ready], default: "null"}
+  Instructions: {values: ["null", unprovided, provided], default: "null"}
+  Asker: {values: ["null", unknown, robot, user], default: "null"}
+  QuizGame: {values: ["null", unplayed, playing, semiplayed, played, interrupted, keepPlaying, stopPlaying], default: "null"}
+  GameFun: {values: ["null", unknown, "no", "yes"], default: "null"}
+  GameOver: {values: ["null", "no", "yes"], default: "null"}
+  GameInstructions: {values: ["null", unprovided, provided], default: "null"}
+  QuestionState: {values: ["null", unknown, unasked, confirmed, askedWithoutAnswers, askedWithAnswers, reaskedWithoutAnswers, reaskedWithAnswers, reaskedWithoutAcknowledgement, askedButHeardBefore, askedButUnheardBefore, askedWithUnknownQuestion], default: "null"}
+  AnswerState: {values: ["null", unanswered, unclassified, correct, incorrect, unknown, revealed], default: "null"}
+  MaxQuestions: {values: ["null", "no", "yes"], default: "null"}
+  GameScore: {values: ["null", unknown, good, bad], default: "null"}
+  GlobalGameScore: {values: ["null", unprovided, semi-provided, provided], default: "null"}
+  ExpressedScore: {values: ["null", "no", "yes"], default: "null"}
+  # --- what only the simulated person knows ---
+  name: {values: [Harry, Maria, Ali, Chen, Sofia, Tom], hidden: true}
+  returning: {values: ["no", "yes"], hidden: true}          # met the robot before
+  asked: {values: ["0", "1", "2", "3"], hidden: true}        # questions asked this round
+  right: {values: ["0", "1", "2", "3"], hidden: true}        # answered right this round
+  rounds: {values: ["0", "1", "2", "3", "4"], hidden: true}  # rounds played
+  knows: {values: ["no", "yes"], hidden: true}               # whether they know this answer
+  wants: {values: [none, robotAsks, userAsks, stop], hidden: true}  # an unmet request
+  insist: {values: ["Let me ask you a question now!", "No, you ask me now!", "I want to stop playing.", "-"], hidden: true}
+  resumed: {values: ["no", "yes"], hidden: true}             # changed their mind after stopping
+
+maps:
+  next: {"0": "1", "1": "2", "2": "3", "3": "3", "4": "4"}
+  nextRound: {"0": "1", "1": "2", "2": "3", "3": "4", "4": "4"}
+
+start:
+  - uniform: {name: all}
+  - choose: {returning: {"no": 0.7, "yes": 0.3}}
+  - set: {Quiz: root, Salutation: none, UserName: unknown, asked: "0", right: "0", rounds: "0",
+          knows: "no", wants: none, insist: "-", resumed: "no"}
+  - {set: {UserName: known}, when: "returning == yes"}
+
+success: "Salutation == closing and GlobalGameScore == provided"
+
+episode: {max_steps: 250}
+
+learning:
+  episodes: 3000
+  alpha: 0.1
+  epsilon: {start: 1.0, end: 0.01, decay: 0.8}
+
+# Recurring pieces, referenced with YAML aliases below.
+x-pieces:
+  good-confidence: &good {beta: {ConfScore: [6, 2]}}     # good recognition: Beta(6,2)
+  new-round: &new-round
+    set: {QuestionState: unasked, AnswerState: "null", MaxQuestions: "no", GameScore: "null",
+          ExpressedScore: "null", asked: "0", right: "0", QuizGame: playing}
+
+actions:
+  # ------------------------------------------------------------------ root: greeting, set-up
+  Salutation(Greet):
+    say: "Hi, my name is NAO. What's your name?"
+    precondition: "Salutation == none and UserName == unknown"
+    effects:
+      - {set: {Salutation: greeting}}
+      - {choose: {UserName: {filled: 0.85, unknown: 0.15}}}
+      - {beta: {ConfScore: [6, 2]}, when: "UserName == filled", user: "I am {name}."}
+      - {set: {ConfScore: "null"}, when: "UserName == unknown", user: "Hello."}
+  Salutation(Regreet):
+    say: "Welcome back, {name}! Nice to see you again."
+    precondition: "Salutation == none and UserName == known"
+    effects: [{set: {Salutation: regreeting}, user: "Hi NAO!"}]
+  Request(Name):
+    say: "Sorry, what is your name?"
+    precondition: "Salutation == greeting and UserName == unknown"
+    effects:
+      - {set: {UserName: filled}, user: "My name is {name}."}
+      - *good
+  Confirm(Name):
+    say: "Did you say {name}?"
+    precondition: "UserName == filled and Confirmed == null"
+    effects:
+      - {choose: {Confirmed: {"yes": 0.85, "no": 0.15}}}
+      - {set: {ConfScore: "1.0"}, when: "Confirmed == yes", user: "Yes."}
+      - {beta: {ConfScore: [2, 6]}, when: "Confirmed == no", user: "No, it's {name}."}
+  Apology(Name):
+    say: "Sorry, I did not get your name. Can you say it again?"
+    precondition: "Confirmed == no"
+    effects: [{set: {Confirmed: "null", UserName: filled}, user: "{name}."}, *good]
+  Salutation(WithName):
+    say: "Nice to meet you, {name}."
+    precondition: "UserName == filled and Confirmed in [null, yes]"
+    effects: [{set: {Salutation: withName, UserName: known, Confirmed: "null"}}]
+  Request(PlayGame):
+    say: "Do you want to play a quiz game?"
+    precondition: "UserName == known and Salutation in [withName, regreeting] and PlayGame in [null, unknown]"
+    effects:
+      - {set: {Salutation: regreeting}}
+      - {choose: {PlayGame: {"yes": 0.85, "no": 0.07, unknown: 0.08}}}
+      - {beta: {ConfScore: [6, 2]}, when: "PlayGame == yes", user: "Sure."}
+      - {beta: {ConfScore: [6, 2]}, when: "PlayGame == no", user: "No, thanks."}
+      - {set: {ConfScore: "null"}, when: "PlayGame == unknown", user: "Hmm, I am not sure."}
+  Provide(Instructions):
+    say: "One of us asks questions and offers possible answers. The other answers by selecting one of those answers."
+    precondition: "PlayGame == yes and Instructions in [null, unprovided]"
+    effects: [{set: {Instructions: provided, PlayGame: ready}, user: "Okay."}]
+  Request(Asker):
+    say: "Do you want to ask me questions or shall I ask you?"
+    precondition: "PlayGame == ready and Instructions == provided and Asker in [null, unknown] and QuizGame == null"
+    effects:
+      - {choose: {Asker: {robot: 0.5, user: 0.4, unknown: 0.1}}}
+      - {beta: {ConfScore: [6, 2]}, when: "Asker == robot", user: "You ask me."}
+      - {beta: {ConfScore: [6, 2]}, when: "Asker == user", user: "I will ask you."}
+      - {set: {ConfScore: "null"}, when: "Asker == unknown", user: "I don't mind."}
+  SwitchRole(Asker=robot):
+    say: "Okay, I'll ask you."
+    precondition: "PlayGame == ready and Instructions == provided and (Asker == unknown or (Asker == user and QuizGame == keepPlaying))"
+    effects: [{set: {Asker: robot}}, *new-round]
+  SwitchRole(Asker=user):
+    say: "Okay, let's switch roles. Now you ask me."
+    precondition: "PlayGame == ready and Instructions == provided and (Asker == unknown or (Asker == robot and QuizGame == keepPlaying))"
+    effects: [{set: {Asker: user}}, *new-round]
+  Request(KeepPlaying):
+    say: "Shall we keep playing?"
+    precondition: "QuizGame in [semiplayed, played, interrupted]"
+    effects:
+      - {choose: {QuizGame: {keepPlaying: 0.65, stopPlaying: 0.35}}, when: "rounds in [\"1\", \"2\"]"}
+      - {choose: {QuizGame: {keepPlaying: 0.2, stopPlaying: 0.8}}, when: "rounds in [\"3\", \"4\"]"}
+      - {beta: {ConfScore: [6, 2]}, when: "QuizGame == keepPlaying", user: "Yes, let's go on."}
+      - {set: {GlobalGameScore: unprovided}, when: "QuizGame == stopPlaying", user: "I want to stop."}
+      - {beta: {ConfScore: [6, 2]}, when: "QuizGame == stopPlaying"}
+  Stop(Game):
+    say: "I think that is enough for today."
+    precondition: "QuizGame == played"
+    effects: [{set: {QuizGame: stopPlaying, GlobalGameScore: unprovided}, user: "Okay."}]
+  Provide(GlobalGameScore):
+    say: "In this session you played {rounds} rounds with me."
+    precondition: "QuizGame == stopPlaying and GlobalGameScore in [null, unprovided, semi-provided]"
+    effects: [{set: {GlobalGameScore: provided}}]
+  Request(GameFun):
+    say: "Did you like playing the quiz game?"
+    precondition: "GlobalGameScore == provided and GameFun in [null, unknown]"
+    effects:
+      - {choose: {GameFun: {"yes": 0.75, "no": 0.2, unknown: 0.05}}}
+      - {beta: {ConfScore: [6, 2]}, when: "GameFun == yes", user: "I did."}
+      - {beta: {ConfScore: [6, 2]}, when: "GameFun == no", user: "Not really."}
+      - {set: {ConfScore: "null"}, when: "GameFun == unknown", user: "So-so."}
+  Confirm:
+    parameters: {P: [PlayGame, Asker, GameFun, QuizGame]}
+    say: "Did I get that right?"
+    precondition: "ConfScore in [\"0.1\", \"0.2\", \"0.3\", \"0.4\", \"0.5\"] and {P} != null"
+    effects: [{set: {ConfScore: "1.0"}, user: "Yes."}]
+  Salutation(Closing,Fun):
+    say: "I am glad to hear that. It was nice playing with you, see you soon. Bye!"
+    precondition: "GameFun == yes"
+    effects: [{set: {Salutation: closing, GameOver: "yes"}, user: "Bye!"}]
+  Salutation(Closing,NoFun):
+    say: "Sorry to hear that. Maybe next time it will be more fun. Bye!"
+    precondition: "GameFun in [no, unknown]"
+    effects: [{set: {Salutation: closing, GameOver: "yes"}, user: "Bye."}]
+  Salutation(Closing,NoPlay):
+    say: "Okay, maybe another time. Bye!"
+    precondition: "PlayGame == no"
+    effects: [{set: {Salutation: closing, GameOver: "yes", GlobalGameScore: provided}, user: "Bye."}]
+
+  # ---------------------------------------------------------------- both games: shared acts
+  Provide(GameInstructions):
+    say: "The one who asks reads a question and its choices; the other picks one of them."
+    precondition: "GameInstructions in [null, unprovided]"
+    effects: [{set: {GameInstructions: provided}, user: "Got it."}]
+  Confirm(Answer):
+    say: "Did you say that one?"
+    precondition: "AnswerState == unclassified and ConfScore in [\"0.1\", \"0.2\", \"0.3\", \"0.4\", \"0.5\"]"
+    effects: [{set: {ConfScore: "1.0"}, user: "Yes."}]
+  Retrieve(GameScore):
+    say: "[counts the right answers of this round]"
+    precondition: "MaxQuestions == yes and GameScore in [null, unknown]"
+    effects:
+      - {set: {GameScore: good}, when: "right in [\"2\", \"3\"]"}
+      - {set: {GameScore: bad}, when: "right in [\"0\", \"1\"]"}
+  Provide(GamePerformance):
+    parameters: {W: [you, I]}
+    say: "That was the round: {W} got {right} out of 3 right."
+    precondition: "GameScore in [good, bad] and ExpressedScore in [null, no]"
+    effects:
+      - {set: {ExpressedScore: "yes"}}
+      - {copy: {rounds: "nextRound[rounds]"}}
+      - {set: {QuizGame: semiplayed}, when: "rounds in [\"1\"]"}
+      - {set: {QuizGame: played}, when: "rounds in [\"2\", \"3\", \"4\"]"}
+
+  # ------------------------------------------------------------------ RobotAsks (M(1,0))
+  Retrieve(Question)+Provide(Question)+Provide(Answers)+Request(Answer):
+    say: "The next question is: [question {asked} of the round]. Your choices are: [choices]. What is your choice?"
+    precondition: "GameInstructions == provided and QuestionState in [null, unasked, confirmed] and MaxQuestions != yes"
+    effects:
+      - {copy: {asked: "next[asked]"}}
+      - {set: {QuestionState: askedWithAnswers, AnswerState: unanswered}}
+      - {choose: {knows: {"yes": 0.6, "no": 0.4}}}
+      - {choose: {AnswerState: {unclassified: 0.8, unknown: 0.12, unanswered: 0.08}}}
+      - {beta: {ConfScore: [6, 2]}, when: "AnswerState == unclassified", user: "Number two."}
+      - {set: {ConfScore: "null"}, when: "AnswerState == unknown", user: "I don't know."}
+      - {set: {QuestionState: reaskedWithoutAcknowledgement}, when: "AnswerState == unanswered", user: "Can you repeat the question?"}
+  Provide(Question,Again):
+    say: "Sure. The question is: [question {asked} of the round]. Your choices are: [choices]."
+    precondition: "QuestionState == reaskedWithoutAcknowledgement"
+    effects:
+      - {set: {QuestionState: askedWithAnswers}}
+      - {choose: {AnswerState: {unclassified: 0.85, unknown: 0.15}}}
+      - {beta: {ConfScore: [6, 2]}, when: "AnswerState == unclassified", user: "The first one."}
+      - {set: {ConfScore: "null"}, when: "AnswerState == unknown", user: "I don't know."}
+  Classify(Answer):
+    say: "[checks the answer]"
+    precondition: "AnswerState == unclassified"
+    effects:
+      - {set: {AnswerState: correct}, when: "knows == yes"}
+      - {set: {AnswerState: incorrect}, when: "knows == no"}
+  Feedback(CorrectAnswer):
+    say: "Yes, correct."
+    precondition: "AnswerState == correct and Quiz == RobotAsks"
+    effects: &question-closed
+      - {copy: {right: "next[right]"}, when: "AnswerState == correct"}
+      - {set: {QuestionState: confirmed, AnswerState: "null", MaxQuestions: "no"}}
+      - {set: {MaxQuestions: "yes"}, when: "asked == \"3\""}
+  Feedback(IncorrectAnswer)+Request(AnswerAgain):
+    say: "That is not quite right. Do you have another choice?"
+    precondition: "AnswerState == incorrect and QuestionState == askedWithAnswers"
+    effects:
+      - {set: {QuestionState: reaskedWithAnswers}}
+      - {choose: {knows: {"yes": 0.4, "no": 0.6}}}
+      - {choose: {AnswerState: {unclassified: 0.8, unknown: 0.2}}}
+      - {beta: {ConfScore: [6, 2]}, when: "AnswerState == unclassified", user: "Maybe number three?"}
+      - {set: {ConfScore: "null"}, when: "AnswerState == unknown", user: "I don't know."}
+  Provide(CorrectAnswer):
+    say: "The correct answer is [the right choice]."
+    precondition: "AnswerState in [incorrect, unknown] and Quiz == RobotAsks"
+    effects: *question-closed
+
+  # ------------------------------------------------------------------- UserAsks (M(1,1))
+  Request(Question):
+    say: "What is the next question?"
+    precondition: "GameInstructions == provided and QuestionState in [null, unasked, confirmed] and MaxQuestions != yes"
+    effects:
+      - {copy: {asked: "next[asked]"}}
+      - {set: {AnswerState: unanswered}}
+      - {choose: {QuestionState: {askedWithoutAnswers: 0.75, askedWithAnswers: 0.2, askedWithUnknownQuestion: 0.05}}}
+      - {when: "QuestionState == askedWithoutAnswers", set: {ConfScore: "null"}, user: "[reads a question]"}
+      - {when: "QuestionState == askedWithAnswers", beta: {ConfScore: [6, 2]}, user: "[reads a question and its choices]"}
+      - {when: "QuestionState == askedWithUnknownQuestion", beta: {ConfScore: [2, 6]}, user: "[mumbles a question]"}
+  Apology(Question):
+    say: "Sorry, I did not get that. Could you read the question again?"
+    precondition: "QuestionState == askedWithUnknownQuestion"
+    effects: [{set: {QuestionState: askedWithoutAnswers}, user: "[reads the question again]"}]
+  Request(Answers):
+    say: "What are my choices?"
+    precondition: "QuestionState in [askedWithoutAnswers, reaskedWithoutAnswers]"
+    effects: [{set: {QuestionState: askedWithAnswers}, user: "[reads the choices]"}, *good]
+  Provide(Answer):
+    say: "I think it is number two."
+    precondition: "QuestionState == askedWithAnswers and AnswerState == unanswered"
+    effects:
+      - {choose: {AnswerState: {correct: 0.55, incorrect: 0.45}}}
+      - {when: "AnswerState == correct", set: {ConfScore: "1.0"}, user: "Yes, that's right."}
+      - {when: "AnswerState == incorrect", set: {ConfScore: "1.0"}, user: "That is incorrect."}
+  Express(Success):
+    say: "Yay, I got it!"
+    precondition: "AnswerState == correct and Quiz == UserAsks"
+    effects: *question-closed
+  Express(Failure)+Request(CorrectAnswer):
+    say: "Oh no. So what is the right answer?"
+    precondition: "AnswerState == incorrect and Quiz == UserAsks"
+    effects:
+      - {set: {AnswerState: revealed}, user: "The correct answer is number three."}
+  Acknowledgement(CorrectAnswer):
+    say: "I see, thank you."
+    precondition: "AnswerState == revealed"
+    effects: *question-closed
+
+subtasks:
+  root:                                   # M(0,0): f1..f11 and f17
+    variables: [Quiz, Salutation, UserName, ConfScore, Confirmed, PlayGame, Instructions, Asker,
+                QuizGame, GameFun, GameOver, GlobalGameScore]
+    actions: [Salutation(Greet), Salutation(Regreet), Request(Name), Confirm(Name), Apology(Name),
+              Salutation(WithName), Request(PlayGame), "Confirm(*)", Provide(Instructions),
+              Request(Asker), SwitchRole(Asker=robot), SwitchRole(Asker=user), RobotAsks,
+              UserAsks, Request(KeepPlaying), Stop(Game), Provide(GlobalGameScore),
+              Request(GameFun), "Salutation(Closing,Fun)", "Salutation(Closing,NoFun)",
+              "Salutation(Closing,NoPlay)"]
+    goal: "Salutation == closing"
+    initial_states: {symbol: L, select: {Quiz: root}}
+    q: linear
+    rewards: {same_state: -10, goal: 10}
+  RobotAsks:                              # M(1,0): f4, f6, f11..f16, f18
+    variables: [ConfScore, PlayGame, GameOver, GameInstructions, QuestionState, AnswerState,
+                MaxQuestions, GameScore, ExpressedScore]
+    actions: [Provide(GameInstructions), Retrieve(Question)+Provide(Question)+Provide(Answers)+Request(Answer),
+              "Provide(Question,Again)", Confirm(Answer), Classify(Answer), Feedback(CorrectAnswer),
+              Feedback(IncorrectAnswer)+Request(AnswerAgain), Provide(CorrectAnswer),
+              Retrieve(GameScore), "Provide(GamePerformance,you)"]
+    precondition: "Asker == robot and PlayGame == ready and QuizGame in [null, playing] and GameOver != yes"
+    terminal: "ExpressedScore == yes or GameOver == yes"
+    initial_states: {symbol: L, select: {Quiz: RobotAsks}}
+    q: linear
+    rewards:
+      same_state: -10
+      terminal: 10
+      rules:
+        - {when: "AnswerState == correct", actions: [Classify(Answer)], value: 10}
+  UserAsks:                               # M(1,1): f4, f6, f11..f16, f18
+    variables: [ConfScore, PlayGame, GameOver, GameInstructions, QuestionState, AnswerState,
+                MaxQuestions, GameScore, ExpressedScore]
+    actions: [Provide(GameInstructions), Request(Question), Apology(Question), Request(Answers),
+              Provide(Answer), Express(Success), Express(Failure)+Request(CorrectAnswer),
+              Acknowledgement(CorrectAnswer), Retrieve(GameScore), "Provide(GamePerformance,I)"]
+    precondition: "Asker == user and PlayGame == ready and QuizGame in [null, playing] and GameOver != yes"
+    terminal: "ExpressedScore == yes or GameOver == yes"
+    initial_states: {symbol: L, select: {Quiz: UserAsks}}
+    q: linear
+    rewards:
+      same_state: -10
+      terminal: 10
+      rules:
+        - {when: "AnswerState == correct", actions: [Provide(Answer)], value: 10}
+
+# The person's own initiative, after any primitive step of the subtask in focus.
+events:
+  - name: let me ask
+    probability: 0.04
+    subtasks: [RobotAsks]
+    when: "wants == none and QuestionState in [askedWithAnswers, reaskedWithAnswers, confirmed]"
+    effects:
+      - set: {wants: userAsks, insist: "Let me ask you a question now!", Asker: user,
+              QuestionState: unasked, AnswerState: "null", MaxQuestions: "no", GameScore: "null",
+              ExpressedScore: "null", asked: "0", right: "0"}
+        user: "Wait, let me ask you a question now!"
+  - name: you ask me
+    probability: 0.04
+    subtasks: [UserAsks]
+    when: "wants == none and QuestionState in [askedWithoutAnswers, askedWithAnswers, confirmed]"
+    effects:
+      - set: {wants: robotAsks, insist: "No, you ask me now!", Asker: robot,
+              QuestionState: unasked, AnswerState: "null", MaxQuestions: "no", GameScore: "null",
+              ExpressedScore: "null", asked: "0", right: "0"}
+        user: "Now you ask me a question!"
+  - name: stop
+    probability: 0.015
+    subtasks: [RobotAsks, UserAsks]
+    when: "wants == none"
+    effects:
+      - set: {wants: stop, insist: "I want to stop playing.", QuizGame: stopPlaying,
+              GlobalGameScore: unprovided}
+        user: "I want to stop playing."
+  - name: resume
+    probability: 0.3
+    subtasks: [root]
+    when: "wants == none and resumed == no and QuizGame == stopPlaying and GlobalGameScore in [unprovided, provided] and GameFun == null and rounds in [\"0\", \"1\"]"
+    effects:
+      - set: {resumed: "yes", QuizGame: playing, GlobalGameScore: "null", QuestionState: unasked,
+              AnswerState: "null", MaxQuestions: "no", GameScore: "null", ExpressedScore: "null",
+              asked: "0", right: "0"}
+        user: "Actually, I changed my mind: let's keep playing!"
+      - {set: {wants: robotAsks, insist: "No, you ask me now!"}, when: "Asker == robot"}
+      - {set: {wants: userAsks, insist: "Let me ask you a question now!"}, when: "Asker == user"}
+  # the request is met: the person plays along again
+  - {name: request met, probability: 1.0, subtasks: [UserAsks], when: "wants == userAsks", effects: [{set: {wants: none, insist: "-"}}]}
+  - {name: request met, probability: 1.0, subtasks: [RobotAsks], when: "wants == robotAsks", effects: [{set: {wants: none, insist: "-"}}]}
+  - {name: request met, probability: 1.0, subtasks: [root], when: "wants == stop", effects: [{set: {wants: none, insist: "-"}}]}
+  # ... or, ignored, they give up after a while
+  - name: give up
+    probability: 0.25
+    when: "(wants == userAsks and Quiz != UserAsks) or (wants == robotAsks and Quiz != RobotAsks)"
+    effects:
+      - {set: {Asker: robot}, when: "wants == userAsks"}
+      - {set: {Asker: user}, when: "wants == robotAsks"}
+      - {set: {wants: none, insist: "-"}, user: "Okay, have it your way."}
+  - name: give up
+    probability: 0.25
+    when: "wants == stop and Quiz != root"
+    effects:
+      - {set: {wants: none, insist: "-", QuizGame: playing, GlobalGameScore: "null"}, user: "Fine, one more then."}
+
+# G, declared: honoured under flexible control only.
+transitions:
+  - {from: [RobotAsks, root], when: "wants == userAsks", to: UserAsks}
+  - {from: [UserAsks, root], when: "wants == robotAsks", to: RobotAsks}
+  - {from: [RobotAsks, UserAsks], when: "wants == stop", to: root}
