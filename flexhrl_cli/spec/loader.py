@@ -99,7 +99,7 @@ class _Builder:
     def build(self) -> Domain:
         top, r = self.top, self.r
         version = top.get("format", FORMAT_VERSION)
-        if version != FORMAT_VERSION:
+        if isinstance(version, bool) or version != FORMAT_VERSION:
             raise r.fail(("format",), "unsupported domain format", found=version,
                          expected=f"format: {FORMAT_VERSION}")
         name = r.name(top["name"], ("name",))
@@ -267,10 +267,11 @@ class _Builder:
         kpath = path + (kind,)
         if kind in ("copy", "choose", "move", "beta") and len(body) != 1:
             raise r.fail(kpath, f"'{kind}' takes exactly one variable", found=len(body))
-        if kind not in ("copy", "move"):
-            for key in ("p", "otherwise", "among"):
-                if key in spec:
-                    raise r.fail(path + (key,), f"'{key}' only applies to copy and move effects")
+        for key, kinds in (("p", ("copy", "move")), ("otherwise", ("copy", "move")),
+                           ("among", ("copy",))):
+            if key in spec and kind not in kinds:
+                raise r.fail(path + (key,), f"'{key}' only applies to {' and '.join(kinds)} "
+                             "effects")
         if kind == "set":
             pairs = tuple((self._var(k, kpath + (k,)).name,
                            self._val(self.variables[k], v, kpath + (k,))) for k, v in body.items())
@@ -331,8 +332,10 @@ class _Builder:
             if mname not in self.maps:
                 raise self.r.fail(path, "unknown map", found=mname,
                                   expected=suggest(mname, list(self.maps)))
-            inner = VarRef(key) if key in self.variables else Literal(key)
-            return Lookup(mname, inner)
+            if key not in self.variables:
+                raise self.r.fail(path, "a copy from a map needs a variable as its key",
+                                  found=key, expected=suggest(key, list(self.variables)))
+            return Lookup(mname, VarRef(key))
         return VarRef(self._var(text.strip(), path).name)
 
     def _uniform(self, name: str, raw: Any, path: KeyPath) -> tuple[str, tuple[str, ...]]:
@@ -340,6 +343,9 @@ class _Builder:
         if raw == "all":
             return var.name, var.values
         items = self.r.sequence(raw, path, what="'all' or a list of values")
+        if not items:
+            raise self.r.fail(path, "uniform needs at least one value",
+                              expected="'all' or a non-empty list")
         return var.name, tuple(self._val(var, v, path + (i,)) for i, v in enumerate(items))
 
     def _distribution(self, var: Variable, raw: Any, path: KeyPath):

@@ -16,8 +16,11 @@ import yaml
 from ..errors import SpecError
 
 
-class SpecLoader(yaml.SafeLoader):
-    """``yaml.SafeLoader`` with YAML 1.2 booleans: only true/false are booleans.
+_Safe = getattr(yaml, "CSafeLoader", yaml.SafeLoader)  # libyaml when present: ~10x faster
+
+
+class SpecLoader(_Safe):  # type: ignore[misc, valid-type]
+    """``yaml.SafeLoader`` (libyaml's when available) with YAML 1.2 booleans.
 
     Dialogue domains are full of values named ``yes``, ``no``, ``on`` and ``off``; YAML 1.1 would
     silently turn them into booleans.  Everything else is exactly the safe loader.
@@ -26,7 +29,7 @@ class SpecLoader(yaml.SafeLoader):
 
 SpecLoader.yaml_implicit_resolvers = {
     first: [r for r in resolvers if r[0] != "tag:yaml.org,2002:bool"]
-    for first, resolvers in yaml.SafeLoader.yaml_implicit_resolvers.items()
+    for first, resolvers in _Safe.yaml_implicit_resolvers.items()
 }
 SpecLoader.add_implicit_resolver(
     "tag:yaml.org,2002:bool", re.compile(r"^(?:true|True|TRUE|false|False|FALSE)$"), list("tTfF"))
