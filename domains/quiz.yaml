@@ -17,6 +17,7 @@ description: >
 discount: 0.99
 grammar: ../grammars/quiz.cfg
 focus_variable: Quiz          # f1 names the subtask in focus
+layout: conversation          # simulate prints dialogues like Table V
 
 # While the person insists on something the robot has not followed, they do not play along.
 unresponsive:
@@ -24,6 +25,7 @@ unresponsive:
     (wants == userAsks and Quiz != UserAsks) or (wants == robotAsks and Quiz != RobotAsks)
     or (wants == stop and Quiz != root)
   user: "{insist}"
+  act: Insist
 
 variables:
   # --- Table IV (f1..f18), every value as printed; null is the value of an unset variable ---
@@ -91,29 +93,29 @@ actions:
     effects:
       - {set: {Salutation: greeting}}
       - {choose: {UserName: {filled: 0.85, unknown: 0.15}}}
-      - {beta: {ConfScore: [6, 2]}, when: "UserName == filled", user: "I am {name}."}
-      - {set: {ConfScore: "null"}, when: "UserName == unknown", user: "Hello."}
+      - {beta: {ConfScore: [6, 2]}, when: "UserName == filled", user: "I am {name}.", act: "Provide(Name)"}
+      - {set: {ConfScore: "null"}, when: "UserName == unknown", user: "Hello.", act: "Salutation(Greet)"}
   Salutation(Regreet):
     say: "Welcome back, {name}! Nice to see you again."
     precondition: "Salutation == none and UserName == known"
-    effects: [{set: {Salutation: regreeting}, user: "Hi NAO!"}]
+    effects: [{set: {Salutation: regreeting}, user: "Hi NAO!", act: "Salutation(Greet)"}]
   Request(Name):
     say: "Sorry, what is your name?"
     precondition: "Salutation == greeting and UserName == unknown"
     effects:
-      - {set: {UserName: filled}, user: "My name is {name}."}
+      - {set: {UserName: filled}, user: "My name is {name}.", act: "Provide(Name)"}
       - *good
   Confirm(Name):
     say: "Did you say {name}?"
     precondition: "UserName == filled and Confirmed == null"
     effects:
       - {choose: {Confirmed: {"yes": 0.85, "no": 0.15}}}
-      - {set: {ConfScore: "1.0"}, when: "Confirmed == yes", user: "Yes."}
-      - {beta: {ConfScore: [2, 6]}, when: "Confirmed == no", user: "No, it's {name}."}
+      - {set: {ConfScore: "1.0"}, when: "Confirmed == yes", user: "Yes.", act: "Confirm(yes)"}
+      - {beta: {ConfScore: [2, 6]}, when: "Confirmed == no", user: "No, it's {name}.", act: "Confirm(no)+Provide(Name)"}
   Apology(Name):
     say: "Sorry, I did not get your name. Can you say it again?"
     precondition: "Confirmed == no"
-    effects: [{set: {Confirmed: "null", UserName: filled}, user: "{name}."}, *good]
+    effects: [{set: {Confirmed: "null", UserName: filled}, user: "{name}.", act: "Provide(Name)"}, *good]
   Salutation(WithName):
     say: "Nice to meet you, {name}."
     precondition: "UserName == filled and Confirmed in [null, yes]"
@@ -124,21 +126,29 @@ actions:
     effects:
       - {set: {Salutation: regreeting}}
       - {choose: {PlayGame: {"yes": 0.85, "no": 0.07, unknown: 0.08}}}
-      - {beta: {ConfScore: [6, 2]}, when: "PlayGame == yes", user: "Sure."}
-      - {beta: {ConfScore: [6, 2]}, when: "PlayGame == no", user: "No, thanks."}
-      - {set: {ConfScore: "null"}, when: "PlayGame == unknown", user: "Hmm, I am not sure."}
+      - {beta: {ConfScore: [6, 2]}, when: "PlayGame == yes", user: "Sure.", act: "Confirm(PlayGame=yes)"}
+      - {beta: {ConfScore: [6, 2]}, when: "PlayGame == no", user: "No, thanks.", act: "Confirm(PlayGame=no)"}
+      - {set: {ConfScore: "null"}, when: "PlayGame == unknown", user: "Hmm, I am not sure.", act: "Provide(IDontKnow)"}
+  Request(PlayGameAgain):
+    say: "Are you sure? It is a fun game, and it does not take long."
+    precondition: "PlayGame == no and Salutation == regreeting and Confirmed == null"
+    effects:
+      - {set: {Confirmed: "yes"}}   # asked once
+      - {choose: {PlayGame: {"yes": 0.4, "no": 0.6}}}
+      - {beta: {ConfScore: [6, 2]}, when: "PlayGame == yes", user: "Oh well, okay.", act: "Confirm(PlayGame=yes)"}
+      - {beta: {ConfScore: [6, 2]}, when: "PlayGame == no", user: "No, really not.", act: "Confirm(PlayGame=no)"}
   Provide(Instructions):
     say: "One of us asks questions and offers possible answers. The other answers by selecting one of those answers."
     precondition: "PlayGame == yes and Instructions in [null, unprovided]"
-    effects: [{set: {Instructions: provided, PlayGame: ready}, user: "Okay."}]
+    effects: [{set: {Instructions: provided, PlayGame: ready}, user: "Okay.", act: "Acknowledgement"}]
   Request(Asker):
     say: "Do you want to ask me questions or shall I ask you?"
     precondition: "PlayGame == ready and Instructions == provided and Asker in [null, unknown] and QuizGame == null"
     effects:
       - {choose: {Asker: {robot: 0.5, user: 0.4, unknown: 0.1}}}
-      - {beta: {ConfScore: [6, 2]}, when: "Asker == robot", user: "You ask me."}
-      - {beta: {ConfScore: [6, 2]}, when: "Asker == user", user: "I will ask you."}
-      - {set: {ConfScore: "null"}, when: "Asker == unknown", user: "I don't mind."}
+      - {beta: {ConfScore: [6, 2]}, when: "Asker == robot", user: "You ask me.", act: "Provide(Asker=robot)"}
+      - {beta: {ConfScore: [6, 2]}, when: "Asker == user", user: "I will ask you.", act: "Provide(Asker=user)"}
+      - {set: {ConfScore: "null"}, when: "Asker == unknown", user: "I don't mind.", act: "Provide(IDontKnow)"}
   SwitchRole(Asker=robot):
     say: "Okay, I'll ask you."
     precondition: "PlayGame == ready and Instructions == provided and (Asker == unknown or (Asker == user and QuizGame == keepPlaying))"
@@ -153,13 +163,13 @@ actions:
     effects:
       - {choose: {QuizGame: {keepPlaying: 0.65, stopPlaying: 0.35}}, when: "rounds in [\"1\", \"2\"]"}
       - {choose: {QuizGame: {keepPlaying: 0.2, stopPlaying: 0.8}}, when: "rounds in [\"3\", \"4\"]"}
-      - {beta: {ConfScore: [6, 2]}, when: "QuizGame == keepPlaying", user: "Yes, let's go on."}
-      - {set: {GlobalGameScore: unprovided}, when: "QuizGame == stopPlaying", user: "I want to stop."}
+      - {beta: {ConfScore: [6, 2]}, when: "QuizGame == keepPlaying", user: "Yes, let's go on.", act: "Provide(QuizGame=keepPlaying)"}
+      - {set: {GlobalGameScore: unprovided}, when: "QuizGame == stopPlaying", user: "I want to stop.", act: "Provide(QuizGame=stopPlaying)"}
       - {beta: {ConfScore: [6, 2]}, when: "QuizGame == stopPlaying"}
   Stop(Game):
     say: "I think that is enough for today."
     precondition: "QuizGame == played"
-    effects: [{set: {QuizGame: stopPlaying, GlobalGameScore: unprovided}, user: "Okay."}]
+    effects: [{set: {QuizGame: stopPlaying, GlobalGameScore: unprovided}, user: "Okay.", act: "Acknowledgement"}]
   Provide(GlobalGameScore):
     say: "In this session you played {rounds} rounds with me."
     precondition: "QuizGame == stopPlaying and GlobalGameScore in [null, unprovided, semi-provided]"
@@ -169,36 +179,75 @@ actions:
     precondition: "GlobalGameScore == provided and GameFun in [null, unknown]"
     effects:
       - {choose: {GameFun: {"yes": 0.75, "no": 0.2, unknown: 0.05}}}
-      - {beta: {ConfScore: [6, 2]}, when: "GameFun == yes", user: "I did."}
-      - {beta: {ConfScore: [6, 2]}, when: "GameFun == no", user: "Not really."}
-      - {set: {ConfScore: "null"}, when: "GameFun == unknown", user: "So-so."}
+      - {beta: {ConfScore: [6, 2]}, when: "GameFun == yes", user: "I did.", act: "Provide(GameFun=yes)"}
+      - {beta: {ConfScore: [6, 2]}, when: "GameFun == no", user: "Not really.", act: "Provide(GameFun=no)"}
+      - {set: {ConfScore: "null"}, when: "GameFun == unknown", user: "So-so.", act: "Provide(IDontKnow)"}
   Confirm:
     parameters: {P: [PlayGame, Asker, GameFun, QuizGame]}
     say: "Did I get that right?"
     precondition: "ConfScore in [\"0.1\", \"0.2\", \"0.3\", \"0.4\", \"0.5\"] and {P} != null"
-    effects: [{set: {ConfScore: "1.0"}, user: "Yes."}]
+    effects: [{set: {ConfScore: "1.0"}, user: "Yes.", act: "Confirm(yes)"}]
   Salutation(Closing,Fun):
     say: "I am glad to hear that. It was nice playing with you, see you soon. Bye!"
     precondition: "GameFun == yes"
-    effects: [{set: {Salutation: closing, GameOver: "yes"}, user: "Bye!"}]
+    effects: [{set: {Salutation: closing, GameOver: "yes"}, user: "Bye!", act: "Salutation(Closing)"}]
   Salutation(Closing,NoFun):
     say: "Sorry to hear that. Maybe next time it will be more fun. Bye!"
     precondition: "GameFun in [no, unknown]"
-    effects: [{set: {Salutation: closing, GameOver: "yes"}, user: "Bye."}]
+    effects: [{set: {Salutation: closing, GameOver: "yes"}, user: "Bye.", act: "Salutation(Closing)"}]
   Salutation(Closing,NoPlay):
     say: "Okay, maybe another time. Bye!"
     precondition: "PlayGame == no"
-    effects: [{set: {Salutation: closing, GameOver: "yes", GlobalGameScore: provided}, user: "Bye."}]
+    effects: [{set: {Salutation: closing, GameOver: "yes", GlobalGameScore: provided}, user: "Bye.", act: "Salutation(Closing)"}]
+
+  Acknowledgement:
+    parameters: {P: [UserName, PlayGame, Asker, QuizGame, GameFun]}
+    say: "Okay, got it."
+    precondition: "ConfScore in [\"0.6\", \"0.7\", \"0.8\", \"0.9\"] and {P} != null"
+    effects: [{set: {ConfScore: "1.0"}}]
+  Apology:
+    parameters: {P: [PlayGame, Asker, GameFun]}
+    say: "Sorry, I did not understand. Could you say that again?"
+    precondition: "ConfScore in [\"0.1\", \"0.2\", \"0.3\", \"0.4\", \"0.5\"] and {P} != null and {P} != unknown"
+    effects: [{set: {ConfScore: "1.0"}, user: "I said it already!", act: "Repeat"}]
+  Request(AskerAgain):
+    say: "So, who asks first, you or me?"
+    precondition: "Asker == unknown and PlayGame == ready"
+    effects:
+      - {choose: {Asker: {robot: 0.5, user: 0.5}}}
+      - {beta: {ConfScore: [6, 2]}, when: "Asker == robot", user: "You ask.", act: "Provide(Asker=robot)"}
+      - {beta: {ConfScore: [6, 2]}, when: "Asker == user", user: "Me.", act: "Provide(Asker=user)"}
+  Offer(SwitchRole):
+    say: "Shall we switch roles?"
+    precondition: "QuizGame == keepPlaying and Asker in [robot, user]"
+    effects:
+      - {choose: {Confirmed: {"yes": 0.8, "no": 0.2}}}
+      - {set: {Asker: user}, when: "Confirmed == yes and Asker == robot", user: "Yes, I'll ask.", act: "Confirm(yes)"}
+      - {set: {Asker: robot}, when: "Confirmed == yes and Asker == user", user: "Yes, you ask.", act: "Confirm(yes)"}
+      - {set: {Confirmed: "null"}, user: "", act: "Confirm(no)", when: "Confirmed == no"}
+      - *new-round
+  Provide(NewRound):
+    say: "Let's play another round with the same roles."
+    precondition: "QuizGame == keepPlaying and Asker in [robot, user]"
+    effects: [*new-round]
+  Provide(GlobalGameScore,SoFar):
+    say: "So far we have played {rounds} rounds."
+    precondition: "QuizGame in [semiplayed, played] and GlobalGameScore in [null, unprovided]"
+    effects: [{set: {GlobalGameScore: semi-provided}}]
+  Salutation(Closing,Thanks):
+    say: "Thank you for playing with me. Bye!"
+    precondition: "GlobalGameScore == provided and GameFun == null and QuizGame == stopPlaying"
+    effects: [{set: {Salutation: closing, GameOver: "yes"}, user: "Bye!", act: "Salutation(Closing)"}]
 
   # ---------------------------------------------------------------- both games: shared acts
   Provide(GameInstructions):
     say: "The one who asks reads a question and its choices; the other picks one of them."
     precondition: "GameInstructions in [null, unprovided]"
-    effects: [{set: {GameInstructions: provided}, user: "Got it."}]
+    effects: [{set: {GameInstructions: provided}, user: "Got it.", act: "Acknowledgement"}]
   Confirm(Answer):
     say: "Did you say that one?"
     precondition: "AnswerState == unclassified and ConfScore in [\"0.1\", \"0.2\", \"0.3\", \"0.4\", \"0.5\"]"
-    effects: [{set: {ConfScore: "1.0"}, user: "Yes."}]
+    effects: [{set: {ConfScore: "1.0"}, user: "Yes.", act: "Confirm(yes)"}]
   Retrieve(GameScore):
     say: "[counts the right answers of this round]"
     precondition: "MaxQuestions == yes and GameScore in [null, unknown]"
@@ -215,6 +264,16 @@ actions:
       - {set: {QuizGame: semiplayed}, when: "rounds in [\"1\"]"}
       - {set: {QuizGame: played}, when: "rounds in [\"2\", \"3\", \"4\"]"}
 
+  Express:
+    parameters: {E: [Pride, Sadness]}
+    say: "[shows {E}]"
+    precondition: "MaxQuestions == yes and ExpressedScore == null and GameScore in [good, bad]"
+    effects: [{set: {ExpressedScore: "no"}}]
+  Provide(RunningScore):
+    say: "So far: {right} right out of {asked}."
+    precondition: "QuestionState == confirmed and MaxQuestions == no and ExpressedScore == null"
+    effects: [{set: {ExpressedScore: "no"}}]
+
   # ------------------------------------------------------------------ RobotAsks (M(1,0))
   Retrieve(Question)+Provide(Question)+Provide(Answers)+Request(Answer):
     say: "The next question is: [question {asked} of the round]. Your choices are: [choices]. What is your choice?"
@@ -224,17 +283,17 @@ actions:
       - {set: {QuestionState: askedWithAnswers, AnswerState: unanswered}}
       - {choose: {knows: {"yes": 0.6, "no": 0.4}}}
       - {choose: {AnswerState: {unclassified: 0.8, unknown: 0.12, unanswered: 0.08}}}
-      - {beta: {ConfScore: [6, 2]}, when: "AnswerState == unclassified", user: "Number two."}
-      - {set: {ConfScore: "null"}, when: "AnswerState == unknown", user: "I don't know."}
-      - {set: {QuestionState: reaskedWithoutAcknowledgement}, when: "AnswerState == unanswered", user: "Can you repeat the question?"}
+      - {beta: {ConfScore: [6, 2]}, when: "AnswerState == unclassified", user: "Number two.", act: "Provide(Answer)"}
+      - {set: {ConfScore: "null"}, when: "AnswerState == unknown", user: "I don't know.", act: "Provide(IDontKnow)"}
+      - {set: {QuestionState: reaskedWithoutAcknowledgement}, when: "AnswerState == unanswered", user: "Can you repeat the question?", act: "Request(Repeat)"}
   Provide(Question,Again):
     say: "Sure. The question is: [question {asked} of the round]. Your choices are: [choices]."
     precondition: "QuestionState == reaskedWithoutAcknowledgement"
     effects:
       - {set: {QuestionState: askedWithAnswers}}
       - {choose: {AnswerState: {unclassified: 0.85, unknown: 0.15}}}
-      - {beta: {ConfScore: [6, 2]}, when: "AnswerState == unclassified", user: "The first one."}
-      - {set: {ConfScore: "null"}, when: "AnswerState == unknown", user: "I don't know."}
+      - {beta: {ConfScore: [6, 2]}, when: "AnswerState == unclassified", user: "The first one.", act: "Provide(Answer)"}
+      - {set: {ConfScore: "null"}, when: "AnswerState == unknown", user: "I don't know.", act: "Provide(IDontKnow)"}
   Classify(Answer):
     say: "[checks the answer]"
     precondition: "AnswerState == unclassified"
@@ -255,12 +314,30 @@ actions:
       - {set: {QuestionState: reaskedWithAnswers}}
       - {choose: {knows: {"yes": 0.4, "no": 0.6}}}
       - {choose: {AnswerState: {unclassified: 0.8, unknown: 0.2}}}
-      - {beta: {ConfScore: [6, 2]}, when: "AnswerState == unclassified", user: "Maybe number three?"}
-      - {set: {ConfScore: "null"}, when: "AnswerState == unknown", user: "I don't know."}
+      - {beta: {ConfScore: [6, 2]}, when: "AnswerState == unclassified", user: "Maybe number three?", act: "Provide(Answer)"}
+      - {set: {ConfScore: "null"}, when: "AnswerState == unknown", user: "I don't know.", act: "Provide(IDontKnow)"}
   Provide(CorrectAnswer):
     say: "The correct answer is [the right choice]."
     precondition: "AnswerState in [incorrect, unknown] and Quiz == RobotAsks"
     effects: *question-closed
+
+  Request(AnswerAgain):
+    say: "Take a guess! Which one do you think it is?"
+    precondition: "AnswerState == unknown and QuestionState == askedWithAnswers"
+    effects:
+      - {set: {QuestionState: reaskedWithAnswers}}
+      - {choose: {knows: {"yes": 0.35, "no": 0.65}}}
+      - {choose: {AnswerState: {unclassified: 0.7, unknown: 0.3}}}
+      - {beta: {ConfScore: [6, 2]}, when: "AnswerState == unclassified", user: "Number one?", act: "Provide(Answer)"}
+      - {set: {ConfScore: "null"}, when: "AnswerState == unknown", user: "I really don't know.", act: "Provide(IDontKnow)"}
+  Provide(Hint):
+    say: "Here is a hint: [a hint]."
+    precondition: "AnswerState in [incorrect, unknown] and QuestionState == reaskedWithAnswers"
+    effects:
+      - {set: {QuestionState: askedWithAnswers}}
+      - {choose: {knows: {"yes": 0.6, "no": 0.4}}}
+      - {beta: {ConfScore: [6, 2]}, user: "Ah, then number four.", act: "Provide(Answer)"}
+      - {set: {AnswerState: unclassified}}
 
   # ------------------------------------------------------------------- UserAsks (M(1,1))
   Request(Question):
@@ -270,24 +347,24 @@ actions:
       - {copy: {asked: "next[asked]"}}
       - {set: {AnswerState: unanswered}}
       - {choose: {QuestionState: {askedWithoutAnswers: 0.75, askedWithAnswers: 0.2, askedWithUnknownQuestion: 0.05}}}
-      - {when: "QuestionState == askedWithoutAnswers", set: {ConfScore: "null"}, user: "[reads a question]"}
-      - {when: "QuestionState == askedWithAnswers", beta: {ConfScore: [6, 2]}, user: "[reads a question and its choices]"}
-      - {when: "QuestionState == askedWithUnknownQuestion", beta: {ConfScore: [2, 6]}, user: "[mumbles a question]"}
+      - {when: "QuestionState == askedWithoutAnswers", set: {ConfScore: "null"}, user: "[reads a question]", act: "Provide(Question)"}
+      - {when: "QuestionState == askedWithAnswers", beta: {ConfScore: [6, 2]}, user: "[reads a question and its choices]", act: "Provide(Question+Answers)"}
+      - {when: "QuestionState == askedWithUnknownQuestion", beta: {ConfScore: [2, 6]}, user: "[mumbles a question]", act: "Provide(Question)"}
   Apology(Question):
     say: "Sorry, I did not get that. Could you read the question again?"
     precondition: "QuestionState == askedWithUnknownQuestion"
-    effects: [{set: {QuestionState: askedWithoutAnswers}, user: "[reads the question again]"}]
+    effects: [{set: {QuestionState: askedWithoutAnswers}, user: "[reads the question again]", act: "Provide(Question)"}]
   Request(Answers):
     say: "What are my choices?"
     precondition: "QuestionState in [askedWithoutAnswers, reaskedWithoutAnswers]"
-    effects: [{set: {QuestionState: askedWithAnswers}, user: "[reads the choices]"}, *good]
+    effects: [{set: {QuestionState: askedWithAnswers}, user: "[reads the choices]", act: "Provide(Answers)"}, *good]
   Provide(Answer):
     say: "I think it is number two."
     precondition: "QuestionState == askedWithAnswers and AnswerState == unanswered"
     effects:
       - {choose: {AnswerState: {correct: 0.55, incorrect: 0.45}}}
-      - {when: "AnswerState == correct", set: {ConfScore: "1.0"}, user: "Yes, that's right."}
-      - {when: "AnswerState == incorrect", set: {ConfScore: "1.0"}, user: "That is incorrect."}
+      - {when: "AnswerState == correct", set: {ConfScore: "1.0"}, user: "Yes, that's right.", act: "Feedback(CorrectAnswer)"}
+      - {when: "AnswerState == incorrect", set: {ConfScore: "1.0"}, user: "That is incorrect.", act: "Feedback(IncorrectAnswer)"}
   Express(Success):
     say: "Yay, I got it!"
     precondition: "AnswerState == correct and Quiz == UserAsks"
@@ -296,21 +373,36 @@ actions:
     say: "Oh no. So what is the right answer?"
     precondition: "AnswerState == incorrect and Quiz == UserAsks"
     effects:
-      - {set: {AnswerState: revealed}, user: "The correct answer is number three."}
+      - {set: {AnswerState: revealed}, user: "The correct answer is number three.", act: "Provide(CorrectAnswer)"}
   Acknowledgement(CorrectAnswer):
     say: "I see, thank you."
     precondition: "AnswerState == revealed"
     effects: *question-closed
+
+  Request(AnswersAgain):
+    say: "Could you read the choices again?"
+    precondition: "QuestionState == askedWithAnswers and AnswerState == unanswered and ConfScore in [\"0.1\", \"0.2\", \"0.3\", \"0.4\", \"0.5\"]"
+    effects: [{set: {ConfScore: "1.0"}, user: "[reads the choices again]", act: "Provide(Answers)"}]
+  Provide(Answer,Guess):
+    say: "I have no idea. I will guess number one."
+    precondition: "QuestionState == askedWithAnswers and AnswerState == unanswered"
+    effects:
+      - {choose: {AnswerState: {correct: 0.3, incorrect: 0.7}}}
+      - {when: "AnswerState == correct", set: {ConfScore: "1.0"}, user: "Lucky guess, that's right.", act: "Feedback(CorrectAnswer)"}
+      - {when: "AnswerState == incorrect", set: {ConfScore: "1.0"}, user: "No, that's wrong.", act: "Feedback(IncorrectAnswer)"}
 
 subtasks:
   root:                                   # M(0,0): f1..f11 and f17
     variables: [Quiz, Salutation, UserName, ConfScore, Confirmed, PlayGame, Instructions, Asker,
                 QuizGame, GameFun, GameOver, GlobalGameScore]
     actions: [Salutation(Greet), Salutation(Regreet), Request(Name), Confirm(Name), Apology(Name),
-              Salutation(WithName), Request(PlayGame), "Confirm(*)", Provide(Instructions),
-              Request(Asker), SwitchRole(Asker=robot), SwitchRole(Asker=user), RobotAsks,
+              Salutation(WithName), Request(PlayGame), "Request(PlayGameAgain)", "Confirm(*)", Provide(Instructions),
+              Request(Asker), "Request(AskerAgain)", SwitchRole(Asker=robot), SwitchRole(Asker=user),
+              "Offer(SwitchRole)", "Provide(NewRound)", RobotAsks,
               UserAsks, Request(KeepPlaying), Stop(Game), Provide(GlobalGameScore),
+              "Provide(GlobalGameScore,SoFar)", "Acknowledgement(*)", "Apology(*)",
               Request(GameFun), "Salutation(Closing,Fun)", "Salutation(Closing,NoFun)",
+              "Salutation(Closing,Thanks)",
               "Salutation(Closing,NoPlay)"]
     goal: "Salutation == closing"
     initial_states: {symbol: L, select: {Quiz: root}}
@@ -322,6 +414,7 @@ subtasks:
     actions: [Provide(GameInstructions), Retrieve(Question)+Provide(Question)+Provide(Answers)+Request(Answer),
               "Provide(Question,Again)", Confirm(Answer), Classify(Answer), Feedback(CorrectAnswer),
               Feedback(IncorrectAnswer)+Request(AnswerAgain), Provide(CorrectAnswer),
+              "Request(AnswerAgain)", "Provide(Hint)", "Provide(RunningScore)", "Express(*)",
               Retrieve(GameScore), "Provide(GamePerformance,you)"]
     precondition: "Asker == robot and PlayGame == ready and QuizGame in [null, playing] and GameOver != yes"
     terminal: "ExpressedScore == yes or GameOver == yes"
@@ -337,7 +430,9 @@ subtasks:
                 MaxQuestions, GameScore, ExpressedScore]
     actions: [Provide(GameInstructions), Request(Question), Apology(Question), Request(Answers),
               Provide(Answer), Express(Success), Express(Failure)+Request(CorrectAnswer),
-              Acknowledgement(CorrectAnswer), Retrieve(GameScore), "Provide(GamePerformance,I)"]
+              Acknowledgement(CorrectAnswer), "Request(AnswersAgain)", "Provide(Answer,Guess)",
+              "Provide(RunningScore)", "Express(*)", Retrieve(GameScore),
+              "Provide(GamePerformance,I)"]
     precondition: "Asker == user and PlayGame == ready and QuizGame in [null, playing] and GameOver != yes"
     terminal: "ExpressedScore == yes or GameOver == yes"
     initial_states: {symbol: L, select: {Quiz: UserAsks}}
@@ -346,7 +441,7 @@ subtasks:
       same_state: -10
       terminal: 10
       rules:
-        - {when: "AnswerState == correct", actions: [Provide(Answer)], value: 10}
+        - {when: "AnswerState == correct", actions: [Provide(Answer), "Provide(Answer,Guess)"], value: 10}
 
 # The person's own initiative, after any primitive step of the subtask in focus.
 events:
@@ -359,6 +454,7 @@ events:
               QuestionState: unasked, AnswerState: "null", MaxQuestions: "no", GameScore: "null",
               ExpressedScore: "null", asked: "0", right: "0"}
         user: "Wait, let me ask you a question now!"
+        act: "SwitchRole(Asker=user)"
   - name: you ask me
     probability: 0.04
     subtasks: [UserAsks]
@@ -368,6 +464,7 @@ events:
               QuestionState: unasked, AnswerState: "null", MaxQuestions: "no", GameScore: "null",
               ExpressedScore: "null", asked: "0", right: "0"}
         user: "Now you ask me a question!"
+        act: "SwitchRole(Asker=robot)"
   - name: stop
     probability: 0.015
     subtasks: [RobotAsks, UserAsks]
@@ -376,6 +473,7 @@ events:
       - set: {wants: stop, insist: "I want to stop playing.", QuizGame: stopPlaying,
               GlobalGameScore: unprovided}
         user: "I want to stop playing."
+        act: "Stop(Game)"
   - name: resume
     probability: 0.3
     subtasks: [root]
@@ -385,6 +483,7 @@ events:
               AnswerState: "null", MaxQuestions: "no", GameScore: "null", ExpressedScore: "null",
               asked: "0", right: "0"}
         user: "Actually, I changed my mind: let's keep playing!"
+        act: "Provide(QuizGame=keepPlaying)"
       - {set: {wants: robotAsks, insist: "No, you ask me now!"}, when: "Asker == robot"}
       - {set: {wants: userAsks, insist: "Let me ask you a question now!"}, when: "Asker == user"}
   # the request is met: the person plays along again
@@ -398,12 +497,12 @@ events:
     effects:
       - {set: {Asker: robot}, when: "wants == userAsks"}
       - {set: {Asker: user}, when: "wants == robotAsks"}
-      - {set: {wants: none, insist: "-"}, user: "Okay, have it your way."}
+      - {set: {wants: none, insist: "-"}, user: "Okay, have it your way.", act: "Accept"}
   - name: give up
     probability: 0.25
     when: "wants == stop and Quiz != root"
     effects:
-      - {set: {wants: none, insist: "-", QuizGame: playing, GlobalGameScore: "null"}, user: "Fine, one more then."}
+      - {set: {wants: none, insist: "-", QuizGame: playing, GlobalGameScore: "null"}, user: "Fine, one more then.", act: "Accept"}
 
 # G, declared: honoured under flexible control only.
 transitions:

@@ -17,6 +17,11 @@ SetOption = Annotated[Optional[list[str]], typer.Option(
          "events.0.probability=0 (repeatable; part of the domain's hash).")]
 
 
+class Layout(str, Enum):
+    state = "state"
+    conversation = "conversation"
+
+
 class Control(str, Enum):
     flexible = "flexible"
     strict = "strict"

@@ -7,7 +7,7 @@ from typing import Annotated, Optional
 
 import typer
 
-from .common import Control, SetOption, guarded
+from .common import Control, Layout, SetOption, guarded
 
 
 @guarded
@@ -24,12 +24,16 @@ def simulate(
     summary_only: Annotated[bool, typer.Option("--summary-only", help="Print the summary "
                                                "alone.")] = False,
     seed: Annotated[int, typer.Option(help="Seed of the simulated users.")] = 0,
+    layout: Annotated[Optional[Layout], typer.Option(help="state: Table III (subtask, state, "
+                                                     "action); conversation: Table V (agent, "
+                                                     "dialogue act, utterance) [default: the "
+                                                     "domain's].")] = None,
     set_: SetOption = None,
 ) -> None:
     """Print simulated interactions like the paper's Table III, then a summary."""
     from ..experiment.runs import simulate_policy
     from ..render.console import err, escape, out
-    from ..render.dialogue import dialogue_table, summary_table
+    from ..render.dialogue import conversation_table, dialogue_table, summary_table
     from ..spec import load_domain
 
     spec = load_domain(domain, overrides=set_ or ())
@@ -40,8 +44,10 @@ def simulate(
     result = simulate_policy(spec, policy, control.value if control else None, dialogues,
                              seed, record=0 if summary_only else show,
                              only_flexible=only_flexible)
+    chosen = layout.value if layout is not None else spec.layout
+    draw = conversation_table if chosen == "conversation" else dialogue_table
     for i, dialogue in enumerate(result.dialogues, 1):
-        out.print(dialogue_table(dialogue, i))
+        out.print(draw(dialogue, i))
     if only_flexible and not result.dialogues and not summary_only:
         out.print("[yellow]no dialogue made a flexible transition[/]")
     out.print(summary_table(result.summary, f"{spec.name}, {result.control} control, "

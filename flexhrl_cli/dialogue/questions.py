@@ -51,11 +51,6 @@ class Question:
         return self.choices[self.answer]
 
 
-def default_questions_path() -> Path:
-    """The question bank that ships with flexhrl (``domains/quiz/questions.yaml``)."""
-    return Path(__file__).resolve().parents[2] / "domains" / "quiz" / "questions.yaml"
-
-
 # ---------------------------------------------------------------------------------- loading
 
 def _read(path: Path) -> tuple[Any, SourceMap]:

@@ -95,6 +95,8 @@ class FlexHSMQ:
         self.steps = 0
         self._episode = Episode(0.0, 0, False)
         self._root_total = 0.0
+        self.decisions = 0  # choices made, and the actions available at them (branching)
+        self.options = 0
 
     @staticmethod
     def _strides(variables: Sequence[int], radices: Sequence[int]):
@@ -112,6 +114,10 @@ class FlexHSMQ:
     def state_action_size(self) -> int:
         """Σ_m |S^m_t| × |A^m|: the size of the hierarchy's (growing) state-action space."""
         return sum(s.size * len(t.actions) for s, t in zip(self.spaces, self.tasks))
+
+    def branching_factor(self) -> float:
+        """Average number of actions available per decision so far."""
+        return self.options / self.decisions if self.decisions else 0.0
 
     def unseen_states(self) -> int:
         """Distinct states met outside the initial state spaces (added to them if dynamic)."""
@@ -198,9 +204,9 @@ class FlexHSMQ:
         task, env, kb, stack, u = self.tasks[m], self.env, self.kb, self.stack, self.u
         gamma, trace = self.gamma, self.trace
         depth = stack.push(m)
-        env.on_focus(m, kb)
         if trace is not None:
             trace.push(m, depth, list(kb), reason)
+        env.on_focus(m, kb)
         total, with_pseudo, discount, tau_total = 0.0, 0.0, 1.0, 0
         children, primitives = task.children, task.primitives
         goal_bonus, terminal_bonus = task.pseudo
@@ -209,6 +215,8 @@ class FlexHSMQ:
         while outcome == CONTINUE and stack.focus >= depth and self.steps < self.max_steps:
             if not available:
                 break
+            self.decisions += 1
+            self.options += len(available)
             a = self._choose(m, available, offsets)
             child = children[a]
             before = list(kb) if trace is not None else None

@@ -75,6 +75,7 @@ def summary_dict(report: TrainReport) -> dict:
         "primitive_steps": result.primitive_steps, "seconds": round(result.seconds, 3),
         "steps_per_second": round(result.primitive_steps / result.seconds)
         if result.seconds else None,
+        "branching_factor": round(learner.branching_factor(), 3),
         "state_actions": {"initial": report.initial_state_actions,
                           "final": learner.state_action_size(),
                           "unseen_states": learner.unseen_states(),

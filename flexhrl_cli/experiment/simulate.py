@@ -19,7 +19,7 @@ class Row:
     subtask: str
     state: str
     action: str = ""
-    utterances: list[tuple[str, str]] = field(default_factory=list)  # (speaker, text)
+    utterances: list[tuple[str, str, str | None]] = field(default_factory=list)  # who, text, act
     stack: str = ""  # the stack operation of Fig. 4, if any
     note: str = ""   # [terminal state], [goal state], [interrupted subtask], ...
 
@@ -69,7 +69,7 @@ class Recorder:
         self.stack.pop()
 
     def step(self, task: int, kb_before: KB, action: int, said_system: bool,
-             said: list[tuple[str, str]]) -> None:
+             said: list[tuple[str, str, str | None]]) -> None:
         name = self.domain.subtasks[task].actions[action] if action >= 0 else ""
         row = Row(self.names[task], self._state(task, kb_before), name, list(said),
                   stack=self._pending)

@@ -22,13 +22,41 @@ def dialogue_table(dialogue: Dialogue, number: int) -> Table:
                      overflow="fold")
     for i, row in enumerate(dialogue.rows, 1):
         said = [escape(text) if who == "system" else f"[italic yellow]{escape(text)}[/]"
-                for who, text in row.utterances]
+                for who, text, _ in row.utterances if text]
         if row.note:
             said.append(f"[dim]{escape(row.note)}[/]")
         if row.stack:
             said.append(f"[magenta]⟨{escape(row.stack)}⟩[/]")
         table.add_row(f"{i:02d}", escape(row.subtask), escape(row.state), escape(row.action),
                       "\n".join(said))
+    return table
+
+
+def conversation_table(dialogue: Dialogue, number: int) -> Table:
+    """Table V's layout: agent, dialogue act, utterance, subtask (shown where it changes)."""
+    outcome = "success" if dialogue.success else "failure"
+    table = Table(title=f"dialogue {number}: {outcome}, reward {dialogue.reward:.2f}, "
+                  f"{dialogue.steps} system turns, flexible transitions: case 1 × "
+                  f"{dialogue.case1}, case 2 × {dialogue.case2}", title_justify="left")
+    table.add_column("Agent", style="bold", no_wrap=True)
+    table.add_column("Dialogue Action", style="cyan", overflow="fold")
+    table.add_column("Utterance", overflow="fold")
+    table.add_column("Subtask", style="magenta", overflow="fold")
+    current = ""
+    for row in dialogue.rows:
+        subtask = ""
+        if row.subtask != current and row.action:
+            current = subtask = row.subtask
+        if row.stack and ("flexible" in row.stack or "interrupt" in row.stack
+                          or "case" in row.stack):
+            table.add_row("", "", f"[magenta]⟨{escape(row.stack)}⟩[/]", "")
+        for who, text, act in row.utterances:
+            agent = "Robot" if who == "system" else "User"
+            if who == "user" and not text:
+                continue
+            shown = f"[italic yellow]{escape(text)}[/]" if who == "user" else escape(text)
+            table.add_row(agent, escape(act or ""), shown, escape(subtask))
+            subtask = ""
     return table
 
 

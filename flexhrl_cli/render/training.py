@@ -18,6 +18,8 @@ def training_summary(report: TrainReport) -> Table:
     rate = result.primitive_steps / result.seconds if result.seconds else 0.0
     table.add_row("training", f"{len(result.curve):,} dialogues, {result.primitive_steps:,} "
                   f"primitive steps in {result.seconds:.1f} s ({rate:,.0f} steps/s)")
+    table.add_row("branching", f"{learner.branching_factor():.2f} actions available per decision "
+                  "on average")
     table.add_row("|S×A|", f"{report.initial_state_actions:,} initially → "
                   f"{learner.state_action_size():,} ({learner.unseen_states():,} unseen states "
                   f"{'added' if learner.flexible else 'met, not added (static spaces)'})")

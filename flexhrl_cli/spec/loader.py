@@ -25,7 +25,7 @@ from .yamlsource import KeyPath, SpecLoader, load_yaml
 
 FORMAT_VERSION = 1
 TOP_KEYS = ("format", "name", "description", "discount", "grammar", "root", "focus_variable",
-            "unresponsive", "variables", "maps",
+            "unresponsive", "layout", "variables", "maps",
             "start", "success", "episode", "learning", "actions", "subtasks", "events",
             "transitions")
 EFFECT_KINDS = ("set", "copy", "choose", "uniform", "move", "beta")
@@ -127,19 +127,28 @@ class _Builder:
             learning=learning,
             grammar_path=str(grammar_path) if grammar_path else None,
             focus_variable=self._focus_variable(subtasks),
+            layout=self._layout(),
             **self._unresponsive(),
             initial_states=initial,
         )
         return domain
 
+    def _layout(self) -> str:
+        layout = self.top.get("layout", "state")
+        if layout not in ("state", "conversation"):
+            raise self.r.fail(("layout",), "unknown layout", found=layout,
+                              expected="state (Table III) or conversation (Table V)")
+        return layout
+
     def _unresponsive(self) -> dict:
         spec = self.r.mapping(self.top.get("unresponsive"), ("unresponsive",),
-                              allowed=("when", "user"), required=() if
+                              allowed=("when", "user", "act"), required=() if
                               self.top.get("unresponsive") is None else ("when",))
         if not spec:
             return {}
         return {"unresponsive": self._condition(spec["when"], ("unresponsive", "when")),
-                "unresponsive_user": self.r.text(spec.get("user"), ("unresponsive", "user"))}
+                "unresponsive_user": self.r.text(spec.get("user"), ("unresponsive", "user")),
+                "unresponsive_act": self.r.text(spec.get("act"), ("unresponsive", "act"))}
 
     def _focus_variable(self, subtasks) -> str | None:
         raw = self.top.get("focus_variable")
@@ -252,7 +261,7 @@ class _Builder:
 
     def _effect(self, raw: Any, path: KeyPath) -> Effect:
         r = self.r
-        spec = r.mapping(raw, path, allowed=EFFECT_KINDS + ("when", "user", "p", "otherwise",
+        spec = r.mapping(raw, path, allowed=EFFECT_KINDS + ("when", "user", "act", "p", "otherwise",
                                                              "among"), what="an effect mapping")
         kinds = [k for k in EFFECT_KINDS if k in spec]
         if len(kinds) != 1:
@@ -260,7 +269,8 @@ class _Builder:
                          expected="one of " + ", ".join(EFFECT_KINDS))
         kind = kinds[0]
         common = {"when": self._condition(spec["when"], path + ("when",)) if "when" in spec
-                  else TRUE, "user": r.text(spec.get("user"), path + ("user",))}
+                  else TRUE, "user": r.text(spec.get("user"), path + ("user",)),
+                  "act": r.text(spec.get("act"), path + ("act",))}
         body = r.mapping(spec[kind], path + (kind,), what=f"a mapping under '{kind}'")
         if not body:
             raise r.fail(path + (kind,), f"'{kind}' needs at least one variable")

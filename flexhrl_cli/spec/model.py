@@ -33,6 +33,7 @@ class SetEffect:
     assignments: tuple[tuple[str, str], ...]
     when: Condition = TRUE
     user: str | None = None
+    act: str | None = None  # the user's dialogue act, e.g. Provide(Name)
 
 
 @dataclass(frozen=True)
@@ -45,6 +46,7 @@ class CopyEffect:
     among: tuple[str, ...] | None = None
     when: Condition = TRUE
     user: str | None = None
+    act: str | None = None  # the user's dialogue act, e.g. Provide(Name)
 
 
 @dataclass(frozen=True)
@@ -55,6 +57,7 @@ class ChooseEffect:
     distribution: tuple[tuple[str, float], ...]
     when: Condition = TRUE
     user: str | None = None
+    act: str | None = None  # the user's dialogue act, e.g. Provide(Name)
 
 
 @dataclass(frozen=True)
@@ -64,6 +67,7 @@ class UniformEffect:
     assignments: tuple[tuple[str, tuple[str, ...]], ...]
     when: Condition = TRUE
     user: str | None = None
+    act: str | None = None  # the user's dialogue act, e.g. Provide(Name)
 
 
 @dataclass(frozen=True)
@@ -75,6 +79,7 @@ class MoveEffect:
     p: float = 1.0
     when: Condition = TRUE
     user: str | None = None
+    act: str | None = None  # the user's dialogue act, e.g. Provide(Name)
 
 
 @dataclass(frozen=True)
@@ -86,6 +91,7 @@ class BetaEffect:
     beta: int
     when: Condition = TRUE
     user: str | None = None
+    act: str | None = None  # the user's dialogue act, e.g. Provide(Name)
 
 
 Effect = Union[SetEffect, CopyEffect, ChooseEffect, UniformEffect, MoveEffect, BetaEffect]
@@ -196,8 +202,10 @@ class Domain:
     learning: Learning
     grammar_path: str | None = None
     focus_variable: str | None = None  # set to the name of the subtask in focus
+    layout: str = "state"  # how `simulate` prints dialogues: state (Table III) or conversation
     unresponsive: Condition | None = None  # while it holds, primitive actions have no effect
     unresponsive_user: str | None = None  # what the user says instead
+    unresponsive_act: str | None = None  # and the dialogue act it counts as
     initial_states: tuple[tuple[str, tuple[tuple[str, ...], ...] | None], ...] = ()
 
     @property

@@ -24,13 +24,14 @@ _DELTAS = {"north": (0, 1), "south": (0, -1), "east": (1, 0), "west": (-1, 0)}
 class CompiledEffect:
     """One effect: apply it when ``when`` holds; ``user`` is the utterance it may produce."""
 
-    __slots__ = ("when", "apply", "user")
+    __slots__ = ("when", "apply", "user", "act")
 
     def __init__(self, when: Predicate | None, apply: Callable[[KB, Uniform], None],
-                 user: str | None) -> None:
+                 user: str | None, act: str | None = None) -> None:
         self.when = when
         self.apply = apply
         self.user = user
+        self.act = act
 
 
 class Compiler:
@@ -140,7 +141,7 @@ class Compiler:
 
     # -- effects ------------------------------------------------------------------------------
     def effects(self, effects: Sequence[Effect]) -> tuple[CompiledEffect, ...]:
-        return tuple(CompiledEffect(self.predicate(e.when), self._apply(e), e.user)
+        return tuple(CompiledEffect(self.predicate(e.when), self._apply(e), e.user, e.act)
                      for e in effects)
 
     def _apply(self, effect: Effect) -> Callable[[KB, Uniform], None]:
@@ -276,14 +277,16 @@ class Compiler:
 
 
 def run_effects(effects: Sequence[CompiledEffect], kb: KB, u: Uniform,
-                said: list[tuple[str, str]] | None = None, names: Sequence[Sequence[str]] | None = None,
+                said: list[tuple[str, str, str | None]] | None = None, names: Sequence[Sequence[str]] | None = None,
                 index: dict[str, int] | None = None) -> None:
-    """Apply effects in order; when ``said`` is given, collect ``("user", text)`` utterances."""
+    """Apply effects in order; with ``said``, collect ``("user", text, act)`` utterances."""
     for effect in effects:
         if effect.when is None or effect.when(kb):
             effect.apply(kb, u)
-            if said is not None and effect.user:
-                said.append(("user", fill_template(effect.user, kb, names or (), index or {})))
+            if said is not None and (effect.user or effect.act):
+                text = fill_template(effect.user, kb, names or (), index or {}) \
+                    if effect.user else ""
+                said.append(("user", text, effect.act))
 
 
 def fill_template(template: str, kb: KB, names: Sequence[Sequence[str]],

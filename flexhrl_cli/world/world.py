@@ -47,6 +47,8 @@ class DeclaredWorld:
         self._success = compiler.predicate(domain.success)
         self._unresponsive = compiler.predicate(domain.unresponsive)
         self._unresponsive_user = domain.unresponsive_user
+        self._unresponsive_act = domain.unresponsive_act
+        self.action_names = [a.name for a in domain.actions]
         self._focus_var = -1
         self._focus_value: list[int] = [-1] * len(task_index)
         if domain.focus_variable is not None:
@@ -74,11 +76,13 @@ class DeclaredWorld:
         run_effects(self._start, kb, u)
 
     def execute(self, action: int, kb: KB, u: Uniform, said: list[str] | None) -> None:
-        if said is not None and self.says[action]:
-            said.append(("system", self.fill(self.says[action], kb)))
+        if said is not None:
+            said.append(("system", self.fill(self.says[action], kb) if self.says[action] else "",
+                         self.action_names[action]))
         if self._unresponsive is not None and self._unresponsive(kb):
-            if said is not None and self._unresponsive_user:
-                said.append(("user", self.fill(self._unresponsive_user, kb)))
+            if said is not None and (self._unresponsive_user or self._unresponsive_act):
+                said.append(("user", self.fill(self._unresponsive_user or "", kb),
+                             self._unresponsive_act))
             return
         run_effects(self._actions[action], kb, u, said, self.names, self.index)
 

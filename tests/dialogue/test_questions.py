@@ -12,8 +12,7 @@ from pathlib import Path
 
 import pytest
 
-from flexhrl_cli.dialogue.questions import (TOPICS, Question, default_questions_path,
-                                            load_questions, match_choice)
+from flexhrl_cli.dialogue.questions import TOPICS, Question, load_questions, match_choice
 from flexhrl_cli.errors import SpecError
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -24,12 +23,7 @@ BANK = ROOT / "domains" / "quiz" / "questions.yaml"
 
 @pytest.fixture(scope="module")
 def bank() -> tuple[Question, ...]:
-    return load_questions(default_questions_path())
-
-
-def test_default_path_is_the_bundled_file() -> None:
-    assert default_questions_path() == BANK.resolve()
-    assert BANK.is_file()
+    return load_questions(BANK)
 
 
 def test_bundled_bank_loads(bank: tuple[Question, ...]) -> None:
