@@ -102,8 +102,9 @@ def test_top_level_keys_match_the_loader(schema):
     assert {k for o in effect["oneOf"] for k in o["required"]} == set(EFFECT_KINDS)
 
 
-def test_taxi_validates(validator):
-    data, _ = load_yaml(TAXI)
+@pytest.mark.parametrize("name", ["taxi", "quiz"])
+def test_bundled_domains_validate(validator, name):
+    data, _ = load_yaml(ROOT / "domains" / f"{name}.yaml")
     assert errors(validator, data) == []
 
 
