@@ -509,3 +509,15 @@ transitions:
   - {from: [RobotAsks, root], when: "wants == userAsks", to: UserAsks}
   - {from: [UserAsks, root], when: "wants == robotAsks", to: RobotAsks}
   - {from: [RobotAsks, UserAsks], when: "wants == stop", to: root}
+
+# Which parts of the world are fitted to example dialogues (`flexhrl fit domains/quiz.yaml`;
+# `train` fits them when they are missing or older than their inputs).  The corpus is synthetic:
+# domains/quiz/make_corpus.py made it on the declared world above (docs/corpus-format.md).
+models:
+  corpus: quiz/corpus.jsonl
+  output: quiz/models
+  user: corpus                  # user acts: Witten-Bell bigrams P(a_usr | a_sys)
+  transitions: corpus           # T: a Bayesian network over {f_i, a_sys, a_usr, f'_i}
+  subtask_transitions: corpus   # G: a Bayesian network over {m, f_i, a_sys, a_usr, m'}
+  recognition: {error_rate: 0.2, confidence: ConfScore, good: [6, 2], bad: [2, 6]}
+  structure: {max_indegree: 4, equivalent_sample_size: 5}   # f_i and a_sys are required parents of f'_i

@@ -17,6 +17,17 @@ SetOption = Annotated[Optional[list[str]], typer.Option(
          "events.0.probability=0 (repeatable; part of the domain's hash).")]
 
 
+class World(str, Enum):
+    learnt = "learnt"
+    declared = "declared"
+
+
+WorldOption = Annotated[Optional[World], typer.Option(
+    help="learnt: the user, T and G fitted to the domain's corpus (fitted first when missing "
+         "or stale); declared: the YAML's own effects, events and G rules [default: learnt "
+         "when the domain has a 'models:' section].")]
+
+
 class Layout(str, Enum):
     state = "state"
     conversation = "conversation"

@@ -7,7 +7,7 @@ from typing import Annotated
 import typer
 
 from .. import __version__
-from . import info, simulate, states, train, validate
+from . import fit, info, simulate, states, train, validate
 
 app = typer.Typer(
     name="flexhrl", no_args_is_help=True, add_completion=False, rich_markup_mode="rich",
@@ -19,6 +19,7 @@ app.command("info")(info.info)
 app.command("states")(states.states)
 app.command("train")(train.train)
 app.command("simulate")(simulate.simulate)
+app.command("fit")(fit.fit)
 
 
 def _version(value: bool) -> None:

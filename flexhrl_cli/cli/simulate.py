@@ -7,7 +7,7 @@ from typing import Annotated, Optional
 
 import typer
 
-from .common import Control, Layout, SetOption, guarded
+from .common import Control, Layout, SetOption, WorldOption, guarded
 
 
 @guarded
@@ -24,6 +24,7 @@ def simulate(
     summary_only: Annotated[bool, typer.Option("--summary-only", help="Print the summary "
                                                "alone.")] = False,
     seed: Annotated[int, typer.Option(help="Seed of the simulated users.")] = 0,
+    world: WorldOption = None,
     layout: Annotated[Optional[Layout], typer.Option(help="state: Table III (subtask, state, "
                                                      "action); conversation: Table V (agent, "
                                                      "dialogue act, utterance) [default: the "
@@ -43,7 +44,8 @@ def simulate(
                   "--policy runs/.../policy.npz to use a saved one")
     result = simulate_policy(spec, policy, control.value if control else None, dialogues,
                              seed, record=0 if summary_only else show,
-                             only_flexible=only_flexible)
+                             only_flexible=only_flexible, world=world.value if world else None,
+                             progress=lambda text: err.print(f"[cyan]{text}[/]"))
     chosen = layout.value if layout is not None else spec.layout
     draw = conversation_table if chosen == "conversation" else dialogue_table
     for i, dialogue in enumerate(result.dialogues, 1):
@@ -51,4 +53,5 @@ def simulate(
     if only_flexible and not result.dialogues and not summary_only:
         out.print("[yellow]no dialogue made a flexible transition[/]")
     out.print(summary_table(result.summary, f"{spec.name}, {result.control} control, "
-                                            f"policy: {result.policy_label}"))
+                                            f"{result.world} world, policy: "
+                                            f"{result.policy_label}"))

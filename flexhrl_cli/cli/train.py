@@ -7,7 +7,7 @@ from typing import Annotated, Optional
 
 import typer
 
-from .common import Control, SetOption, guarded
+from .common import Control, SetOption, WorldOption, guarded
 
 
 @guarded
@@ -27,11 +27,13 @@ def train(
     evaluate: Annotated[int, typer.Option(min=0, help="Greedy dialogues to evaluate the "
                                           "learnt policy on.")] = 200,
     quiet: Annotated[bool, typer.Option("--quiet", "-q", help="No progress bar.")] = False,
+    world: WorldOption = None,
     set_: SetOption = None,
 ) -> None:
     """Learn a policy with (Flex)HSMQ-Learning; write the policy and the learning curve."""
     from ..errors import UsageError
     from ..experiment.runs import train_and_save
+    from ..render.console import err
     from ..render.console import out as console
     from ..render.progress import TrainProgress
     from ..render.training import training_summary
@@ -43,5 +45,7 @@ def train(
         raise UsageError("--out is a file", where=str(folder), expected="a folder")
     progress = None if quiet else TrainProgress(f"{spec.name} {control.value}")
     report = train_and_save(spec, control.value, folder, episodes=episodes, seed=seed,
-                            alpha=alpha, evaluate=evaluate, callback=progress)
+                            alpha=alpha, evaluate=evaluate, callback=progress,
+                            world=world.value if world else None,
+                            progress=lambda text: err.print(f"[cyan]{text}[/]"))
     console.print(training_summary(report))

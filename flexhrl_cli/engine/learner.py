@@ -16,7 +16,7 @@ parent, which would otherwise learn to invoke children just to collect them.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Protocol, Sequence
+from typing import Callable, Protocol, Sequence
 
 import numpy as np
 
@@ -81,6 +81,9 @@ class FlexHSMQ:
         self.alpha = alpha
         self.u = RandomStream(rng)
         self.max_steps = max_steps
+        # composite actions and flexible transitions take no primitive step: bound them too,
+        # so that a hierarchy that keeps invoking children that do nothing still ends
+        self.max_decisions = 10 * max_steps
         self.q = [LinearQ(t, kb_radices) for t in self.tasks]
         self.spaces = [StateSpace(t.initial_states,
                                   t.state_count if t.initial_states is None
@@ -90,9 +93,12 @@ class FlexHSMQ:
         self.epsilon = 0.0
         self.learn = True
         self.trace: Trace | None = None
+        # a scripted policy (e.g. a Wizard of Oz) replacing ε-greedy: (m, available, kb, u) -> a
+        self.policy: Callable[[int, tuple[int, ...], KB, RandomStream], int] | None = None
         self.kb: KB = [0] * env.n_vars
         self.stack = SubtaskStack()
         self.steps = 0
+        self._decisions_left = 0
         self._episode = Episode(0.0, 0, False)
         self._root_total = 0.0
         self.decisions = 0  # choices made, and the actions available at them (branching)
@@ -143,6 +149,8 @@ class FlexHSMQ:
     def _choose(self, m: int, available: tuple[int, ...], offsets: tuple[int, ...]) -> int:
         if len(available) == 1:
             return available[0]
+        if self.policy is not None:
+            return self.policy(m, available, self.kb, self.u)
         u = self.u
         if self.epsilon > 0.0 and u() < self.epsilon:
             return available[int(u() * len(available))]
@@ -192,6 +200,7 @@ class FlexHSMQ:
         self.env.reset(kb, self.u)
         self.stack = SubtaskStack()
         self.steps = 0
+        self._decisions_left = self.max_decisions
         self._episode = Episode(0.0, 0, False)
         self._run(0, "start")
         self._episode.reward = self._root_total
@@ -213,8 +222,9 @@ class FlexHSMQ:
         available, offsets, state = self._observe(m, kb)
         outcome = task.outcome(kb)
         while outcome == CONTINUE and stack.focus >= depth and self.steps < self.max_steps:
-            if not available:
+            if not available or self._decisions_left <= 0:
                 break
+            self._decisions_left -= 1
             self.decisions += 1
             self.options += len(available)
             a = self._choose(m, available, offsets)

@@ -47,7 +47,7 @@ class PolicyInfo:
 
 
 def save_policy(path: Path, learner: FlexHSMQ, domain: Domain, *, control: str,
-                seed: int | None, episodes: int | None) -> None:
+                seed: int | None, episodes: int | None, world: str = "declared") -> None:
     """Write ``learner``'s θ and metadata to ``path`` atomically."""
     arrays: dict[str, np.ndarray] = {}
     subtasks = []
@@ -67,6 +67,7 @@ def save_policy(path: Path, learner: FlexHSMQ, domain: Domain, *, control: str,
             arrays[f"theta/{i}/value"] = np.asarray([v for _, v in items], dtype=np.float64)
     meta = {"format": FORMAT, "version": VERSION, "flexhrl": __version__,
             "domain": domain.name, "spec_hash": domain.spec_hash, "control": control,
+            "world": world,
             "seed": seed, "episodes": episodes, "subtasks": subtasks}
     arrays["meta"] = np.frombuffer(json.dumps(meta).encode("utf-8"), dtype=np.uint8)
     write_atomic(Path(path), lambda handle: np.savez_compressed(handle, **arrays))

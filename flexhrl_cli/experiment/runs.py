@@ -25,6 +25,7 @@ class TrainReport:
     evaluation: Summary | None
     initial_state_actions: int
     files: list[Path] = field(default_factory=list)
+    fitted: str | None = None  # why the models were (re)fitted before training, if they were
 
 
 def seeds(seed: int) -> tuple[int, int]:
@@ -33,28 +34,48 @@ def seeds(seed: int) -> tuple[int, int]:
     return int(train_ss.generate_state(1)[0]), int(eval_ss.generate_state(1)[0])
 
 
+def ensure_models(domain: Domain, progress=None) -> str | None:
+    """Fit the domain's models when they are missing or stale; return why, or None."""
+    from ..models.fit import fit_models, models_status
+
+    reason = models_status(domain)
+    if reason is not None:
+        if progress is not None:
+            progress(f"fitting the models ({reason})")
+        fit_models(domain, progress=progress)
+    return reason
+
+
+def default_world(domain: Domain) -> str:
+    return "learnt" if domain.models is not None else "declared"
+
+
 def train_and_save(domain: Domain, control: str, folder: Path, *, episodes: int | None = None,
                    seed: int = 0, alpha: float | None = None, evaluate: int = 200,
-                   callback: TrainCallback | None = None) -> TrainReport:
+                   callback: TrainCallback | None = None, world: str | None = None,
+                   progress=None) -> TrainReport:
     """Train, evaluate greedily, and write policy.npz, curve.csv and summary.json to ``folder``.
 
     Files are written only after training finished, each atomically, so an interrupted run
     leaves an earlier policy in ``folder`` untouched.
     """
+    world = world or default_world(domain)
+    fitted = ensure_models(domain, progress) if world == "learnt" else None
     train_seed, eval_seed = seeds(seed)
-    config = TrainConfig(control=control, episodes=episodes, seed=train_seed, alpha=alpha)
+    config = TrainConfig(control=control, world=world, episodes=episodes, seed=train_seed,
+                         alpha=alpha)
     initial = make_learner(domain, control, np.random.default_rng(0))[0].state_action_size()
     result = train(domain, config, callback)
     evaluation = None
     if evaluate:
         result.learner.reseed(np.random.default_rng(eval_seed))
         _, evaluation = run_dialogues(result.learner, domain, evaluate)
-    report = TrainReport(domain, result, Path(folder), evaluation, initial)
+    report = TrainReport(domain, result, Path(folder), evaluation, initial, fitted=fitted)
     folder = Path(folder)
     policy_path, curve_path, summary_path = (folder / "policy.npz", folder / "curve.csv",
                                              folder / "summary.json")
     save_policy(policy_path, result.learner, domain, control=control, seed=seed,
-                episodes=result.config.episodes)
+                episodes=result.config.episodes, world=world)
     write_csv_atomic(curve_path, CURVE_COLUMNS, result.curve_dicts())
     write_json_atomic(summary_path, summary_dict(report))
     report.files = [policy_path, curve_path, summary_path]
@@ -67,6 +88,7 @@ def summary_dict(report: TrainReport) -> dict:
     return {
         "flexhrl": __version__, "domain": report.domain.name,
         "spec_hash": report.domain.spec_hash, "control": result.config.control,
+        "world": result.config.world,
         "seed_sequence": "numpy.random.SeedSequence(seed).spawn(2): [0] training, [1] evaluation",
         "episodes": result.config.episodes, "alpha": result.config.alpha,
         "epsilon": {"start": result.config.epsilon_start, "end": result.config.epsilon_end,
@@ -92,24 +114,31 @@ class SimulationResult:
     summary: Summary
     control: str
     policy_label: str
+    world: str = "declared"
 
 
 def simulate_policy(domain: Domain, policy: Path | None, control: str | None, count: int,
-                    seed: int, *, record: int = 1, only_flexible: bool = False
-                    ) -> SimulationResult:
+                    seed: int, *, record: int = 1, only_flexible: bool = False,
+                    world: str | None = None, progress=None) -> SimulationResult:
     """Greedy dialogues with a saved policy, or with one trained now when ``policy`` is None."""
     if policy is not None:
         info = read_policy_info(policy)
         control = control or info.control
-        learner, _ = make_learner(domain, control, np.random.default_rng(seed))
+        world = world or info.meta.get("world") or default_world(domain)
+        if world == "learnt":
+            ensure_models(domain, progress)
+        learner, _ = make_learner(domain, control, np.random.default_rng(seed), world=world)
         load_policy(policy, learner, domain)
         label = str(policy)
     else:
         control = control or "flexible"
-        result = train(domain, TrainConfig(control=control, seed=seeds(seed)[0]))
+        world = world or default_world(domain)
+        if world == "learnt":
+            ensure_models(domain, progress)
+        result = train(domain, TrainConfig(control=control, world=world, seed=seeds(seed)[0]))
         learner = result.learner
         learner.reseed(np.random.default_rng(seed))
         label = f"trained now ({result.config.episodes} episodes)"
     dialogues, summary = run_dialogues(learner, domain, count, record=record,
                                        only_flexible=only_flexible)
-    return SimulationResult(dialogues, summary, control, label)
+    return SimulationResult(dialogues, summary, control, label, world)

@@ -20,6 +20,7 @@ class TrainConfig:
     """How to train; fields left ``None`` take the domain's ``learning`` defaults."""
 
     control: str = "flexible"
+    world: str = "declared"  # or "learnt": user, T and G fitted to the domain's corpus
     episodes: int | None = None
     seed: int = 0
     alpha: float | None = None
@@ -30,7 +31,7 @@ class TrainConfig:
     def resolved(self, domain: Domain) -> "TrainConfig":
         d = domain.learning
         pick = lambda mine, default: default if mine is None else mine  # noqa: E731
-        return TrainConfig(self.control, pick(self.episodes, d.episodes), self.seed,
+        return TrainConfig(self.control, self.world, pick(self.episodes, d.episodes), self.seed,
                            pick(self.alpha, d.alpha), pick(self.epsilon_start, d.epsilon_start),
                            pick(self.epsilon_end, d.epsilon_end),
                            pick(self.epsilon_decay, d.epsilon_decay))
@@ -82,15 +83,16 @@ class TrainResult:
 
 
 def make_learner(domain: Domain, control: str, rng: np.random.Generator,
-                 alpha: float | None = None) -> tuple[FlexHSMQ, DeclaredWorld]:
+                 alpha: float | None = None, world: str = "declared"
+                 ) -> tuple[FlexHSMQ, DeclaredWorld]:
     """The learner for ``control`` ('flexible' or 'strict') over ``domain``'s hierarchy."""
     if control not in CONTROLS:
         raise ValueError(f"control must be one of {CONTROLS}, not {control!r}")
-    hierarchy, world, _ = build(domain)
-    learner = FlexHSMQ(hierarchy, world, flexible=control == "flexible",
+    hierarchy, env, _ = build(domain, learnt=world == "learnt")
+    learner = FlexHSMQ(hierarchy, env, flexible=control == "flexible",
                        alpha=domain.learning.alpha if alpha is None else alpha, rng=rng,
                        max_steps=domain.max_steps, kb_radices=kb_radices(domain))
-    return learner, world
+    return learner, env
 
 
 def train(domain: Domain, config: TrainConfig, callback: TrainCallback | None = None,
@@ -99,7 +101,7 @@ def train(domain: Domain, config: TrainConfig, callback: TrainCallback | None = 
     config = config.resolved(domain)
     assert config.episodes is not None
     rng = np.random.default_rng(config.seed)
-    learner, world = make_learner(domain, config.control, rng, config.alpha)
+    learner, world = make_learner(domain, config.control, rng, config.alpha, config.world)
     result = TrainResult(learner, world, config)
     if callback is not None:
         callback.on_start(config.episodes)

@@ -230,7 +230,10 @@ def inference_engine(model: DiscreteBayesianNetwork, kind: str = "ve") -> Any:
 def fit_network(rows: Sequence[Mapping[str, str]], states: Mapping[str, Sequence[str]],
                 targets: Sequence[str], *, structure: str = "hillclimb",
                 parents: Mapping[str, Sequence[str]] | None = None, max_indegree: int = 3,
-                equivalent_sample_size: float = 5.0, whitelist: bool = True) -> FittedNetwork:
+                equivalent_sample_size: float = 5.0, whitelist: bool = True,
+                required: Sequence[tuple[str, str]] = (),
+                persistence: Mapping[str, str] | None = None,
+                persistence_weight: float = 1.0) -> FittedNetwork:
     """Learn a discrete Bayesian network whose ``targets`` are leaves, and compile it.
 
     ``rows`` are complete observations (every variable of ``states`` in every row); ``states``
@@ -244,7 +247,15 @@ def fit_network(rows: Sequence[Mapping[str, str]], states: Mapping[str, Sequence
     non-targets are roots, and the search stays small (it is the dominant cost otherwise).  With
     ``whitelist=False`` edges among non-targets are searched as well.  A target that the search
     leaves without a parent (no single edge raises the score) gets the one non-target parent
-    with the best BDeu local score, recorded in ``FittedNetwork.forced_parents``.
+    with the best BDeu local score, recorded in ``FittedNetwork.forced_parents``.  ``required``
+    edges (prior knowledge, e.g. f_i -> f'_i) are kept whatever the score; they count towards
+    ``max_indegree``.
+
+    ``persistence`` maps a target to the input holding its current value (``next_X -> X``; both
+    with the same states): their prior is BDeu's plus ``persistence_weight`` pseudo-counts on
+    "unchanged", so a parent configuration the data never show predicts no change rather than a
+    uniformly random value.  The prior is then a Dirichlet one (pgmpy's
+    ``DiscreteBayesianEstimator(prior_type="dirichlet", pseudo_counts=...)``).
 
     ``structure="fixed"``: no search; ``parents`` maps variables to their parents (variables not
     mentioned are roots); targets must not be anyone's parent.
@@ -270,7 +281,7 @@ def fit_network(rows: Sequence[Mapping[str, str]], states: Mapping[str, Sequence
         if parents is not None:
             raise ValueError("parents= is only for structure='fixed'")
         edges, forced = _hill_climb(frame, variables, state_names, targets, max_indegree,
-                                    equivalent_sample_size, whitelist)
+                                    equivalent_sample_size, whitelist, required)
     elif structure == "fixed":
         if parents is None:
             raise ValueError("structure='fixed' needs parents=")
@@ -283,8 +294,14 @@ def fit_network(rows: Sequence[Mapping[str, str]], states: Mapping[str, Sequence
     model = DiscreteBayesianNetwork()
     model.add_nodes_from(variables)
     model.add_edges_from(edges)
-    estimator = DiscreteBayesianEstimator(state_names=state_names, prior_type="BDeu",
-                                          equivalent_sample_size=equivalent_sample_size)
+    if persistence:
+        pseudo = _persistence_counts(model, state_names, equivalent_sample_size, persistence,
+                                     persistence_weight)
+        estimator = DiscreteBayesianEstimator(state_names=state_names, prior_type="dirichlet",
+                                              pseudo_counts=pseudo)
+    else:
+        estimator = DiscreteBayesianEstimator(state_names=state_names, prior_type="BDeu",
+                                              equivalent_sample_size=equivalent_sample_size)
     estimator.fit(model, frame)
     model.add_cpds(*estimator.parameters_)
     model.check_model()
@@ -351,8 +368,9 @@ def _frame(rows: Sequence[Mapping[str, str]], variables: list[str],
 
 
 def _hill_climb(frame, variables: list[str], state_names: dict[str, list[str]],
-                targets: list[str], max_indegree: int, ess: float,
-                whitelist: bool) -> tuple[list[tuple[str, str]], dict[str, str]]:
+                targets: list[str], max_indegree: int, ess: float, whitelist: bool,
+                required: Sequence[tuple[str, str]] = ()
+                ) -> tuple[list[tuple[str, str]], dict[str, str]]:
     from pgmpy.causal_discovery import ExpertKnowledge, HillClimbSearch
 
     target_set = set(targets)
@@ -360,7 +378,14 @@ def _hill_climb(frame, variables: list[str], state_names: dict[str, list[str]],
     # Out of a target is forbidden: targets are leaves, and no target is another's parent.
     forbidden = {(t, v) for t in targets for v in variables if v != t}
     search_space = {(x, t) for x in inputs for t in targets} if whitelist else None
-    knowledge = ExpertKnowledge(forbidden_edges=forbidden, search_space=search_space or None)
+    required = [tuple(e) for e in required]
+    for a, b in required:
+        if b not in target_set or a in target_set:
+            raise ValueError(f"required edge {a} -> {b} must go from an input into a target")
+    if search_space is not None:
+        search_space |= set(required)
+    knowledge = ExpertKnowledge(forbidden_edges=forbidden, required_edges=required or None,
+                                search_space=search_space or None)
     score = _bdeu_score_class()(frame, equivalent_sample_size=ess, state_names=state_names)
     search = HillClimbSearch(scoring_method=score, max_indegree=max_indegree,
                              expert_knowledge=knowledge, return_type="dag", show_progress=False)
@@ -438,6 +463,34 @@ def _bdeu_score_class() -> Any:
 
         _BDEU_CLASS = NumpyBDeu
     return _BDEU_CLASS
+
+
+def _persistence_counts(model, state_names: Mapping[str, Sequence[str]], ess: float,
+                        persistence: Mapping[str, str], weight: float) -> dict[str, np.ndarray]:
+    """BDeu pseudo-counts for every node, plus ``weight`` on "unchanged" for persistent ones.
+
+    Shapes follow pgmpy's CPDs: (card(node), prod(card(parent))) with the parents sorted by
+    name, the first the most significant digit of the column index.
+    """
+    out: dict[str, np.ndarray] = {}
+    for node in model.nodes():
+        parents = sorted(model.get_parents(node))
+        cards = [len(state_names[p]) for p in parents]
+        columns = int(np.prod(cards, dtype=np.int64)) if cards else 1
+        card = len(state_names[node])
+        counts = np.full((card, columns), ess / (card * columns), dtype=float)
+        source = persistence.get(node)
+        if source is not None:
+            if source not in parents:
+                raise ValueError(f"persistence: {source} is not a parent of {node}")
+            if list(state_names[source]) != list(state_names[node]):
+                raise ValueError(f"persistence: {source} and {node} have different states")
+            position = parents.index(source)
+            stride = int(np.prod(cards[position + 1:], dtype=np.int64)) if cards else 1
+            column = np.arange(columns)
+            counts[(column // stride) % cards[position], column] += weight
+        out[node] = counts
+    return out
 
 
 def _fixed_edges(parents: Mapping[str, Sequence[str]], variables: list[str],

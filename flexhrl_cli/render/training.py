@@ -16,6 +16,9 @@ def training_summary(report: TrainReport) -> Table:
     table.add_column("what", style="bold")
     table.add_column("value")
     rate = result.primitive_steps / result.seconds if result.seconds else 0.0
+    world = result.config.world
+    table.add_row("world", world + (f" (models fitted first: {report.fitted})"
+                                    if report.fitted else ""))
     table.add_row("training", f"{len(result.curve):,} dialogues, {result.primitive_steps:,} "
                   f"primitive steps in {result.seconds:.1f} s ({rate:,.0f} steps/s)")
     table.add_row("branching", f"{learner.branching_factor():.2f} actions available per decision "

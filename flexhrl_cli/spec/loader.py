@@ -17,7 +17,7 @@ import yaml
 
 from ..errors import FlexHRLError, SpecError, UsageError
 from .conditions import TRUE, Condition, Literal, Lookup, VarRef, parse_condition
-from .model import (Action, BetaEffect, ChooseEffect, CopyEffect, Domain, Effect, Event, Learning, MoveEffect,
+from .model import (Action, BetaEffect, ChooseEffect, ModelsSpec, CopyEffect, Domain, Effect, Event, Learning, MoveEffect,
                     QSpec, RewardRule, Rewards, SetEffect, Subtask, TransitionRule, UniformEffect,
                     Variable)
 from .reader import Reader, suggest
@@ -25,7 +25,7 @@ from .yamlsource import KeyPath, SpecLoader, load_yaml
 
 FORMAT_VERSION = 1
 TOP_KEYS = ("format", "name", "description", "discount", "grammar", "root", "focus_variable",
-            "unresponsive", "layout", "variables", "maps",
+            "unresponsive", "layout", "models", "variables", "maps",
             "start", "success", "episode", "learning", "actions", "subtasks", "events",
             "transitions")
 EFFECT_KINDS = ("set", "copy", "choose", "uniform", "move", "beta")
@@ -128,10 +128,55 @@ class _Builder:
             grammar_path=str(grammar_path) if grammar_path else None,
             focus_variable=self._focus_variable(subtasks),
             layout=self._layout(),
+            models=self._models(),
             **self._unresponsive(),
             initial_states=initial,
         )
         return domain
+
+    def _models(self) -> ModelsSpec | None:
+        raw = self.top.get("models")
+        if raw is None:
+            return None
+        r, path = self.r, ("models",)
+        spec = r.mapping(raw, path, required=("corpus", "output"), allowed=(
+            "corpus", "output", "user", "transitions", "subtask_transitions", "recognition",
+            "structure"))
+        parts = {}
+        for key in ("user", "transitions", "subtask_transitions"):
+            value = spec.get(key, "corpus")
+            if value not in ("corpus", "declared"):
+                raise r.fail(path + (key,), "unknown source", found=value,
+                             expected="corpus (fitted) or declared (the YAML's own)")
+            parts[key] = value == "corpus"
+        base = self.path.parent
+        rec = r.mapping(spec.get("recognition"), path + ("recognition",),
+                        allowed=("error_rate", "confidence", "good", "bad"))
+        confidence = None
+        if "confidence" in rec:
+            confidence = self._var(rec["confidence"], path + ("recognition", "confidence")).name
+        beta = {}
+        for key, default in (("good", (6, 2)), ("bad", (2, 6))):
+            pair = rec.get(key, list(default))
+            if (not isinstance(pair, list) or len(pair) != 2 or not all(
+                    isinstance(x, int) and not isinstance(x, bool) and x >= 1 for x in pair)):
+                raise r.fail(path + ("recognition", key), "expected [alpha, beta]", found=pair,
+                             expected="two whole numbers such as [6, 2]")
+            beta[key] = (pair[0], pair[1])
+        st = r.mapping(spec.get("structure"), path + ("structure",),
+                       allowed=("max_indegree", "equivalent_sample_size"))
+        return ModelsSpec(
+            corpus=str((base / r.name(spec["corpus"], path + ("corpus",))).resolve()),
+            output=str((base / r.name(spec["output"], path + ("output",))).resolve()),
+            error_rate=r.number(rec.get("error_rate", 0.2), path + ("recognition", "error_rate"),
+                                low=0.0, high=1.0),
+            confidence=confidence, good=beta["good"], bad=beta["bad"],
+            max_indegree=r.integer(st.get("max_indegree", 3), path + ("structure", "max_indegree"),
+                                   low=1),
+            equivalent_sample_size=r.number(st.get("equivalent_sample_size", 5.0),
+                                            path + ("structure", "equivalent_sample_size"),
+                                            low=1e-9),
+            **parts)
 
     def _layout(self) -> str:
         layout = self.top.get("layout", "state")

@@ -182,6 +182,23 @@ class Learning:
 
 
 @dataclass(frozen=True)
+class ModelsSpec:
+    """Which parts of the world are fitted to example dialogues (docs/domain-spec.md, models)."""
+
+    corpus: str                      # the example dialogues (docs/corpus-format.md)
+    output: str                      # where `flexhrl fit` writes the fitted models
+    user: bool                       # user acts from Witten-Bell bigrams P(a_usr | a_sys)
+    transitions: bool                # T as a Bayesian network over {f_i, a, f'_i}
+    subtask_transitions: bool        # G as a Bayesian network over {f_i, a, m, m'}
+    error_rate: float = 0.2          # speech recognition errors, spread evenly
+    confidence: str | None = None    # the variable that receives confidence scores
+    good: tuple[int, int] = (6, 2)   # Beta parameters of good recognition
+    bad: tuple[int, int] = (2, 6)    # ... and of bad recognition
+    max_indegree: int = 3
+    equivalent_sample_size: float = 5.0
+
+
+@dataclass(frozen=True)
 class Domain:
     """A whole validated domain: variables, actions, the hierarchy, G, rewards and the world."""
 
@@ -202,6 +219,7 @@ class Domain:
     learning: Learning
     grammar_path: str | None = None
     focus_variable: str | None = None  # set to the name of the subtask in focus
+    models: ModelsSpec | None = None
     layout: str = "state"  # how `simulate` prints dialogues: state (Table III) or conversation
     unresponsive: Condition | None = None  # while it holds, primitive actions have no effect
     unresponsive_user: str | None = None  # what the user says instead

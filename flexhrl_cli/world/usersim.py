@@ -455,3 +455,26 @@ def confidence_value_indices(values: Sequence[str]) -> tuple[int, ...]:
     With Table IV's ``("null", "0.1", …, "1.0")`` this is ``(1, 2, …, 10)``.
     """
     return tuple(i for i, _ in _numeric_values(values))
+
+
+class Recognition:
+    """Simulated speech recognition of user acts, with confidence scores."""
+
+    def __init__(self, acts: Sequence[str], values: Sequence[str], error_rate: float,
+                 good: tuple[int, int] = (6, 2), bad: tuple[int, int] = (2, 6)) -> None:
+        self.acts = tuple(acts)
+        self.values = tuple(values)
+        said = range(1, len(self.acts))  # NO_ACT is never misheard, nor heard by mistake
+        self.table = RecognitionTable(len(self.acts), error_rate, allowed=said)
+        bins = confidence_bins(self.values)
+        self.value_of_bin = confidence_value_indices(self.values)
+        self.good = BetaConfidence(*good, bins=bins)
+        self.bad = BetaConfidence(*bad, bins=bins)
+
+    def hear(self, act: int, u: Callable[[], float]) -> tuple[int, int]:
+        """(recognised act index, confidence value index); (0, -1) for no act."""
+        if act == 0:
+            return 0, -1
+        heard = self.table.sample(act, u)
+        score = (self.good if heard == act else self.bad).sample(u)
+        return heard, self.value_of_bin[score]

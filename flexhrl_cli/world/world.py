@@ -109,14 +109,23 @@ class DeclaredWorld:
         return fill_template(template, kb, self.names, self.index)
 
 
-def build(domain: Domain) -> tuple[Hierarchy, DeclaredWorld, Compiler]:
-    """Compile a domain into the engine's hierarchy and its simulated world."""
+def build(domain: Domain, *, learnt: bool = False) -> tuple[Hierarchy, DeclaredWorld, Compiler]:
+    """Compile a domain into the engine's hierarchy and its simulated world.
+
+    ``learnt``: the user, T and G come from the models `flexhrl fit` wrote (world/learnt.py).
+    """
     compiler = Compiler(domain)
     task_index = {s.name: i for i, s in enumerate(domain.subtasks)}
     action_index = {a.name: i for i, a in enumerate(domain.actions)}
     tasks = [_task(i, s, domain, compiler, task_index, action_index)
              for i, s in enumerate(domain.subtasks)]
-    world = DeclaredWorld(domain, compiler, task_index)
+    if learnt:
+        from ..models.fit import read_manifest
+        from .learnt import LearntWorld
+
+        world: DeclaredWorld = LearntWorld(domain, compiler, task_index, read_manifest(domain))
+    else:
+        world = DeclaredWorld(domain, compiler, task_index)
     return Hierarchy(tasks, domain.discount), world, compiler
 
 

@@ -1,0 +1,117 @@
+"""Generate the synthetic example dialogues of the quiz robot (domains/quiz/corpus.jsonl).
+
+The paper fitted its user simulation and its transition functions T and G to 21 Wizard-of-Oz
+dialogues (about 900 user turns) that are not public.  This script makes a corpus in their role,
+in the format of docs/corpus-format.md, so that the fitting code has data to work on, and anyone
+can regenerate it or replace it with real dialogues.  It is SYNTHETIC: made by flexhrl itself on
+the declared quiz world (domains/quiz.yaml), with
+
+* a scripted wizard: in each subtask it takes the first available action in the subtask's
+  declared order, and with probability --wizard-randomness any available action; like a human
+  wizard it follows the person's requests (flexible control);
+* simulated people of varied initiative, taking turns dialogue by dialogue: "follower" (almost
+  never takes the initiative), "average" (the domain's probabilities), "switcher" (switches roles
+  often, at any point) and "quitter" (stops often, and often resumes);
+* simulated speech recognition of the person's dialogue acts: wrong with probability
+  --error-rate (spread evenly over the other acts), confidence from Beta(6,2) when right and
+  Beta(2,6) when wrong.
+
+Usage (from the repository root):
+
+    python domains/quiz/make_corpus.py                  # writes domains/quiz/corpus.jsonl
+    python domains/quiz/make_corpus.py --dialogues 60 --seed 7 --out /tmp/corpus.jsonl
+
+The same arguments give the same file.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+import numpy as np
+
+from flexhrl_cli.errors import FlexHRLError
+from flexhrl_cli.experiment.recording import Recognition, TurnRecorder, user_acts
+from flexhrl_cli.experiment.train import make_learner
+from flexhrl_cli.models.corpus import corpus_summary, write_corpus
+from flexhrl_cli.spec import load_domain
+
+HERE = Path(__file__).resolve().parent
+DOMAIN = HERE.parent / "quiz.yaml"
+
+# --set overrides per kind of person (indices of domains/quiz.yaml's events list)
+PERSONAS = {
+    "follower": ["events.0.probability=0.005", "events.1.probability=0.005",
+                 "events.2.probability=0.003", "events.3.probability=0.05"],
+    "average": [],
+    "switcher": ["events.0.probability=0.15", "events.1.probability=0.15"],
+    "quitter": ["events.2.probability=0.06", "events.3.probability=0.7"],
+}
+
+
+def wizard(randomness: float):
+    """The scripted wizard: the first available action, or now and then any of them."""
+    def choose(m, available, kb, u):
+        if u() < randomness:
+            return available[int(u() * len(available))]
+        return available[0]
+    return choose
+
+
+def generate(dialogues: int, seed: int, error_rate: float, randomness: float) -> tuple[dict, list]:
+    rng = np.random.default_rng(seed)
+    personas = list(PERSONAS)
+    worlds = {}
+    turns: list[dict] = []
+    for n in range(dialogues):
+        persona = personas[n % len(personas)]
+        if persona not in worlds:
+            domain = load_domain(DOMAIN, overrides=PERSONAS[persona])
+            learner, _ = make_learner(domain, "flexible", rng)
+            learner.policy = wizard(randomness)
+            confidence = domain.variable("ConfScore").values
+            worlds[persona] = (domain, learner, Recognition(user_acts(domain), confidence,
+                                                            error_rate))
+        domain, learner, recognition = worlds[persona]
+        learner.reseed(rng)  # one generator for the whole corpus
+        recorder = TurnRecorder(domain, [t.name for t in learner.tasks], f"d{n + 1:03d}-{persona}",
+                                recognition, learner.u)
+        learner.run_episode(0.0, learn=False, trace=recorder)
+        turns.extend(recorder.finish(learner.kb))
+    base = load_domain(DOMAIN)
+    header = {"format": "flexhrl-corpus", "version": 1, "domain": base.name, "synthetic": True,
+              "description": "Synthetic Wizard-of-Oz-style quiz dialogues: a scripted wizard "
+                             "and simulated people of varied initiative on the declared quiz "
+                             "world (see domains/quiz/make_corpus.py).",
+              "generator": f"domains/quiz/make_corpus.py --dialogues {dialogues} --seed {seed} "
+                           f"--error-rate {error_rate} --wizard-randomness {randomness}",
+              "seed": seed, "variables": [v.name for v in base.observed_variables]}
+    return header, turns
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    parser.add_argument("--dialogues", type=int, default=40, help="dialogues to generate")
+    parser.add_argument("--seed", type=int, default=2014, help="seed of the one generator")
+    parser.add_argument("--error-rate", type=float, default=0.2, help="speech recognition errors")
+    parser.add_argument("--wizard-randomness", type=float, default=0.15,
+                        help="how often the wizard picks any available action")
+    parser.add_argument("--out", type=Path, default=HERE / "corpus.jsonl", help="output file")
+    args = parser.parse_args(argv)
+    try:
+        header, turns = generate(args.dialogues, args.seed, args.error_rate,
+                                 args.wizard_randomness)
+        corpus = write_corpus(args.out, header, turns, domain=load_domain(DOMAIN))
+        summary = corpus_summary(corpus)
+    except FlexHRLError as exc:
+        print(f"error: {exc.line()}", file=sys.stderr)
+        return 2
+    print(f"wrote {args.out}: {summary['dialogues']} dialogues, {summary['turns']} turns, "
+          f"{summary['user_turns']} user turns")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,235 @@
+"""Fit a domain's learnt models to its corpus, and save them in formats other tools read.
+
+* the user simulation: Witten-Bell bigrams P(a_usr | a_sys) (``user.json``);
+* T, the state transition function: a Bayesian network over {f_i, a_sys, a_usr, f'_i}, each
+  f'_i a leaf with f_i and a_sys as required parents and more that hill climbing picks among
+  {f_j, a_sys, a_usr} (``transitions.bif``); a Dirichlet prior (BDeu's plus one pseudo-count
+  on "unchanged") makes parent configurations the corpus never shows predict no change;
+* G, the subtask transition function: a network over {m, f_i, a_sys, a_usr, m'}
+  (``subtasks.bif``);
+* ``compiled.npz``: the conditional tables of both networks, for sampling without pgmpy;
+* ``manifest.json``: what was fitted from what (hashes of the corpus and the spec), so that
+  ``train`` can tell when the models are missing or stale.
+
+a_usr is the user act *as recognised*: the system updates its knowledge from what it heard.
+BIF cannot hold every character of dialogue-act names, so states are written as safe tokens;
+the manifest maps them back.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import re
+import time
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from ..errors import SpecError
+from ..experiment.files import write_atomic, write_json_atomic
+from ..experiment.recording import NO_ACT, user_acts
+from ..spec.model import Domain
+from ..world.usersim import WittenBellBigram
+from .corpus import Corpus, load_corpus
+
+MANIFEST = "manifest.json"
+FORMAT = "flexhrl-models"
+VERSION = 1
+SYSTEM, USER, SUBTASK, NEXT_SUBTASK = "a_sys", "a_usr", "m", "next_m"
+
+
+def next_name(variable: str) -> str:
+    return f"next_{variable}"
+
+
+def file_hash(path: Path) -> str:
+    return hashlib.sha256(Path(path).read_bytes()).hexdigest()[:16]
+
+
+def inputs_hash(domain: Domain) -> str:
+    """What the fitted models depend on in the spec: variables, acts, subtasks, the models part."""
+    spec = domain.models
+    data = {"variables": [(v.name, v.values, v.hidden) for v in domain.variables],
+            "actions": [a.name for a in domain.actions],
+            "subtasks": [s.name for s in domain.subtasks],
+            "user_acts": list(user_acts(domain)),
+            "models": None if spec is None else [spec.user, spec.transitions,
+                                                 spec.subtask_transitions, spec.confidence,
+                                                 spec.max_indegree, spec.equivalent_sample_size]}
+    return hashlib.sha256(json.dumps(data, sort_keys=True).encode()).hexdigest()[:16]
+
+
+def _token(text: str, taken: set[str]) -> str:
+    base = re.sub(r"[^A-Za-z0-9_]", "_", text) or "_"
+    if base[0].isdigit():
+        base = "v" + base
+    token, k = base, 1
+    while token in taken:
+        k += 1
+        token = f"{base}_{k}"
+    taken.add(token)
+    return token
+
+
+@dataclass
+class Vocabulary:
+    """The states of every network variable, and their BIF-safe tokens."""
+
+    states: dict[str, list[str]]
+
+    def tokens(self) -> dict[str, list[str]]:
+        out = {}
+        for name, values in self.states.items():
+            taken: set[str] = set()
+            out[name] = [_token(v, taken) for v in values]
+        return out
+
+
+def t_targets(domain: Domain) -> list[str]:
+    """The variables T predicts: observed ones except the confidence and focus variables."""
+    skip = {domain.focus_variable, domain.models.confidence if domain.models else None}
+    return [v.name for v in domain.observed_variables if v.name not in skip]
+
+
+def vocabulary(domain: Domain, corpus: Corpus) -> Vocabulary:
+    acts = list(dict.fromkeys(list(user_acts(domain)) + list(corpus.user_acts)))
+    states: dict[str, list[str]] = {v.name: list(v.values) for v in domain.observed_variables}
+    states[SYSTEM] = [a.name for a in domain.actions]
+    states[USER] = acts
+    states[SUBTASK] = [s.name for s in domain.subtasks]
+    for name in t_targets(domain):
+        states[next_name(name)] = list(domain.variable(name).values)
+    states[NEXT_SUBTASK] = list(states[SUBTASK])
+    return Vocabulary(states)
+
+
+def _rows(domain: Domain, corpus: Corpus, tokens: dict[str, list[str]], vocab: Vocabulary):
+    """The corpus as network rows (token strings), one per turn."""
+    def tok(var: str, value: str) -> str:
+        return tokens[var][vocab.states[var].index(value)]
+
+    observed = [v.name for v in domain.observed_variables]
+    targets = t_targets(domain)
+    t_rows, g_rows = [], []
+    for turn in corpus.turns:
+        before, after = turn.before_dict(), dict(turn.after)
+        common = {v: tok(v, before[v]) for v in observed}
+        common[SYSTEM] = tok(SYSTEM, turn.system_act)
+        common[USER] = tok(USER, turn.recognised_act)
+        t_row = dict(common)
+        for v in targets:
+            t_row[next_name(v)] = tok(next_name(v), after[v])
+        t_rows.append(t_row)
+        g_row = {v: tok(v, after[v]) for v in observed}  # G sees the most recent state
+        g_row[SYSTEM], g_row[USER] = common[SYSTEM], common[USER]
+        g_row[SUBTASK] = tok(SUBTASK, turn.subtask)
+        g_row[NEXT_SUBTASK] = tok(NEXT_SUBTASK, turn.next_subtask)
+        g_rows.append(g_row)
+    return t_rows, g_rows
+
+
+def fit_models(domain: Domain, *, progress=None) -> dict:
+    """Fit every part ``domain.models`` asks for; write them and a manifest; return it."""
+    from .bayesnet import fit_network, save_network  # pgmpy is imported here, lazily
+
+    spec = domain.models
+    if spec is None:
+        raise SpecError("the domain declares no learnt models", where=domain.source,
+                        expected="a 'models:' section naming a corpus")
+    say = progress or (lambda text: None)
+    corpus_path, out = Path(spec.corpus), Path(spec.output)
+    corpus = load_corpus(corpus_path, domain)
+    vocab = vocabulary(domain, corpus)
+    tokens = vocab.tokens()
+    manifest = {"format": FORMAT, "version": VERSION, "domain": domain.name,
+                "inputs_hash": inputs_hash(domain), "corpus": str(corpus_path),
+                "corpus_hash": file_hash(corpus_path), "states": vocab.states, "tokens": tokens,
+                "parts": {}, "seconds": {}}
+    arrays: dict[str, np.ndarray] = {}
+    started = time.perf_counter()
+    if spec.user:
+        say("user simulation: Witten-Bell bigrams P(a_usr | a_sys)")
+        model = WittenBellBigram.fit(((t.system_act, t.user_act) for t in corpus.turns),
+                                     vocab.states[SYSTEM], vocab.states[USER])
+        write_json_atomic(out / "user.json", model.to_dict())
+        manifest["parts"]["user"] = "user.json"
+    t_rows, g_rows = _rows(domain, corpus, tokens, vocab)
+    networks = []
+    # prior knowledge kept whatever the score: a variable's next value depends on its value and
+    # on the system act; the next subtask on the current one and on what the user said
+    if spec.transitions:
+        networks.append(("transitions", t_rows,
+                         [v.name for v in domain.observed_variables] + [SYSTEM, USER],
+                         [next_name(v) for v in t_targets(domain)],
+                         [(e, next_name(v)) for v in t_targets(domain) for e in (v, SYSTEM)],
+                         {next_name(v): v for v in t_targets(domain)}))
+    if spec.subtask_transitions:
+        networks.append(("subtasks", g_rows,
+                         [SUBTASK] + [v.name for v in domain.observed_variables] + [SYSTEM, USER],
+                         [NEXT_SUBTASK], [(SUBTASK, NEXT_SUBTASK), (USER, NEXT_SUBTASK)],
+                         {NEXT_SUBTASK: SUBTASK}))
+    for name, rows, inputs, targets, required, persistence in networks:
+        say(f"{name}: structure (hill climbing, BDeu) and parameters with pgmpy")
+        states = {v: tokens[v] for v in inputs + targets}
+        tick = time.perf_counter()
+        net = fit_network(rows, states, targets, max_indegree=spec.max_indegree,
+                          equivalent_sample_size=spec.equivalent_sample_size, required=required,
+                          persistence=persistence)
+        manifest["parts"].setdefault("required_edges", {})[name] = [list(e) for e in required]
+        manifest["seconds"][name] = round(time.perf_counter() - tick, 3)
+        save_network(net, out / f"{name}.bif")
+        manifest["parts"][name] = {"bif": f"{name}.bif", "targets": targets,
+                                   "parents": {t: list(net.parents(t)) for t in targets},
+                                   "forced_parents": dict(net.forced_parents)}
+        for target in targets:
+            arrays[f"{name}/{target}"] = np.asarray(net[target].table, dtype=np.float64)
+    if arrays:
+        write_atomic(out / "compiled.npz", lambda h: np.savez_compressed(h, **arrays))
+        manifest["parts"]["compiled"] = "compiled.npz"
+    manifest["seconds"]["total"] = round(time.perf_counter() - started, 3)
+    manifest["corpus_summary"] = {"dialogues": corpus.dialogues, "turns": len(corpus.turns),
+                                  "user_turns": len(corpus.user_turns)}
+    write_json_atomic(out / MANIFEST, manifest)
+    return manifest
+
+
+def models_status(domain: Domain) -> str | None:
+    """Why the fitted models must be (re)fitted, or None when they are up to date."""
+    spec = domain.models
+    if spec is None:
+        return None
+    path = Path(spec.output) / MANIFEST
+    if not path.is_file():
+        return "no fitted models yet"
+    try:
+        manifest = json.loads(path.read_text(encoding="utf-8"))
+    except (OSError, json.JSONDecodeError):
+        return "the models' manifest is unreadable"
+    if manifest.get("format") != FORMAT or manifest.get("version") != VERSION:
+        return "the models were written by another version"
+    if manifest.get("inputs_hash") != inputs_hash(domain):
+        return "the domain's variables, acts or models changed since the models were fitted"
+    if not Path(spec.corpus).is_file() or manifest.get("corpus_hash") != file_hash(spec.corpus):
+        return "the corpus changed since the models were fitted"
+    return None
+
+
+def read_manifest(domain: Domain) -> dict:
+    spec = domain.models
+    assert spec is not None
+    path = Path(spec.output) / MANIFEST
+    try:
+        manifest = json.loads(path.read_text(encoding="utf-8"))
+    except (OSError, json.JSONDecodeError) as exc:
+        raise SpecError(f"cannot read the fitted models: {exc}", where=str(path),
+                        expected="run: flexhrl fit " + domain.source) from None
+    return manifest
+
+
+def user_act_names(manifest: dict) -> list[str]:
+    return list(manifest["states"][USER])
+
+
+__all__ = ["fit_models", "models_status", "read_manifest", "NO_ACT"]
