@@ -19,6 +19,7 @@ the manifest maps them back.
 from __future__ import annotations
 
 import hashlib
+import os
 import json
 import re
 import time
@@ -144,7 +145,8 @@ def fit_models(domain: Domain, *, progress=None) -> dict:
     vocab = vocabulary(domain, corpus)
     tokens = vocab.tokens()
     manifest = {"format": FORMAT, "version": VERSION, "domain": domain.name,
-                "inputs_hash": inputs_hash(domain), "corpus": str(corpus_path),
+                "inputs_hash": inputs_hash(domain),
+                "corpus": os.path.relpath(corpus_path, out),
                 "corpus_hash": file_hash(corpus_path), "states": vocab.states, "tokens": tokens,
                 "parts": {}, "seconds": {}}
     arrays: dict[str, np.ndarray] = {}

@@ -14,7 +14,7 @@ def fit_summary(domain: Domain, manifest: dict) -> Table:
     spec = domain.models
     assert spec is not None
     summary = manifest.get("corpus_summary", {})
-    table = Table(title=f"{escape(domain.name)}: models fitted to {escape(manifest['corpus'])}",
+    table = Table(title=f"{escape(domain.name)}: models fitted to {escape(spec.corpus)}",
                   title_justify="left", show_header=False)
     table.add_column("what", style="bold")
     table.add_column("value")
