@@ -25,7 +25,7 @@ from typing import Any, NoReturn
 import yaml
 
 from ..errors import SpecError
-from ..spec.yamlsource import KeyPath, SourceMap
+from ..spec.yamlsource import KeyPath, SourceMap, load_yaml
 
 TOPICS = ("science", "literature", "history", "geography", "health", "art", "music", "sports",
           "cinema")
@@ -55,40 +55,7 @@ class Question:
 
 def _read(path: Path) -> tuple[Any, SourceMap]:
     """``yaml.safe_load`` the file and record the line of every key path."""
-    name = str(path)
-    try:
-        text = path.read_text(encoding="utf-8")
-    except FileNotFoundError:
-        raise SpecError("question file not found", where=name) from None
-    except (OSError, UnicodeDecodeError) as exc:
-        raise SpecError(f"cannot read question file: {exc}", where=name) from None
-    try:
-        data = yaml.safe_load(text)
-        root = yaml.compose(text, Loader=yaml.SafeLoader)
-    except yaml.MarkedYAMLError as exc:
-        mark = exc.problem_mark or exc.context_mark
-        where = f"{name}:{mark.line + 1}:{mark.column + 1}" if mark else name
-        raise SpecError(f"YAML does not parse: {exc.problem or exc.context or 'invalid YAML'}",
-                        where=where) from None
-    except yaml.YAMLError as exc:
-        raise SpecError(f"YAML does not parse: {exc}", where=name) from None
-    lines: dict[KeyPath, int] = {}
-    if root is not None:
-        _walk(root, (), lines)
-    return data, SourceMap(name, lines)
-
-
-def _walk(node: yaml.Node, path: KeyPath, lines: dict[KeyPath, int]) -> None:
-    lines.setdefault(path, node.start_mark.line + 1)
-    if isinstance(node, yaml.MappingNode):
-        for key_node, value_node in node.value:
-            key = key_node.value if isinstance(key_node, yaml.ScalarNode) else str(key_node.value)
-            lines[path + (key,)] = key_node.start_mark.line + 1
-            _walk(value_node, path + (key,), lines)
-    elif isinstance(node, yaml.SequenceNode):
-        for index, item in enumerate(node.value):
-            lines[path + (index,)] = item.start_mark.line + 1
-            _walk(item, path + (index,), lines)
+    return load_yaml(path, what="question file", loader=yaml.SafeLoader)
 
 
 def load_questions(path: str | Path) -> tuple[Question, ...]:

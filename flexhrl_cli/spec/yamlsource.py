@@ -78,18 +78,22 @@ def _record(node: yaml.Node, path: KeyPath, lines: dict[KeyPath, int]) -> None:
             _record(item, path + (index,), lines)
 
 
-def load_yaml(path: Path) -> tuple[Any, SourceMap]:
-    """Parse ``path`` with ``yaml.safe_load``; errors name the file, line and column."""
+def load_yaml(path: Path, *, what: str = "domain file",
+              loader: type = SpecLoader) -> tuple[Any, SourceMap]:
+    """Parse ``path`` with a safe loader; errors name the file, line and column.
+
+    ``loader`` is :class:`SpecLoader` (YAML 1.2 booleans) or ``yaml.SafeLoader``.
+    """
     name = str(path)
     try:
         text = Path(path).read_text(encoding="utf-8")
     except FileNotFoundError:
-        raise SpecError("domain file not found", where=name) from None
+        raise SpecError(f"{what} not found", where=name) from None
     except (OSError, UnicodeDecodeError) as exc:
-        raise SpecError(f"cannot read domain file: {exc}", where=name) from None
+        raise SpecError(f"cannot read {what}: {exc}", where=name) from None
     try:
-        data = yaml.load(text, Loader=SpecLoader)  # noqa: S506 - a SafeLoader subclass
-        root = yaml.compose(text, Loader=SpecLoader)
+        data = yaml.load(text, Loader=loader)  # noqa: S506 - safe loaders only
+        root = yaml.compose(text, Loader=loader)
     except yaml.MarkedYAMLError as exc:
         mark = exc.problem_mark or exc.context_mark
         where = f"{name}:{mark.line + 1}:{mark.column + 1}" if mark else name
