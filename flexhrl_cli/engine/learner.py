@@ -26,6 +26,9 @@ from .randomness import RandomStream
 from .stack import SubtaskStack
 
 
+CACHE_LIMIT = 200_000  # decision states remembered per subtask
+
+
 class Trace(Protocol):
     """Receives what happens in an episode (used by ``simulate``; ``None`` while training)."""
 
@@ -142,7 +145,10 @@ class FlexHSMQ:
             if space.initial is not None and state not in space.initial:
                 space.unseen.add(state)  # a dynamic space grows by it; a static one counts it
             entry = (task.available(kb), self.q[m].offsets(kb), state)
-            self._cache[m][key] = entry
+            cache = self._cache[m]
+            if len(cache) >= CACHE_LIMIT:  # a world that keeps producing new states: bound memory
+                cache.clear()
+            cache[key] = entry
         return entry
 
     # -- acting -------------------------------------------------------------------------------
