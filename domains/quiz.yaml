@@ -222,8 +222,10 @@ actions:
     precondition: "QuizGame == keepPlaying and Asker in [robot, user]"
     effects:
       - {choose: {Confirmed: {"yes": 0.8, "no": 0.2}}}
-      - {set: {Asker: user}, when: "Confirmed == yes and Asker == robot", user: "Yes, I'll ask.", act: "Confirm(yes)"}
+      # swap the roles through "unknown", since effects apply one after the other
+      - {set: {Asker: unknown}, when: "Confirmed == yes and Asker == robot", user: "Yes, I'll ask.", act: "Confirm(yes)"}
       - {set: {Asker: robot}, when: "Confirmed == yes and Asker == user", user: "Yes, you ask.", act: "Confirm(yes)"}
+      - {set: {Asker: user}, when: "Asker == unknown"}
       - {set: {Confirmed: "null"}, user: "", act: "Confirm(no)", when: "Confirmed == no"}
       - *new-round
   Provide(NewRound):
@@ -276,7 +278,7 @@ actions:
 
   # ------------------------------------------------------------------ RobotAsks (M(1,0))
   Retrieve(Question)+Provide(Question)+Provide(Answers)+Request(Answer):
-    say: "The next question is: [question {asked} of the round]. Your choices are: [choices]. What is your choice?"
+    say: "The next question is: [a question from the bank]. Your choices are: [its choices]. What is your choice?"
     precondition: "GameInstructions == provided and QuestionState in [null, unasked, confirmed] and MaxQuestions != yes"
     effects:
       - {copy: {asked: "next[asked]"}}
@@ -287,7 +289,7 @@ actions:
       - {set: {ConfScore: "null"}, when: "AnswerState == unknown", user: "I don't know.", act: "Provide(IDontKnow)"}
       - {set: {QuestionState: reaskedWithoutAcknowledgement}, when: "AnswerState == unanswered", user: "Can you repeat the question?", act: "Request(Repeat)"}
   Provide(Question,Again):
-    say: "Sure. The question is: [question {asked} of the round]. Your choices are: [choices]."
+    say: "Sure. The question is: [the question again]. Your choices are: [its choices]."
     precondition: "QuestionState == reaskedWithoutAcknowledgement"
     effects:
       - {set: {QuestionState: askedWithAnswers}}
@@ -511,7 +513,7 @@ transitions:
   - {from: [RobotAsks, UserAsks], when: "wants == stop", to: root}
 
 # Which parts of the world are fitted to example dialogues (`flexhrl fit domains/quiz.yaml`;
-# `train` fits them when they are missing or older than their inputs).  The corpus is synthetic:
+# `train` fits them when they are missing or when the corpus or the domain changed since).  The corpus is synthetic:
 # domains/quiz/make_corpus.py made it on the declared world above (docs/corpus-format.md).
 models:
   corpus: quiz/corpus.jsonl

@@ -19,7 +19,7 @@ the declared quiz world (domains/quiz.yaml), with
 Usage (from the repository root):
 
     python domains/quiz/make_corpus.py                  # writes domains/quiz/corpus.jsonl
-    python domains/quiz/make_corpus.py --dialogues 60 --seed 7 --out /tmp/corpus.jsonl
+    python domains/quiz/make_corpus.py --dialogues 30 --seed 7 --out /tmp/corpus.jsonl
 
 The same arguments give the same file.
 """
@@ -93,10 +93,10 @@ def generate(dialogues: int, seed: int, error_rate: float, randomness: float) ->
 
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    parser.add_argument("--dialogues", type=int, default=40, help="dialogues to generate")
+    parser.add_argument("--dialogues", type=int, default=60, help="dialogues to generate")
     parser.add_argument("--seed", type=int, default=2014, help="seed of the one generator")
     parser.add_argument("--error-rate", type=float, default=0.2, help="speech recognition errors")
-    parser.add_argument("--wizard-randomness", type=float, default=0.15,
+    parser.add_argument("--wizard-randomness", type=float, default=0.3,
                         help="how often the wizard picks any available action")
     parser.add_argument("--out", type=Path, default=HERE / "corpus.jsonl", help="output file")
     args = parser.parse_args(argv)
