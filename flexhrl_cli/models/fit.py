@@ -181,7 +181,7 @@ def fit_models(domain: Domain, *, progress=None) -> dict:
                           persistence=persistence)
         manifest["parts"].setdefault("required_edges", {})[name] = [list(e) for e in required]
         manifest["seconds"][name] = round(time.perf_counter() - tick, 3)
-        save_network(net, out / f"{name}.bif")
+        save_network(net, out / f"{name}.bif", verify=False)  # round trip: tests/models
         manifest["parts"][name] = {"bif": f"{name}.bif", "targets": targets,
                                    "parents": {t: list(net.parents(t)) for t in targets},
                                    "forced_parents": dict(net.forced_parents)}

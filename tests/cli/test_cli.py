@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import importlib.util
 import os
 import subprocess
 import sys
@@ -150,3 +151,52 @@ def test_failed_write_keeps_the_earlier_policy(taxi_path: Path, tmp_path: Path,
     assert "No space left" in text and "policy.npz" in text
     assert (out / "policy.npz").read_bytes() == before
     assert sorted(os.listdir(out)) == ["curve.csv", "policy.npz", "summary.json"]
+
+
+# -- the quiz robot ----------------------------------------------------------------------------
+QUIZ = Path(__file__).resolve().parents[2] / "domains" / "quiz.yaml"
+
+
+def test_quiz_info_and_states() -> None:
+    result = invoke("info", QUIZ)
+    assert result.exit_code == 0, result.output
+    assert "30,294,360,391,680" in result.output  # flat |S×A| over Table IV: more than 10^12
+    result = invoke("states", QUIZ)
+    for name, count in (("root", "152"), ("RobotAsks", "67"), ("UserAsks", "67")):
+        assert any(name in line and count in line for line in result.output.splitlines())
+
+
+def test_quiz_declared_world_train_and_conversation_layout(tmp_path: Path) -> None:
+    out = tmp_path / "quiz"
+    result = invoke("train", QUIZ, "--world", "declared", "--episodes", "80", "--evaluate", "5",
+                    "--quiet", "--out", out, "--seed", "2")
+    assert result.exit_code == 0, result.output
+    assert "branching" in result.output and "declared" in result.output
+    result = invoke("simulate", QUIZ, "--policy", out / "policy.npz", "--dialogues", "2")
+    assert result.exit_code == 0, result.output
+    assert "Agent" in result.output and "Dialogue Action" in result.output  # Table V layout
+    assert "Salutation(Greet)" in result.output or "Salutation(Regreet)" in result.output
+
+
+@pytest.mark.skipif(importlib.util.find_spec("pgmpy") is None, reason="needs pgmpy")
+def test_fit_command_writes_models(tmp_path: Path) -> None:
+    spec = importlib.util.spec_from_file_location("make_corpus",
+                                                  QUIZ.parent / "quiz" / "make_corpus.py")
+    script = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(script)
+    corpus, out = tmp_path / "corpus.jsonl", tmp_path / "models"
+    assert script.main(["--dialogues", "6", "--out", str(corpus)]) == 0
+    result = invoke("fit", QUIZ, "--set", f"models.output={out}", "--set",
+                    f"models.corpus={corpus}", "--set", "models.structure.max_indegree=2")
+    assert result.exit_code == 0, result.output
+    assert {p.name for p in out.iterdir()} == {"user.json", "transitions.bif", "subtasks.bif",
+                                               "compiled.npz", "manifest.json"}
+    assert "T" in result.output and "hill climbing" in result.output
+
+
+def test_bad_corpus_is_one_line(tmp_path: Path) -> None:
+    corpus = tmp_path / "broken.jsonl"
+    corpus.write_text('{"format": "flexhrl-corpus"\n')
+    text = one_error_line(invoke("fit", QUIZ, "--set", f"models.corpus={corpus}",
+                                 "--set", f"models.output={tmp_path / 'm'}"))
+    assert "broken.jsonl:1" in text
