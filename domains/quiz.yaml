@@ -49,7 +49,6 @@ variables:
   ExpressedScore: {values: ["null", "no", "yes"], default: "null"}
   # --- what only the simulated person knows ---
   name: {values: [Harry, Maria, Ali, Chen, Sofia, Tom], hidden: true}
-  returning: {values: ["no", "yes"], hidden: true}          # met the robot before
   asked: {values: ["0", "1", "2", "3"], hidden: true}        # questions asked this round
   right: {values: ["0", "1", "2", "3"], hidden: true}        # answered right this round
   rounds: {values: ["0", "1", "2", "3", "4"], hidden: true}  # rounds played
@@ -64,10 +63,9 @@ maps:
 
 start:
   - uniform: {name: all}
-  - choose: {returning: {"no": 0.7, "yes": 0.3}}
-  - set: {Quiz: root, Salutation: none, UserName: unknown, asked: "0", right: "0", rounds: "0",
-          knows: "no", wants: none, insist: "-", resumed: "no"}
-  - {set: {UserName: known}, when: "returning == yes"}
+  # UserName stays null until the robot greets: the state Appendix A's <$root> starts from
+  - set: {Quiz: root, Salutation: none, asked: "0", right: "0", rounds: "0", knows: "no",
+          wants: none, insist: "-", resumed: "no"}
 
 success: "Salutation == closing and GlobalGameScore == provided"
 
@@ -89,7 +87,7 @@ actions:
   # ------------------------------------------------------------------ root: greeting, set-up
   Salutation(Greet):
     say: "Hi, my name is NAO. What's your name?"
-    precondition: "Salutation == none and UserName == unknown"
+    precondition: "Salutation == none and UserName in [null, unknown]"
     effects:
       - {set: {Salutation: greeting}}
       - {choose: {UserName: {filled: 0.85, unknown: 0.15}}}
