@@ -224,16 +224,21 @@ class FlexHSMQ:
         env.on_focus(m, kb)
         total, with_pseudo, discount, tau_total = 0.0, 0.0, 1.0, 0
         children, primitives = task.children, task.primitives
+        composite = any(c >= 0 for c in children)
         goal_bonus, terminal_bonus = task.pseudo
         available, offsets, state = self._observe(m, kb)
         outcome = task.outcome(kb)
         while outcome == CONTINUE and stack.focus >= depth and self.steps < self.max_steps:
-            if not available or self._decisions_left <= 0:
+            choices = available
+            if composite:  # a child that could not take a single action is no choice
+                choices = tuple(a for a in available
+                                if children[a] < 0 or self._observe(children[a], kb)[0])
+            if not choices or self._decisions_left <= 0:
                 break
             self._decisions_left -= 1
             self.decisions += 1
-            self.options += len(available)
-            a = self._choose(m, available, offsets)
+            self.options += len(choices)
+            a = self._choose(m, choices, offsets)
             child = children[a]
             before = list(kb) if trace is not None else None
             said: list[str] | None = [] if trace is not None else None
