@@ -36,6 +36,7 @@ class Layout(str, Enum):
 class Control(str, Enum):
     flexible = "flexible"
     strict = "strict"
+    flat = "flat"
 
 
 def guarded(command: F) -> F:

@@ -13,7 +13,7 @@ from typing import MutableSequence, Sequence
 
 from .hierarchy import KB, Task
 
-DENSE_LIMIT = 4_000_000  # weights per subtask kept in a list; above this, a sparse dict
+DENSE_LIMIT = 8_000_000  # weights per subtask kept in a list; above this, a sparse dict
 
 
 def smdp_target(r: float, gamma: float, tau: int, next_value: float) -> float:

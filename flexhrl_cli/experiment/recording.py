@@ -37,9 +37,12 @@ class TurnRecorder:
     """An engine trace that turns one dialogue into corpus turns (dicts)."""
 
     def __init__(self, domain: Domain, task_names: Sequence[str], dialogue: str,
-                 recognition: Recognition, u: Callable[[], float]) -> None:
+                 recognition: Recognition, u: Callable[[], float],
+                 task_actions: Sequence[Sequence[str]] | None = None) -> None:
         self.domain = domain
         self.names = list(task_names)
+        self.actions = (list(task_actions) if task_actions is not None
+                        else [s.actions for s in domain.subtasks])
         self.dialogue = dialogue
         self.recognition = recognition
         self.u = u
@@ -84,7 +87,7 @@ class TurnRecorder:
         system = next((t for who, t, _ in said if who == "system"), "")
         self._open = {"dialogue": self.dialogue, "turn": len(self.turns) + 1,
                       "subtask": self.names[task],
-                      "system_act": self.domain.subtasks[task].actions[action],
+                      "system_act": self.actions[task][action],
                       "system_text": system, "before": self._state(kb_before)}
         self._said = list(said)
 

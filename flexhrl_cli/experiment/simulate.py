@@ -40,7 +40,9 @@ class Recorder:
     def __init__(self, domain: Domain, learner: FlexHSMQ) -> None:
         self.domain = domain
         self.names = [t.name for t in learner.tasks]
-        self.variables = [s.variables for s in domain.subtasks]
+        self.actions = [t.actions for t in learner.tasks]
+        self.variables = [tuple(domain.variables[v].name for v in t.state_vars)
+                          for t in learner.tasks]
         self.rows: list[Row] = []
         self.stack: list[int] = []
         self._pending: str = ""
@@ -70,7 +72,7 @@ class Recorder:
 
     def step(self, task: int, kb_before: KB, action: int, said_system: bool,
              said: list[tuple[str, str, str | None]]) -> None:
-        name = self.domain.subtasks[task].actions[action] if action >= 0 else ""
+        name = self.actions[task][action] if action >= 0 else ""
         row = Row(self.names[task], self._state(task, kb_before), name, list(said),
                   stack=self._pending)
         self._pending = ""

@@ -10,9 +10,9 @@ import numpy as np
 
 from ..engine import FlexHSMQ
 from ..spec.model import Domain
-from ..world.world import DeclaredWorld, build, kb_radices
+from ..world.world import DeclaredWorld, build, build_flat, kb_radices
 
-CONTROLS = ("flexible", "strict")
+CONTROLS = ("flexible", "strict", "flat")
 
 
 @dataclass(frozen=True)
@@ -88,7 +88,8 @@ def make_learner(domain: Domain, control: str, rng: np.random.Generator,
     """The learner for ``control`` ('flexible' or 'strict') over ``domain``'s hierarchy."""
     if control not in CONTROLS:
         raise ValueError(f"control must be one of {CONTROLS}, not {control!r}")
-    hierarchy, env, _ = build(domain, learnt=world == "learnt")
+    maker = build_flat if control == "flat" else build
+    hierarchy, env, _ = maker(domain, learnt=world == "learnt")
     learner = FlexHSMQ(hierarchy, env, flexible=control == "flexible",
                        alpha=domain.learning.alpha if alpha is None else alpha, rng=rng,
                        max_steps=domain.max_steps, kb_radices=kb_radices(domain))

@@ -77,8 +77,8 @@ class LearntWorld(DeclaredWorld):
     """DeclaredWorld with the user, T and G replaced by fitted models where the spec says so."""
 
     def __init__(self, domain: Domain, compiler: Compiler, task_index: dict[str, int],
-                 manifest: dict) -> None:
-        super().__init__(domain, compiler, task_index)
+                 manifest: dict, flat: bool = False) -> None:
+        super().__init__(domain, compiler, task_index, flat)
         spec = domain.models
         assert spec is not None
         out = Path(spec.output)
@@ -96,7 +96,7 @@ class LearntWorld(DeclaredWorld):
         values = compiler.values[self.confidence] if self.confidence >= 0 else ("1.0",)
         self.recognition = Recognition(self.acts, values, spec.error_rate, spec.good, spec.bad)
         self.t_tables = _load_tables(domain, out, manifest, "transitions", compiler.index)
-        g = _load_tables(domain, out, manifest, "subtasks", compiler.index)
+        g = [] if flat else _load_tables(domain, out, manifest, "subtasks", compiler.index)
         self.g_table = g[0] if g else None
         self._texts = _act_texts(domain)
         self._last = (0, 0)

@@ -12,7 +12,7 @@ from typing import Callable, Sequence
 
 from ..engine.hierarchy import KB, Hierarchy, Task
 from ..spec.conditions import Condition
-from ..spec.model import Domain, Subtask
+from ..spec.model import Domain, QSpec, Subtask
 from .compile import CompiledEffect, Compiler, fill_template, run_effects
 
 Uniform = Callable[[], float]
@@ -36,7 +36,8 @@ class _Rule:
 class DeclaredWorld:
     """Environment whose dynamics, user initiative and G are all declared in the YAML."""
 
-    def __init__(self, domain: Domain, compiler: Compiler, task_index: dict[str, int]) -> None:
+    def __init__(self, domain: Domain, compiler: Compiler, task_index: dict[str, int],
+                 flat: bool = False) -> None:
         self.domain = domain
         self.n_vars = len(domain.variables)
         self.names = [v.values for v in domain.variables]
@@ -62,10 +63,11 @@ class DeclaredWorld:
             compiled = _Event(event.name, event.probability, compiler.predicate(event.when),
                               compiler.effects(event.effects))
             for name, m in task_index.items():
-                if event.subtasks is None or name in event.subtasks:
+                # a flat learner has no subtasks: the person may act whenever `when` holds
+                if flat or event.subtasks is None or name in event.subtasks:
                     self._events[m].append(compiled)
         self._rules: list[list[_Rule]] = [[] for _ in range(n)]
-        for rule in domain.transitions:
+        for rule in () if flat else domain.transitions:
             compiled_rule = _Rule(compiler.predicate(rule.when), task_index[rule.target],
                                   rule.probability)
             for name, m in task_index.items():
@@ -127,6 +129,33 @@ def build(domain: Domain, *, learnt: bool = False) -> tuple[Hierarchy, DeclaredW
     else:
         world = DeclaredWorld(domain, compiler, task_index)
     return Hierarchy(tasks, domain.discount), world, compiler
+
+
+def build_flat(domain: Domain, *, learnt: bool = False
+               ) -> tuple[Hierarchy, DeclaredWorld, Compiler]:
+    """One flat MDP derived from any hierarchy: all observed variables, all primitive actions.
+
+    Its preconditions are the actions' own, its end and rewards the root's (the root's goal and
+    terminal rewards are the flat learner's own), and Q is tabular: the classic baseline.
+    """
+    compiler = Compiler(domain)
+    root = domain.root
+    flat = Subtask(name="flat", variables=tuple(v.name for v in domain.observed_variables),
+                   actions=tuple(a.name for a in domain.actions),
+                   q=QSpec("tabular", (tuple(v.name for v in domain.observed_variables),),
+                           bias=False),
+                   goal=root.goal, terminal=root.terminal, rewards=root.rewards)
+    task = _task(0, flat, domain, compiler, {"flat": 0},
+                 {a.name: i for i, a in enumerate(domain.actions)})
+    if learnt:
+        from ..models.fit import read_manifest
+        from .learnt import LearntWorld
+
+        world: DeclaredWorld = LearntWorld(domain, compiler, {"flat": 0}, read_manifest(domain),
+                                           flat=True)
+    else:
+        world = DeclaredWorld(domain, compiler, {"flat": 0}, flat=True)
+    return Hierarchy([task], domain.discount), world, compiler
 
 
 def kb_radices(domain: Domain) -> list[int]:
