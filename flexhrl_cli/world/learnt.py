@@ -64,7 +64,11 @@ def _load_tables(domain: Domain, out: Path, manifest: dict, name: str,
                 sources = [(special[p] if p in special else index[p], s)
                            for p, s in zip(parents, reversed(strides))]
                 cumulative = np.cumsum(table, axis=1)
-                cumulative[:, -1] = 1.0
+                # from the last state of non-zero probability on, exactly 1.0: a draw can
+                # neither land past the end nor on a state of probability 0 (as in bayesnet)
+                last = table.shape[1] - 1 - np.argmax(table[:, ::-1] > 0, axis=1)
+                for r, k in enumerate(last):
+                    cumulative[r, k:] = 1.0
                 var = target[len("next_"):]
                 tables.append(_Table(index.get(var, -1), sources, cumulative.tolist()))
             return tables
