@@ -14,9 +14,9 @@ from .common import Control, Layout, SetOption, WorldOption, guarded
 def simulate(
     domain: Annotated[Path, typer.Argument(help="Domain YAML file, e.g. domains/taxi.yaml.")],
     policy: Annotated[Optional[Path], typer.Option(help="A policy.npz written by 'flexhrl "
-                                                   "train' [default: train one now].")] = None,
+                                                   "train' \\[default: train one now].")] = None,
     control: Annotated[Optional[Control], typer.Option(help="Control to run under "
-                                                       "[default: the policy's].")] = None,
+                                                       "\\[default: the policy's].")] = None,
     dialogues: Annotated[int, typer.Option(min=1, help="Dialogues to simulate.")] = 100,
     show: Annotated[int, typer.Option(min=0, help="How many dialogues to print in full.")] = 1,
     only_flexible: Annotated[bool, typer.Option("--only-flexible", help="Print only dialogues "
@@ -27,7 +27,7 @@ def simulate(
     world: WorldOption = None,
     layout: Annotated[Optional[Layout], typer.Option(help="state: Table III (subtask, state, "
                                                      "action); conversation: Table V (agent, "
-                                                     "dialogue act, utterance) [default: the "
+                                                     "dialogue act, utterance) \\[default: the "
                                                      "domain's].")] = None,
     set_: SetOption = None,
 ) -> None:

@@ -13,17 +13,17 @@ from .common import Control, SetOption, WorldOption, guarded
 @guarded
 def train(
     domain: Annotated[Path, typer.Argument(help="Domain YAML file, e.g. domains/taxi.yaml.")],
-    control: Annotated[Control, typer.Option(help="Non-strict (FlexHSMQ) or strict (HSMQ) "
-                                             "hierarchical control.")] = Control.flexible,
+    control: Annotated[Control, typer.Option(help="Non-strict (FlexHSMQ), strict (HSMQ) or a flat "
+                                             "learner over all variables (the baseline).")] = Control.flexible,
     episodes: Annotated[Optional[int], typer.Option(min=1, help="Training dialogues "
-                                                    "[default: the domain's learning.episodes].")
+                                                    "\\[default: the domain's learning.episodes].")
                         ] = None,
     seed: Annotated[int, typer.Option(help="Seed of the run's random generator.")] = 0,
     out: Annotated[Optional[Path], typer.Option(help="Folder for policy.npz, curve.csv and "
-                                                "summary.json [default: runs/NAME-CONTROL].")
+                                                "summary.json \\[default: runs/NAME-CONTROL].")
                    ] = None,
     alpha: Annotated[Optional[float], typer.Option(min=0.0, max=1.0, help="Step size α "
-                                                   "[default: the domain's].")] = None,
+                                                   "\\[default: the domain's].")] = None,
     evaluate: Annotated[int, typer.Option(min=0, help="Greedy dialogues to evaluate the "
                                           "learnt policy on.")] = 200,
     quiet: Annotated[bool, typer.Option("--quiet", "-q", help="No progress bar.")] = False,
