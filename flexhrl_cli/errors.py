@@ -23,8 +23,10 @@ class FlexHRLError(Exception):
         parts = [self.message]
         details = []
         if self.found is not None:
-            details.append(f"found {self.found!r}" if not isinstance(self.found, str)
-                           else f"found '{self.found}'")
+            found = repr(self.found) if not isinstance(self.found, str) else f"'{self.found}'"
+            if len(found) > 80:  # one line: a whole file's text is no help here
+                found = found[:60] + " ... " + found[-12:]
+            details.append(f"found {found}")
         if self.expected is not None:
             details.append(f"expected {self.expected}")
         if details:

@@ -78,6 +78,9 @@ def load_policy(path: Path, learner: FlexHSMQ, domain: Domain) -> PolicyInfo:
     where = str(path)
     arrays = _read_arrays(Path(path))
     meta = _meta(arrays, where)
+    if meta["domain"] != domain.name:
+        raise PolicyFileError("policy belongs to another domain", where=where,
+                              found=meta["domain"], expected=f"a policy of '{domain.name}'")
     if meta["spec_hash"] != domain.spec_hash:
         raise PolicyFileError(
             f"policy was trained on another version of domain '{meta.get('domain')}'",
