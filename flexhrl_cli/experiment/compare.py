@@ -472,7 +472,8 @@ def reach_point(mean_reward: np.ndarray, mean_steps: np.ndarray, episodes: int) 
     threshold = final - (1.0 - REACH_FRACTION) * abs(final)  # = 0.95 × final when final > 0
     hits = np.nonzero(smooth >= threshold)[0]
     hits = hits[hits >= window - 1]  # full windows only: not one lucky first dialogue
-    if len(hits) == 0:
+    start = float(smooth[window - 1]) if len(smooth) >= window else final
+    if len(hits) == 0 or final <= start:  # a curve that never rose was not learnt
         return {"final_return": final, "threshold": threshold, "episode": None,
                 "primitive_steps": None}
     at = int(hits[0])
