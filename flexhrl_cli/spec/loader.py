@@ -16,10 +16,10 @@ from typing import Any, Sequence
 import yaml
 
 from ..errors import FlexHRLError, SpecError, UsageError
-from .conditions import TRUE, Condition, Literal, Lookup, VarRef, parse_condition
-from .model import (Action, BetaEffect, ChooseEffect, ModelsSpec, CopyEffect, Domain, Effect, Event, Learning, MoveEffect,
-                    QSpec, RewardRule, Rewards, SetEffect, Subtask, TransitionRule, UniformEffect,
-                    Variable)
+from .conditions import TRUE, Condition, Lookup, VarRef, parse_condition
+from .model import (Action, BetaEffect, ChooseEffect, CopyEffect, Domain, Effect, Event, Learning,
+                    ModelsSpec, MoveEffect, QSpec, RewardRule, Rewards, SetEffect, Subtask,
+                    TransitionRule, UniformEffect, Variable)
 from .reader import Reader, suggest
 from .yamlsource import KeyPath, SpecLoader, load_yaml
 
@@ -520,8 +520,6 @@ class _Builder:
                          found=next(a for a in refs if refs.count(a) > 1))
         goal = self._optional_condition(spec.get("goal"), path + ("goal",))
         terminal = self._optional_condition(spec.get("terminal"), path + ("terminal",))
-        if goal is None and terminal is None and name != self.top.get("root", name):
-            pass  # a subtask without an end runs until interrupted or the episode ends
         initial, select = spec.get("initial_states"), ()
         if isinstance(initial, dict):
             ipath = path + ("initial_states",)
