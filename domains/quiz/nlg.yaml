@@ -1,0 +1,301 @@
+# What the quiz robot says: several natural variations of every dialogue act of domains/quiz.yaml,
+# in the style of the paper's Table V (Cuayáhuitl, Kruijff-Korbayová & Dethlefs 2014, section 6).
+# Written for the flexhrl project.
+#
+# Loaded and validated by flexhrl_cli.dialogue.nlg.Templates.load(path, domain):
+#   - every key under `templates` is a primitive action of the domain;
+#   - every value is a list of distinct, non-empty strings (the variations);
+#   - an action left out here falls back to its `say` text in the domain file;
+#   - placeholders are written {name} and must be one of those below.
+# Each time an act is verbalised one variation is drawn at random, never the same one twice in
+# a row for the same act.  A placeholder with no value given stays visible, e.g. "{name}".
+#
+# Placeholders:
+#   {name}      the person's name                              "Harry"
+#   {question}  the question being played, as read out         "What is a typical magic instrument?"
+#   {choices}   its choices, read out with their numbers       "1 guitar, 2 drums, 3 violin, 4 flute"
+#   {answer}    the correct choice, read out                   "number four, flute"
+#   {choice}    the choice picked (by the person or the robot); in Provide(Hint) a wrong choice
+#               that is ruled out                              "drums"
+#   {right}     questions answered right in this round         "2"
+#   {asked}     questions asked in this round                  "3"
+#   {rounds}    rounds played in this session                  "2"
+#   {score}     the session's score so far                     "4 out of 6"
+format: 1
+templates:
+  # ------------------------------------------------------------------ root: greeting, set-up
+  Salutation(Greet):
+    - "Hi, my name is NAO. What's your name?"
+    - "Hello there! I'm NAO, and you are?"
+    - "Hi! I am NAO, the quiz robot. What is your name?"
+    - "Hello! My name is NAO. Who am I talking to?"
+  Salutation(Regreet):
+    - "Welcome back, {name}! Nice to see you again."
+    - "Hi {name}, good to see you again!"
+    - "Oh, hello again, {name}! I remember you."
+    - "{name}! Welcome back. I missed our quiz games."
+  Request(Name):
+    - "Sorry, what is your name?"
+    - "I didn't catch your name. What is it?"
+    - "And what should I call you?"
+    - "Could you tell me your name, please?"
+  Confirm(Name):
+    - "Did you say {name}?"
+    - "{name}, is that right?"
+    - "Your name is {name}, did I get that right?"
+    - "So you are {name}?"
+  Apology(Name):
+    - "Sorry, I did not get your name. Can you say it again?"
+    - "Oops, I misheard your name. Could you repeat it?"
+    - "I'm sorry, my ears are not perfect. What was your name again?"
+  Salutation(WithName):
+    - "Nice to meet you, {name}."
+    - "Pleased to meet you, {name}!"
+    - "Hello {name}, it is nice to meet you."
+    - "Great to meet you, {name}!"
+  Request(PlayGame):
+    - "Do you want to play a quiz game?"
+    - "Shall we play a quiz game?"
+    - "Would you like to play a quiz with me?"
+    - "How about a quiz game, {name}?"
+  Request(PlayGameAgain):
+    - "Are you sure? It is a fun game, and it does not take long."
+    - "Really? Just a few questions, it will be fun!"
+    - "Oh, come on, just one short game?"
+  Provide(Instructions):
+    - "One of us asks questions and offers possible answers. The other answers by selecting one of those answers."
+    - "Here is how it works: one of us asks a question and gives some choices, and the other picks one of them."
+    - "It is simple: the asker reads a question with a few possible answers, and the other one chooses an answer."
+  Request(Asker):
+    - "Do you want to ask me questions or shall I ask you?"
+    - "Who asks first: you or me?"
+    - "Would you like to ask the questions, or should I?"
+    - "Shall I ask you, or do you want to ask me?"
+  SwitchRole(Asker=robot):
+    - "Okay, I'll ask you."
+    - "Alright, I'll ask the questions."
+    - "Fine, then I ask and you answer."
+    - "Good, my turn to ask!"
+  SwitchRole(Asker=user):
+    - "Okay, let's switch roles. Now you ask me."
+    - "Alright, your turn to ask me a question."
+    - "Sure, you ask and I'll answer."
+    - "Okay, now I am the one answering. Go ahead!"
+  Request(KeepPlaying):
+    - "Shall we keep playing?"
+    - "Do you want to play some more?"
+    - "Another round?"
+    - "Shall we go on, {name}?"
+  Stop(Game):
+    - "I think that is enough for today."
+    - "Let's stop here for today."
+    - "That was a lot of questions. Let's call it a day."
+  Provide(GlobalGameScore):
+    - "In this session you played {rounds} rounds with me."
+    - "In this session you got right {score} questions."
+    - "We played {rounds} rounds today, and you got {score} right."
+    - "All in all, you got {score} questions right in this session."
+  Request(GameFun):
+    - "Did you like playing the quiz game?"
+    - "Did you enjoy the game?"
+    - "So, was it fun?"
+    - "Did you have fun playing with me, {name}?"
+  Confirm(PlayGame):
+    - "So you want to play, did I get that right?"
+    - "Just to be sure: do we play or not?"
+    - "Did I get that right about playing?"
+  Confirm(Asker):
+    - "Did I get that right, about who asks?"
+    - "Just to be sure: who asks the questions?"
+    - "So who asks first, did I hear that right?"
+  Confirm(GameFun):
+    - "Did I get that right, about the fun?"
+    - "Sorry, did you enjoy it or not?"
+    - "Just to be sure: did you like the game?"
+  Confirm(QuizGame):
+    - "Did I get that right: do you want to keep playing?"
+    - "Just to be sure: shall we go on or stop?"
+    - "So do we continue or not?"
+  Salutation(Closing,Fun):
+    - "I am glad to hear that. It was nice playing with you, see you soon. Bye!"
+    - "Great, I enjoyed it too! See you next time, {name}. Bye!"
+    - "That makes me happy. Thanks for playing, and goodbye!"
+    - "Wonderful! Come back soon for another quiz. Bye bye!"
+  Salutation(Closing,NoFun):
+    - "Sorry to hear that. Maybe next time it will be more fun. Bye!"
+    - "Oh, that's a pity. I'll try to do better next time. Goodbye!"
+    - "I'm sorry it was not more fun. See you, {name}!"
+  Salutation(Closing,NoPlay):
+    - "Okay, maybe another time. Bye!"
+    - "No problem, some other day then. Goodbye!"
+    - "Alright. Come back when you feel like a quiz. Bye!"
+  Acknowledgement(UserName):
+    - "Okay, got it."
+    - "Alright, {name}."
+    - "Got it, {name}."
+  Acknowledgement(PlayGame):
+    - "Okay, got it."
+    - "Alright."
+    - "Very good."
+  Acknowledgement(Asker):
+    - "Okay, got it."
+    - "Alright, understood."
+    - "Fine."
+  Acknowledgement(QuizGame):
+    - "Okay, got it."
+    - "Alright."
+    - "Understood."
+  Acknowledgement(GameFun):
+    - "Okay, got it."
+    - "I see."
+    - "Thanks for telling me."
+  Apology(PlayGame):
+    - "Sorry, I did not understand. Could you say that again?"
+    - "Sorry, do you want to play or not?"
+    - "I didn't get that. Shall we play?"
+  Apology(Asker):
+    - "Sorry, I did not understand. Could you say that again?"
+    - "Sorry, who should ask, you or me?"
+    - "I didn't get that. Do you want to ask, or shall I?"
+  Apology(GameFun):
+    - "Sorry, I did not understand. Could you say that again?"
+    - "Sorry, was it fun or not?"
+    - "I didn't quite get that. Did you like the game?"
+  Request(AskerAgain):
+    - "So, who asks first, you or me?"
+    - "You decide: do you ask, or do I?"
+    - "Let's settle it: are you asking or am I?"
+  Offer(SwitchRole):
+    - "Shall we switch roles?"
+    - "Do you want to swap roles now?"
+    - "How about we change roles?"
+    - "Want to take turns the other way round now?"
+  Provide(NewRound):
+    - "Let's play another round with the same roles."
+    - "Okay, one more round, same as before."
+    - "Another round then, we keep our roles."
+  Provide(GlobalGameScore,SoFar):
+    - "So far we have played {rounds} rounds."
+    - "That makes {rounds} rounds so far."
+    - "We have played {rounds} rounds until now, and your score is {score}."
+  Salutation(Closing,Thanks):
+    - "Thank you for playing with me. Bye!"
+    - "Thanks for the game, {name}. Goodbye!"
+    - "It was a pleasure playing with you. See you soon!"
+
+  # ---------------------------------------------------------------- both games: shared acts
+  Provide(GameInstructions):
+    - "The one who asks reads a question and its choices; the other picks one of them."
+    - "Remember: read the question and the choices, and the other one picks an answer."
+    - "The asker reads a question and some choices, and the other player chooses one."
+  Confirm(Answer):
+    - "Did you say {choice}?"
+    - "{choice}, is that your answer?"
+    - "Is {choice} your final answer?"
+    - "So you pick {choice}?"
+  Retrieve(GameScore):
+    - "Let me count the points of this round."
+    - "Let's see how this round went."
+    - "Okay, time to count the right answers."
+  Provide(GamePerformance,you):
+    - "That was the round: you got {right} out of {asked} right."
+    - "Well done, you got {right} questions out of {asked} right."
+    - "End of the round! You answered {right} of {asked} correctly."
+    - "You got {right} out of {asked} in this round."
+  Provide(GamePerformance,I):
+    - "That was the round: I got {right} out of {asked} right."
+    - "Not bad, I got {right} questions out of {asked} right."
+    - "End of the round! I answered {right} of {asked} correctly."
+    - "I got {right} out of {asked} in this round."
+  Express(Pride):
+    - "Yay! I am so proud!"
+    - "Woohoo, that went really well!"
+    - "Yes! That was a great round!"
+  Express(Sadness):
+    - "Oh, that was a bit sad."
+    - "Hmm, that round could have gone better."
+    - "Oh well, we'll do better next time."
+  Provide(RunningScore):
+    - "So far: {right} right out of {asked}."
+    - "That makes {right} out of {asked} so far."
+    - "The score is {right} out of {asked} for now."
+
+  # ------------------------------------------------------------------ RobotAsks (M(1,0))
+  Retrieve(Question)+Provide(Question)+Provide(Answers)+Request(Answer):
+    - "The next question is: {question} Your choices are: {choices}. What is your choice?"
+    - "Here is a question: {question} The choices are {choices}. What do you say?"
+    - "Next one: {question} Your choices are {choices}. What do you think?"
+    - "Listen carefully: {question} Choose from {choices}."
+    - "Try this one: {question} The choices are {choices}. Which one is it?"
+  Provide(Question,Again):
+    - "Sure. The question is: {question} Your choices are: {choices}."
+    - "Of course. Again: {question} The choices are {choices}."
+    - "No problem. {question} You can choose {choices}."
+  Classify(Answer):
+    - "Let me check..."
+    - "Hmm, let me see..."
+    - "Okay, {choice}. Let's see..."
+  Feedback(CorrectAnswer):
+    - "Yes, correct."
+    - "That's right, well done!"
+    - "Correct! {answer} it is."
+    - "Exactly right!"
+  Feedback(IncorrectAnswer)+Request(AnswerAgain):
+    - "That is not quite right. Do you have another choice?"
+    - "No, it is not {choice}. Want to try again?"
+    - "Sorry, that's not it. Have another guess?"
+    - "Not quite. Which other one could it be?"
+  Provide(CorrectAnswer):
+    - "The correct answer is {answer}."
+    - "The right answer was {answer}."
+    - "It was {answer}."
+    - "Actually, the answer is {answer}."
+  Request(AnswerAgain):
+    - "Take a guess! Which one do you think it is?"
+    - "Don't worry, just guess. Which one?"
+    - "No idea? Pick the one that sounds best!"
+  Provide(Hint):
+    - "Here is a hint: it is not {choice}."
+    - "A little help: you can forget about {choice}."
+    - "I'll give you a clue: {choice} is wrong."
+
+  # ------------------------------------------------------------------- UserAsks (M(1,1))
+  Request(Question):
+    - "What is the next question?"
+    - "Okay, ask me a question."
+    - "Go ahead, I'm ready for your question."
+    - "What do you want to ask me?"
+  Apology(Question):
+    - "Sorry, I did not get that. Could you read the question again?"
+    - "Sorry, could you repeat the question?"
+    - "I missed that. Can you read the question once more?"
+  Request(Answers):
+    - "What are my choices?"
+    - "And what are the choices?"
+    - "Which answers can I choose from?"
+  Provide(Answer):
+    - "I think it is {choice}."
+    - "I choose {choice}."
+    - "My answer is {choice}."
+    - "Hmm... {choice}!"
+    - "I'll go with {choice}."
+  Express(Success):
+    - "Yay, I got it!"
+    - "Yes! I knew it!"
+    - "Great, one point for me!"
+  Express(Failure)+Request(CorrectAnswer):
+    - "Oh no. So what is the right answer?"
+    - "Oh, too bad. Which one was it?"
+    - "Oops! What is the correct answer then?"
+  Acknowledgement(CorrectAnswer):
+    - "I see, thank you."
+    - "Ah, {answer}. Now I know."
+    - "Oh, I'll remember that."
+  Request(AnswersAgain):
+    - "Could you read the choices again?"
+    - "Sorry, what were the choices again?"
+    - "Can you repeat the choices, please?"
+  Provide(Answer,Guess):
+    - "I have no idea. I will guess {choice}."
+    - "That's a tough one. Maybe {choice}?"
+    - "I'm not sure... let's say {choice}."

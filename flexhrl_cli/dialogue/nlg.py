@@ -1,0 +1,234 @@
+"""Natural-language generation: what the robot says for each system dialogue act.
+
+A template file (``domains/quiz/nlg.yaml``) gives several variations per primitive action, in
+the style of the paper's Table V::
+
+    format: 1
+    templates:
+      Salutation(Greet):
+        - "Hi, my name is NAO. What's your name?"
+        - "Hello there! I'm NAO, and you are?"
+      Salutation(WithName):
+        - "Nice to meet you, {name}."
+
+:meth:`Templates.load` validates the file against a domain: every key is a primitive action of
+the domain, every variation is a distinct non-empty string, every placeholder is one of
+:data:`PLACEHOLDERS`; an action without templates falls back to its ``say`` text in the domain.
+Problems raise :class:`~flexhrl_cli.errors.SpecError` naming ``file:line key.path``.
+
+:meth:`Templates.say` draws one variation with a single uniform draw ``u()`` (for instance a
+:class:`~flexhrl_cli.engine.randomness.RandomStream`), never the variation it chose the last
+time for the same act, and fills the placeholders; a placeholder without a value stays visible
+("{name}"), so a missing value shows instead of silently vanishing.
+"""
+
+from __future__ import annotations
+
+import difflib
+import re
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, Callable, Mapping, NoReturn
+
+import yaml
+
+from ..errors import SpecError, UsageError
+from ..spec.model import Domain
+from ..spec.yamlsource import KeyPath, SourceMap, SpecLoader, load_yaml
+
+FORMAT_VERSION = 1
+
+#: The placeholders a template may use, and what the caller fills them with.
+PLACEHOLDERS: dict[str, str] = {
+    "name": "the person's name",
+    "question": "the question being played, as read out",
+    "choices": "its choices read out with their numbers, e.g. '1 guitar, 2 drums, 3 violin'",
+    "answer": "the correct choice, read out, e.g. 'number four, flute'",
+    "choice": "the choice picked (in Provide(Hint): a wrong choice ruled out)",
+    "right": "questions answered right in this round",
+    "asked": "questions asked in this round",
+    "rounds": "rounds played in this session",
+    "score": "the session's score so far, e.g. '4 out of 6'",
+}
+
+_PLACEHOLDER = re.compile(r"\{([A-Za-z_][A-Za-z0-9_]*)\}")
+_TOP_KEYS = ("format", "templates")
+
+Uniform = Callable[[], float]
+
+
+def fill(text: str, values: Mapping[str, object]) -> str:
+    """Replace every ``{key}`` that has a value; the others stay as they are (visible)."""
+    return _PLACEHOLDER.sub(
+        lambda m: str(values[m.group(1)]) if m.group(1) in values else m.group(0), text)
+
+
+def placeholders(text: str) -> tuple[str, ...]:
+    """The placeholder names in ``text``, in order of appearance."""
+    return tuple(m.group(1) for m in _PLACEHOLDER.finditer(text))
+
+
+@dataclass
+class Templates:
+    """The variations of every primitive action of a domain, and the last choice per act."""
+
+    variations: dict[str, tuple[str, ...]]
+    #: actions that use the domain's ``say`` text because the template file has none for them
+    fallbacks: tuple[str, ...] = ()
+    source: str = ""
+    _last: dict[str, int] = field(default_factory=dict, repr=False, compare=False)
+
+    # ------------------------------------------------------------------------------ loading
+
+    @classmethod
+    def from_domain(cls, domain: Domain) -> Templates:
+        """One variation per action: its ``say`` text (actions without one are left out)."""
+        variations = {a.name: (a.say,) for a in domain.actions if a.say}
+        return cls(variations, fallbacks=tuple(variations), source=domain.source)
+
+    @classmethod
+    def load(cls, path: str | Path, domain: Domain) -> Templates:
+        """Read and validate a template file for ``domain``; the first problem raises SpecError."""
+        path = Path(path)
+        data, where = load_yaml(path, what="NLG template file", loader=SpecLoader)
+
+        def fail(message: str, at: KeyPath, found: object = None,
+                 expected: str | None = None) -> NoReturn:
+            raise SpecError(message, where=where.where(at), found=found, expected=expected)
+
+        if not isinstance(data, dict):
+            fail("an NLG template file must be a mapping", (), found=type(data).__name__,
+                 expected="a mapping with 'format' and 'templates'")
+        for key in data:
+            if key not in _TOP_KEYS:
+                fail("unknown top-level key", (str(key),), found=str(key),
+                     expected="only 'format' and 'templates'")
+        if "format" not in data:
+            fail("missing key 'format'", (), expected=f"format: {FORMAT_VERSION}")
+        if data["format"] != FORMAT_VERSION or isinstance(data["format"], bool):
+            fail("unsupported NLG template format", ("format",), found=data["format"],
+                 expected=f"format: {FORMAT_VERSION}")
+        if "templates" not in data:
+            fail("missing key 'templates'", (), expected="a mapping of actions to variations")
+        table = data["templates"]
+        if not isinstance(table, dict):
+            fail("'templates' must be a mapping", ("templates",), found=type(table).__name__,
+                 expected="a mapping of action names to lists of variations")
+        _check_duplicate_keys(path, where)
+
+        actions = {a.name: a for a in domain.actions}
+        variations: dict[str, tuple[str, ...]] = {}
+        for name, items in table.items():
+            at: KeyPath = ("templates", str(name))
+            if name not in actions:
+                close = difflib.get_close_matches(str(name), list(actions), n=1)
+                fail("unknown action", at, found=str(name),
+                     expected=f"'{close[0]}'" if close else
+                     f"a primitive action of domain '{domain.name}'")
+            if isinstance(items, str):
+                items = [items]
+            if not isinstance(items, list) or not items:
+                fail("the variations must be a non-empty list of strings", at,
+                     found=items if not isinstance(items, (dict, list)) else type(items).__name__,
+                     expected="a list of quoted strings")
+            seen: dict[str, int] = {}
+            for i, text in enumerate(items):
+                here = at + (i,)
+                if not isinstance(text, str) or not text.strip():
+                    fail("a variation must be a non-empty string", here, found=text,
+                         expected="a quoted sentence")
+                text = " ".join(text.split())
+                _check_placeholders(text, lambda m, f, e, at=here: fail(m, at, f, e))
+                if text in seen:
+                    fail("duplicate variation", here, found=text,
+                         expected=f"a text different from variation [{seen[text]}]")
+                seen[text] = i
+            variations[str(name)] = tuple(" ".join(t.split()) for t in items)
+
+        fallbacks = []
+        for action in domain.actions:
+            if action.name in variations:
+                continue
+            if not action.say:
+                fail("an action has neither templates nor a 'say' text", ("templates",),
+                     found=action.name, expected=f"templates for '{action.name}'")
+            variations[action.name] = (action.say,)
+            fallbacks.append(action.name)
+        ordered = {a.name: variations[a.name] for a in domain.actions}
+        return cls(ordered, fallbacks=tuple(fallbacks), source=str(path))
+
+    # ---------------------------------------------------------------------------- speaking
+
+    def __contains__(self, action: object) -> bool:
+        return action in self.variations
+
+    def choose(self, action: str, u: Uniform) -> int:
+        """The index of the variation to say for ``action``, from exactly one draw ``u()``.
+
+        Uniform over the variations, except the one chosen last time for this act (when there
+        are at least two).
+        """
+        options = self._options(action)
+        x = u()
+        n = len(options)
+        last = self._last.get(action)
+        if n == 1 or last is None:
+            index = min(int(x * n), n - 1)
+        else:
+            index = min(int(x * (n - 1)), n - 2)
+            if index >= last:
+                index += 1
+        self._last[action] = index
+        return index
+
+    def say(self, action: str, values: Mapping[str, Any], u: Uniform) -> str:
+        """One variation for ``action`` with its placeholders filled from ``values``."""
+        index = self.choose(action, u)
+        return fill(self.variations[action][index], values)
+
+    def reset(self) -> None:
+        """Forget the last choices (a new conversation may start with any variation)."""
+        self._last.clear()
+
+    def _options(self, action: str) -> tuple[str, ...]:
+        try:
+            return self.variations[action]
+        except KeyError:
+            close = difflib.get_close_matches(action, list(self.variations), n=1)
+            raise UsageError("no text for this dialogue act", where=self.source or None,
+                             found=action, expected=f"'{close[0]}'" if close else
+                             "a primitive action of the domain") from None
+
+
+def _check_placeholders(text: str, fail: Callable[[str, object, str | None], NoReturn]) -> None:
+    for name in placeholders(text):
+        if name not in PLACEHOLDERS:
+            close = difflib.get_close_matches(name, list(PLACEHOLDERS), n=1)
+            fail("unknown placeholder", "{" + name + "}",
+                 "{" + close[0] + "}" if close else
+                 "one of " + ", ".join("{" + p + "}" for p in PLACEHOLDERS))
+    rest = _PLACEHOLDER.sub("", text)
+    if "{" in rest or "}" in rest:
+        fail("malformed placeholder (a stray brace)", text,
+             "placeholders written {name}, with no spaces inside")
+
+
+def _check_duplicate_keys(path: Path, where: SourceMap) -> None:
+    """YAML keeps the last of two equal keys silently; an action listed twice is an error."""
+    root = yaml.compose(path.read_text(encoding="utf-8"), Loader=SpecLoader)
+    if not isinstance(root, yaml.MappingNode):
+        return
+    for key_node, value_node in root.value:
+        if getattr(key_node, "value", None) != "templates":
+            continue
+        if not isinstance(value_node, yaml.MappingNode):
+            return
+        first: dict[str, int] = {}
+        for action_node, _ in value_node.value:
+            name = str(action_node.value)
+            line = action_node.start_mark.line + 1
+            if name in first:
+                raise SpecError("action listed twice", where=f"{where.file}:{line} templates."
+                                f"{name}", found=name,
+                                expected=f"one entry (the first is at line {first[name]})")
+            first[name] = line
