@@ -582,3 +582,41 @@ def test_action_family_star_reference(tmp_path):
     text = VALID.replace('["step(north)", "step(east)"]', '["step(*)"]')
     domain = load_domain(write(tmp_path, text))
     assert domain.subtask("drive").actions == ("step(north)", "step(east)")
+
+
+# -- checks added with the quiz robot, and --set overrides ---------------------------------------
+@pytest.mark.parametrize("old, new, fragment", [
+    ("  - uniform: {loc: all}", "  - uniform: {loc: []}", "uniform needs at least one value"),
+    ("format: 1", "format: true", "unsupported domain format"),
+    ("    effects: [{move: {loc: \"{D}\"}, p: 0.9, otherwise: neighbour}]",
+     "    effects: [{move: {loc: \"{D}\"}, p: 0.9, otherwise: neighbour, among: [start]}]",
+     "'among' only applies to copy effects"),
+    ("      - set: {asked: done}", "      - copy: {asked: \"home[start]\"}",
+     "a copy from a map needs a variable as its key"),
+])
+def test_later_checks(tmp_path, old, new, fragment):
+    assert old in VALID
+    with pytest.raises(SpecError) as info:
+        load_domain(write(tmp_path, VALID.replace(old, new)))
+    assert fragment in info.value.message
+    assert "toy.yaml" in info.value.where
+
+
+def test_overrides_set_values_and_change_the_hash(tmp_path):
+    path = write(tmp_path, VALID)
+    plain = load_domain(path)
+    changed = load_domain(path, overrides=["events.0.probability=0.5", "discount=0.5"])
+    assert changed.events[0].probability == 0.5 and changed.discount == 0.5
+    assert changed.spec_hash != plain.spec_hash
+
+
+@pytest.mark.parametrize("override, fragment", [
+    ("discount", "expected KEY.PATH=VALUE"),
+    ("events.7.probability=0", "no such list item"),
+    ("name.x=1", "cannot descend into a plain value"),
+    ("discount=[1, 2", "value is not valid YAML"),
+])
+def test_bad_overrides_are_one_line_usage_errors(tmp_path, override, fragment):
+    with pytest.raises(FlexHRLError) as info:
+        load_domain(write(tmp_path, VALID), overrides=[override])
+    assert fragment in info.value.message and info.value.where.startswith("--set ")
