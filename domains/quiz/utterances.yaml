@@ -1,0 +1,569 @@
+# Labelled user utterances for the quiz robot's dialogue-act recogniser (flexhrl_cli/dialogue/nlu.py).
+#
+# Written by hand for this project (not taken from the paper or any corpus): the kinds of things
+# people type to the robot of Cuayahuitl et al. (2014), section 6 -- casual, short and long, a few
+# typos -- each labelled with the user dialogue act it realises, in the context it was said in.
+#
+# Format: a YAML list; each item is a mapping with four strings:
+#   text:            what the person typed ("" is allowed: empty input)
+#   last_system_act: the robot's last primitive action, a name from domains/quiz.yaml `actions`
+#   subtask:         the subtask in focus: root, RobotAsks or UserAsks
+#   act:             the user dialogue act: one of the `act:` labels of domains/quiz.yaml, or
+#                    "None" for empty or unintelligible input
+# Footnote 11 of the paper lists the features the recogniser computes from these.
+
+- {text: "", last_system_act: "Salutation(Greet)", subtask: root, act: "None"}
+- {text: "", last_system_act: "Retrieve(Question)+Provide(Question)+Provide(Answers)+Request(Answer)", subtask: RobotAsks, act: "None"}
+- {text: "", last_system_act: "Request(Question)", subtask: UserAsks, act: "None"}
+- {text: "   ", last_system_act: "Request(KeepPlaying)", subtask: root, act: "None"}
+- {text: "I am Harry.", last_system_act: "Salutation(Greet)", subtask: root, act: "Provide(Name)"}
+- {text: "I'm Maria", last_system_act: "Salutation(Greet)", subtask: root, act: "Provide(Name)"}
+- {text: "im tom", last_system_act: "Request(Name)", subtask: root, act: "Provide(Name)"}
+- {text: "My name is Sofia.", last_system_act: "Apology(Name)", subtask: root, act: "Provide(Name)"}
+- {text: "my names Ali", last_system_act: "Salutation(Greet)", subtask: root, act: "Provide(Name)"}
+- {text: "call me Tom", last_system_act: "Salutation(Greet)", subtask: root, act: "Provide(Name)"}
+- {text: "Call me Chen, everyone does.", last_system_act: "Request(Name)", subtask: root, act: "Provide(Name)"}
+- {text: "It's Maria.", last_system_act: "Apology(Name)", subtask: root, act: "Provide(Name)"}
+- {text: "Maria", last_system_act: "Salutation(Greet)", subtask: root, act: "Provide(Name)"}
+- {text: "Harry.", last_system_act: "Salutation(Greet)", subtask: root, act: "Provide(Name)"}
+- {text: "hi, I'm Chen", last_system_act: "Request(Name)", subtask: root, act: "Provide(Name)"}
+- {text: "Hello NAO, my name is Sofia", last_system_act: "Apology(Name)", subtask: root, act: "Provide(Name)"}
+- {text: "hey there, i'm ali", last_system_act: "Salutation(Greet)", subtask: root, act: "Provide(Name)"}
+- {text: "name's Tom", last_system_act: "Salutation(Greet)", subtask: root, act: "Provide(Name)"}
+- {text: "I am Priya", last_system_act: "Request(Name)", subtask: root, act: "Provide(Name)"}
+- {text: "they call me Jonas", last_system_act: "Apology(Name)", subtask: root, act: "Provide(Name)"}
+- {text: "Peter", last_system_act: "Salutation(Greet)", subtask: root, act: "Provide(Name)"}
+- {text: "my name is Lucia, nice to meet you", last_system_act: "Salutation(Greet)", subtask: root, act: "Provide(Name)"}
+- {text: "I'm Kwame.", last_system_act: "Request(Name)", subtask: root, act: "Provide(Name)"}
+- {text: "hello! I am Ingrid", last_system_act: "Apology(Name)", subtask: root, act: "Provide(Name)"}
+- {text: "Tom, and you?", last_system_act: "Salutation(Greet)", subtask: root, act: "Provide(Name)"}
+- {text: "It is Harry", last_system_act: "Salutation(Greet)", subtask: root, act: "Provide(Name)"}
+- {text: "the name is Oliver", last_system_act: "Request(Name)", subtask: root, act: "Provide(Name)"}
+- {text: "you can call me Sam", last_system_act: "Apology(Name)", subtask: root, act: "Provide(Name)"}
+- {text: "i am anna", last_system_act: "Salutation(Greet)", subtask: root, act: "Provide(Name)"}
+- {text: "sofia", last_system_act: "Salutation(Greet)", subtask: root, act: "Provide(Name)"}
+- {text: "Mi name is Carlos", last_system_act: "Request(Name)", subtask: root, act: "Provide(Name)"}
+- {text: "ahmed", last_system_act: "Apology(Name)", subtask: root, act: "Provide(Name)"}
+- {text: "Hi, it's Léa here.", last_system_act: "Salutation(Greet)", subtask: root, act: "Provide(Name)"}
+- {text: "Yuki. Nice to meet you robot", last_system_act: "Salutation(Greet)", subtask: root, act: "Provide(Name)"}
+- {text: "Hello.", last_system_act: "Salutation(Greet)", subtask: root, act: "Salutation(Greet)"}
+- {text: "hi", last_system_act: "Salutation(Regreet)", subtask: root, act: "Salutation(Greet)"}
+- {text: "Hi NAO!", last_system_act: "Salutation(Regreet)", subtask: root, act: "Salutation(Greet)"}
+- {text: "hey", last_system_act: "Salutation(Greet)", subtask: root, act: "Salutation(Greet)"}
+- {text: "hello there", last_system_act: "Salutation(Regreet)", subtask: root, act: "Salutation(Greet)"}
+- {text: "Hi robot!", last_system_act: "Salutation(Regreet)", subtask: root, act: "Salutation(Greet)"}
+- {text: "Good morning", last_system_act: "Salutation(Greet)", subtask: root, act: "Salutation(Greet)"}
+- {text: "good afternoon NAO", last_system_act: "Salutation(Regreet)", subtask: root, act: "Salutation(Greet)"}
+- {text: "heya", last_system_act: "Salutation(Regreet)", subtask: root, act: "Salutation(Greet)"}
+- {text: "hiya!", last_system_act: "Salutation(Greet)", subtask: root, act: "Salutation(Greet)"}
+- {text: "Hello hello", last_system_act: "Salutation(Regreet)", subtask: root, act: "Salutation(Greet)"}
+- {text: "Hey, nice to see you again", last_system_act: "Salutation(Regreet)", subtask: root, act: "Salutation(Greet)"}
+- {text: "hi again", last_system_act: "Salutation(Greet)", subtask: root, act: "Salutation(Greet)"}
+- {text: "Hello NAO, how are you?", last_system_act: "Salutation(Regreet)", subtask: root, act: "Salutation(Greet)"}
+- {text: "oh hi", last_system_act: "Salutation(Regreet)", subtask: root, act: "Salutation(Greet)"}
+- {text: "good evening", last_system_act: "Salutation(Greet)", subtask: root, act: "Salutation(Greet)"}
+- {text: "yo", last_system_act: "Salutation(Regreet)", subtask: root, act: "Salutation(Greet)"}
+- {text: "Hi! Good to be back", last_system_act: "Salutation(Regreet)", subtask: root, act: "Salutation(Greet)"}
+- {text: "hey nao", last_system_act: "Salutation(Greet)", subtask: root, act: "Salutation(Greet)"}
+- {text: "Hallo", last_system_act: "Salutation(Regreet)", subtask: root, act: "Salutation(Greet)"}
+- {text: "Yes.", last_system_act: "Confirm(Name)", subtask: root, act: "Confirm(yes)"}
+- {text: "yep", last_system_act: "Confirm(PlayGame)", subtask: root, act: "Confirm(yes)"}
+- {text: "yeah that's right", last_system_act: "Confirm(Asker)", subtask: root, act: "Confirm(yes)"}
+- {text: "Yes, that's it", last_system_act: "Confirm(GameFun)", subtask: root, act: "Confirm(yes)"}
+- {text: "yup", last_system_act: "Confirm(QuizGame)", subtask: root, act: "Confirm(yes)"}
+- {text: "correct", last_system_act: "Confirm(Answer)", subtask: RobotAsks, act: "Confirm(yes)"}
+- {text: "sure", last_system_act: "Offer(SwitchRole)", subtask: root, act: "Confirm(yes)"}
+- {text: "yes you did", last_system_act: "Confirm(Name)", subtask: root, act: "Confirm(yes)"}
+- {text: "Yeah.", last_system_act: "Confirm(PlayGame)", subtask: root, act: "Confirm(yes)"}
+- {text: "exactly", last_system_act: "Confirm(Asker)", subtask: root, act: "Confirm(yes)"}
+- {text: "yes yes", last_system_act: "Confirm(GameFun)", subtask: root, act: "Confirm(yes)"}
+- {text: "uh huh", last_system_act: "Confirm(QuizGame)", subtask: root, act: "Confirm(yes)"}
+- {text: "that's right", last_system_act: "Confirm(Answer)", subtask: RobotAsks, act: "Confirm(yes)"}
+- {text: "Yes, I'll ask.", last_system_act: "Offer(SwitchRole)", subtask: root, act: "Confirm(yes)"}
+- {text: "Yes, you ask.", last_system_act: "Confirm(Name)", subtask: root, act: "Confirm(yes)"}
+- {text: "ya", last_system_act: "Confirm(PlayGame)", subtask: root, act: "Confirm(yes)"}
+- {text: "yes please", last_system_act: "Confirm(Asker)", subtask: root, act: "Confirm(yes)"}
+- {text: "affirmative", last_system_act: "Confirm(GameFun)", subtask: root, act: "Confirm(yes)"}
+- {text: "Yeah, you got it", last_system_act: "Confirm(QuizGame)", subtask: root, act: "Confirm(yes)"}
+- {text: "sure, why not", last_system_act: "Confirm(Answer)", subtask: RobotAsks, act: "Confirm(yes)"}
+- {text: "yess", last_system_act: "Offer(SwitchRole)", subtask: root, act: "Confirm(yes)"}
+- {text: "right", last_system_act: "Confirm(Name)", subtask: root, act: "Confirm(yes)"}
+- {text: "ok yes", last_system_act: "Confirm(PlayGame)", subtask: root, act: "Confirm(yes)"}
+- {text: "Absolutely.", last_system_act: "Confirm(Asker)", subtask: root, act: "Confirm(yes)"}
+- {text: "No.", last_system_act: "Confirm(Name)", subtask: root, act: "Confirm(no)"}
+- {text: "nope", last_system_act: "Confirm(PlayGame)", subtask: root, act: "Confirm(no)"}
+- {text: "no, that's not what I said", last_system_act: "Confirm(Asker)", subtask: root, act: "Confirm(no)"}
+- {text: "nah", last_system_act: "Confirm(Answer)", subtask: RobotAsks, act: "Confirm(no)"}
+- {text: "No, wrong.", last_system_act: "Offer(SwitchRole)", subtask: root, act: "Confirm(no)"}
+- {text: "not at all", last_system_act: "Confirm(GameFun)", subtask: root, act: "Confirm(no)"}
+- {text: "no no", last_system_act: "Confirm(Name)", subtask: root, act: "Confirm(no)"}
+- {text: "Nope, you misheard", last_system_act: "Confirm(PlayGame)", subtask: root, act: "Confirm(no)"}
+- {text: "no thanks, keep the roles", last_system_act: "Confirm(Asker)", subtask: root, act: "Confirm(no)"}
+- {text: "no, let's not", last_system_act: "Confirm(Answer)", subtask: RobotAsks, act: "Confirm(no)"}
+- {text: "nah, same as before", last_system_act: "Offer(SwitchRole)", subtask: root, act: "Confirm(no)"}
+- {text: "No it isn't", last_system_act: "Confirm(GameFun)", subtask: root, act: "Confirm(no)"}
+- {text: "negative", last_system_act: "Confirm(Name)", subtask: root, act: "Confirm(no)"}
+- {text: "noo", last_system_act: "Confirm(PlayGame)", subtask: root, act: "Confirm(no)"}
+- {text: "No, it's Tom.", last_system_act: "Confirm(Name)", subtask: root, act: "Confirm(no)+Provide(Name)"}
+- {text: "no, my name is Maria", last_system_act: "Confirm(Name)", subtask: root, act: "Confirm(no)+Provide(Name)"}
+- {text: "No, I said Harry", last_system_act: "Confirm(Name)", subtask: root, act: "Confirm(no)+Provide(Name)"}
+- {text: "Nope, it's Chen.", last_system_act: "Confirm(Name)", subtask: root, act: "Confirm(no)+Provide(Name)"}
+- {text: "no! Sofia", last_system_act: "Confirm(Name)", subtask: root, act: "Confirm(no)+Provide(Name)"}
+- {text: "No, I am Ali", last_system_act: "Confirm(Name)", subtask: root, act: "Confirm(no)+Provide(Name)"}
+- {text: "nah it's Priya", last_system_act: "Confirm(Name)", subtask: root, act: "Confirm(no)+Provide(Name)"}
+- {text: "No, call me Sam", last_system_act: "Confirm(Name)", subtask: root, act: "Confirm(no)+Provide(Name)"}
+- {text: "not quite, my name's Oliver", last_system_act: "Confirm(Name)", subtask: root, act: "Confirm(no)+Provide(Name)"}
+- {text: "No, Anna. A-N-N-A.", last_system_act: "Confirm(Name)", subtask: root, act: "Confirm(no)+Provide(Name)"}
+- {text: "no its Lucia", last_system_act: "Confirm(Name)", subtask: root, act: "Confirm(no)+Provide(Name)"}
+- {text: "Wrong, I'm Jonas", last_system_act: "Confirm(Name)", subtask: root, act: "Confirm(no)+Provide(Name)"}
+- {text: "No, it is Ingrid", last_system_act: "Confirm(Name)", subtask: root, act: "Confirm(no)+Provide(Name)"}
+- {text: "nope, I'm Kwame", last_system_act: "Confirm(Name)", subtask: root, act: "Confirm(no)+Provide(Name)"}
+- {text: "Sure.", last_system_act: "Request(PlayGame)", subtask: root, act: "Confirm(PlayGame=yes)"}
+- {text: "Yes!", last_system_act: "Request(PlayGame)", subtask: root, act: "Confirm(PlayGame=yes)"}
+- {text: "yeah let's play", last_system_act: "Request(PlayGameAgain)", subtask: root, act: "Confirm(PlayGame=yes)"}
+- {text: "yes, I'd love to", last_system_act: "Request(PlayGame)", subtask: root, act: "Confirm(PlayGame=yes)"}
+- {text: "ok", last_system_act: "Request(PlayGame)", subtask: root, act: "Confirm(PlayGame=yes)"}
+- {text: "Okay, let's do it", last_system_act: "Request(PlayGameAgain)", subtask: root, act: "Confirm(PlayGame=yes)"}
+- {text: "yep sure", last_system_act: "Request(PlayGame)", subtask: root, act: "Confirm(PlayGame=yes)"}
+- {text: "Of course", last_system_act: "Request(PlayGame)", subtask: root, act: "Confirm(PlayGame=yes)"}
+- {text: "sounds good", last_system_act: "Request(PlayGameAgain)", subtask: root, act: "Confirm(PlayGame=yes)"}
+- {text: "sure thing", last_system_act: "Request(PlayGame)", subtask: root, act: "Confirm(PlayGame=yes)"}
+- {text: "why not", last_system_act: "Request(PlayGame)", subtask: root, act: "Confirm(PlayGame=yes)"}
+- {text: "Oh well, okay.", last_system_act: "Request(PlayGameAgain)", subtask: root, act: "Confirm(PlayGame=yes)"}
+- {text: "alright", last_system_act: "Request(PlayGame)", subtask: root, act: "Confirm(PlayGame=yes)"}
+- {text: "Yes please, I love quizzes", last_system_act: "Request(PlayGame)", subtask: root, act: "Confirm(PlayGame=yes)"}
+- {text: "definitely", last_system_act: "Request(PlayGameAgain)", subtask: root, act: "Confirm(PlayGame=yes)"}
+- {text: "yeah ok", last_system_act: "Request(PlayGame)", subtask: root, act: "Confirm(PlayGame=yes)"}
+- {text: "let's go", last_system_act: "Request(PlayGame)", subtask: root, act: "Confirm(PlayGame=yes)"}
+- {text: "fine, let's play", last_system_act: "Request(PlayGameAgain)", subtask: root, act: "Confirm(PlayGame=yes)"}
+- {text: "yes I want to play", last_system_act: "Request(PlayGame)", subtask: root, act: "Confirm(PlayGame=yes)"}
+- {text: "Yeah, go on then", last_system_act: "Request(PlayGame)", subtask: root, act: "Confirm(PlayGame=yes)"}
+- {text: "yea", last_system_act: "Request(PlayGameAgain)", subtask: root, act: "Confirm(PlayGame=yes)"}
+- {text: "certainly", last_system_act: "Request(PlayGame)", subtask: root, act: "Confirm(PlayGame=yes)"}
+- {text: "ok fine, one game", last_system_act: "Request(PlayGame)", subtask: root, act: "Confirm(PlayGame=yes)"}
+- {text: "Sure, I'm in.", last_system_act: "Request(PlayGameAgain)", subtask: root, act: "Confirm(PlayGame=yes)"}
+- {text: "No, thanks.", last_system_act: "Request(PlayGame)", subtask: root, act: "Confirm(PlayGame=no)"}
+- {text: "no", last_system_act: "Request(PlayGame)", subtask: root, act: "Confirm(PlayGame=no)"}
+- {text: "nah", last_system_act: "Request(PlayGameAgain)", subtask: root, act: "Confirm(PlayGame=no)"}
+- {text: "No, really not.", last_system_act: "Request(PlayGame)", subtask: root, act: "Confirm(PlayGame=no)"}
+- {text: "not really", last_system_act: "Request(PlayGame)", subtask: root, act: "Confirm(PlayGame=no)"}
+- {text: "I don't want to play", last_system_act: "Request(PlayGameAgain)", subtask: root, act: "Confirm(PlayGame=no)"}
+- {text: "no thank you", last_system_act: "Request(PlayGame)", subtask: root, act: "Confirm(PlayGame=no)"}
+- {text: "nope, not today", last_system_act: "Request(PlayGame)", subtask: root, act: "Confirm(PlayGame=no)"}
+- {text: "maybe later, not now", last_system_act: "Request(PlayGameAgain)", subtask: root, act: "Confirm(PlayGame=no)"}
+- {text: "I'd rather not", last_system_act: "Request(PlayGame)", subtask: root, act: "Confirm(PlayGame=no)"}
+- {text: "no I'm busy", last_system_act: "Request(PlayGame)", subtask: root, act: "Confirm(PlayGame=no)"}
+- {text: "not in the mood", last_system_act: "Request(PlayGameAgain)", subtask: root, act: "Confirm(PlayGame=no)"}
+- {text: "No way.", last_system_act: "Request(PlayGame)", subtask: root, act: "Confirm(PlayGame=no)"}
+- {text: "nah i'm good", last_system_act: "Request(PlayGame)", subtask: root, act: "Confirm(PlayGame=no)"}
+- {text: "No, I really don't want to", last_system_act: "Request(PlayGameAgain)", subtask: root, act: "Confirm(PlayGame=no)"}
+- {text: "Hmm, I am not sure.", last_system_act: "Request(PlayGame)", subtask: root, act: "Provide(IDontKnow)"}
+- {text: "I don't mind.", last_system_act: "Request(Asker)", subtask: root, act: "Provide(IDontKnow)"}
+- {text: "So-so.", last_system_act: "Request(AskerAgain)", subtask: root, act: "Provide(IDontKnow)"}
+- {text: "I don't know.", last_system_act: "Request(GameFun)", subtask: root, act: "Provide(IDontKnow)"}
+- {text: "no idea", last_system_act: "Retrieve(Question)+Provide(Question)+Provide(Answers)+Request(Answer)", subtask: RobotAsks, act: "Provide(IDontKnow)"}
+- {text: "pass", last_system_act: "Retrieve(Question)+Provide(Question)+Provide(Answers)+Request(Answer)", subtask: RobotAsks, act: "Provide(IDontKnow)"}
+- {text: "I really don't know.", last_system_act: "Provide(Question,Again)", subtask: RobotAsks, act: "Provide(IDontKnow)"}
+- {text: "dunno", last_system_act: "Feedback(IncorrectAnswer)+Request(AnswerAgain)", subtask: RobotAsks, act: "Provide(IDontKnow)"}
+- {text: "idk", last_system_act: "Request(AnswerAgain)", subtask: RobotAsks, act: "Provide(IDontKnow)"}
+- {text: "no clue", last_system_act: "Provide(Hint)", subtask: RobotAsks, act: "Provide(IDontKnow)"}
+- {text: "I have no idea", last_system_act: "Express(Failure)+Request(CorrectAnswer)", subtask: UserAsks, act: "Provide(IDontKnow)"}
+- {text: "beats me", last_system_act: "Request(PlayGame)", subtask: root, act: "Provide(IDontKnow)"}
+- {text: "not sure", last_system_act: "Request(Asker)", subtask: root, act: "Provide(IDontKnow)"}
+- {text: "I don't know, sorry", last_system_act: "Request(AskerAgain)", subtask: root, act: "Provide(IDontKnow)"}
+- {text: "i dont know", last_system_act: "Request(GameFun)", subtask: root, act: "Provide(IDontKnow)"}
+- {text: "hmm... pass", last_system_act: "Retrieve(Question)+Provide(Question)+Provide(Answers)+Request(Answer)", subtask: RobotAsks, act: "Provide(IDontKnow)"}
+- {text: "no idea at all", last_system_act: "Retrieve(Question)+Provide(Question)+Provide(Answers)+Request(Answer)", subtask: RobotAsks, act: "Provide(IDontKnow)"}
+- {text: "You choose", last_system_act: "Provide(Question,Again)", subtask: RobotAsks, act: "Provide(IDontKnow)"}
+- {text: "Doesn't matter to me", last_system_act: "Feedback(IncorrectAnswer)+Request(AnswerAgain)", subtask: RobotAsks, act: "Provide(IDontKnow)"}
+- {text: "I haven't got a clue", last_system_act: "Request(AnswerAgain)", subtask: RobotAsks, act: "Provide(IDontKnow)"}
+- {text: "skip", last_system_act: "Provide(Hint)", subtask: RobotAsks, act: "Provide(IDontKnow)"}
+- {text: "I can't remember", last_system_act: "Express(Failure)+Request(CorrectAnswer)", subtask: UserAsks, act: "Provide(IDontKnow)"}
+- {text: "hmm, I'm not sure about that one", last_system_act: "Request(PlayGame)", subtask: root, act: "Provide(IDontKnow)"}
+- {text: "um i don't know the answer", last_system_act: "Request(Asker)", subtask: root, act: "Provide(IDontKnow)"}
+- {text: "Whatever you prefer", last_system_act: "Request(AskerAgain)", subtask: root, act: "Provide(IDontKnow)"}
+- {text: "I give up", last_system_act: "Request(GameFun)", subtask: root, act: "Provide(IDontKnow)"}
+- {text: "Not a clue", last_system_act: "Retrieve(Question)+Provide(Question)+Provide(Answers)+Request(Answer)", subtask: RobotAsks, act: "Provide(IDontKnow)"}
+- {text: "uhh I dunno", last_system_act: "Retrieve(Question)+Provide(Question)+Provide(Answers)+Request(Answer)", subtask: RobotAsks, act: "Provide(IDontKnow)"}
+- {text: "Okay.", last_system_act: "Provide(Instructions)", subtask: root, act: "Acknowledgement"}
+- {text: "Got it.", last_system_act: "Provide(GameInstructions)", subtask: RobotAsks, act: "Acknowledgement"}
+- {text: "ok", last_system_act: "Provide(GameInstructions)", subtask: UserAsks, act: "Acknowledgement"}
+- {text: "alright", last_system_act: "Stop(Game)", subtask: root, act: "Acknowledgement"}
+- {text: "I see", last_system_act: "Provide(GlobalGameScore)", subtask: root, act: "Acknowledgement"}
+- {text: "okay cool", last_system_act: "Provide(GamePerformance,you)", subtask: RobotAsks, act: "Acknowledgement"}
+- {text: "understood", last_system_act: "Provide(CorrectAnswer)", subtask: RobotAsks, act: "Acknowledgement"}
+- {text: "fine", last_system_act: "Provide(NewRound)", subtask: root, act: "Acknowledgement"}
+- {text: "makes sense", last_system_act: "Provide(RunningScore)", subtask: RobotAsks, act: "Acknowledgement"}
+- {text: "mhm", last_system_act: "Provide(Instructions)", subtask: root, act: "Acknowledgement"}
+- {text: "cool", last_system_act: "Provide(GameInstructions)", subtask: RobotAsks, act: "Acknowledgement"}
+- {text: "ok, got it", last_system_act: "Provide(GameInstructions)", subtask: UserAsks, act: "Acknowledgement"}
+- {text: "oh, okay", last_system_act: "Stop(Game)", subtask: root, act: "Acknowledgement"}
+- {text: "right, okay", last_system_act: "Provide(GlobalGameScore)", subtask: root, act: "Acknowledgement"}
+- {text: "sounds fair", last_system_act: "Provide(GamePerformance,you)", subtask: RobotAsks, act: "Acknowledgement"}
+- {text: "Ah I see", last_system_act: "Provide(CorrectAnswer)", subtask: RobotAsks, act: "Acknowledgement"}
+- {text: "k", last_system_act: "Provide(NewRound)", subtask: root, act: "Acknowledgement"}
+- {text: "good to know", last_system_act: "Provide(RunningScore)", subtask: RobotAsks, act: "Acknowledgement"}
+- {text: "okay thanks", last_system_act: "Provide(Instructions)", subtask: root, act: "Acknowledgement"}
+- {text: "Okay, I understand.", last_system_act: "Provide(GameInstructions)", subtask: RobotAsks, act: "Acknowledgement"}
+- {text: "You ask me.", last_system_act: "Request(Asker)", subtask: root, act: "Provide(Asker=robot)"}
+- {text: "You ask.", last_system_act: "Request(Asker)", subtask: root, act: "Provide(Asker=robot)"}
+- {text: "you ask first", last_system_act: "Request(AskerAgain)", subtask: root, act: "Provide(Asker=robot)"}
+- {text: "ask me", last_system_act: "Request(Asker)", subtask: root, act: "Provide(Asker=robot)"}
+- {text: "You ask me the questions", last_system_act: "Request(Asker)", subtask: root, act: "Provide(Asker=robot)"}
+- {text: "you go first", last_system_act: "Request(AskerAgain)", subtask: root, act: "Provide(Asker=robot)"}
+- {text: "I'd like to answer", last_system_act: "Request(Asker)", subtask: root, act: "Provide(Asker=robot)"}
+- {text: "I'll answer", last_system_act: "Request(Asker)", subtask: root, act: "Provide(Asker=robot)"}
+- {text: "you", last_system_act: "Request(AskerAgain)", subtask: root, act: "Provide(Asker=robot)"}
+- {text: "You ask, I answer", last_system_act: "Request(Asker)", subtask: root, act: "Provide(Asker=robot)"}
+- {text: "quiz me!", last_system_act: "Request(Asker)", subtask: root, act: "Provide(Asker=robot)"}
+- {text: "test me", last_system_act: "Request(AskerAgain)", subtask: root, act: "Provide(Asker=robot)"}
+- {text: "you should ask", last_system_act: "Request(Asker)", subtask: root, act: "Provide(Asker=robot)"}
+- {text: "Ask me something", last_system_act: "Request(Asker)", subtask: root, act: "Provide(Asker=robot)"}
+- {text: "you start asking", last_system_act: "Request(AskerAgain)", subtask: root, act: "Provide(Asker=robot)"}
+- {text: "Please ask me questions", last_system_act: "Request(Asker)", subtask: root, act: "Provide(Asker=robot)"}
+- {text: "you ask pls", last_system_act: "Request(Asker)", subtask: root, act: "Provide(Asker=robot)"}
+- {text: "I will ask you.", last_system_act: "Request(Asker)", subtask: root, act: "Provide(Asker=user)"}
+- {text: "Me.", last_system_act: "Request(Asker)", subtask: root, act: "Provide(Asker=user)"}
+- {text: "I'll ask", last_system_act: "Request(AskerAgain)", subtask: root, act: "Provide(Asker=user)"}
+- {text: "let me ask", last_system_act: "Request(Asker)", subtask: root, act: "Provide(Asker=user)"}
+- {text: "me first", last_system_act: "Request(Asker)", subtask: root, act: "Provide(Asker=user)"}
+- {text: "I want to ask the questions", last_system_act: "Request(AskerAgain)", subtask: root, act: "Provide(Asker=user)"}
+- {text: "I ask, you answer", last_system_act: "Request(Asker)", subtask: root, act: "Provide(Asker=user)"}
+- {text: "Let me ask you", last_system_act: "Request(Asker)", subtask: root, act: "Provide(Asker=user)"}
+- {text: "i'll go first", last_system_act: "Request(AskerAgain)", subtask: root, act: "Provide(Asker=user)"}
+- {text: "I'd like to ask", last_system_act: "Request(Asker)", subtask: root, act: "Provide(Asker=user)"}
+- {text: "I will ask questions", last_system_act: "Request(Asker)", subtask: root, act: "Provide(Asker=user)"}
+- {text: "me, I have some good ones", last_system_act: "Request(AskerAgain)", subtask: root, act: "Provide(Asker=user)"}
+- {text: "I'll be the quizmaster", last_system_act: "Request(Asker)", subtask: root, act: "Provide(Asker=user)"}
+- {text: "I ask you", last_system_act: "Request(Asker)", subtask: root, act: "Provide(Asker=user)"}
+- {text: "I want to ask you something", last_system_act: "Request(AskerAgain)", subtask: root, act: "Provide(Asker=user)"}
+- {text: "Yes, let's go on.", last_system_act: "Request(KeepPlaying)", subtask: root, act: "Provide(QuizGame=keepPlaying)"}
+- {text: "keep going", last_system_act: "Request(KeepPlaying)", subtask: root, act: "Provide(QuizGame=keepPlaying)"}
+- {text: "yes, let's keep playing", last_system_act: "Stop(Game)", subtask: root, act: "Provide(QuizGame=keepPlaying)"}
+- {text: "Actually, I changed my mind: let's keep playing!", last_system_act: "Provide(GlobalGameScore)", subtask: root, act: "Provide(QuizGame=keepPlaying)"}
+- {text: "actually let's keep going", last_system_act: "Provide(GlobalGameScore,SoFar)", subtask: root, act: "Provide(QuizGame=keepPlaying)"}
+- {text: "one more round", last_system_act: "Request(KeepPlaying)", subtask: root, act: "Provide(QuizGame=keepPlaying)"}
+- {text: "sure, another round", last_system_act: "Request(KeepPlaying)", subtask: root, act: "Provide(QuizGame=keepPlaying)"}
+- {text: "let's continue", last_system_act: "Stop(Game)", subtask: root, act: "Provide(QuizGame=keepPlaying)"}
+- {text: "yes continue", last_system_act: "Provide(GlobalGameScore)", subtask: root, act: "Provide(QuizGame=keepPlaying)"}
+- {text: "carry on", last_system_act: "Provide(GlobalGameScore,SoFar)", subtask: root, act: "Provide(QuizGame=keepPlaying)"}
+- {text: "I want to play more", last_system_act: "Request(KeepPlaying)", subtask: root, act: "Provide(QuizGame=keepPlaying)"}
+- {text: "again!", last_system_act: "Request(KeepPlaying)", subtask: root, act: "Provide(QuizGame=keepPlaying)"}
+- {text: "Let's play another one", last_system_act: "Stop(Game)", subtask: root, act: "Provide(QuizGame=keepPlaying)"}
+- {text: "yes more questions please", last_system_act: "Provide(GlobalGameScore)", subtask: root, act: "Provide(QuizGame=keepPlaying)"}
+- {text: "go on", last_system_act: "Provide(GlobalGameScore,SoFar)", subtask: root, act: "Provide(QuizGame=keepPlaying)"}
+- {text: "Wait, I want to continue", last_system_act: "Request(KeepPlaying)", subtask: root, act: "Provide(QuizGame=keepPlaying)"}
+- {text: "let's keep playing", last_system_act: "Request(KeepPlaying)", subtask: root, act: "Provide(QuizGame=keepPlaying)"}
+- {text: "ok one more", last_system_act: "Stop(Game)", subtask: root, act: "Provide(QuizGame=keepPlaying)"}
+- {text: "I want to stop.", last_system_act: "Request(KeepPlaying)", subtask: root, act: "Provide(QuizGame=stopPlaying)"}
+- {text: "no, let's stop", last_system_act: "Request(KeepPlaying)", subtask: root, act: "Provide(QuizGame=stopPlaying)"}
+- {text: "I'd like to stop", last_system_act: "Provide(GlobalGameScore,SoFar)", subtask: root, act: "Provide(QuizGame=stopPlaying)"}
+- {text: "that's enough for me", last_system_act: "Request(KeepPlaying)", subtask: root, act: "Provide(QuizGame=stopPlaying)"}
+- {text: "I'm done", last_system_act: "Request(KeepPlaying)", subtask: root, act: "Provide(QuizGame=stopPlaying)"}
+- {text: "no more, thanks", last_system_act: "Provide(GlobalGameScore,SoFar)", subtask: root, act: "Provide(QuizGame=stopPlaying)"}
+- {text: "let's stop here", last_system_act: "Request(KeepPlaying)", subtask: root, act: "Provide(QuizGame=stopPlaying)"}
+- {text: "stop", last_system_act: "Request(KeepPlaying)", subtask: root, act: "Provide(QuizGame=stopPlaying)"}
+- {text: "i have to go", last_system_act: "Provide(GlobalGameScore,SoFar)", subtask: root, act: "Provide(QuizGame=stopPlaying)"}
+- {text: "I think I'll stop now", last_system_act: "Request(KeepPlaying)", subtask: root, act: "Provide(QuizGame=stopPlaying)"}
+- {text: "no, I'm tired", last_system_act: "Request(KeepPlaying)", subtask: root, act: "Provide(QuizGame=stopPlaying)"}
+- {text: "enough", last_system_act: "Provide(GlobalGameScore,SoFar)", subtask: root, act: "Provide(QuizGame=stopPlaying)"}
+- {text: "nah let's finish", last_system_act: "Request(KeepPlaying)", subtask: root, act: "Provide(QuizGame=stopPlaying)"}
+- {text: "I'm done playing", last_system_act: "Request(KeepPlaying)", subtask: root, act: "Provide(QuizGame=stopPlaying)"}
+- {text: "No, I want to quit", last_system_act: "Provide(GlobalGameScore,SoFar)", subtask: root, act: "Provide(QuizGame=stopPlaying)"}
+- {text: "I did.", last_system_act: "Request(GameFun)", subtask: root, act: "Provide(GameFun=yes)"}
+- {text: "yes", last_system_act: "Request(GameFun)", subtask: root, act: "Provide(GameFun=yes)"}
+- {text: "Yes, it was fun!", last_system_act: "Apology(GameFun)", subtask: root, act: "Provide(GameFun=yes)"}
+- {text: "yeah I liked it", last_system_act: "Request(GameFun)", subtask: root, act: "Provide(GameFun=yes)"}
+- {text: "loved it", last_system_act: "Request(GameFun)", subtask: root, act: "Provide(GameFun=yes)"}
+- {text: "yes a lot", last_system_act: "Apology(GameFun)", subtask: root, act: "Provide(GameFun=yes)"}
+- {text: "it was great", last_system_act: "Request(GameFun)", subtask: root, act: "Provide(GameFun=yes)"}
+- {text: "Yes, very much", last_system_act: "Request(GameFun)", subtask: root, act: "Provide(GameFun=yes)"}
+- {text: "yeah it was fun", last_system_act: "Apology(GameFun)", subtask: root, act: "Provide(GameFun=yes)"}
+- {text: "sure did", last_system_act: "Request(GameFun)", subtask: root, act: "Provide(GameFun=yes)"}
+- {text: "yep, really enjoyed it", last_system_act: "Request(GameFun)", subtask: root, act: "Provide(GameFun=yes)"}
+- {text: "it was nice", last_system_act: "Apology(GameFun)", subtask: root, act: "Provide(GameFun=yes)"}
+- {text: "Yes I did, thanks", last_system_act: "Request(GameFun)", subtask: root, act: "Provide(GameFun=yes)"}
+- {text: "very fun", last_system_act: "Request(GameFun)", subtask: root, act: "Provide(GameFun=yes)"}
+- {text: "Not really.", last_system_act: "Request(GameFun)", subtask: root, act: "Provide(GameFun=no)"}
+- {text: "no", last_system_act: "Request(GameFun)", subtask: root, act: "Provide(GameFun=no)"}
+- {text: "nah", last_system_act: "Apology(GameFun)", subtask: root, act: "Provide(GameFun=no)"}
+- {text: "No, it was boring", last_system_act: "Request(GameFun)", subtask: root, act: "Provide(GameFun=no)"}
+- {text: "not much", last_system_act: "Request(GameFun)", subtask: root, act: "Provide(GameFun=no)"}
+- {text: "I didn't", last_system_act: "Apology(GameFun)", subtask: root, act: "Provide(GameFun=no)"}
+- {text: "no, not at all", last_system_act: "Request(GameFun)", subtask: root, act: "Provide(GameFun=no)"}
+- {text: "meh, no", last_system_act: "Request(GameFun)", subtask: root, act: "Provide(GameFun=no)"}
+- {text: "Nope", last_system_act: "Apology(GameFun)", subtask: root, act: "Provide(GameFun=no)"}
+- {text: "no it was too hard", last_system_act: "Request(GameFun)", subtask: root, act: "Provide(GameFun=no)"}
+- {text: "I didn't like it", last_system_act: "Request(GameFun)", subtask: root, act: "Provide(GameFun=no)"}
+- {text: "not really, sorry", last_system_act: "Apology(GameFun)", subtask: root, act: "Provide(GameFun=no)"}
+- {text: "Bye!", last_system_act: "Salutation(Closing,Fun)", subtask: root, act: "Salutation(Closing)"}
+- {text: "Bye.", last_system_act: "Salutation(Closing,NoFun)", subtask: root, act: "Salutation(Closing)"}
+- {text: "goodbye", last_system_act: "Salutation(Closing,NoPlay)", subtask: root, act: "Salutation(Closing)"}
+- {text: "see you", last_system_act: "Salutation(Closing,Thanks)", subtask: root, act: "Salutation(Closing)"}
+- {text: "bye bye", last_system_act: "Salutation(Closing,Fun)", subtask: root, act: "Salutation(Closing)"}
+- {text: "See you soon NAO", last_system_act: "Salutation(Closing,NoFun)", subtask: root, act: "Salutation(Closing)"}
+- {text: "cya", last_system_act: "Salutation(Closing,NoPlay)", subtask: root, act: "Salutation(Closing)"}
+- {text: "thanks, bye!", last_system_act: "Salutation(Closing,Thanks)", subtask: root, act: "Salutation(Closing)"}
+- {text: "take care", last_system_act: "Salutation(Closing,Fun)", subtask: root, act: "Salutation(Closing)"}
+- {text: "Goodbye robot", last_system_act: "Salutation(Closing,NoFun)", subtask: root, act: "Salutation(Closing)"}
+- {text: "see ya later", last_system_act: "Salutation(Closing,NoPlay)", subtask: root, act: "Salutation(Closing)"}
+- {text: "bye, thank you", last_system_act: "Salutation(Closing,Thanks)", subtask: root, act: "Salutation(Closing)"}
+- {text: "Have a nice day, bye", last_system_act: "Salutation(Closing,Fun)", subtask: root, act: "Salutation(Closing)"}
+- {text: "later!", last_system_act: "Salutation(Closing,NoFun)", subtask: root, act: "Salutation(Closing)"}
+- {text: "ciao", last_system_act: "Salutation(Closing,NoPlay)", subtask: root, act: "Salutation(Closing)"}
+- {text: "good night", last_system_act: "Salutation(Closing,Thanks)", subtask: root, act: "Salutation(Closing)"}
+- {text: "Number two.", last_system_act: "Retrieve(Question)+Provide(Question)+Provide(Answers)+Request(Answer)", subtask: RobotAsks, act: "Provide(Answer)"}
+- {text: "The first one.", last_system_act: "Retrieve(Question)+Provide(Question)+Provide(Answers)+Request(Answer)", subtask: RobotAsks, act: "Provide(Answer)"}
+- {text: "Maybe number three?", last_system_act: "Retrieve(Question)+Provide(Question)+Provide(Answers)+Request(Answer)", subtask: RobotAsks, act: "Provide(Answer)"}
+- {text: "Number one?", last_system_act: "Provide(Question,Again)", subtask: RobotAsks, act: "Provide(Answer)"}
+- {text: "Ah, then number four.", last_system_act: "Feedback(IncorrectAnswer)+Request(AnswerAgain)", subtask: RobotAsks, act: "Provide(Answer)"}
+- {text: "2", last_system_act: "Request(AnswerAgain)", subtask: RobotAsks, act: "Provide(Answer)"}
+- {text: "three", last_system_act: "Provide(Hint)", subtask: RobotAsks, act: "Provide(Answer)"}
+- {text: "number 3", last_system_act: "Retrieve(Question)+Provide(Question)+Provide(Answers)+Request(Answer)", subtask: RobotAsks, act: "Provide(Answer)"}
+- {text: "the second one", last_system_act: "Retrieve(Question)+Provide(Question)+Provide(Answers)+Request(Answer)", subtask: RobotAsks, act: "Provide(Answer)"}
+- {text: "the last one", last_system_act: "Retrieve(Question)+Provide(Question)+Provide(Answers)+Request(Answer)", subtask: RobotAsks, act: "Provide(Answer)"}
+- {text: "it's Tokyo", last_system_act: "Provide(Question,Again)", subtask: RobotAsks, act: "Provide(Answer)"}
+- {text: "James Watt.", last_system_act: "Feedback(IncorrectAnswer)+Request(AnswerAgain)", subtask: RobotAsks, act: "Provide(Answer)"}
+- {text: "I think it is Paris", last_system_act: "Request(AnswerAgain)", subtask: RobotAsks, act: "Provide(Answer)"}
+- {text: "I'd say the third one", last_system_act: "Provide(Hint)", subtask: RobotAsks, act: "Provide(Answer)"}
+- {text: "option two", last_system_act: "Retrieve(Question)+Provide(Question)+Provide(Answers)+Request(Answer)", subtask: RobotAsks, act: "Provide(Answer)"}
+- {text: "B", last_system_act: "Retrieve(Question)+Provide(Question)+Provide(Answers)+Request(Answer)", subtask: RobotAsks, act: "Provide(Answer)"}
+- {text: "answer 4", last_system_act: "Retrieve(Question)+Provide(Question)+Provide(Answers)+Request(Answer)", subtask: RobotAsks, act: "Provide(Answer)"}
+- {text: "I'll go with number one", last_system_act: "Provide(Question,Again)", subtask: RobotAsks, act: "Provide(Answer)"}
+- {text: "ummm two?", last_system_act: "Feedback(IncorrectAnswer)+Request(AnswerAgain)", subtask: RobotAsks, act: "Provide(Answer)"}
+- {text: "Is it the fourth?", last_system_act: "Request(AnswerAgain)", subtask: RobotAsks, act: "Provide(Answer)"}
+- {text: "I choose violin", last_system_act: "Provide(Hint)", subtask: RobotAsks, act: "Provide(Answer)"}
+- {text: "my answer is number two", last_system_act: "Retrieve(Question)+Provide(Question)+Provide(Answers)+Request(Answer)", subtask: RobotAsks, act: "Provide(Answer)"}
+- {text: "definitely the first", last_system_act: "Retrieve(Question)+Provide(Question)+Provide(Answers)+Request(Answer)", subtask: RobotAsks, act: "Provide(Answer)"}
+- {text: "Shakespeare", last_system_act: "Retrieve(Question)+Provide(Question)+Provide(Answers)+Request(Answer)", subtask: RobotAsks, act: "Provide(Answer)"}
+- {text: "flute", last_system_act: "Provide(Question,Again)", subtask: RobotAsks, act: "Provide(Answer)"}
+- {text: "number too", last_system_act: "Feedback(IncorrectAnswer)+Request(AnswerAgain)", subtask: RobotAsks, act: "Provide(Answer)"}
+- {text: "it's the third", last_system_act: "Request(AnswerAgain)", subtask: RobotAsks, act: "Provide(Answer)"}
+- {text: "Mars, I think", last_system_act: "Provide(Hint)", subtask: RobotAsks, act: "Provide(Answer)"}
+- {text: "I guess number four", last_system_act: "Retrieve(Question)+Provide(Question)+Provide(Answers)+Request(Answer)", subtask: RobotAsks, act: "Provide(Answer)"}
+- {text: "1", last_system_act: "Retrieve(Question)+Provide(Question)+Provide(Answers)+Request(Answer)", subtask: RobotAsks, act: "Provide(Answer)"}
+- {text: "maybe the second", last_system_act: "Retrieve(Question)+Provide(Question)+Provide(Answers)+Request(Answer)", subtask: RobotAsks, act: "Provide(Answer)"}
+- {text: "the answer is Jupiter", last_system_act: "Provide(Question,Again)", subtask: RobotAsks, act: "Provide(Answer)"}
+- {text: "I'd go for 3", last_system_act: "Feedback(IncorrectAnswer)+Request(AnswerAgain)", subtask: RobotAsks, act: "Provide(Answer)"}
+- {text: "second", last_system_act: "Request(AnswerAgain)", subtask: RobotAsks, act: "Provide(Answer)"}
+- {text: "hmm, the 1st one", last_system_act: "Provide(Hint)", subtask: RobotAsks, act: "Provide(Answer)"}
+- {text: "let's say four", last_system_act: "Retrieve(Question)+Provide(Question)+Provide(Answers)+Request(Answer)", subtask: RobotAsks, act: "Provide(Answer)"}
+- {text: "Leonardo da Vinci", last_system_act: "Retrieve(Question)+Provide(Question)+Provide(Answers)+Request(Answer)", subtask: RobotAsks, act: "Provide(Answer)"}
+- {text: "Can you repeat the question?", last_system_act: "Retrieve(Question)+Provide(Question)+Provide(Answers)+Request(Answer)", subtask: RobotAsks, act: "Request(Repeat)"}
+- {text: "say that again?", last_system_act: "Retrieve(Question)+Provide(Question)+Provide(Answers)+Request(Answer)", subtask: RobotAsks, act: "Request(Repeat)"}
+- {text: "what?", last_system_act: "Provide(Question,Again)", subtask: RobotAsks, act: "Request(Repeat)"}
+- {text: "sorry, what did you say?", last_system_act: "Feedback(IncorrectAnswer)+Request(AnswerAgain)", subtask: RobotAsks, act: "Request(Repeat)"}
+- {text: "Could you repeat that please", last_system_act: "Request(Asker)", subtask: root, act: "Request(Repeat)"}
+- {text: "repeat", last_system_act: "Request(PlayGame)", subtask: root, act: "Request(Repeat)"}
+- {text: "Pardon?", last_system_act: "Request(Answers)", subtask: UserAsks, act: "Request(Repeat)"}
+- {text: "come again?", last_system_act: "Provide(Answer)", subtask: UserAsks, act: "Request(Repeat)"}
+- {text: "can u say it again", last_system_act: "Retrieve(Question)+Provide(Question)+Provide(Answers)+Request(Answer)", subtask: RobotAsks, act: "Request(Repeat)"}
+- {text: "What was the question?", last_system_act: "Retrieve(Question)+Provide(Question)+Provide(Answers)+Request(Answer)", subtask: RobotAsks, act: "Request(Repeat)"}
+- {text: "repeat the choices please", last_system_act: "Provide(Question,Again)", subtask: RobotAsks, act: "Request(Repeat)"}
+- {text: "one more time please", last_system_act: "Feedback(IncorrectAnswer)+Request(AnswerAgain)", subtask: RobotAsks, act: "Request(Repeat)"}
+- {text: "I didn't catch that", last_system_act: "Request(Asker)", subtask: root, act: "Request(Repeat)"}
+- {text: "Sorry?", last_system_act: "Request(PlayGame)", subtask: root, act: "Request(Repeat)"}
+- {text: "Can you read the options again?", last_system_act: "Request(Answers)", subtask: UserAsks, act: "Request(Repeat)"}
+- {text: "huh?", last_system_act: "Provide(Answer)", subtask: UserAsks, act: "Request(Repeat)"}
+- {text: "I didn't hear you", last_system_act: "Retrieve(Question)+Provide(Question)+Provide(Answers)+Request(Answer)", subtask: RobotAsks, act: "Request(Repeat)"}
+- {text: "what were the choices again", last_system_act: "Retrieve(Question)+Provide(Question)+Provide(Answers)+Request(Answer)", subtask: RobotAsks, act: "Request(Repeat)"}
+- {text: "say again", last_system_act: "Provide(Question,Again)", subtask: RobotAsks, act: "Request(Repeat)"}
+- {text: "could you repeat the answers", last_system_act: "Feedback(IncorrectAnswer)+Request(AnswerAgain)", subtask: RobotAsks, act: "Request(Repeat)"}
+- {text: "What is the capital of France?", last_system_act: "Request(Question)", subtask: UserAsks, act: "Provide(Question)"}
+- {text: "What does water become at the temperature of zero degrees?", last_system_act: "Request(Question)", subtask: UserAsks, act: "Provide(Question)"}
+- {text: "Who wrote Hamlet?", last_system_act: "Apology(Question)", subtask: UserAsks, act: "Provide(Question)"}
+- {text: "Which planet is closest to the sun?", last_system_act: "Acknowledgement(CorrectAnswer)", subtask: UserAsks, act: "Provide(Question)"}
+- {text: "The next question is: Which city has the largest population?", last_system_act: "Express(Success)", subtask: UserAsks, act: "Provide(Question)"}
+- {text: "how many legs does a spider have?", last_system_act: "Request(Question)", subtask: UserAsks, act: "Provide(Question)"}
+- {text: "Who painted the Mona Lisa?", last_system_act: "Request(Question)", subtask: UserAsks, act: "Provide(Question)"}
+- {text: "in which year did world war two end", last_system_act: "Apology(Question)", subtask: UserAsks, act: "Provide(Question)"}
+- {text: "What is the largest ocean on Earth?", last_system_act: "Acknowledgement(CorrectAnswer)", subtask: UserAsks, act: "Provide(Question)"}
+- {text: "Which is the longest river in the world?", last_system_act: "Express(Success)", subtask: UserAsks, act: "Provide(Question)"}
+- {text: "The question is: who invented the telephone?", last_system_act: "Request(Question)", subtask: UserAsks, act: "Provide(Question)"}
+- {text: "what's the chemical symbol for gold", last_system_act: "Request(Question)", subtask: UserAsks, act: "Provide(Question)"}
+- {text: "Who discovered penicillin?", last_system_act: "Apology(Question)", subtask: UserAsks, act: "Provide(Question)"}
+- {text: "Where are the pyramids of Giza?", last_system_act: "Acknowledgement(CorrectAnswer)", subtask: UserAsks, act: "Provide(Question)"}
+- {text: "how many players are in a football team", last_system_act: "Express(Success)", subtask: UserAsks, act: "Provide(Question)"}
+- {text: "Which instrument has 88 keys?", last_system_act: "Request(Question)", subtask: UserAsks, act: "Provide(Question)"}
+- {text: "Through which breach did the Italian army enter Rome in 1870?", last_system_act: "Request(Question)", subtask: UserAsks, act: "Provide(Question)"}
+- {text: "what is the hardest natural substance", last_system_act: "Apology(Question)", subtask: UserAsks, act: "Provide(Question)"}
+- {text: "Who was the first man on the moon?", last_system_act: "Acknowledgement(CorrectAnswer)", subtask: UserAsks, act: "Provide(Question)"}
+- {text: "OK here is one: what colour do you get mixing blue and yellow?", last_system_act: "Express(Success)", subtask: UserAsks, act: "Provide(Question)"}
+- {text: "Which country has the most people?", last_system_act: "Request(Question)", subtask: UserAsks, act: "Provide(Question)"}
+- {text: "My question: what is the square root of 81?", last_system_act: "Request(Question)", subtask: UserAsks, act: "Provide(Question)"}
+- {text: "Who wrote Hamlet? 1 Dickens, 2 Shakespeare, 3 Austen.", last_system_act: "Request(Question)", subtask: UserAsks, act: "Provide(Question+Answers)"}
+- {text: "What is the capital of Japan? Is it Beijing, Seoul or Tokyo?", last_system_act: "Request(Question)", subtask: UserAsks, act: "Provide(Question+Answers)"}
+- {text: "Which planet is red? Choices: 1 Venus, 2 Mars, 3 Jupiter, 4 Saturn.", last_system_act: "Apology(Question)", subtask: UserAsks, act: "Provide(Question+Answers)"}
+- {text: "What does water become at zero degrees? a) steam b) ice c) gas", last_system_act: "Acknowledgement(CorrectAnswer)", subtask: UserAsks, act: "Provide(Question+Answers)"}
+- {text: "Who painted the Mona Lisa, Picasso, Da Vinci or Van Gogh?", last_system_act: "Request(Question)", subtask: UserAsks, act: "Provide(Question+Answers)"}
+- {text: "How many legs does a spider have: six, eight or ten?", last_system_act: "Request(Question)", subtask: UserAsks, act: "Provide(Question+Answers)"}
+- {text: "The question is: which is the biggest ocean? Your choices are: 1 Atlantic, 2 Pacific, 3 Indian.", last_system_act: "Apology(Question)", subtask: UserAsks, act: "Provide(Question+Answers)"}
+- {text: "which gas do plants absorb? 1. oxygen 2. carbon dioxide 3. nitrogen", last_system_act: "Acknowledgement(CorrectAnswer)", subtask: UserAsks, act: "Provide(Question+Answers)"}
+- {text: "What is 7 times 8? Options are 54, 56 or 58", last_system_act: "Request(Question)", subtask: UserAsks, act: "Provide(Question+Answers)"}
+- {text: "Who invented the light bulb? one Edison, two Tesla, three Bell", last_system_act: "Request(Question)", subtask: UserAsks, act: "Provide(Question+Answers)"}
+- {text: "which country won the 2010 world cup, spain, netherlands or germany?", last_system_act: "Apology(Question)", subtask: UserAsks, act: "Provide(Question+Answers)"}
+- {text: "Next one: what's the largest mammal? Choices are elephant, blue whale, giraffe.", last_system_act: "Acknowledgement(CorrectAnswer)", subtask: UserAsks, act: "Provide(Question+Answers)"}
+- {text: "What is the fastest land animal? 1 lion 2 cheetah 3 horse 4 antelope", last_system_act: "Request(Question)", subtask: UserAsks, act: "Provide(Question+Answers)"}
+- {text: "In which city is the Eiffel Tower? London, Paris, Rome or Madrid?", last_system_act: "Request(Question)", subtask: UserAsks, act: "Provide(Question+Answers)"}
+- {text: "Your choices are: 1 condensation, 2 ice, 3 steam.", last_system_act: "Request(Answers)", subtask: UserAsks, act: "Provide(Answers)"}
+- {text: "1 Porta Venezia, 2 Porta Pia, 3 Porta Pazienza, 4 Porta Nuova.", last_system_act: "Request(Answers)", subtask: UserAsks, act: "Provide(Answers)"}
+- {text: "Choices: 1 Shanghai, 2 Rio de Janeiro, 3 New York, 4 Tokyo.", last_system_act: "Request(AnswersAgain)", subtask: UserAsks, act: "Provide(Answers)"}
+- {text: "Paris, London or Berlin", last_system_act: "Request(Answers)", subtask: UserAsks, act: "Provide(Answers)"}
+- {text: "the options are one Mars, two Venus, three Jupiter", last_system_act: "Request(Answers)", subtask: UserAsks, act: "Provide(Answers)"}
+- {text: "a) Dickens b) Shakespeare c) Austen", last_system_act: "Request(AnswersAgain)", subtask: UserAsks, act: "Provide(Answers)"}
+- {text: "1 guitar 2 drums 3 violin 4 flute", last_system_act: "Request(Answers)", subtask: UserAsks, act: "Provide(Answers)"}
+- {text: "Your options: Edison, Tesla, Bell or Marconi", last_system_act: "Request(Answers)", subtask: UserAsks, act: "Provide(Answers)"}
+- {text: "choices are 6, 8 or 10", last_system_act: "Request(AnswersAgain)", subtask: UserAsks, act: "Provide(Answers)"}
+- {text: "one: oxygen, two: nitrogen, three: carbon dioxide", last_system_act: "Request(Answers)", subtask: UserAsks, act: "Provide(Answers)"}
+- {text: "The choices are elephant, blue whale and giraffe", last_system_act: "Request(Answers)", subtask: UserAsks, act: "Provide(Answers)"}
+- {text: "1. Atlantic 2. Pacific 3. Indian 4. Arctic", last_system_act: "Request(AnswersAgain)", subtask: UserAsks, act: "Provide(Answers)"}
+- {text: "it's either gold, silver or bronze", last_system_act: "Request(Answers)", subtask: UserAsks, act: "Provide(Answers)"}
+- {text: "Number one Nile, number two Amazon, number three Danube", last_system_act: "Request(Answers)", subtask: UserAsks, act: "Provide(Answers)"}
+- {text: "options: red, green, blue, yellow", last_system_act: "Request(AnswersAgain)", subtask: UserAsks, act: "Provide(Answers)"}
+- {text: "Yes, that's right.", last_system_act: "Provide(Answer)", subtask: UserAsks, act: "Feedback(CorrectAnswer)"}
+- {text: "Lucky guess, that's right.", last_system_act: "Provide(Answer)", subtask: UserAsks, act: "Feedback(CorrectAnswer)"}
+- {text: "correct!", last_system_act: "Provide(Answer,Guess)", subtask: UserAsks, act: "Feedback(CorrectAnswer)"}
+- {text: "yes correct", last_system_act: "Provide(Answer)", subtask: UserAsks, act: "Feedback(CorrectAnswer)"}
+- {text: "well done", last_system_act: "Provide(Answer)", subtask: UserAsks, act: "Feedback(CorrectAnswer)"}
+- {text: "That's correct, good job", last_system_act: "Provide(Answer,Guess)", subtask: UserAsks, act: "Feedback(CorrectAnswer)"}
+- {text: "yep, you got it", last_system_act: "Provide(Answer)", subtask: UserAsks, act: "Feedback(CorrectAnswer)"}
+- {text: "right!", last_system_act: "Provide(Answer)", subtask: UserAsks, act: "Feedback(CorrectAnswer)"}
+- {text: "exactly right", last_system_act: "Provide(Answer,Guess)", subtask: UserAsks, act: "Feedback(CorrectAnswer)"}
+- {text: "Yes! Spot on", last_system_act: "Provide(Answer)", subtask: UserAsks, act: "Feedback(CorrectAnswer)"}
+- {text: "thats correct", last_system_act: "Provide(Answer)", subtask: UserAsks, act: "Feedback(CorrectAnswer)"}
+- {text: "yes, well done robot", last_system_act: "Provide(Answer,Guess)", subtask: UserAsks, act: "Feedback(CorrectAnswer)"}
+- {text: "You're right", last_system_act: "Provide(Answer)", subtask: UserAsks, act: "Feedback(CorrectAnswer)"}
+- {text: "Correct answer, nice", last_system_act: "Provide(Answer)", subtask: UserAsks, act: "Feedback(CorrectAnswer)"}
+- {text: "yeah that's the one", last_system_act: "Provide(Answer,Guess)", subtask: UserAsks, act: "Feedback(CorrectAnswer)"}
+- {text: "That is incorrect.", last_system_act: "Provide(Answer)", subtask: UserAsks, act: "Feedback(IncorrectAnswer)"}
+- {text: "No, that's wrong.", last_system_act: "Provide(Answer)", subtask: UserAsks, act: "Feedback(IncorrectAnswer)"}
+- {text: "wrong", last_system_act: "Provide(Answer,Guess)", subtask: UserAsks, act: "Feedback(IncorrectAnswer)"}
+- {text: "nope, wrong answer", last_system_act: "Provide(Answer)", subtask: UserAsks, act: "Feedback(IncorrectAnswer)"}
+- {text: "not right", last_system_act: "Provide(Answer)", subtask: UserAsks, act: "Feedback(IncorrectAnswer)"}
+- {text: "incorrect", last_system_act: "Provide(Answer,Guess)", subtask: UserAsks, act: "Feedback(IncorrectAnswer)"}
+- {text: "no, that's not it", last_system_act: "Provide(Answer)", subtask: UserAsks, act: "Feedback(IncorrectAnswer)"}
+- {text: "Sorry, that's not correct", last_system_act: "Provide(Answer)", subtask: UserAsks, act: "Feedback(IncorrectAnswer)"}
+- {text: "wrong!! haha", last_system_act: "Provide(Answer,Guess)", subtask: UserAsks, act: "Feedback(IncorrectAnswer)"}
+- {text: "nah, that's wrong", last_system_act: "Provide(Answer)", subtask: UserAsks, act: "Feedback(IncorrectAnswer)"}
+- {text: "no, not correct", last_system_act: "Provide(Answer)", subtask: UserAsks, act: "Feedback(IncorrectAnswer)"}
+- {text: "That's not the right answer", last_system_act: "Provide(Answer,Guess)", subtask: UserAsks, act: "Feedback(IncorrectAnswer)"}
+- {text: "no, try again... just kidding, it's wrong", last_system_act: "Provide(Answer)", subtask: UserAsks, act: "Feedback(IncorrectAnswer)"}
+- {text: "Nope. Incorrect.", last_system_act: "Provide(Answer)", subtask: UserAsks, act: "Feedback(IncorrectAnswer)"}
+- {text: "The correct answer is number three.", last_system_act: "Express(Failure)+Request(CorrectAnswer)", subtask: UserAsks, act: "Provide(CorrectAnswer)"}
+- {text: "The correct answer is number two.", last_system_act: "Express(Failure)+Request(CorrectAnswer)", subtask: UserAsks, act: "Provide(CorrectAnswer)"}
+- {text: "It was ice.", last_system_act: "Express(Failure)+Request(CorrectAnswer)", subtask: UserAsks, act: "Provide(CorrectAnswer)"}
+- {text: "The right answer is Paris.", last_system_act: "Express(Failure)+Request(CorrectAnswer)", subtask: UserAsks, act: "Provide(CorrectAnswer)"}
+- {text: "number 4", last_system_act: "Express(Failure)+Request(CorrectAnswer)", subtask: UserAsks, act: "Provide(CorrectAnswer)"}
+- {text: "it's the second one", last_system_act: "Express(Failure)+Request(CorrectAnswer)", subtask: UserAsks, act: "Provide(CorrectAnswer)"}
+- {text: "the answer was Shakespeare", last_system_act: "Express(Failure)+Request(CorrectAnswer)", subtask: UserAsks, act: "Provide(CorrectAnswer)"}
+- {text: "Actually it's Mars", last_system_act: "Express(Failure)+Request(CorrectAnswer)", subtask: UserAsks, act: "Provide(CorrectAnswer)"}
+- {text: "three", last_system_act: "Express(Failure)+Request(CorrectAnswer)", subtask: UserAsks, act: "Provide(CorrectAnswer)"}
+- {text: "The correct one is the cheetah", last_system_act: "Express(Failure)+Request(CorrectAnswer)", subtask: UserAsks, act: "Provide(CorrectAnswer)"}
+- {text: "correct answer: blue whale", last_system_act: "Express(Failure)+Request(CorrectAnswer)", subtask: UserAsks, act: "Provide(CorrectAnswer)"}
+- {text: "it is number one", last_system_act: "Express(Failure)+Request(CorrectAnswer)", subtask: UserAsks, act: "Provide(CorrectAnswer)"}
+- {text: "It's Tokyo.", last_system_act: "Express(Failure)+Request(CorrectAnswer)", subtask: UserAsks, act: "Provide(CorrectAnswer)"}
+- {text: "the right one was 2", last_system_act: "Express(Failure)+Request(CorrectAnswer)", subtask: UserAsks, act: "Provide(CorrectAnswer)"}
+- {text: "Pacific", last_system_act: "Express(Failure)+Request(CorrectAnswer)", subtask: UserAsks, act: "Provide(CorrectAnswer)"}
+- {text: "Wait, let me ask you a question now!", last_system_act: "Retrieve(Question)+Provide(Question)+Provide(Answers)+Request(Answer)", subtask: RobotAsks, act: "SwitchRole(Asker=user)"}
+- {text: "let me ask you something", last_system_act: "Retrieve(Question)+Provide(Question)+Provide(Answers)+Request(Answer)", subtask: RobotAsks, act: "SwitchRole(Asker=user)"}
+- {text: "I want to ask now", last_system_act: "Feedback(CorrectAnswer)", subtask: RobotAsks, act: "SwitchRole(Asker=user)"}
+- {text: "my turn to ask", last_system_act: "Provide(CorrectAnswer)", subtask: RobotAsks, act: "SwitchRole(Asker=user)"}
+- {text: "can I ask you a question?", last_system_act: "Provide(GamePerformance,you)", subtask: RobotAsks, act: "SwitchRole(Asker=user)"}
+- {text: "Let me ask the questions now", last_system_act: "Request(KeepPlaying)", subtask: root, act: "SwitchRole(Asker=user)"}
+- {text: "now I'll ask you", last_system_act: "Provide(NewRound)", subtask: root, act: "SwitchRole(Asker=user)"}
+- {text: "I'd like to ask you one", last_system_act: "SwitchRole(Asker=robot)", subtask: root, act: "SwitchRole(Asker=user)"}
+- {text: "hold on, I want to be the one asking", last_system_act: "Feedback(IncorrectAnswer)+Request(AnswerAgain)", subtask: RobotAsks, act: "SwitchRole(Asker=user)"}
+- {text: "switch roles, I ask", last_system_act: "Provide(Question,Again)", subtask: RobotAsks, act: "SwitchRole(Asker=user)"}
+- {text: "let me quiz you", last_system_act: "Provide(GameInstructions)", subtask: RobotAsks, act: "SwitchRole(Asker=user)"}
+- {text: "now it's my turn, I'll ask", last_system_act: "Request(AnswerAgain)", subtask: RobotAsks, act: "SwitchRole(Asker=user)"}
+- {text: "I have a question for you", last_system_act: "Provide(RunningScore)", subtask: RobotAsks, act: "SwitchRole(Asker=user)"}
+- {text: "Can I ask now?", last_system_act: "Request(PlayGame)", subtask: root, act: "SwitchRole(Asker=user)"}
+- {text: "let me ask for a change", last_system_act: "Provide(Instructions)", subtask: root, act: "SwitchRole(Asker=user)"}
+- {text: "I wanna ask u something", last_system_act: "Retrieve(Question)+Provide(Question)+Provide(Answers)+Request(Answer)", subtask: RobotAsks, act: "SwitchRole(Asker=user)"}
+- {text: "Let's switch, I'll ask you", last_system_act: "Retrieve(Question)+Provide(Question)+Provide(Answers)+Request(Answer)", subtask: RobotAsks, act: "SwitchRole(Asker=user)"}
+- {text: "Now I ask you", last_system_act: "Feedback(CorrectAnswer)", subtask: RobotAsks, act: "SwitchRole(Asker=user)"}
+- {text: "Now you ask me a question!", last_system_act: "Request(Question)", subtask: UserAsks, act: "SwitchRole(Asker=robot)"}
+- {text: "now you ask me", last_system_act: "Request(Question)", subtask: UserAsks, act: "SwitchRole(Asker=robot)"}
+- {text: "you ask me now", last_system_act: "Express(Success)", subtask: UserAsks, act: "SwitchRole(Asker=robot)"}
+- {text: "your turn to ask", last_system_act: "Acknowledgement(CorrectAnswer)", subtask: UserAsks, act: "SwitchRole(Asker=robot)"}
+- {text: "Can you ask me something?", last_system_act: "Provide(GamePerformance,I)", subtask: UserAsks, act: "SwitchRole(Asker=robot)"}
+- {text: "let's switch, you ask", last_system_act: "Request(KeepPlaying)", subtask: root, act: "SwitchRole(Asker=robot)"}
+- {text: "I want to answer now", last_system_act: "Provide(NewRound)", subtask: root, act: "SwitchRole(Asker=robot)"}
+- {text: "you ask the questions now", last_system_act: "SwitchRole(Asker=user)", subtask: root, act: "SwitchRole(Asker=robot)"}
+- {text: "ok, now quiz me", last_system_act: "Request(Answers)", subtask: UserAsks, act: "SwitchRole(Asker=robot)"}
+- {text: "switch roles please, you ask me", last_system_act: "Provide(Answer)", subtask: UserAsks, act: "SwitchRole(Asker=robot)"}
+- {text: "I'm out of questions, you ask", last_system_act: "Provide(GameInstructions)", subtask: UserAsks, act: "SwitchRole(Asker=robot)"}
+- {text: "Ask me one", last_system_act: "Apology(Question)", subtask: UserAsks, act: "SwitchRole(Asker=robot)"}
+- {text: "now you ask", last_system_act: "Provide(RunningScore)", subtask: UserAsks, act: "SwitchRole(Asker=robot)"}
+- {text: "you ask me some questions now", last_system_act: "Request(PlayGame)", subtask: root, act: "SwitchRole(Asker=robot)"}
+- {text: "I'd like to answer for a while", last_system_act: "Provide(Instructions)", subtask: root, act: "SwitchRole(Asker=robot)"}
+- {text: "Your turn, ask me", last_system_act: "Request(Question)", subtask: UserAsks, act: "SwitchRole(Asker=robot)"}
+- {text: "quiz me now", last_system_act: "Request(Question)", subtask: UserAsks, act: "SwitchRole(Asker=robot)"}
+- {text: "let's swap, you ask me", last_system_act: "Express(Success)", subtask: UserAsks, act: "SwitchRole(Asker=robot)"}
+- {text: "I want to stop playing.", last_system_act: "Retrieve(Question)+Provide(Question)+Provide(Answers)+Request(Answer)", subtask: RobotAsks, act: "Stop(Game)"}
+- {text: "I'd like to stop", last_system_act: "Feedback(CorrectAnswer)", subtask: RobotAsks, act: "Stop(Game)"}
+- {text: "stop the game", last_system_act: "Provide(CorrectAnswer)", subtask: RobotAsks, act: "Stop(Game)"}
+- {text: "let's stop", last_system_act: "Request(Question)", subtask: UserAsks, act: "Stop(Game)"}
+- {text: "I want to quit", last_system_act: "Express(Success)", subtask: UserAsks, act: "Stop(Game)"}
+- {text: "Stop, please", last_system_act: "Provide(Answer)", subtask: UserAsks, act: "Stop(Game)"}
+- {text: "I'm done, let's stop", last_system_act: "Acknowledgement(CorrectAnswer)", subtask: UserAsks, act: "Stop(Game)"}
+- {text: "can we stop now?", last_system_act: "Retrieve(Question)+Provide(Question)+Provide(Answers)+Request(Answer)", subtask: RobotAsks, act: "Stop(Game)"}
+- {text: "enough, I want to stop", last_system_act: "Feedback(CorrectAnswer)", subtask: RobotAsks, act: "Stop(Game)"}
+- {text: "I have to go now", last_system_act: "Provide(CorrectAnswer)", subtask: RobotAsks, act: "Stop(Game)"}
+- {text: "i'm tired, let's end the game", last_system_act: "Request(Question)", subtask: UserAsks, act: "Stop(Game)"}
+- {text: "That's enough for today", last_system_act: "Express(Success)", subtask: UserAsks, act: "Stop(Game)"}
+- {text: "quit", last_system_act: "Provide(Answer)", subtask: UserAsks, act: "Stop(Game)"}
+- {text: "no more questions please", last_system_act: "Acknowledgement(CorrectAnswer)", subtask: UserAsks, act: "Stop(Game)"}
+- {text: "Let's finish here", last_system_act: "Retrieve(Question)+Provide(Question)+Provide(Answers)+Request(Answer)", subtask: RobotAsks, act: "Stop(Game)"}
+- {text: "Okay, have it your way.", last_system_act: "Retrieve(Question)+Provide(Question)+Provide(Answers)+Request(Answer)", subtask: RobotAsks, act: "Accept"}
+- {text: "Fine, one more then.", last_system_act: "Feedback(CorrectAnswer)", subtask: RobotAsks, act: "Accept"}
+- {text: "ok fine", last_system_act: "Request(Question)", subtask: UserAsks, act: "Accept"}
+- {text: "alright then", last_system_act: "Express(Success)", subtask: UserAsks, act: "Accept"}
+- {text: "fine, whatever", last_system_act: "SwitchRole(Asker=robot)", subtask: root, act: "Accept"}
+- {text: "okay okay", last_system_act: "SwitchRole(Asker=user)", subtask: root, act: "Accept"}
+- {text: "sigh, okay", last_system_act: "Provide(NewRound)", subtask: root, act: "Accept"}
+- {text: "as you wish", last_system_act: "Retrieve(Question)+Provide(Question)+Provide(Answers)+Request(Answer)", subtask: RobotAsks, act: "Accept"}
+- {text: "fine by me", last_system_act: "Feedback(CorrectAnswer)", subtask: RobotAsks, act: "Accept"}
+- {text: "ok then, go ahead", last_system_act: "Request(Question)", subtask: UserAsks, act: "Accept"}
+- {text: "alright, you win", last_system_act: "Express(Success)", subtask: UserAsks, act: "Accept"}
+- {text: "oh well, fine", last_system_act: "SwitchRole(Asker=robot)", subtask: root, act: "Accept"}
+- {text: "ok if you insist", last_system_act: "SwitchRole(Asker=user)", subtask: root, act: "Accept"}
+- {text: "I said let me ask you a question now!", last_system_act: "Retrieve(Question)+Provide(Question)+Provide(Answers)+Request(Answer)", subtask: RobotAsks, act: "Insist"}
+- {text: "No, you ask me now!", last_system_act: "Feedback(CorrectAnswer)", subtask: RobotAsks, act: "Insist"}
+- {text: "I told you, I want to stop playing.", last_system_act: "Request(Question)", subtask: UserAsks, act: "Insist"}
+- {text: "I said I want to stop!", last_system_act: "Express(Success)", subtask: UserAsks, act: "Insist"}
+- {text: "come on, I said you ask me", last_system_act: "Provide(CorrectAnswer)", subtask: RobotAsks, act: "Insist"}
+- {text: "No! I said it's my turn to ask", last_system_act: "Acknowledgement(CorrectAnswer)", subtask: UserAsks, act: "Insist"}
+- {text: "I already told you, let me ask", last_system_act: "Retrieve(Question)+Provide(Question)+Provide(Answers)+Request(Answer)", subtask: RobotAsks, act: "Insist"}
+- {text: "I said stop", last_system_act: "Feedback(CorrectAnswer)", subtask: RobotAsks, act: "Insist"}
+- {text: "Again: you ask me now!", last_system_act: "Request(Question)", subtask: UserAsks, act: "Insist"}
+- {text: "please, I told you I want to ask", last_system_act: "Express(Success)", subtask: UserAsks, act: "Insist"}
+- {text: "I said I want to answer, you ask", last_system_act: "Provide(CorrectAnswer)", subtask: RobotAsks, act: "Insist"}
+- {text: "no, I really want to stop, I said it already", last_system_act: "Acknowledgement(CorrectAnswer)", subtask: UserAsks, act: "Insist"}
+- {text: "told you already, I want to ask", last_system_act: "Retrieve(Question)+Provide(Question)+Provide(Answers)+Request(Answer)", subtask: RobotAsks, act: "Insist"}
+- {text: "I said it already!", last_system_act: "Apology(PlayGame)", subtask: root, act: "Repeat"}
+- {text: "I already said that", last_system_act: "Apology(Asker)", subtask: root, act: "Repeat"}
+- {text: "I told you already", last_system_act: "Apology(GameFun)", subtask: root, act: "Repeat"}
+- {text: "as I said", last_system_act: "Apology(PlayGame)", subtask: root, act: "Repeat"}
+- {text: "like I said", last_system_act: "Apology(Asker)", subtask: root, act: "Repeat"}
+- {text: "I said it twice now", last_system_act: "Apology(GameFun)", subtask: root, act: "Repeat"}
+- {text: "I just told you", last_system_act: "Apology(PlayGame)", subtask: root, act: "Repeat"}
+- {text: "I said so already", last_system_act: "Apology(Asker)", subtask: root, act: "Repeat"}
+- {text: "you heard me, I said it already", last_system_act: "Apology(GameFun)", subtask: root, act: "Repeat"}
+- {text: "again, as I said before", last_system_act: "Apology(PlayGame)", subtask: root, act: "Repeat"}
+- {text: "asdfgh", last_system_act: "Salutation(Greet)", subtask: root, act: "None"}
+- {text: "qwerty uiop", last_system_act: "Request(PlayGame)", subtask: root, act: "None"}
+- {text: "...", last_system_act: "Request(Asker)", subtask: root, act: "None"}
+- {text: "???", last_system_act: "Retrieve(Question)+Provide(Question)+Provide(Answers)+Request(Answer)", subtask: RobotAsks, act: "None"}
+- {text: "hmm", last_system_act: "Request(Question)", subtask: UserAsks, act: "None"}
+- {text: "uhh", last_system_act: "Provide(Answer)", subtask: UserAsks, act: "None"}
+- {text: "xkcd zzz", last_system_act: "Request(KeepPlaying)", subtask: root, act: "None"}
+- {text: "lorem ipsum dolor", last_system_act: "Request(GameFun)", subtask: root, act: "None"}
+- {text: "blah blah", last_system_act: "Confirm(Name)", subtask: root, act: "None"}
+- {text: "jfjfjfj", last_system_act: "Salutation(Greet)", subtask: root, act: "None"}
+- {text: "!!!", last_system_act: "Request(PlayGame)", subtask: root, act: "None"}
+- {text: "mmm", last_system_act: "Request(Asker)", subtask: root, act: "None"}
+- {text: "zxcv bnm", last_system_act: "Retrieve(Question)+Provide(Question)+Provide(Answers)+Request(Answer)", subtask: RobotAsks, act: "None"}
+- {text: "err", last_system_act: "Request(Question)", subtask: UserAsks, act: "None"}
+- {text: "grrr", last_system_act: "Provide(Answer)", subtask: UserAsks, act: "None"}
+- {text: "oops wrong window", last_system_act: "Request(KeepPlaying)", subtask: root, act: "None"}
