@@ -200,3 +200,33 @@ def test_bad_corpus_is_one_line(tmp_path: Path) -> None:
     text = one_error_line(invoke("fit", QUIZ, "--set", f"models.corpus={corpus}",
                                  "--set", f"models.output={tmp_path / 'm'}"))
     assert "broken.jsonl:1" in text
+
+
+# -- flexhrl report (Table VI) -----------------------------------------------------------------
+def test_report_prints_table_six_from_fixture_sessions(tmp_path: Path) -> None:
+    from datetime import datetime, timedelta, timezone
+
+    from flexhrl_cli.dialogue.questionnaire import QUESTIONNAIRE, Session, save_session
+
+    start = datetime(2026, 12, 1, 10, tzinfo=timezone.utc)
+    rng = np.random.default_rng(3)
+    for u in range(6):
+        for k, control in enumerate(("strict", "flexible")):
+            session = Session.new(f"user{u}", control, now=start + timedelta(hours=u, minutes=k))
+            for item in QUESTIONNAIRE:
+                base = 3 if control == "strict" else 4
+                session.set_answer(item.id, int(np.clip(base + rng.integers(-1, 2), 1, 5)))
+            save_session(session, tmp_path)
+    result = invoke("report", tmp_path)
+    assert result.exit_code == 0, result.output
+    for item in QUESTIONNAIRE:
+        assert item.text in result.output
+    assert "Flexible" in result.output and "Non-Flexible" in result.output
+    assert "zero_method='wilcox'" in result.output and "All" in result.output
+
+
+def test_report_on_a_bad_folder_is_one_line(tmp_path: Path) -> None:
+    (tmp_path / "broken.json").write_text("{not json")
+    text = one_error_line(invoke("report", tmp_path))
+    assert "broken.json" in text
+    one_error_line(invoke("report", tmp_path / "missing"))

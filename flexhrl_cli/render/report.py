@@ -1,0 +1,42 @@
+"""Table VI: user satisfaction under flexible and strict control."""
+
+from __future__ import annotations
+
+from rich.table import Table
+
+from ..dialogue.questionnaire import ReportRow, ReportTable
+from .console import escape
+
+
+def _cell(summary) -> str:
+    if summary.mean is None:
+        return "-"
+    std = f" ± {summary.std:.2f}" if summary.std is not None else ""
+    return f"{summary.mean:.2f}{std}"
+
+
+def _p(row: ReportRow) -> str:
+    if row.test.p is None:
+        return f"[dim]n/a ({escape(row.test.reason or '')})[/]"
+    return f"{row.test.p:.3g}"
+
+
+def report_table(report: ReportTable, source: str) -> Table:
+    table = Table(title=f"Table VI: {report.used} sessions of {report.users} users "
+                        f"({len(report.pairs)} paired) from {escape(source)}",
+                  title_justify="left",
+                  caption=f"{report.test}, zero_method={report.zero_method!r}, over sessions "
+                          f"paired by user (each user's latest flexible and strict session); "
+                          f"± is the sample standard deviation.", caption_justify="left")
+    table.add_column("Subjective Metric")
+    table.add_column("Flexible", justify="right")
+    table.add_column("Non-Flexible", justify="right")
+    table.add_column("p-value", justify="right")
+    for row in report.rows:
+        table.add_row(f"({row.id}) {escape(row.text)}", _cell(row.flexible), _cell(row.strict),
+                      _p(row))
+    table.add_section()
+    overall = report.overall
+    table.add_row("[bold]All[/]", f"[bold]{_cell(overall.flexible)}[/]",
+                  f"[bold]{_cell(overall.strict)}[/]", _p(overall))
+    return table
