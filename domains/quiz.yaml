@@ -521,3 +521,11 @@ models:
   subtask_transitions: corpus   # G: a Bayesian network over {m, f_i, a_sys, a_usr, m'}
   recognition: {error_rate: 0.2, confidence: ConfScore, good: [6, 2], bad: [2, 6]}
   structure: {max_indegree: 4, equivalent_sample_size: 5}   # f_i and a_sys are required parents of f'_i
+
+# What `flexhrl play` needs to talk with a person in the terminal.
+play:
+  templates: quiz/nlg.yaml              # 3-5 variations per act, in the style of Table V
+  utterances: quiz/utterances.yaml      # what the dialogue-act recogniser learns from
+  questions: quiz/questions.yaml        # the question bank
+  answer_variable: knows                # yes/no: whether the person's answer was right
+  returning_user: {UserName: known}     # a person the robot has met is re-greeted by name

@@ -18,14 +18,14 @@ import yaml
 from ..errors import FlexHRLError, SpecError, UsageError
 from .conditions import TRUE, Condition, Lookup, VarRef, parse_condition
 from .model import (Action, BetaEffect, ChooseEffect, CopyEffect, Domain, Effect, Event, Learning,
-                    ModelsSpec, MoveEffect, QSpec, RewardRule, Rewards, SetEffect, Subtask,
+                    ModelsSpec, MoveEffect, PlaySpec, QSpec, RewardRule, Rewards, SetEffect, Subtask,
                     TransitionRule, UniformEffect, Variable)
 from .reader import Reader, suggest
 from .yamlsource import KeyPath, SpecLoader, load_yaml
 
 FORMAT_VERSION = 1
 TOP_KEYS = ("format", "name", "description", "discount", "grammar", "root", "focus_variable",
-            "unresponsive", "layout", "models", "variables", "maps",
+            "unresponsive", "layout", "models", "play", "variables", "maps",
             "start", "success", "episode", "learning", "actions", "subtasks", "events",
             "transitions")
 EFFECT_KINDS = ("set", "copy", "choose", "uniform", "move", "beta")
@@ -129,6 +129,7 @@ class _Builder:
             focus_variable=self._focus_variable(subtasks),
             layout=self._layout(),
             models=self._models(),
+            play=self._play(),
             **self._unresponsive(),
             initial_states=initial,
         )
@@ -177,6 +178,28 @@ class _Builder:
                                             path + ("structure", "equivalent_sample_size"),
                                             low=1e-9),
             **parts)
+
+    def _play(self) -> PlaySpec | None:
+        raw = self.top.get("play")
+        if raw is None:
+            return None
+        r, path = self.r, ("play",)
+        spec = r.mapping(raw, path, allowed=("templates", "utterances", "questions",
+                                             "answer_variable", "returning_user"))
+        files = {}
+        for key in ("templates", "utterances", "questions"):
+            if key in spec:
+                name = r.name(spec[key], path + (key,), what="a path relative to the domain")
+                files[key] = str((self.path.parent / name).resolve())
+        answer = None
+        if "answer_variable" in spec:
+            answer = self._var(spec["answer_variable"], path + ("answer_variable",)).name
+        known = r.mapping(spec.get("returning_user"), path + ("returning_user",),
+                          what="a mapping variable: value")
+        returning = tuple((self._var(k, path + ("returning_user", k)).name,
+                           self._val(self.variables[k], v, path + ("returning_user", k)))
+                          for k, v in known.items())
+        return PlaySpec(answer_variable=answer, returning_user=returning, **files)
 
     def _layout(self) -> str:
         layout = self.top.get("layout", "state")

@@ -199,6 +199,17 @@ class ModelsSpec:
 
 
 @dataclass(frozen=True)
+class PlaySpec:
+    """What `flexhrl play` needs besides the world: texts, understanding, questions."""
+
+    templates: str | None = None      # NLG variations (dialogue/nlg.py)
+    utterances: str | None = None     # labelled utterances the act recogniser learns from
+    questions: str | None = None      # the question bank
+    answer_variable: str | None = None  # set yes/no by whether the person's answer was right
+    returning_user: tuple[tuple[str, str], ...] = ()  # set at the start for a known person
+
+
+@dataclass(frozen=True)
 class Domain:
     """A whole validated domain: variables, actions, the hierarchy, G, rewards and the world."""
 
@@ -220,6 +231,7 @@ class Domain:
     grammar_path: str | None = None
     focus_variable: str | None = None  # set to the name of the subtask in focus
     models: ModelsSpec | None = None
+    play: PlaySpec | None = None
     layout: str = "state"  # how `simulate` prints dialogues: state (Table III) or conversation
     unresponsive: Condition | None = None  # while it holds, primitive actions have no effect
     unresponsive_user: str | None = None  # what the user says instead

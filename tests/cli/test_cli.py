@@ -230,3 +230,23 @@ def test_report_on_a_bad_folder_is_one_line(tmp_path: Path) -> None:
     text = one_error_line(invoke("report", tmp_path))
     assert "broken.json" in text
     one_error_line(invoke("report", tmp_path / "missing"))
+
+
+# -- flexhrl play ------------------------------------------------------------------------------
+@pytest.mark.skipif(importlib.util.find_spec("pgmpy") is None, reason="needs pgmpy")
+def test_play_reads_a_piped_conversation_and_survives_odd_input(tmp_path: Path) -> None:
+    policy = tmp_path / "p"
+    assert invoke("train", QUIZ, "--world", "declared", "--episodes", "300", "--evaluate", "0",
+                  "--quiet", "--out", policy).exit_code == 0
+    lines = ["", "Hi, I am Maria", "asdkjh qwpoe", "x" * 5000, "sure", "ok", "you ask me",
+             "ok", "2", "¿qué? 🤖", "I want to stop"]
+    result = runner.invoke(app, ["play", str(QUIZ), "--policy", str(policy / "policy.npz"),
+                                 "--user", "Maria", "--data-dir", str(tmp_path / "data")],
+                           input="\n".join(lines) + "\n", env={"COLUMNS": "200"})
+    assert result.exit_code == 0, result.output
+    assert "NAO:" in result.output and "you>" in result.output
+    assert "Traceback" not in result.output
+    assert list((tmp_path / "data" / "sessions").glob("*.json"))
+    assert (tmp_path / "data" / "profiles").is_dir()
+    text = one_error_line(invoke("play", QUIZ.parent / "taxi.yaml"))
+    assert "cannot be played" in text
