@@ -119,9 +119,11 @@ class TerminalPerson:
             if name:
                 self.name = name
         if act in ANSWER_ACTS and self.question is not None and self.answer_variable:
-            chosen = match_choice(self.question, text)
+            chosen = _match(self.question, text)
+            if chosen is None:  # an answer the robot cannot place: it is not judged
+                return Reply("None", p)
             right = chosen == self.question.answer
-            self.choice = self.question.choices[chosen] if chosen is not None else text
+            self.choice = self.question.choices[chosen]
             reply.assignments[self.answer_variable] = "yes" if right else "no"
             self.profile.record_answer(self.question, right)
         if act in ("Provide(Question)", "Provide(Question+Answers)"):
@@ -132,6 +134,22 @@ class TerminalPerson:
         if act in SWITCH_ACTS:
             self.profile.record_role_switch()
         return reply
+
+
+_FILLERS = re.compile(r"^(?:(?:hmm+|um+|uh+|er+|well|so|ok(?:ay)?|i think|i guess|maybe|"
+                      r"perhaps|it'?s|it is|is it)[\s,.!?]+)+", re.I)
+
+
+def _match(question: Question, text: str) -> int | None:
+    """``match_choice``, also after fillers ("hmm, number two") and in any one phrase."""
+    for candidate in (text, _FILLERS.sub("", text.strip()),
+                      *re.split(r"[,;.!?]|\bplease\b", text)):
+        candidate = _FILLERS.sub("", candidate.strip()).strip()
+        if candidate:
+            chosen = match_choice(question, candidate)
+            if chosen is not None:
+                return chosen
+    return None
 
 
 def _display(name: str) -> str:

@@ -76,6 +76,9 @@ class HumanWorld(DeclaredWorld):
         self._unresponsive = None  # a person is never simulated as stubborn
         self._spec = [a.effects for a in domain.actions]
         self._expects = [any(e.act for e in effects) for effects in self._spec]
+        # what only the person's answers may set (never drawn at random while playing)
+        self._decided_only = {domain.play.answer_variable} if domain.play and \
+            domain.play.answer_variable else set()
         self._confidence = None
         if domain.models is not None and domain.models.confidence:
             self._confidence = domain.models.confidence
@@ -141,6 +144,8 @@ class HumanWorld(DeclaredWorld):
                     value = self._abduce(effect, target, spec[position + 1:], kb, act)
                 if value is not None and value in values[index[target]]:
                     kb[index[target]] = values[index[target]].index(value)
+                    continue
+                if target in self._decided_only:
                     continue
             code.apply(kb, u)
 
