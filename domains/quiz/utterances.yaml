@@ -484,6 +484,12 @@
 - {text: "Now I ask you", last_system_act: "Feedback(CorrectAnswer)", subtask: RobotAsks, act: "SwitchRole(Asker=user)"}
 - {text: "Now you ask me a question!", last_system_act: "Request(Question)", subtask: UserAsks, act: "SwitchRole(Asker=robot)"}
 - {text: "now you ask me", last_system_act: "Request(Question)", subtask: UserAsks, act: "SwitchRole(Asker=robot)"}
+- {text: "now you ask me again", last_system_act: "Request(Question)", subtask: UserAsks, act: "SwitchRole(Asker=robot)"}
+- {text: "you ask me again please", last_system_act: "Request(Question)", subtask: UserAsks, act: "SwitchRole(Asker=robot)"}
+- {text: "no more from me, you ask now", last_system_act: "Request(Question)", subtask: UserAsks, act: "SwitchRole(Asker=robot)"}
+- {text: "let's swap, you ask me one", last_system_act: "Request(Answers)", subtask: UserAsks, act: "SwitchRole(Asker=robot)"}
+- {text: "actually you ask me again", last_system_act: "Request(Answers)", subtask: UserAsks, act: "SwitchRole(Asker=robot)"}
+- {text: "I'm out of questions, your turn to ask me", last_system_act: "Request(Question)", subtask: UserAsks, act: "SwitchRole(Asker=robot)"}
 - {text: "you ask me now", last_system_act: "Express(Success)", subtask: UserAsks, act: "SwitchRole(Asker=robot)"}
 - {text: "your turn to ask", last_system_act: "Acknowledgement(CorrectAnswer)", subtask: UserAsks, act: "SwitchRole(Asker=robot)"}
 - {text: "Can you ask me something?", last_system_act: "Provide(GamePerformance,I)", subtask: UserAsks, act: "SwitchRole(Asker=robot)"}
