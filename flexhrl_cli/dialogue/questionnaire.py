@@ -204,7 +204,11 @@ def save_session(session: Session, folder: str | Path | None = None) -> Path:
     Saving the same session again (a longer log, the answers) replaces its file.
     """
     folder = Path(folder) if folder is not None else sessions_dir()
-    path = folder / session.file_name()
+    path = Path(session.source) if session.source else folder / session.file_name()
+    k = 1
+    while not session.source and path.exists():  # another session began in the same second
+        k += 1
+        path = folder / session.file_name().replace(".json", f"-{k}.json")
     write_json_atomic(path, session.to_json())
     session.source = str(path)
     return path

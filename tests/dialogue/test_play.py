@@ -133,3 +133,46 @@ def test_end_of_input_saves_the_profile_and_the_log(setup, tmp_path):
     result, _ = converse(setup, "flexible", tmp_path, ScriptedPerson(limit=3))
     assert result.ended == "end of input"
     assert result.session_file.is_file() and result.profile_file.is_file()
+
+
+def test_whole_conversations_through_standard_input(setup, tmp_path):
+    """The same conversations typed into `flexhrl play` on stdin, checked in the saved logs."""
+    import json
+
+    from typer.testing import CliRunner
+
+    from flexhrl_cli.cli.main import app
+
+    domain, policies, _ = setup
+    for control in ("flexible", "strict"):
+        scripted = ScriptedPerson()
+        lines = []
+        original = scripted.read
+
+        def record() -> str | None:
+            line = original()
+            if line is not None:
+                lines.append(line)
+            return line
+
+        scripted.read = record
+        converse(setup, control, tmp_path / f"lib-{control}", scripted)
+        data = tmp_path / f"cli-{control}"
+        for _ in range(2):  # the second session: a returning user
+            result = CliRunner().invoke(app, [
+                "play", str(QUIZ), "--policy", str(policies[control]), "--control", control,
+                "--user", "Harry", "--seed", "2", "--data-dir", str(data)],
+                input="\n".join(lines) + "\n")
+            assert result.exit_code == 0, result.output
+        files = sorted((data / "sessions").glob("*.json"))
+        assert len(files) == 2
+        first, second = (json.loads(f.read_text()) for f in files)
+        acts = [t["act"] for t in first["log"]]
+        at = acts.index("SwitchRole(Asker=user)")
+        robot_after = [t["act"] for t in first["log"][at + 1:] if t["speaker"] == "robot"]
+        if control == "flexible":
+            assert robot_after[0] == "Request(Question)"
+        else:
+            assert "Request(Question)" not in robot_after[:3]
+        greeting = next(t for t in second["log"] if t["speaker"] == "robot")
+        assert greeting["act"] == "Salutation(Regreet)" and "Harry" in greeting["text"]
