@@ -65,6 +65,8 @@ class TerminalPerson:
         self.their_question = ""               # the question the person asked
         self.their_choices: list[str] = []
         self._last_action = ""
+        self.answered = 0  # bank questions the person answered this session, and right
+        self.right = 0
         self.choice = ""  # the last choice named: the person's answer or the robot's pick
 
     # -- what the robot says ------------------------------------------------------------------
@@ -126,6 +128,8 @@ class TerminalPerson:
             self.choice = self.question.choices[chosen]
             reply.assignments[self.answer_variable] = "yes" if right else "no"
             self.profile.record_answer(self.question, right)
+            self.answered += 1
+            self.right += int(right)
         if act in ("Provide(Question)", "Provide(Question+Answers)"):
             self.their_question = text
             self.their_choices = _choices(text)

@@ -83,6 +83,7 @@ def play(domain: Domain, *, policy: Path | None, control: str, user: str | None,
         ended = "interrupted" if stop.interrupted else "end of input"
     except KeyboardInterrupt:
         ended = "interrupted"
+    profile.record_score(person.right, person.answered)
     if person.name and not user:  # a guest who said their name is remembered by it
         profile.name = person.name
     session.meta["returning"] = returning
