@@ -35,15 +35,15 @@ a corrupt file or one of another version is a :class:`~flexhrl_cli.errors.SpecEr
 from __future__ import annotations
 
 import hashlib
-import json
 import os
 import unicodedata
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, Iterable, NoReturn, TypeVar
+from typing import Any, Iterable, TypeVar
 
 from ..errors import SpecError, UsageError
 from ..experiment.files import write_json_atomic
+from .records import failer, read_record
 
 FORMAT = "flexhrl-profile"
 VERSION = 1
@@ -208,31 +208,11 @@ def load_profile(name: str, data_dir: str | Path | None = None) -> Profile:
 
 def parse_profile(text: str, where: str, expected_name: str | None = None) -> Profile:
     """Validate a profile file's text; ``where`` names the file in errors."""
-    def fail(message: str, key: str | None = None, found: object = None,
-             expected: str | None = None) -> NoReturn:
-        raise SpecError(message, where=f"{where} {key}" if key else where, found=found,
-                        expected=expected)
-
-    try:
-        data = json.loads(text)
-    except json.JSONDecodeError as exc:
-        raise SpecError(f"corrupt profile file: {exc.msg}",
-                        where=f"{where}:{exc.lineno}:{exc.colno}",
-                        expected="a JSON profile written by flexhrl (move it away to start over)"
-                        ) from None
-    if not isinstance(data, dict):
-        fail("corrupt profile file: not a JSON object", found=type(data).__name__)
-    if data.get("format") != FORMAT:
-        fail("not a flexhrl profile file", "format", found=data.get("format"),
-             expected=f"'{FORMAT}'")
-    if data.get("version") != VERSION or isinstance(data.get("version"), bool):
-        fail("unsupported profile version", "version", found=data.get("version"),
-             expected=f"version {VERSION}")
-    known = {"format", "version", "name", "sessions", "questions_asked", "questions_answered",
-             "scores", "role_switches"}
-    for key in data:
-        if key not in known:
-            fail("unknown key in profile", key, found=key, expected=", ".join(sorted(known)))
+    fail = failer(where)
+    data = read_record(text, where, kind="profile", format=FORMAT, version=VERSION, known=(
+        "format", "version", "name", "sessions", "questions_asked", "questions_answered",
+        "scores", "role_switches"),
+        hint="a JSON profile written by flexhrl (move it away to start over)")
 
     name = data.get("name")
     if not isinstance(name, str) or not name.strip():

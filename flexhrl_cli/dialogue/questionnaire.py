@@ -30,7 +30,6 @@ zero, no test is run: ``p`` is None and ``reason`` says why.
 from __future__ import annotations
 
 import functools
-import json
 import math
 import re
 import statistics
@@ -38,11 +37,12 @@ import warnings
 from dataclasses import dataclass, field
 from datetime import datetime, timezone
 from pathlib import Path
-from typing import Any, Iterable, Mapping, NoReturn, Sequence
+from typing import Any, Iterable, Mapping, Sequence
 
 from ..errors import SpecError, UsageError
 from ..experiment.files import write_json_atomic
 from .profile import resolve_data_dir, safe_file_name, user_key
+from .records import failer, read_record
 
 FORMAT = "flexhrl-session"
 VERSION = 1
@@ -229,30 +229,10 @@ def load_session(path: str | Path) -> Session:
 
 
 def parse_session(text: str, where: str) -> Session:
-    def fail(message: str, key: str | None = None, found: object = None,
-             expected: str | None = None) -> NoReturn:
-        raise SpecError(message, where=f"{where} {key}" if key else where, found=found,
-                        expected=expected)
-
-    try:
-        data = json.loads(text)
-    except json.JSONDecodeError as exc:
-        raise SpecError(f"corrupt session file: {exc.msg}",
-                        where=f"{where}:{exc.lineno}:{exc.colno}",
-                        expected="a JSON session written by flexhrl play") from None
-    if not isinstance(data, dict):
-        fail("corrupt session file: not a JSON object", found=type(data).__name__)
-    if data.get("format") != FORMAT:
-        fail("not a flexhrl session file", "format", found=data.get("format"),
-             expected=f"'{FORMAT}'")
-    if data.get("version") != VERSION or isinstance(data.get("version"), bool):
-        fail("unsupported session version", "version", found=data.get("version"),
-             expected=f"version {VERSION}")
-    known = {"format", "version", "user", "control", "started", "answers", "questions", "log",
-             "meta"}
-    for key in data:
-        if key not in known:
-            fail("unknown key in session", key, found=key, expected=", ".join(sorted(known)))
+    fail = failer(where)
+    data = read_record(text, where, kind="session", format=FORMAT, version=VERSION, known=(
+        "format", "version", "user", "control", "started", "answers", "questions", "log",
+        "meta"), hint="a JSON session written by flexhrl play")
     for key in ("user", "control", "started"):
         if key not in data:
             fail(f"missing key '{key}'", key)
