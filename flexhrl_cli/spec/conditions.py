@@ -10,7 +10,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from functools import lru_cache
 from importlib import resources
-from typing import Mapping, Sequence, Union
+from typing import Callable, Mapping, Sequence, Union
 
 from lark import Lark, Token, Transformer, UnexpectedInput
 
@@ -147,8 +147,14 @@ class _ToTree(Transformer):
 
 
 def parse_condition(text: object, *, where: str, variables: Mapping[str, Sequence[str]],
-                    maps: Mapping[str, Mapping[str, str]]) -> Condition:
-    """Parse ``text`` and check every name and value against ``variables`` and ``maps``."""
+                    maps: Mapping[str, Mapping[str, str]],
+                    warn: Callable[[str], None] | None = None) -> Condition:
+    """Parse ``text`` and check every name and value against ``variables`` and ``maps``.
+
+    ``warn`` receives a one-line message (``where`` first) for each bare word that is read as a
+    variable although it is also a value of what it is compared with (``topic == hotel`` with a
+    variable ``hotel`` compares two variables; ``topic == "hotel"`` means the value).
+    """
     if isinstance(text, bool):
         return Condition(str(text).lower(), Const(text))
     if not isinstance(text, str) or not text.strip():
@@ -165,7 +171,34 @@ def parse_condition(text: object, *, where: str, variables: Mapping[str, Sequenc
                         "'var in [a, b]', joined by and/or/not") from None
     expr = _ToTree(variables).transform(tree)
     _check(expr, text, where, variables, maps)
+    if warn is not None:
+        for word, other in _ambiguous(expr, variables, maps):
+            warn(f"{where}: in \"{text}\" the bare word '{word}' is read as the variable "
+                 f"{word}, not as the value '{word}' of {other}; quote it (\'{word}\') to mean "
+                 "the value")
     return Condition(text, expr)
+
+
+def _ambiguous(expr: Expr, variables, maps):
+    """(word, what it is compared with) for each variable operand that is also a value there."""
+    if isinstance(expr, Not):
+        yield from _ambiguous(expr.item, variables, maps)
+    elif isinstance(expr, (And, Or)):
+        for item in expr.items:
+            yield from _ambiguous(item, variables, maps)
+    elif isinstance(expr, (Compare, Member)):
+        operands = (expr.left, expr.right) if isinstance(expr, Compare) else (
+            expr.operand, *expr.options)
+        for i, operand in enumerate(operands):
+            if not isinstance(operand, VarRef):
+                continue
+            # a member test compares its operand with each option, each option with the operand
+            others = operands[1:] if isinstance(expr, Member) and i == 0 else (
+                (operands[0],) if isinstance(expr, Member) else operands[1 - i:2 - i])
+            for other in others:
+                values = operand_values(other, variables, maps)
+                if values is not None and operand.name in values:
+                    yield operand.name, ", ".join(sorted(_names((other,))))
 
 
 def operand_values(operand: Operand, variables: Mapping[str, Sequence[str]],

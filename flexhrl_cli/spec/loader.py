@@ -10,6 +10,7 @@ import hashlib
 import itertools
 import json
 import re
+import sys
 from pathlib import Path
 from typing import Any, Sequence
 
@@ -21,12 +22,13 @@ from .model import (Action, BetaEffect, ChooseEffect, CopyEffect, Domain, Effect
                     ModelsSpec, MoveEffect, PlaySpec, QSpec, RewardRule, Rewards, SetEffect, Subtask,
                     TransitionRule, UniformEffect, Variable)
 from .reader import Reader, suggest
+from .templates import expand_templates, substitute_text
 from .yamlsource import KeyPath, SpecLoader, load_yaml
 
 FORMAT_VERSION = 1
 TOP_KEYS = ("format", "name", "description", "discount", "grammar", "root", "focus_variable",
-            "unresponsive", "layout", "models", "play", "variables", "maps",
-            "start", "success", "episode", "learning", "actions", "subtasks", "events",
+            "focus_values", "unresponsive", "layout", "models", "play", "templates", "variables",
+            "maps", "start", "success", "episode", "learning", "actions", "subtasks", "events",
             "transitions")
 EFFECT_KINDS = ("set", "copy", "choose", "uniform", "move", "beta")
 DIRECTIONS = ("north", "south", "east", "west")
@@ -86,14 +88,17 @@ def apply_override(data: Any, override: str) -> None:
 class _Builder:
     def __init__(self, path: Path, data: Any, reader: Reader, grammar_limit: int) -> None:
         self.path = path
-        self.r = reader
         if isinstance(data, dict):  # "x-..." keys hold YAML anchors for reuse, as in Compose files
             data = {k: v for k, v in data.items() if not (isinstance(k, str) and k.startswith("x-"))}
-        self.top = reader.mapping(data, (), allowed=TOP_KEYS, required=("name", "subtasks"),
-                                  what="a domain mapping")
+        top = reader.mapping(data, (), allowed=TOP_KEYS, required=("name", "subtasks"),
+                             what="a domain mapping")
+        # sub-dialogue templates are expanded first; self.r then locates copied nodes in them
+        self.top, self.r, self.instances = expand_templates(top, reader)
         self.grammar_limit = grammar_limit
         self.variables: dict[str, Variable] = {}
         self.maps: dict[str, dict[str, str]] = {}
+        self.warnings: dict[str, None] = {}  # ordered, each once
+        self.instance_of = {i.name: i.template for i in self.instances}
 
     # -- the whole domain ---------------------------------------------------------------------
     def build(self) -> Domain:
@@ -127,12 +132,17 @@ class _Builder:
             learning=learning,
             grammar_path=str(grammar_path) if grammar_path else None,
             focus_variable=self._focus_variable(subtasks),
+            focus_values=self._focus_values(subtasks),
+            instances=self.instances,
             layout=self._layout(),
             models=self._models(),
             play=self._play(),
             **self._unresponsive(),
             initial_states=initial,
+            warnings=tuple(self.warnings),
         )
+        for warning in self.warnings:  # one line each, on stderr: they do not stop the load
+            print(f"warning: {warning}", file=sys.stderr)
         return domain
 
     def _models(self) -> ModelsSpec | None:
@@ -155,7 +165,13 @@ class _Builder:
                         allowed=("error_rate", "confidence", "good", "bad"))
         confidence = None
         if "confidence" in rec:
-            confidence = self._var(rec["confidence"], path + ("recognition", "confidence")).name
+            cpath = path + ("recognition", "confidence")
+            var = self._var(rec["confidence"], cpath)
+            if var.bins is not None or not all(_is_number(v) or v == "null" for v in var.values):
+                raise r.fail(cpath, "fitted recognition needs numeric confidence values",
+                             found=var.name, expected="values null, 0.1, ..., 1.0 (declared bins "
+                             "work with beta effects only)")
+            confidence = var.name
         beta = {}
         for key, default in (("good", (6, 2)), ("bad", (2, 6))):
             pair = rec.get(key, list(default))
@@ -224,10 +240,28 @@ class _Builder:
             return None
         var = self._var(raw, ("focus_variable",))
         names = {s.name for s in subtasks}
-        if not names & set(var.values):
+        if not names & set(var.values) and self.top.get("focus_values") is None:
             raise self.r.fail(("focus_variable",), "none of the variable's values names a "
-                              "subtask", found=var.name, expected=", ".join(sorted(names)))
+                              "subtask", found=var.name, expected=", ".join(sorted(names))
+                              + " (or give the subtasks values with focus_values)")
         return var.name
+
+    def _focus_values(self, subtasks) -> tuple[tuple[str, str], ...]:
+        """``focus_values: {root: none}``: a subtask's own value of the focus variable."""
+        raw = self.top.get("focus_values")
+        if raw is None:
+            return ()
+        path = ("focus_values",)
+        if "focus_variable" not in self.top:
+            raise self.r.fail(path, "focus_values needs a focus_variable",
+                              expected="a top-level 'focus_variable: name'")
+        var = self.variables[self.top["focus_variable"]]
+        table = self.r.mapping(raw, path, what="a mapping subtask: value")
+        out: dict[str, str] = {}
+        for key, value in table.items():
+            for name in self._subtask_refs([key], path + (key,), subtasks) or ():
+                out[name] = self._val(var, value, path + (key,))
+        return tuple(out.items())
 
     def _hash(self, grammar_path: Path | None) -> str:
         digest = hashlib.sha256(json.dumps(self.top, sort_keys=True, default=str).encode())
@@ -253,7 +287,7 @@ class _Builder:
         r = self.r
         if isinstance(spec, list):
             spec = {"values": spec}
-        spec = r.mapping(spec, path, allowed=("values", "grid", "hidden", "default"),
+        spec = r.mapping(spec, path, allowed=("values", "grid", "hidden", "default", "bins"),
                          what="a list of values or a mapping with 'values' or 'grid'")
         hidden = spec.get("hidden", False)
         if not isinstance(hidden, bool):
@@ -267,6 +301,9 @@ class _Builder:
             width = r.integer(grid["width"], path + ("grid", "width"), low=1)
             height = r.integer(grid["height"], path + ("grid", "height"), low=1)
             values = tuple(f"{x},{y}" for x in range(width) for y in range(height))
+            if "bins" in spec:
+                raise r.fail(path + ("bins",), "a grid variable cannot hold confidence bins",
+                             expected="bins on a variable with 'values'")
             return Variable(name, values, hidden, (width, height),
                             self._default(spec, values, path))
         items = r.sequence(spec["values"], path + ("values",))
@@ -278,7 +315,37 @@ class _Builder:
             dup = next(v for v in values if values.count(v) > 1)
             raise r.fail(path + ("values",), "duplicate value", found=dup,
                          expected="each value once")
-        return Variable(name, values, hidden, None, self._default(spec, values, path))
+        return Variable(name, values, hidden, None, self._default(spec, values, path),
+                        self._bins(spec.get("bins"), values, path + ("bins",)))
+
+    def _bins(self, raw: Any, values: tuple[str, ...], path: KeyPath):
+        """``bins: {low: 0.4, medium: 0.7, high: 1.0}``: confidence bins of an ordered variable."""
+        if raw is None:
+            return None
+        r = self.r
+        table = r.mapping(raw, path, what="a mapping value: upper edge")
+        if not table:
+            raise r.fail(path, "bins must not be empty", expected="value: upper edge, ...")
+        out, last, order = [], 0.0, -1
+        for key, edge in table.items():
+            value = r.value(key, path + (key,))
+            if value not in values:
+                raise r.fail(path + (key,), "a bin must be one of the variable's values",
+                             found=value, expected=suggest(value, list(values)))
+            if values.index(value) < order:
+                raise r.fail(path + (key,), "bins must follow the order of the values",
+                             found=value, expected="the values in their declared order")
+            order = values.index(value)
+            x = r.number(edge, path + (key,), low=0.0, high=1.0)
+            if x <= last:
+                raise r.fail(path + (key,), "bin edges must increase and be above 0",
+                             found=edge, expected=f"an upper edge above {last:g}")
+            out.append((value, x))
+            last = x
+        if last != 1.0:
+            raise r.fail(path, "the last bin must end at 1.0", found=last,
+                         expected="an upper edge of 1.0 for the highest value")
+        return tuple(out)
 
     def _default(self, spec: dict, values: tuple[str, ...], path: KeyPath) -> str | None:
         if "default" not in spec:
@@ -305,7 +372,7 @@ class _Builder:
     def _condition(self, raw: Any, path: KeyPath) -> Condition:
         return parse_condition(raw, where=self.r.source.where(path),
                                variables={k: v.values for k, v in self.variables.items()},
-                               maps=self.maps)
+                               maps=self.maps, warn=lambda text: self.warnings.setdefault(text))
 
     def _optional_condition(self, raw: Any, path: KeyPath) -> Condition | None:
         return None if raw is None else self._condition(raw, path)
@@ -391,15 +458,12 @@ class _Builder:
                                        for p in params):
             raise self.r.fail(path, "beta takes two whole numbers", found=raw,
                               expected="[alpha, beta] such as [6, 2]")
-        numeric = []
-        for value in var.values:
-            try:
-                numeric.append(float(value))
-            except ValueError:
-                continue
-        if not numeric or any(not 0.0 < x <= 1.0 for x in numeric) or numeric != sorted(numeric):
-            raise self.r.fail(path, "beta needs a variable with increasing numeric values in "
-                              "(0, 1]", found=var.name, expected="values like 0.1, 0.2, ..., 1.0")
+        edges = [x for _, x in var.confidence_bins()]
+        if (not edges or edges[0] <= 0.0 or edges[-1] != 1.0
+                or any(b <= a for a, b in zip(edges, edges[1:]))):
+            raise self.r.fail(path, "beta needs confidence bins", found=var.name, expected=(
+                "numeric values increasing in (0, 1] up to 1.0 (0.1, ..., 1.0), or an ordered "
+                "variable with bins: {low: 0.4, medium: 0.7, high: 1.0}"))
         return BetaEffect(var.name, params[0], params[1], **common)
 
     def _source(self, raw: Any, path: KeyPath) -> VarRef | Lookup:
@@ -567,6 +631,7 @@ class _Builder:
             rewards=self._rewards(spec.get("rewards"), path + ("rewards",), known),
             initial_symbol=initial, initial_select=select,
             family=base if name != base else None,
+            template=self.instance_of.get(name),
         )
 
     def _resolve(self, raw: Any, path: KeyPath, families: dict[str, list[str]],
@@ -609,7 +674,8 @@ class _Builder:
 
     def _rewards(self, raw: Any, path: KeyPath, known: list[str]) -> Rewards:
         r = self.r
-        spec = r.mapping(raw, path, allowed=("step", "same_state", "goal", "terminal", "rules"))
+        spec = r.mapping(raw, path, allowed=("step", "turn", "same_state", "goal", "terminal",
+                                             "rules"))
         rules = []
         for i, item in enumerate(r.sequence(spec.get("rules"), path + ("rules",))):
             ipath = path + ("rules", i)
@@ -627,6 +693,7 @@ class _Builder:
                                     r.number(item["value"], ipath + ("value",)), acts))
         return Rewards(
             step=r.number(spec.get("step", 0.0), path + ("step",)),
+            turn=r.number(spec.get("turn", 0.0), path + ("turn",)),
             same_state=r.number(spec.get("same_state", 0.0), path + ("same_state",)),
             goal=r.number(spec.get("goal", 0.0), path + ("goal",)),
             terminal=r.number(spec.get("terminal", 0.0), path + ("terminal",)),
@@ -789,16 +856,22 @@ class _Builder:
                 "letters, digits, '_' or '-', starting with a letter"))
 
 
+def _is_number(text: str) -> bool:
+    try:
+        float(text)
+    except ValueError:
+        return False
+    return True
+
+
 def _substitute(value: Any, binding: dict[str, str]) -> Any:
-    """Replace ``{param}`` in every string of a family member's spec."""
+    """Replace ``{param}`` in every string of a family member's spec, mapping keys included."""
     if isinstance(value, str):
-        for key, val in binding.items():
-            value = value.replace("{" + key + "}", val)
-        return value
+        return substitute_text(value, binding)
     if isinstance(value, list):
         return [_substitute(v, binding) for v in value]
     if isinstance(value, dict):
-        return {k: _substitute(v, binding) for k, v in value.items()}
+        return {_substitute(k, binding): _substitute(v, binding) for k, v in value.items()}
     return value
 
 

@@ -10,6 +10,7 @@ from dataclasses import dataclass, field
 from typing import Union
 
 from .conditions import TRUE, Condition, Lookup, VarRef
+from .templates import Instance
 
 
 @dataclass(frozen=True)
@@ -21,9 +22,27 @@ class Variable:
     hidden: bool = False  # known to the simulated world only, never part of a subtask's state
     grid: tuple[int, int] | None = None  # (width, height) for grid variables whose values are "x,y"
     default: str | None = None  # the value a grammar expansion gives it when it is not mentioned
+    bins: tuple[tuple[str, float], ...] | None = None  # declared confidence bins: (value, edge)
 
     def index(self, value: str) -> int:
         return self.values.index(value)
+
+    def confidence_bins(self) -> tuple[tuple[int, float], ...]:
+        """(value index, upper edge) of each bin a Beta confidence score can fall in.
+
+        Declared ``bins`` for an ordered categorical variable (``low: 0.4, ..., high: 1.0``),
+        otherwise the variable's numeric values (``0.1, ..., 1.0``).  Bin ``i`` is the interval
+        (edge[i-1], edge[i]] with edge[-1] = 0; other values (``null``, ``none``) are no bin.
+        """
+        if self.bins is not None:
+            return tuple((self.values.index(v), edge) for v, edge in self.bins)
+        out = []
+        for i, value in enumerate(self.values):
+            try:
+                out.append((i, float(value)))
+            except ValueError:
+                continue
+        return tuple(out)
 
 
 @dataclass(frozen=True)
@@ -84,7 +103,10 @@ class MoveEffect:
 
 @dataclass(frozen=True)
 class BetaEffect:
-    """A confidence score: x ~ Beta(alpha, beta) put in the numeric value bin (v_prev, v]."""
+    """A confidence score: x ~ Beta(alpha, beta) put in the bin (edge_prev, edge] that holds it.
+
+    The bins are the target's :meth:`Variable.confidence_bins`: numeric values or declared bins.
+    """
 
     target: str
     alpha: int
@@ -119,6 +141,7 @@ class Rewards:
     """R^m: what a subtask receives for one of its actions (primitive or composite)."""
 
     step: float = 0.0
+    turn: float = 0.0  # for each primitive action only (a system turn), not for composite ones
     same_state: float = 0.0
     goal: float = 0.0
     terminal: float = 0.0
@@ -149,6 +172,7 @@ class Subtask:
     initial_symbol: str | None = None
     initial_select: tuple[tuple[str, str], ...] = ()  # keep expansions with these values only
     family: str | None = None  # "nav" for nav(R)
+    template: str | None = None  # the sub-dialogue template it is an instance of
 
 
 @dataclass(frozen=True)
@@ -237,6 +261,9 @@ class Domain:
     unresponsive_user: str | None = None  # what the user says instead
     unresponsive_act: str | None = None  # and the dialogue act it counts as
     initial_states: tuple[tuple[str, tuple[tuple[str, ...], ...] | None], ...] = ()
+    focus_values: tuple[tuple[str, str], ...] = ()  # subtask -> focus value other than its name
+    instances: tuple[Instance, ...] = ()  # the template instances the subtasks came from
+    warnings: tuple[str, ...] = ()  # things that load but are probably not what was meant
 
     @property
     def root(self) -> Subtask:
@@ -256,6 +283,10 @@ class Domain:
 
     def map(self, name: str) -> dict[str, str]:
         return dict(dict(self.maps)[name])
+
+    def focus_value(self, subtask: str) -> str:
+        """The value ``focus_variable`` takes while ``subtask`` is in focus."""
+        return dict(self.focus_values).get(subtask, subtask)
 
     def initial_states_of(self, subtask: str) -> tuple[tuple[str, ...], ...] | None:
         """The subtask's initial states as value tuples, or ``None`` for the full product."""

@@ -233,12 +233,12 @@ class Compiler:
         return k, table
 
     def _beta(self, effect: BetaEffect):
-        from .usersim import BetaConfidence, confidence_bins, confidence_value_indices
+        from .usersim import BetaConfidence
 
         i = self.index[effect.target]
-        values = self.values[i]
-        score = BetaConfidence(effect.alpha, effect.beta, bins=confidence_bins(values))
-        value_of_bin = confidence_value_indices(values)
+        bins = self.domain.variable(effect.target).confidence_bins()  # numeric or declared
+        score = BetaConfidence(effect.alpha, effect.beta, bins=tuple(edge for _, edge in bins))
+        value_of_bin = tuple(j for j, _ in bins)
 
         def apply(kb: KB, u: Uniform) -> None:
             kb[i] = value_of_bin[score.sample(u)]

@@ -56,7 +56,8 @@ class DeclaredWorld:
             self._focus_var = compiler.index[domain.focus_variable]
             values = compiler.values[self._focus_var]
             for name, m in task_index.items():
-                self._focus_value[m] = values.index(name) if name in values else -1
+                value = domain.focus_value(name)  # its name, or its focus_values entry
+                self._focus_value[m] = values.index(value) if value in values else -1
         n = len(task_index)
         self._events: list[list[_Event]] = [[] for _ in range(n)]
         for event in domain.events:
@@ -228,6 +229,10 @@ def _outcome(compiler: Compiler, sub: Subtask) -> Callable[[KB], int]:
 def _reward(compiler: Compiler, sub: Subtask) -> Callable[[int, bool, int, KB], float]:
     rw = sub.rewards
     lines = ["def _f(a, same, outcome, kb):", f"    r = {rw.step!r}"]
+    if rw.turn:  # a cost per system turn: the subtask's primitive actions, not its children
+        turns = tuple(p for p, name in enumerate(sub.actions)
+                      if not compiler.domain.is_subtask(name))
+        lines.append(f"    if a in {turns!r}: r += {rw.turn!r}")
     if rw.same_state:
         lines.append(f"    if same: r += {rw.same_state!r}")
     for rule in rw.rules:
