@@ -11,11 +11,21 @@ from .console import escape, out
 
 
 def hierarchy_tree(domain: Domain) -> Tree:
+    """The expanded hierarchy; a template instance shows its template and parameters."""
+    instances = {i.name: i for i in domain.instances}
+
+    def label(name: str) -> str:
+        if name not in instances:
+            return f"[bold]{escape(name)}[/]"
+        inst = instances[name]
+        given = ", ".join(f"{k}={v}" for k, v in inst.binding)
+        return f"[bold]{escape(name)}[/]  [dim](template {escape(inst.template)}: {escape(given)})[/]"
+
     def add(node: Tree, name: str) -> None:
         sub = domain.subtask(name)
         for action in sub.actions:
             if domain.is_subtask(action):
-                add(node.add(f"[bold]{escape(action)}[/]"), action)
+                add(node.add(label(action)), action)
         prims = [a for a in sub.actions if not domain.is_subtask(a)]
         if prims:
             node.add("[dim]" + escape(", ".join(prims)) + "[/]")
@@ -68,6 +78,23 @@ def print_validation(domain: Domain) -> None:
         out.print(f"  grammar {escape(_relative(domain.grammar_path))}: initial states "
                   f"{escape(counts)}")
     out.print(f"  |S×A| hierarchical {total:,}, flat {flat:,}")
+    for line in template_lines(domain):
+        out.print(f"  {escape(line)}")
+
+
+def template_lines(domain: Domain) -> list[str]:
+    """One line per template instance: what it expanded to."""
+    lines = []
+    for inst in domain.instances:
+        given = ", ".join(f"{k}={v}" for k, v in inst.binding)
+        parts = [f"variables {', '.join(inst.variables)}" if inst.variables else "",
+                 f"actions {', '.join(inst.actions)}" if inst.actions else "",
+                 f"{inst.events} event{'s' * (inst.events != 1)}" if inst.events else "",
+                 f"{inst.transitions} G rule{'s' * (inst.transitions != 1)}"
+                 if inst.transitions else ""]
+        lines.append(f"subtask {inst.name} = template {inst.template}({given}): "
+                     + "; ".join(p for p in parts if p))
+    return lines
 
 
 def states_table(domain: Domain, subtask: str | None, limit: int) -> Table:

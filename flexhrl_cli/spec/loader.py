@@ -258,8 +258,9 @@ class _Builder:
         var = self.variables[self.top["focus_variable"]]
         table = self.r.mapping(raw, path, what="a mapping subtask: value")
         out: dict[str, str] = {}
+        families, names = self._subtask_families(subtasks)
         for key, value in table.items():
-            for name in self._subtask_refs([key], path + (key,), subtasks) or ():
+            for name in self._resolve(key, path + (key,), families, names):
                 out[name] = self._val(var, value, path + (key,))
         return tuple(out.items())
 
@@ -726,15 +727,19 @@ class _Builder:
     def _subtask_refs(self, raw: Any, path: KeyPath, subtasks) -> tuple[str, ...] | None:
         if raw is None:
             return None
-        names = [s.name for s in subtasks]
-        families: dict[str, list[str]] = {}
-        for s in subtasks:
-            if s.family:
-                families.setdefault(s.family, []).append(s.name)
+        families, names = self._subtask_families(subtasks)
         out: list[str] = []
         for i, item in enumerate(self.r.sequence(raw, path, what="a list of subtask names")):
             out.extend(self._resolve(item, path + (i,), families, names))
         return tuple(out)
+
+    @staticmethod
+    def _subtask_families(subtasks) -> tuple[dict[str, list[str]], list[str]]:
+        families: dict[str, list[str]] = {}
+        for s in subtasks:
+            if s.family:
+                families.setdefault(s.family, []).append(s.name)
+        return families, [s.name for s in subtasks]
 
     def _events(self, raw: Any, subtasks) -> tuple[Event, ...]:
         r = self.r
