@@ -102,7 +102,7 @@ def test_top_level_keys_match_the_loader(schema):
     assert {k for o in effect["oneOf"] for k in o["required"]} == set(EFFECT_KINDS)
 
 
-@pytest.mark.parametrize("name", ["taxi", "quiz"])
+@pytest.mark.parametrize("name", ["taxi", "quiz", "booking"])
 def test_bundled_domains_validate(validator, name):
     data, _ = load_yaml(ROOT / "domains" / f"{name}.yaml")
     assert errors(validator, data) == []
@@ -127,6 +127,16 @@ ACCEPTED = [
      ("{D: [north, south]}", "{D: [north, south], O: [neighbour]}"),
      ('["go(north)", "go(south)"]', '["go(north,neighbour)", "go(south,neighbour)"]')),
     ("numeric text", "name: small", "name: small\ndescription: 42"),
+    ("turn cost", "{goal: 1}", "{goal: 1, turn: -1}"),
+    ("categorical bins", "  answer: [yes, no, unknown]",
+     "  answer: [yes, no, unknown]\n  conf: {values: [none, low, high], bins: {low: 0.5, high: 1.0}}"),
+    ("focus_values", "name: small", "name: small\nfocus_variable: where\nfocus_values: {root: "
+     "none}", ("  answer: [yes", "  where: [none, drive]\n  answer: [yes")),
+    ("a template instance", "  drive:\n", "  drive: {template: t, with: {X: loc}}\n  unused:\n",
+     ("subtasks:", "templates:\n  t:\n    parameters: [X]\n    subtask: {variables: [\"{X}\"], "
+      "actions: [\"go(north)\", \"go(south)\"], goal: 'loc == \"1,1\"'}\nsubtasks:"),
+     ("  unused:\n    variables: [loc]\n    actions: [\"go(north)\", \"go(south)\"]\n"
+      "    goal: 'loc == \"1,1\"'\n    q: {features: [loc]}\n", "")),
 ]
 
 # (id, text in SMALL, replacement): each broken document must fail in both schema and loader.
@@ -166,6 +176,11 @@ REJECTED = [
     ("empty condition", '    goal: "answer == truth"', '    goal: ""'),
     ("null precondition", '    precondition: "answer == unknown"', "    precondition: null"),
     ("reward rule without value", "{goal: 1}", '{rules: [{when: "answer == yes"}]}'),
+    ("turn not a number", "{goal: 1}", "{goal: 1, turn: cheap}"),
+    ("bins on a grid", "{grid: {width: 2, height: 2}}", "{grid: {width: 2, height: 2}, bins: {x: 1}}"),
+    ("bin edge above 1", "{values: [yes, no], hidden: true}", "{values: [yes, no], bins: {no: 2}}"),
+    ("instance without template", "  drive:\n", "  drive: {with: {X: loc}}\n  unused:\n"),
+    ("template without subtask", "subtasks:", "templates: {t: {parameters: [X]}}\nsubtasks:"),
 ]
 
 
