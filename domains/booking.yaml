@@ -73,7 +73,7 @@ templates:
 
 success: "booked == yes and right-day == yes and right-time == yes and right-party == yes"
 episode: {max_steps: 80}
-learning: {episodes: 1500, alpha: 0.2}
+learning: {episodes: 3000, alpha: 0.2}
 
 actions:
   book:

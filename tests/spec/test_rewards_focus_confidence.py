@@ -207,3 +207,12 @@ def test_bad_bins(tmp_path, old, new, where, fragment):
 def test_numeric_values_must_reach_one_for_beta(tmp_path):
     fails(tmp_path, "{values: [none, low, medium, high], bins: {low: 0.4, medium: 0.7, high: 1.0}}",
           '[none, "0.5", "0.9"]', "actions.ask.effects[1].beta.conf", "up to 1.0")
+
+
+def test_the_documented_bin_probabilities():
+    text = (ROOT / "docs" / "domain-spec.md").read_text(encoding="utf-8")
+    good = BetaConfidence(6, 2, bins=(0.4, 0.7, 1.0)).probabilities
+    bad = BetaConfidence(2, 6, bins=(0.4, 0.7, 1.0)).probabilities
+    said = " ".join(text.split())
+    assert ("Beta(6, 2) the three bins come out with probabilities {:.3f}, {:.3f} and {:.3f}; "
+            "with Beta(2, 6), {:.3f}, {:.3f} and {:.3f}".format(*good, *bad)) in said
