@@ -167,7 +167,8 @@ class _Builder:
         if "confidence" in rec:
             cpath = path + ("recognition", "confidence")
             var = self._var(rec["confidence"], cpath)
-            if var.bins is not None or not all(_is_number(v) or v == "null" for v in var.values):
+            numeric = len(var.confidence_bins()) + var.values.count("null") == len(var.values)
+            if var.bins is not None or not numeric or not _has_confidence_bins(var):
                 raise r.fail(cpath, "fitted recognition needs numeric confidence values",
                              found=var.name, expected="values null, 0.1, ..., 1.0 (declared bins "
                              "work with beta effects only)")
@@ -459,9 +460,7 @@ class _Builder:
                                        for p in params):
             raise self.r.fail(path, "beta takes two whole numbers", found=raw,
                               expected="[alpha, beta] such as [6, 2]")
-        edges = [x for _, x in var.confidence_bins()]
-        if (not edges or edges[0] <= 0.0 or edges[-1] != 1.0
-                or any(b <= a for a, b in zip(edges, edges[1:]))):
+        if not _has_confidence_bins(var):
             raise self.r.fail(path, "beta needs confidence bins", found=var.name, expected=(
                 "numeric values increasing in (0, 1] up to 1.0 (0.1, ..., 1.0), or an ordered "
                 "variable with bins: {low: 0.4, medium: 0.7, high: 1.0}"))
@@ -861,12 +860,11 @@ class _Builder:
                 "letters, digits, '_' or '-', starting with a letter"))
 
 
-def _is_number(text: str) -> bool:
-    try:
-        float(text)
-    except ValueError:
-        return False
-    return True
+def _has_confidence_bins(var: Variable) -> bool:
+    """Whether a Beta score has bins in ``var``: edges increasing in (0, 1], the last 1.0."""
+    edges = [x for _, x in var.confidence_bins()]
+    return (bool(edges) and edges[0] > 0.0 and edges[-1] == 1.0
+            and all(b > a for a, b in zip(edges, edges[1:])))
 
 
 def _substitute(value: Any, binding: dict[str, str]) -> Any:
