@@ -79,3 +79,9 @@ def test_the_manual_and_readme_list_the_domain():
     readme = (ROOT / "README.md").read_text(encoding="utf-8")
     for name in ("taxi", "quiz", "booking"):
         assert f"domains/{name}.yaml" in readme
+
+
+def test_set_reaches_into_the_template_for_every_instance():
+    domain = load_domain(BOOKING, overrides=["templates.slot.events.0.probability=0"])
+    assert [e.probability for e in domain.events] == [0.0, 0.0, 0.0]
+    assert domain.spec_hash != load_domain(BOOKING).spec_hash
