@@ -115,6 +115,14 @@ def test_documented_example_validates(validator, tmp_path):
     assert errors(validator, data) == []
 
 
+def test_the_tutorial_domain_validates(validator, tmp_path):
+    text = DOMAIN_SPEC.read_text(encoding="utf-8")
+    block = re.search(r"^```yaml\n(# file: tickets.yaml\n.*?)^```", text,
+                      re.MULTILINE | re.DOTALL).group(1)
+    data, _ = load_yaml(write(tmp_path, block))
+    assert errors(validator, data) == []
+
+
 # Documents the loader accepts: the schema must accept them too.
 ACCEPTED = [
     ("as is", "", ""),
