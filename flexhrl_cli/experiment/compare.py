@@ -12,7 +12,6 @@ scipy and ray are imported inside the functions that need them.
 from __future__ import annotations
 
 import csv
-import functools
 import json
 import math
 import os
@@ -26,6 +25,8 @@ import numpy as np
 
 from .. import __version__
 from ..errors import UsageError
+from ..spec.model import Domain
+from ..world.learnt import FittedModels
 from .files import write_csv_atomic, write_json_atomic
 from .train import CURVE_COLUMNS, TrainConfig, make_learner, train
 
@@ -128,28 +129,85 @@ def read_config(folder: Path) -> CompareConfig:
 # --------------------------------------------------------------------------- one run (workers)
 
 
-@functools.lru_cache(maxsize=4)
-def _domain(path: str, overrides: tuple[str, ...]):
-    from ..spec import load_domain
+@dataclass(frozen=True)
+class Shipment:
+    """Everything a run needs, read once by the driver and sent with the tasks.
 
-    return load_domain(path, overrides=overrides)
+    The domain as loaded (YAML, ``--set`` overrides and the grammar's initial states) and, for
+    the learnt world, the fitted models' contents: workers never open the driver's paths, so a
+    Ray cluster needs no shared disk.  It travels by the backend's own pickling (process pool
+    or Ray object store), never through a file.
+    """
+
+    domain: Domain
+    world: str
+    episodes: int
+    fitted: FittedModels | None = None
 
 
-def run_one(domain_path: str, overrides: Sequence[str], control: str, seed: int, episodes: int,
-            world: str) -> list[dict]:
+def make_shipment(domain: Domain, config: CompareConfig) -> Shipment:
+    fitted = None
+    if config.world == "learnt":
+        from ..world.learnt import read_fitted
+
+        fitted = read_fitted(domain)
+    return Shipment(domain, config.world, config.episodes, fitted)
+
+
+PROGRESS_EVERY = {"local": 10, "ray": 250}  # episodes between two reports from a worker
+_SLOTS = None  # in a pool worker: the shared array of episodes done per run slot
+
+
+class _Report:
+    """Training callback that tells the driver how many episodes a run has done."""
+
+    def __init__(self, send: Callable[[int], None], every: int) -> None:
+        self.send, self.every, self.done = send, every, 0
+
+    def on_start(self, episodes: int) -> None:
+        pass
+
+    def on_episode(self, row) -> bool:
+        self.done += 1
+        if self.done % self.every == 0:
+            self.send(self.done)
+        return True
+
+    def on_end(self) -> None:
+        self.send(self.done)
+
+
+def run_one(shipment: Shipment, control: str, seed: int, slot: int = -1, sink=None
+            ) -> list[dict]:
     """Train one run and return its learning curve rows (plain dicts: picklable, any backend).
 
-    Takes only picklable values: each worker loads the domain itself (once per process).
+    Progress goes to run slot ``slot``: into the pool's shared array, to a Ray actor
+    (``sink``), or to a callable ``sink(slot, done)`` in this process. Reporting draws no
+    random number: the curve is the same with and without it.
     """
-    domain = _domain(str(domain_path), tuple(overrides))
-    result = train(domain, TrainConfig(control=control, world=world, episodes=episodes,
-                                       seed=seed))
+    report = None
+    if slot >= 0 and (sink is not None or _SLOTS is not None):
+        if callable(sink):
+            send, every = (lambda done: sink(slot, done)), PROGRESS_EVERY["local"]
+        elif sink is not None:  # a Ray actor handle
+            send, every = (lambda done: sink.set.remote(slot, done)), PROGRESS_EVERY["ray"]
+        else:
+            def send(done: int, _slots=_SLOTS) -> None:
+                _slots[slot] = done
+            every = PROGRESS_EVERY["local"]
+        report = _Report(send, every)
+    result = train(shipment.domain, TrainConfig(control=control, world=shipment.world,
+                                                episodes=shipment.episodes, seed=seed),
+                   report, fitted=shipment.fitted)
     return result.curve_dicts()
 
 
-def _ignore_sigint() -> None:
-    """Worker initializer: Ctrl-C reaches the whole process group; only the parent handles it."""
+def _init_worker(slots) -> None:
+    """Pool worker initializer: Ctrl-C reaches the whole process group; only the parent
+    handles it. ``slots`` is the shared array the worker writes its progress to."""
+    global _SLOTS
     signal.signal(signal.SIGINT, signal.SIG_IGN)
+    _SLOTS = slots
 
 
 # --------------------------------------------------------------------------- curves on disk
@@ -195,34 +253,39 @@ class BackendUnavailable(UsageError):
 
 
 RunDone = Callable[[RunSpec], None]
+Progress = Callable[[dict[str, int]], None]  # run name -> training dialogues done so far
+POLL_SECONDS = 0.25
 
 
-def _args(config: CompareConfig, spec: RunSpec) -> tuple:
-    return (config.domain, list(config.overrides), spec.control, spec.seed, config.episodes,
-            config.world)
-
-
-def _run_local(config: CompareConfig, todo: list[RunSpec], folder: Path, jobs: int,
-               done: RunDone) -> None:
+def _run_local(shipment: Shipment, todo: list[RunSpec], folder: Path, jobs: int,
+               done: RunDone, on_progress: Progress | None) -> None:
     import multiprocessing
     from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 
     if jobs == 1:  # no pool: the same function in this process (same results, easy to debug)
         for spec in todo:
-            write_curve(folder, spec, run_one(*_args(config, spec)))
+            sink = None
+            if on_progress is not None:
+                sink = lambda slot, n, name=spec.name: on_progress({name: n})  # noqa: E731
+            write_curve(folder, spec, run_one(shipment, spec.control, spec.seed, 0, sink))
             done(spec)
         return
     context = multiprocessing.get_context("spawn")  # no fork of a parent with threads
+    slots = context.RawArray("q", len(todo))  # one writer per slot: no lock needed
     executor = ProcessPoolExecutor(max_workers=min(jobs, len(todo)), mp_context=context,
-                                   initializer=_ignore_sigint)
+                                   initializer=_init_worker, initargs=(slots,))
     try:
-        pending = {executor.submit(run_one, *_args(config, spec)): spec for spec in todo}
+        pending = {executor.submit(run_one, shipment, spec.control, spec.seed,
+                                   slot if on_progress is not None else -1): (slot, spec)
+                   for slot, spec in enumerate(todo)}
         while pending:
-            finished, _ = wait(pending, return_when=FIRST_COMPLETED)
+            finished, _ = wait(pending, timeout=POLL_SECONDS, return_when=FIRST_COMPLETED)
             for future in finished:
-                spec = pending.pop(future)
+                slot, spec = pending.pop(future)
                 write_curve(folder, spec, future.result())
                 done(spec)
+            if on_progress is not None:
+                on_progress({spec.name: int(slots[slot]) for slot, spec in pending.values()})
     except BaseException:
         processes = list((getattr(executor, "_processes", None) or {}).values())
         executor.shutdown(wait=False, cancel_futures=True)
@@ -235,8 +298,21 @@ def _run_local(config: CompareConfig, todo: list[RunSpec], folder: Path, jobs: i
     executor.shutdown(wait=True)
 
 
-def _run_ray(config: CompareConfig, todo: list[RunSpec], folder: Path, address: str | None,
-             done: RunDone) -> None:
+class _Counts:
+    """The Ray tasks' progress: episodes done per run slot (a Ray actor)."""
+
+    def __init__(self, slots: int) -> None:
+        self.done = [0] * slots
+
+    def set(self, slot: int, done: int) -> None:
+        self.done[slot] = done
+
+    def get(self) -> list[int]:
+        return self.done
+
+
+def _run_ray(shipment: Shipment, todo: list[RunSpec], folder: Path, address: str | None,
+             done: RunDone, on_progress: Progress | None) -> None:
     try:
         import ray
     except ImportError:
@@ -255,19 +331,30 @@ def _run_ray(config: CompareConfig, todo: list[RunSpec], folder: Path, address: 
                                      ) from None
     task = ray.remote(num_cpus=1, max_retries=0)(run_one)
     pending: dict = {}
+    counts = None
     try:
-        pending = {task.remote(*_args(config, spec)): spec for spec in todo}
+        shipped = ray.put(shipment)  # once into the object store, not once per task
+        if on_progress is not None:
+            counts = ray.remote(num_cpus=0)(_Counts).remote(len(todo))
+        pending = {task.remote(shipped, spec.control, spec.seed,
+                               slot if counts is not None else -1, counts): (slot, spec)
+                   for slot, spec in enumerate(todo)}
         while pending:
-            finished, _ = ray.wait(list(pending), num_returns=1)
+            finished, _ = ray.wait(list(pending), num_returns=1, timeout=POLL_SECONDS)
             for ref in finished:
-                spec = pending.pop(ref)
+                slot, spec = pending.pop(ref)
                 write_curve(folder, spec, ray.get(ref))
                 done(spec)
+            if counts is not None and pending:
+                now = ray.get(counts.get.remote())
+                on_progress({spec.name: now[slot] for slot, spec in pending.values()})
     except BaseException:
         for ref in pending:
             ray.cancel(ref, force=True)
         raise
     finally:
+        if counts is not None:
+            ray.kill(counts)
         if started:
             ray.shutdown()
 
@@ -314,12 +401,14 @@ def compare(config: CompareConfig, folder: Path, *, jobs: int | None = None,
             backend: str = "local", address: str | None = None, resume: bool = False,
             on_start: Callable[[int, int], None] | None = None,
             on_run: RunDone | None = None, progress: Callable[[str], None] | None = None,
-            figures: bool = True) -> CompareResult:
+            on_progress: Progress | None = None, figures: bool = True) -> CompareResult:
     """Run every (control, run) of ``config`` not yet on disk in ``folder``; summarise; draw.
 
-    ``on_start(total, kept)`` is called once the runs to do are known, ``on_run(spec)`` as each
-    run is written. On Ctrl-C the runs in progress are stopped and ``CompareInterrupted`` says
-    how many are kept. With ``resume=False`` an earlier comparison in ``folder`` is replaced.
+    ``on_start(total, kept)`` is called once the runs to do are known and the domain has been
+    read (workers get it in memory), ``on_run(spec)`` as each run is written, and
+    ``on_progress({run name: dialogues done})`` every so often for the runs in progress. On
+    Ctrl-C the runs in progress are stopped and ``CompareInterrupted`` says how many are kept.
+    With ``resume=False`` an earlier comparison in ``folder`` is replaced.
     """
     from ..spec import load_domain
     from .runs import ensure_models
@@ -344,6 +433,7 @@ def compare(config: CompareConfig, folder: Path, *, jobs: int | None = None,
     todo = [s for s in specs if s not in kept]
     if todo and config.world == "learnt":
         ensure_models(domain, progress)  # once here, not in every worker at the same time
+    shipment = make_shipment(domain, config) if todo else None
     result = CompareResult(config, folder, {}, kept=kept)
     if on_start is not None:
         on_start(len(specs), len(kept))
@@ -355,10 +445,12 @@ def compare(config: CompareConfig, folder: Path, *, jobs: int | None = None,
 
     if todo:
         try:
+            assert shipment is not None
             if backend == "ray":
-                _run_ray(config, todo, folder, address, done)
+                _run_ray(shipment, todo, folder, address, done, on_progress)
             else:
-                _run_local(config, todo, folder, jobs or os.cpu_count() or 1, done)
+                _run_local(shipment, todo, folder, jobs or os.cpu_count() or 1, done,
+                           on_progress)
         except KeyboardInterrupt:
             raise CompareInterrupted(len(kept) + len(result.computed), len(specs),
                                      folder) from None

@@ -83,13 +83,16 @@ class TrainResult:
 
 
 def make_learner(domain: Domain, control: str, rng: np.random.Generator,
-                 alpha: float | None = None, world: str = "declared"
+                 alpha: float | None = None, world: str = "declared", fitted=None
                  ) -> tuple[FlexHSMQ, DeclaredWorld]:
-    """The learner for ``control`` ('flexible' or 'strict') over ``domain``'s hierarchy."""
+    """The learner for ``control`` ('flexible' or 'strict') over ``domain``'s hierarchy.
+
+    ``fitted``: the learnt world's models already in memory (``world.learnt.FittedModels``).
+    """
     if control not in CONTROLS:
         raise ValueError(f"control must be one of {CONTROLS}, not {control!r}")
     maker = build_flat if control == "flat" else build
-    hierarchy, env, _ = maker(domain, learnt=world == "learnt")
+    hierarchy, env, _ = maker(domain, learnt=world == "learnt", fitted=fitted)
     learner = FlexHSMQ(hierarchy, env, flexible=control == "flexible",
                        alpha=domain.learning.alpha if alpha is None else alpha, rng=rng,
                        max_steps=domain.max_steps, kb_radices=kb_radices(domain))
@@ -97,12 +100,13 @@ def make_learner(domain: Domain, control: str, rng: np.random.Generator,
 
 
 def train(domain: Domain, config: TrainConfig, callback: TrainCallback | None = None,
-          record_every: int = 1) -> TrainResult:
+          record_every: int = 1, fitted=None) -> TrainResult:
     """Train a hierarchy of Q-functions; one seeded Generator drives every draw of the run."""
     config = config.resolved(domain)
     assert config.episodes is not None
     rng = np.random.default_rng(config.seed)
-    learner, world = make_learner(domain, config.control, rng, config.alpha, config.world)
+    learner, world = make_learner(domain, config.control, rng, config.alpha, config.world,
+                                  fitted)
     result = TrainResult(learner, world, config)
     if callback is not None:
         callback.on_start(config.episodes)

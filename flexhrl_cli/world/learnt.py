@@ -17,6 +17,7 @@ from __future__ import annotations
 
 import json
 from bisect import bisect_right
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Callable
 
@@ -44,35 +45,74 @@ class _Table:
         self.rows = rows          # -3 the subtask m
 
 
-def _load_tables(domain: Domain, out: Path, manifest: dict, name: str,
+@dataclass(frozen=True)
+class FittedModels:
+    """The fitted models' contents, read once: all a LearntWorld needs, with no file access.
+
+    ``compare`` reads them in the driver and ships them with each task, so workers (Ray on
+    another machine) never open the driver's paths.
+    """
+
+    manifest: dict
+    user: dict | None  # the Witten-Bell bigrams of user.json, when the user is fitted
+    arrays: dict[str, np.ndarray]  # compiled.npz: "part/target" -> conditional table
+
+
+def read_fitted(domain: Domain) -> FittedModels:
+    """Read manifest.json, user.json and compiled.npz of ``domain``'s models into memory."""
+    from ..models.fit import read_manifest
+
+    spec = domain.models
+    assert spec is not None
+    out = Path(spec.output)
+    manifest = read_manifest(domain)
+    user = None
+    if spec.user:
+        try:
+            user = json.loads((out / "user.json").read_text(encoding="utf-8"))
+        except (OSError, ValueError) as exc:
+            raise SpecError(f"fitted user model is unreadable: {exc}",
+                            where=str(out / "user.json"),
+                            expected=f"run: flexhrl fit {domain.source}") from None
+    try:
+        with np.load(out / "compiled.npz", allow_pickle=False) as data:
+            arrays = {key: np.asarray(data[key]) for key in data.files}
+    except (OSError, ValueError) as exc:
+        raise SpecError(f"fitted models are unreadable: {exc}", where=str(out / "compiled.npz"),
+                        expected=f"run: flexhrl fit {domain.source}") from None
+    return FittedModels(manifest, user, arrays)
+
+
+def _load_tables(domain: Domain, fitted: FittedModels, name: str,
                  index: dict[str, int]) -> list[_Table]:
+    manifest = fitted.manifest
     part = manifest["parts"].get(name)
     if part is None:
         return []
     states = manifest["states"]
     special = {SYSTEM: -1, USER: -2, SUBTASK: -3}
     try:
-        with np.load(out / "compiled.npz", allow_pickle=False) as data:
-            tables = []
-            for target in part["targets"]:
-                parents = sorted(part["parents"][target])
-                table = data[f"{name}/{target}"]
-                strides, acc = [], 1
-                for p in reversed(parents):
-                    strides.append(acc)
-                    acc *= len(states[p])
-                sources = [(special[p] if p in special else index[p], s)
-                           for p, s in zip(parents, reversed(strides))]
-                cumulative = np.cumsum(table, axis=1)
-                # from the last state of non-zero probability on, exactly 1.0: a draw can
-                # neither land past the end nor on a state of probability 0 (as in bayesnet)
-                last = table.shape[1] - 1 - np.argmax(table[:, ::-1] > 0, axis=1)
-                for r, k in enumerate(last):
-                    cumulative[r, k:] = 1.0
-                var = target[len("next_"):]
-                tables.append(_Table(index.get(var, -1), sources, cumulative.tolist()))
-            return tables
-    except (OSError, KeyError, ValueError) as exc:
+        tables = []
+        for target in part["targets"]:
+            parents = sorted(part["parents"][target])
+            table = fitted.arrays[f"{name}/{target}"]
+            strides, acc = [], 1
+            for p in reversed(parents):
+                strides.append(acc)
+                acc *= len(states[p])
+            sources = [(special[p] if p in special else index[p], s)
+                       for p, s in zip(parents, reversed(strides))]
+            cumulative = np.cumsum(table, axis=1)
+            # from the last state of non-zero probability on, exactly 1.0: a draw can
+            # neither land past the end nor on a state of probability 0 (as in bayesnet)
+            last = table.shape[1] - 1 - np.argmax(table[:, ::-1] > 0, axis=1)
+            for r, k in enumerate(last):
+                cumulative[r, k:] = 1.0
+            var = target[len("next_"):]
+            tables.append(_Table(index.get(var, -1), sources, cumulative.tolist()))
+        return tables
+    except (KeyError, ValueError) as exc:
+        out = Path(domain.models.output) if domain.models else Path(".")
         raise SpecError(f"fitted models are unreadable: {exc}", where=str(out / "compiled.npz"),
                         expected=f"run: flexhrl fit {domain.source}") from None
 
@@ -81,26 +121,24 @@ class LearntWorld(DeclaredWorld):
     """DeclaredWorld with the user, T and G replaced by fitted models where the spec says so."""
 
     def __init__(self, domain: Domain, compiler: Compiler, task_index: dict[str, int],
-                 manifest: dict, flat: bool = False) -> None:
+                 fitted: FittedModels, flat: bool = False) -> None:
         super().__init__(domain, compiler, task_index, flat)
         spec = domain.models
         assert spec is not None
-        out = Path(spec.output)
-        self.acts = list(manifest["states"][USER])
+        self.acts = list(fitted.manifest["states"][USER])
         self.user = None
-        if spec.user:
+        if spec.user and fitted.user is not None:
             try:
-                data = json.loads((out / "user.json").read_text(encoding="utf-8"))
-                self.user = WittenBellBigram.from_dict(data)
-            except (OSError, ValueError) as exc:
+                self.user = WittenBellBigram.from_dict(fitted.user)
+            except ValueError as exc:
                 raise SpecError(f"fitted user model is unreadable: {exc}",
-                                where=str(out / "user.json"),
+                                where=str(Path(spec.output) / "user.json"),
                                 expected=f"run: flexhrl fit {domain.source}") from None
         self.confidence = compiler.index.get(spec.confidence, -1) if spec.confidence else -1
         values = compiler.values[self.confidence] if self.confidence >= 0 else ("1.0",)
         self.recognition = Recognition(self.acts, values, spec.error_rate, spec.good, spec.bad)
-        self.t_tables = _load_tables(domain, out, manifest, "transitions", compiler.index)
-        g = [] if flat else _load_tables(domain, out, manifest, "subtasks", compiler.index)
+        self.t_tables = _load_tables(domain, fitted, "transitions", compiler.index)
+        g = [] if flat else _load_tables(domain, fitted, "subtasks", compiler.index)
         self.g_table = g[0] if g else None
         self._texts = _act_texts(domain)
         self._last = (0, 0)

@@ -111,10 +111,12 @@ class DeclaredWorld:
         return fill_template(template, kb, self.names, self.index)
 
 
-def build(domain: Domain, *, learnt: bool = False) -> tuple[Hierarchy, DeclaredWorld, Compiler]:
+def build(domain: Domain, *, learnt: bool = False, fitted=None
+          ) -> tuple[Hierarchy, DeclaredWorld, Compiler]:
     """Compile a domain into the engine's hierarchy and its simulated world.
 
-    ``learnt``: the user, T and G come from the models `flexhrl fit` wrote (world/learnt.py).
+    ``learnt``: the user, T and G come from the models `flexhrl fit` wrote (world/learnt.py);
+    ``fitted`` (a ``FittedModels``) gives their contents read earlier, else they are read now.
     """
     compiler = Compiler(domain)
     task_index = {s.name: i for i, s in enumerate(domain.subtasks)}
@@ -122,16 +124,16 @@ def build(domain: Domain, *, learnt: bool = False) -> tuple[Hierarchy, DeclaredW
     tasks = [_task(i, s, domain, compiler, task_index, action_index)
              for i, s in enumerate(domain.subtasks)]
     if learnt:
-        from ..models.fit import read_manifest
-        from .learnt import LearntWorld
+        from .learnt import LearntWorld, read_fitted
 
-        world: DeclaredWorld = LearntWorld(domain, compiler, task_index, read_manifest(domain))
+        world: DeclaredWorld = LearntWorld(domain, compiler, task_index,
+                                           fitted or read_fitted(domain))
     else:
         world = DeclaredWorld(domain, compiler, task_index)
     return Hierarchy(tasks, domain.discount), world, compiler
 
 
-def build_flat(domain: Domain, *, learnt: bool = False
+def build_flat(domain: Domain, *, learnt: bool = False, fitted=None
                ) -> tuple[Hierarchy, DeclaredWorld, Compiler]:
     """One flat MDP derived from any hierarchy: all observed variables, all primitive actions.
 
@@ -148,11 +150,10 @@ def build_flat(domain: Domain, *, learnt: bool = False
     task = _task(0, flat, domain, compiler, {"flat": 0},
                  {a.name: i for i, a in enumerate(domain.actions)})
     if learnt:
-        from ..models.fit import read_manifest
-        from .learnt import LearntWorld
+        from .learnt import LearntWorld, read_fitted
 
-        world: DeclaredWorld = LearntWorld(domain, compiler, {"flat": 0}, read_manifest(domain),
-                                           flat=True)
+        world: DeclaredWorld = LearntWorld(domain, compiler, {"flat": 0},
+                                           fitted or read_fitted(domain), flat=True)
     else:
         world = DeclaredWorld(domain, compiler, {"flat": 0}, flat=True)
     return Hierarchy([task], domain.discount), world, compiler

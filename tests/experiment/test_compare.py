@@ -94,7 +94,7 @@ def test_resume_after_interruption(reference: Path, tmp_path: Path, monkeypatch)
               if p != truncated}
     calls.clear()
     cmp.compare(saved, tmp_path, jobs=1, resume=True)
-    assert sorted((c[2], c[3]) for c in calls) == sorted(
+    assert sorted((c[1], c[2]) for c in calls) == sorted(
         (s.control, s.seed) for s in cmp.run_specs(saved) if s.name in ("flexible-1", "strict-0"))
     assert all(p.stat().st_mtime_ns == t for p, t in others.items())
     assert curves_of(tmp_path) == curves_of(reference)
