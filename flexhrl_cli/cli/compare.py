@@ -86,11 +86,12 @@ def compare(
                              world=world.value if world else None, overrides=set_ or ())
         name = Path(config.domain).stem
         folder = out if out is not None else Path("runs") / f"{name}-compare"
-    progress = CompareProgress(f"{Path(config.domain).stem}: {', '.join(config.controls)}")
+    progress = CompareProgress(f"{Path(config.domain).stem}: {', '.join(config.controls)}",
+                               config.episodes)
     try:
         result = run_compare(config, folder, jobs=jobs, backend=backend.value, address=address,
                              resume=resume is not None, on_start=progress.on_start,
-                             on_run=progress.on_run,
+                             on_run=progress.on_run, on_progress=progress.on_progress,
                              progress=lambda text: err.print(f"[cyan]{escape(text)}[/]"))
     except CompareInterrupted as stop:
         progress.stop()

@@ -174,7 +174,8 @@ class _Report:
         return True
 
     def on_end(self) -> None:
-        self.send(self.done)
+        if self.done % self.every:
+            self.send(self.done)
 
 
 def run_one(shipment: Shipment, control: str, seed: int, slot: int = -1, sink=None
@@ -465,8 +466,9 @@ def compare(config: CompareConfig, folder: Path, *, jobs: int | None = None,
         from ..render.figures import reward_figure, state_actions_figure
 
         reward_png, space_png = folder / "reward.png", folder / "state_actions.png"
-        reward_figure(curves, reward_png, title=domain.name)
-        state_actions_figure(curves, space_png, title=domain.name)
+        title = f"{domain.name} ({config.world} world)"
+        reward_figure(curves, reward_png, title=title)
+        state_actions_figure(curves, space_png, title=title)
         result.files += [reward_png, space_png]
     return result
 
@@ -573,6 +575,20 @@ def reach_point(mean_reward: np.ndarray, mean_steps: np.ndarray, episodes: int) 
             "episode": at + 1, "primitive_steps": int(round(float(np.sum(mean_steps[:at + 1]))))}
 
 
+def wilcoxon_min_p(pairs: int) -> float:
+    """The smallest two-sided p the exact signed-rank test can give with ``pairs`` pairs:
+    every difference of one sign, 2 of the 2^n equally likely sign patterns."""
+    return min(1.0, 2.0 / 2 ** pairs)
+
+
+def too_few_runs(runs: int, controls: int, alpha: float = 0.05) -> str | None:
+    if controls < 2 or wilcoxon_min_p(runs) < alpha:
+        return None
+    need = next(n for n in range(1, 64) if wilcoxon_min_p(n) < alpha)
+    return (f"{runs} runs per control: the paired Wilcoxon test cannot reach p < {alpha:g} "
+            f"(its smallest p is {wilcoxon_min_p(runs):.3g}); use --runs {need} or more")
+
+
 def summarise(config: CompareConfig, curves: Curves, initial: dict[str, int],
               domain_name: str = "") -> dict:
     """Final rewards, |S×A| growth, pairwise tests and time to 95 %, as a JSON-ready dict."""
@@ -632,4 +648,5 @@ def summarise(config: CompareConfig, curves: Curves, initial: dict[str, int],
                                "last 10 % of the mean curve); primitive_steps = mean over runs "
                                "of the primitive steps taken up to that episode",
         "smoothing_window": smoothing_window(n),
+        "warnings": [w for w in (too_few_runs(config.runs, len(config.controls)),) if w],
     }

@@ -12,24 +12,51 @@ from .console import err, escape
 
 
 class CompareProgress:
-    """A bar over every (control, run), advancing as each run is written."""
+    """One bar over every training dialogue of every run (with an ETA), and a line per run in
+    progress; fed by ``compare``'s ``on_start``, ``on_progress`` and ``on_run``."""
 
-    def __init__(self, label: str) -> None:
-        self.label = label
+    def __init__(self, label: str, episodes: int) -> None:
+        self.label, self.episodes = label, episodes
         self.progress = Progress(
-            TextColumn("[bold]{task.description}"), BarColumn(bar_width=24), MofNCompleteColumn(),
-            TextColumn("runs  last: {task.fields[last]}"), TimeElapsedColumn(),
-            TimeRemainingColumn(), console=err, transient=False)
+            TextColumn("{task.description}"), BarColumn(bar_width=24), MofNCompleteColumn(),
+            TextColumn("{task.fields[unit]}"), TimeElapsedColumn(), TimeRemainingColumn(),
+            console=err, transient=False)
         self.task = None
+        self.total = self.finished = 0
+        self.running: dict[str, int] = {}  # run name -> its rich task
+        self.done: dict[str, int] = {}  # run name -> dialogues done
+
+    def _runs(self) -> str:
+        return f"dialogues  runs {self.finished}/{self.total}"
 
     def on_start(self, total: int, kept: int) -> None:
+        self.total, self.finished = total, kept
         self.progress.start()
-        self.task = self.progress.add_task(self.label, total=total, completed=kept,
-                                           last="-" if not kept else f"{kept} kept")
+        self.task = self.progress.add_task(f"[bold]{escape(self.label)}", total=total *
+                                           self.episodes, completed=kept * self.episodes,
+                                           unit=self._runs())
+
+    def _update(self) -> None:
+        if self.task is not None:
+            self.progress.update(self.task, completed=self.finished * self.episodes +
+                                 sum(self.done.values()), unit=self._runs())
+
+    def on_progress(self, done: dict[str, int]) -> None:
+        for name, count in done.items():
+            if name not in self.running:
+                self.running[name] = self.progress.add_task(f"  {escape(name)}",
+                                                            total=self.episodes, unit="")
+            self.done[name] = count
+            self.progress.update(self.running[name], completed=count)
+        self._update()
 
     def on_run(self, spec: RunSpec) -> None:
-        if self.task is not None:
-            self.progress.update(self.task, advance=1, last=spec.name)
+        self.finished += 1
+        self.done.pop(spec.name, None)
+        task = self.running.pop(spec.name, None)
+        if task is not None:
+            self.progress.remove_task(task)
+        self._update()
 
     def stop(self) -> None:
         self.progress.stop()
@@ -78,6 +105,8 @@ def compare_summary(result: CompareResult) -> Group:
             tests.add_row(f"{escape(t['a'])} vs {escape(t['b'])}", f"{t['mean_difference']:+.2f}",
                           _p(t["mann_whitney_u"]), _p(t["wilcoxon"]))
         parts.append(tests)
+    for warning in s.get("warnings", ()):
+        parts.append(f"[yellow]warning[/]: {escape(warning)}")
     if result.kept:
         parts.append(f"{len(result.kept)} runs kept from before, {len(result.computed)} trained "
                      "now")

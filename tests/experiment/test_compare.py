@@ -215,3 +215,47 @@ def test_ray_backend(reference: Path, tmp_path: Path) -> None:
         ray.shutdown()
     assert curves_of(tmp_path) == curves_of(reference)
     assert (tmp_path / "summary.json").read_bytes() == (reference / "summary.json").read_bytes()
+
+
+def test_progress_moves_during_runs_and_changes_nothing(reference: Path, tmp_path: Path) -> None:
+    seen: list[dict] = []
+    cmp.compare(config(), tmp_path / "one", jobs=1, on_progress=seen.append)
+    every = cmp.PROGRESS_EVERY["local"]
+    for spec in cmp.run_specs(config()):  # in-process: every 10 dialogues, then the last one
+        counts = [u[spec.name] for u in seen if spec.name in u]
+        assert counts == list(range(every, EPISODES + 1, every)), spec.name
+    assert curves_of(tmp_path / "one") == curves_of(reference)
+    assert ((tmp_path / "one" / "summary.json").read_bytes()
+            == (reference / "summary.json").read_bytes())
+    seen.clear()
+    cmp.compare(config(), tmp_path / "two", jobs=2, on_progress=seen.append)
+    names = {s.name for s in cmp.run_specs(config())}
+    assert all(set(u) <= names and all(0 <= n <= EPISODES for n in u.values()) for u in seen)
+    assert curves_of(tmp_path / "two") == curves_of(reference)
+
+
+def test_the_progress_bar_counts_dialogues_of_all_runs() -> None:
+    from flexhrl_cli.render.compare import CompareProgress
+
+    bar = CompareProgress("taxi", episodes=100)
+    bar.on_start(total=4, kept=1)
+    task = bar.progress.tasks[0]
+    assert (task.total, task.completed) == (400, 100)
+    bar.on_progress({"strict-1": 30, "flexible-1": 50})
+    assert task.completed == 180 and len(bar.progress.tasks) == 3  # the bar + a line per run
+    bar.on_run(cmp.RunSpec("strict", 1, 0))
+    assert task.completed == 250 and len(bar.progress.tasks) == 2
+    assert "runs 2/4" in task.fields["unit"]
+    bar.stop()
+
+
+def test_too_few_runs_for_the_wilcoxon_test_are_warned(reference: Path) -> None:
+    from scipy import stats
+
+    for n in range(1, 9):  # the exact test's smallest p, every difference positive
+        assert cmp.wilcoxon_min_p(n) == pytest.approx(
+            stats.wilcoxon(np.arange(1, n + 1), np.zeros(n), method="exact").pvalue)
+    assert cmp.too_few_runs(5, 2) is not None and "--runs 6" in cmp.too_few_runs(5, 2)
+    assert cmp.too_few_runs(6, 2) is None and cmp.too_few_runs(2, 1) is None
+    summary = json.loads((reference / "summary.json").read_text())
+    assert len(summary["warnings"]) == 1 and "p < 0.05" in summary["warnings"][0]

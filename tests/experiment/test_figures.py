@@ -1,0 +1,113 @@
+"""The comparison figures are readable: what is drawn is checked on the matplotlib objects."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from flexhrl_cli.experiment.compare import Curves, smoothing_window
+from flexhrl_cli.render import figures
+
+
+@pytest.fixture
+def drawn(monkeypatch):
+    """The figures that would be saved, kept open for inspection."""
+    kept: list = []
+    monkeypatch.setattr(figures, "_save", lambda fig, path: kept.append(fig))
+    monkeypatch.setattr(figures, "_pyplot", _keep_open(figures._pyplot))
+    yield kept
+    import matplotlib.pyplot as plt
+
+    plt.close("all")
+
+
+def _keep_open(real):
+    def pyplot():
+        plt = real()
+
+        class Open:
+            def __getattr__(self, name):
+                return (lambda *a, **k: None) if name == "close" else getattr(plt, name)
+
+        return Open()
+
+    return pyplot
+
+
+def curves(controls=("strict", "flexible", "flat"), runs=3, episodes=400) -> Curves:
+    rng = np.random.default_rng(0)
+    x = np.arange(1, episodes + 1)
+    reward, space, steps = {}, {}, {}
+    for k, c in enumerate(controls):
+        base = np.minimum(x / 100, 1.0) * (20 + 10 * k)
+        noisy = base + rng.normal(0, 2, size=(runs, episodes))
+        noisy[:, :3] = -500.0  # a wild start: the first window must not set the y-axis
+        reward[c] = noisy
+        size = 3e7 if c == "flat" else 7000 + 100 * k
+        space[c] = np.tile(size + x * (k + 1), (runs, 1)).astype(float)
+        steps[c] = np.full((runs, episodes), 30.0)
+    return Curves(x, reward, space, steps)
+
+
+def test_each_control_has_its_own_colour_line_style_and_marker(drawn, tmp_path) -> None:
+    figures.reward_figure(curves(), tmp_path / "r.png", title="quiz (learnt world)")
+    (ax,) = drawn[0].axes
+    lines = [line for line in ax.get_lines() if line.get_label() in figures.LABELS.values()]
+    assert len(lines) == 3
+    for attribute in ("get_color", "get_linestyle", "get_marker"):
+        values = [getattr(line, attribute)() for line in lines]
+        assert len(set(values)) == 3, (attribute, values)
+    assert all(line.get_markevery() for line in lines)
+    colours = {line.get_color().lower() for line in lines}
+    assert colours <= {c.lower() for c in figures.OKABE_ITO}
+    assert "quiz (learnt world)" in ax.get_title()
+
+
+def test_the_y_axis_is_fitted_after_the_first_smoothing_window(drawn, tmp_path) -> None:
+    c = curves()
+    figures.reward_figure(c, tmp_path / "r.png")
+    low, high = drawn[0].axes[0].get_ylim()
+    assert low > -100, "the first dialogues' swing does not stretch the axis"
+    window = smoothing_window(len(c.episodes))
+    skip = 2 * window - 1
+    means = [figures.moving_average(r, window).mean(axis=0)[skip:] for r in c.reward.values()]
+    assert low <= min(m.min() for m in means) and high >= max(m.max() for m in means)
+
+
+def test_flat_has_its_own_panel(drawn, tmp_path) -> None:
+    figures.state_actions_figure(curves(), tmp_path / "s.png", title="taxi (declared world)")
+    left, right = drawn[0].axes
+    assert {line.get_label() for line in left.get_lines()} == {figures.LABELS["strict"],
+                                                               figures.LABELS["flexible"]}
+    assert {line.get_label() for line in right.get_lines()} == {figures.LABELS["flat"]}
+    assert left.get_ylim()[1] < 1e5, "the hierarchies are not squeezed by flat's size"
+    assert "taxi (declared world)" in left.get_title()
+    figures.state_actions_figure(curves(("strict", "flexible")), tmp_path / "t.png")
+    assert len(drawn[1].axes) == 1
+
+
+def test_single_runs_side_by_side(drawn, tmp_path) -> None:
+    c = curves(("strict",), runs=1, episodes=50)
+    columns = {"episode": c.episodes, "reward": c.reward["strict"][0],
+               "state_actions": c.state_actions["strict"][0]}
+    figures.runs_figure([("a", columns), ("b", columns)], tmp_path / "p.png", window=7)
+    axes = drawn[0].axes
+    assert len(axes) == 4
+    top = axes[0]
+    smooth = [line for line in top.get_lines() if "moving average of 7" in line.get_label()]
+    assert len(smooth) == 1
+    assert np.allclose(smooth[0].get_ydata(), figures.moving_average(columns["reward"], 7))
+
+
+def test_compare_titles_name_the_domain_and_the_world(monkeypatch, tmp_path) -> None:
+    from pathlib import Path
+
+    from flexhrl_cli.experiment import compare as cmp
+
+    titles: list[str] = []
+    for name in ("reward_figure", "state_actions_figure"):
+        monkeypatch.setattr(figures, name, lambda c, path, title="": titles.append(title))
+    taxi = Path(__file__).resolve().parents[2] / "domains" / "taxi.yaml"
+    config = cmp.make_config(taxi, controls=("strict",), runs=1, episodes=3, world="declared")
+    cmp.compare(config, tmp_path, jobs=1)
+    assert titles == ["taxi (declared world)"] * 2
