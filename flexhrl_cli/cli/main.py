@@ -7,7 +7,8 @@ from typing import Annotated
 import typer
 
 from .. import __version__
-from . import compare, fit, info, play, report, simulate, states, train, validate
+from . import (compare, evaluate, fit, info, play, plot, report, simulate, states, train,
+               validate)
 
 app = typer.Typer(
     name="flexhrl", no_args_is_help=True, add_completion=False, rich_markup_mode="rich",
@@ -23,6 +24,8 @@ app.command("fit")(fit.fit)
 app.command("play")(play.play)
 app.command("report")(report.report)
 app.command("compare")(compare.compare)
+app.command("evaluate")(evaluate.evaluate)
+app.command("plot")(plot.plot)
 
 
 def _version(value: bool) -> None:

@@ -27,6 +27,9 @@ def train(
     evaluate: Annotated[int, typer.Option(min=0, help="Greedy dialogues to evaluate the "
                                           "learnt policy on.")] = 200,
     quiet: Annotated[bool, typer.Option("--quiet", "-q", help="No progress bar.")] = False,
+    init: Annotated[Optional[Path], typer.Option(
+        "--init", metavar="POLICY", help="Continue from this saved policy.npz (same domain, "
+                                         "--set overrides and control).")] = None,
     world: WorldOption = None,
     set_: SetOption = None,
 ) -> None:
@@ -47,5 +50,5 @@ def train(
     report = train_and_save(spec, control.value, folder, episodes=episodes, seed=seed,
                             alpha=alpha, evaluate=evaluate, callback=progress,
                             world=world.value if world else None,
-                            progress=lambda text: err.print(f"[cyan]{text}[/]"))
+                            progress=lambda text: err.print(f"[cyan]{text}[/]"), init=init)
     console.print(training_summary(report))

@@ -26,6 +26,7 @@ class TrainReport:
     initial_state_actions: int
     files: list[Path] = field(default_factory=list)
     fitted: str | None = None  # why the models were (re)fitted before training, if they were
+    init: dict | None = None  # the policy training continued from (``--init``), if any
 
 
 def seeds(seed: int) -> tuple[int, int]:
@@ -46,6 +47,33 @@ def ensure_models(domain: Domain, progress=None) -> str | None:
     return reason
 
 
+def check_init(domain: Domain, control: str, policy: Path) -> dict:
+    """Refuse, in one line, a policy to continue from that is not of this domain and control;
+    return what summary.json records of it."""
+    import hashlib
+
+    from ..errors import PolicyFileError
+
+    info = read_policy_info(policy)
+    where = f"--init {policy}"
+    if info.domain != domain.name:
+        raise PolicyFileError("the policy to continue from belongs to another domain",
+                              where=where, found=info.domain,
+                              expected=f"a policy of '{domain.name}'")
+    if info.spec_hash != domain.spec_hash:
+        raise PolicyFileError("the policy to continue from was trained on another version of "
+                              "the domain (or other --set overrides)", where=where,
+                              found=f"spec hash {info.spec_hash}",
+                              expected=f"{domain.spec_hash}")
+    if info.control != control:
+        raise PolicyFileError("the policy to continue from was trained under another control",
+                              where=where, found=info.control,
+                              expected=f"{control} (or --control {info.control})")
+    return {"path": str(policy), "sha256": hashlib.sha256(Path(policy).read_bytes()).hexdigest(),
+            "control": info.control, "world": info.meta.get("world"), "seed": info.seed,
+            "episodes": info.episodes}
+
+
 def default_world(domain: Domain) -> str:
     return "learnt" if domain.models is not None else "declared"
 
@@ -53,24 +81,26 @@ def default_world(domain: Domain) -> str:
 def train_and_save(domain: Domain, control: str, folder: Path, *, episodes: int | None = None,
                    seed: int = 0, alpha: float | None = None, evaluate: int = 200,
                    callback: TrainCallback | None = None, world: str | None = None,
-                   progress=None) -> TrainReport:
+                   progress=None, init: Path | None = None) -> TrainReport:
     """Train, evaluate greedily, and write policy.npz, curve.csv and summary.json to ``folder``.
 
     Files are written only after training finished, each atomically, so an interrupted run
-    leaves an earlier policy in ``folder`` untouched.
+    leaves an earlier policy in ``folder`` untouched. ``init`` continues from a saved policy.
     """
+    init_record = check_init(domain, control, init) if init is not None else None
     world = world or default_world(domain)
     fitted = ensure_models(domain, progress) if world == "learnt" else None
     train_seed, eval_seed = seeds(seed)
     config = TrainConfig(control=control, world=world, episodes=episodes, seed=train_seed,
                          alpha=alpha)
     initial = make_learner(domain, control, np.random.default_rng(0))[0].state_action_size()
-    result = train(domain, config, callback)
+    result = train(domain, config, callback, init=init)
     evaluation = None
     if evaluate:
         result.learner.reseed(np.random.default_rng(eval_seed))
         _, evaluation = run_dialogues(result.learner, domain, evaluate)
-    report = TrainReport(domain, result, Path(folder), evaluation, initial, fitted=fitted)
+    report = TrainReport(domain, result, Path(folder), evaluation, initial, fitted=fitted,
+                         init=init_record)
     folder = Path(folder)
     policy_path, curve_path, summary_path = (folder / "policy.npz", folder / "curve.csv",
                                              folder / "summary.json")
@@ -105,6 +135,7 @@ def summary_dict(report: TrainReport) -> dict:
                                                    "actions": len(t.actions)}
                                           for t, s in zip(learner.tasks, learner.spaces)}},
         "evaluation": report.evaluation.as_dict() if report.evaluation else None,
+        "init_policy": report.init,
     }
 
 

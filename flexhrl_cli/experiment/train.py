@@ -100,13 +100,21 @@ def make_learner(domain: Domain, control: str, rng: np.random.Generator,
 
 
 def train(domain: Domain, config: TrainConfig, callback: TrainCallback | None = None,
-          record_every: int = 1, fitted=None) -> TrainResult:
-    """Train a hierarchy of Q-functions; one seeded Generator drives every draw of the run."""
+          record_every: int = 1, fitted=None, init=None) -> TrainResult:
+    """Train a hierarchy of Q-functions; one seeded Generator drives every draw of the run.
+
+    ``init``: a saved policy (path) of the same domain and control to continue from: its θ
+    and grown state spaces are the starting point (``runs.check_init`` checks it first).
+    """
     config = config.resolved(domain)
     assert config.episodes is not None
     rng = np.random.default_rng(config.seed)
     learner, world = make_learner(domain, config.control, rng, config.alpha, config.world,
                                   fitted)
+    if init is not None:
+        from .policy import load_policy
+
+        load_policy(init, learner, domain)
     result = TrainResult(learner, world, config)
     if callback is not None:
         callback.on_start(config.episodes)

@@ -1,0 +1,46 @@
+"""flexhrl evaluate DOMAIN --policy P [--world ...] [--dialogues N] [--seed S] [--json]
+[--min-success X]"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Annotated, Optional
+
+import typer
+
+from .common import SetOption, WorldOption, guarded
+
+
+@guarded
+def evaluate(
+    domain: Annotated[Path, typer.Argument(help="Domain YAML file, e.g. domains/taxi.yaml.")],
+    policy: Annotated[Path, typer.Option(help="A policy.npz written by 'flexhrl train'.")],
+    dialogues: Annotated[int, typer.Option(help="Greedy dialogues to run.")] = 200,
+    seed: Annotated[int, typer.Option(help="Seed of the simulated users.")] = 0,
+    json_: Annotated[bool, typer.Option("--json", help="Print the results as JSON.")] = False,
+    min_success: Annotated[Optional[float], typer.Option(
+        help="Exit with status 1 when the success rate is below this (0 to 1), e.g. in CI.")
+    ] = None,
+    world: WorldOption = None,
+    set_: SetOption = None,
+) -> None:
+    """Judge a saved policy: success, reward, length and flexible transitions with 95 %
+    intervals; exit 1 below --min-success."""
+    import json
+
+    from ..experiment.evaluate import evaluate_policy
+    from ..render.console import err, escape, out
+    from ..render.evaluation import evaluation_table
+    from ..spec import load_domain
+
+    spec = load_domain(domain, overrides=set_ or ())
+    result = evaluate_policy(spec, policy, dialogues=dialogues, seed=seed,
+                             world=world.value if world else None, min_success=min_success,
+                             progress=lambda text: err.print(f"[cyan]{escape(text)}[/]"))
+    data = result.as_dict()
+    if json_:
+        typer.echo(json.dumps(data, indent=2))
+    else:
+        out.print(evaluation_table(data))
+    if result.passed is False:
+        raise typer.Exit(1)

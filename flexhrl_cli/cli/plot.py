@@ -1,0 +1,42 @@
+"""flexhrl plot RUN_DIR... [--out FILE.png|svg|pdf] [--window N]"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Annotated, Optional
+
+import typer
+
+from .common import guarded
+
+
+@guarded
+def plot(
+    runs: Annotated[list[Path], typer.Argument(help="Folders written by 'flexhrl train' (each "
+                                                    "with curve.csv), drawn side by side.")],
+    out: Annotated[Path, typer.Option(help="The figure: .png, .svg or .pdf; the plotted "
+                                           "numbers go to a .csv beside it.")] = Path("plot.png"),
+    window: Annotated[Optional[int], typer.Option(
+        min=1, help="Moving average of the reward over this many dialogues \\[default: 1 % of "
+                    "the longest run, at least 10].")] = None,
+) -> None:
+    """Draw the learning curves of single training runs side by side."""
+    from ..errors import UsageError
+    from ..experiment.compare import smoothing_window
+    from ..experiment.curves import plotted_rows, read_run
+    from ..experiment.files import write_csv_atomic
+    from ..render.console import escape
+    from ..render.console import out as console
+    from ..render.figures import runs_figure
+
+    if out.suffix.lower() not in (".png", ".svg", ".pdf"):
+        raise UsageError("unknown figure format", where="--out", found=str(out),
+                         expected="a file name ending in .png, .svg or .pdf")
+    curves = [read_run(folder) for folder in runs]
+    window = window or smoothing_window(max(len(c.columns["episode"]) for c in curves))
+    runs_figure([(c.label, c.columns) for c in curves], out, window)
+    rows = plotted_rows(curves, window)
+    table = out.with_suffix(".csv")
+    write_csv_atomic(table, list(rows[0]), rows)
+    console.print(f"[bold]written[/]: {escape(str(out))}, {escape(str(table))} "
+                  f"({len(curves)} runs, moving average of {window})")

@@ -1,0 +1,134 @@
+"""What ``flexhrl evaluate`` computes: a saved policy's greedy dialogues, with 95 % intervals.
+
+Success is a proportion: its interval is Wilson's score interval (right at 0 % and 100 %, where
+the normal approximation collapses to a point). The dialogue reward, the length and the flexible
+transitions are means: their intervals are Student t intervals over the dialogues. A threshold
+(``--min-success``) is checked against the point estimate, inclusively. Nothing here prints.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import math
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Sequence
+
+import numpy as np
+
+from .. import __version__
+from ..errors import UsageError
+from ..spec.model import Domain
+
+LEVEL = 0.95
+
+
+def _z(level: float) -> float:
+    from statistics import NormalDist
+
+    return NormalDist().inv_cdf(0.5 + level / 2)
+
+
+def wilson_interval(successes: int, n: int, level: float = LEVEL) -> tuple[float, float]:
+    """Wilson's score interval for a proportion of ``successes`` in ``n`` trials."""
+    if n <= 0:
+        return 0.0, 1.0
+    z = _z(level)
+    p = successes / n
+    centre = (p + z * z / (2 * n)) / (1 + z * z / n)
+    half = z / (1 + z * z / n) * math.sqrt(p * (1 - p) / n + z * z / (4 * n * n))
+    return max(0.0, centre - half), min(1.0, centre + half)
+
+
+def t_interval(values: Sequence[float], level: float = LEVEL) -> tuple[float, float, float]:
+    """(mean, low, high): a Student t interval for the mean (the mean itself when n < 2)."""
+    x = np.asarray(values, dtype=float)
+    if len(x) == 0:
+        return math.nan, math.nan, math.nan
+    mean = float(x.mean())
+    if len(x) < 2:
+        return mean, mean, mean
+    from scipy import stats
+
+    half = float(stats.t.ppf(0.5 + level / 2, len(x) - 1)) * float(x.std(ddof=1)) / math.sqrt(
+        len(x))
+    return mean, mean - half, mean + half
+
+
+@dataclass
+class Evaluation:
+    domain: str
+    policy: str
+    control: str
+    world: str
+    seed: int
+    dialogues: int
+    successes: int
+    rewards: list[float]
+    lengths: list[int]
+    flexible: list[int]
+    min_success: float | None = None
+    sha256: str = ""
+
+    @property
+    def success_rate(self) -> float:
+        return self.successes / self.dialogues if self.dialogues else 0.0
+
+    @property
+    def passed(self) -> bool | None:
+        """None without a threshold; else whether the success rate reaches it."""
+        return None if self.min_success is None else self.success_rate >= self.min_success
+
+    def as_dict(self) -> dict:
+        low, high = wilson_interval(self.successes, self.dialogues)
+
+        def mean(values):
+            m, lo, hi = t_interval(values)
+            return {"mean": round(m, 6), "low": round(lo, 6), "high": round(hi, 6),
+                    "std": round(float(np.std(values, ddof=1)), 6) if len(values) > 1 else 0.0}
+
+        return {
+            "flexhrl": __version__, "domain": self.domain, "policy": self.policy,
+            "policy_sha256": self.sha256, "control": self.control, "world": self.world,
+            "seed": self.seed, "dialogues": self.dialogues, "level": LEVEL,
+            "success": {"rate": round(self.success_rate, 6), "successes": self.successes,
+                        "low": round(low, 6), "high": round(high, 6), "interval": "wilson"},
+            "reward": mean(self.rewards), "length": mean(self.lengths),
+            "flexible_transitions": mean(self.flexible),
+            "means_interval": "student t over the dialogues",
+            "min_success": self.min_success, "passed": self.passed,
+        }
+
+
+def evaluate_policy(domain: Domain, policy: Path, *, dialogues: int = 200, seed: int = 0,
+                    world: str | None = None, min_success: float | None = None,
+                    progress=None) -> Evaluation:
+    """Run ``dialogues`` greedy dialogues of the saved ``policy`` (no learning)."""
+    from .policy import load_policy, read_policy_info
+    from .runs import default_world, ensure_models
+    from .train import make_learner
+
+    if dialogues < 1:
+        raise UsageError("at least one dialogue", where="--dialogues", found=dialogues)
+    if min_success is not None and not 0.0 <= min_success <= 1.0:
+        raise UsageError("not a success rate", where="--min-success", found=min_success,
+                         expected="a number from 0 to 1, e.g. 0.9")
+    info = read_policy_info(policy)
+    world = world or info.meta.get("world") or default_world(domain)
+    if world == "learnt":
+        if domain.models is None:
+            raise UsageError("the domain has no 'models:' section, so no learnt world",
+                             where="--world", found=world, expected="declared")
+        ensure_models(domain, progress)
+    learner, _ = make_learner(domain, info.control, np.random.default_rng(seed), world=world)
+    load_policy(policy, learner, domain)
+    wins, rewards, lengths, flexible = 0, [], [], []
+    for _ in range(dialogues):
+        episode = learner.run_episode(0.0, learn=False)
+        wins += bool(episode.success)
+        rewards.append(float(episode.reward))
+        lengths.append(int(episode.steps))
+        flexible.append(int(episode.case1 + episode.case2))
+    digest = hashlib.sha256(Path(policy).read_bytes()).hexdigest()
+    return Evaluation(domain.name, str(policy), info.control, world, seed, dialogues, wins,
+                      rewards, lengths, flexible, min_success, digest)

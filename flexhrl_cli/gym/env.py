@@ -1,0 +1,129 @@
+"""The flat view of a domain as a Gymnasium environment.
+
+It is the MDP of ``--control flat`` (``world.build_flat``): the observation is every observed
+variable's value index (``MultiDiscrete``), the actions are the domain's primitive actions
+(``Discrete``), ``info["action_mask"]`` marks those whose preconditions hold, and the reward of a
+step is the root's reward for it (its ``goal`` and ``terminal`` rewards included), the
+transitions the declared or the learnt world's. An episode is ``terminated`` at the root's goal
+or terminal state (or when no action is available) and ``truncated`` after the domain's
+``episode.max_steps`` steps. ``reset(seed=s)`` reproduces an episode exactly: every draw of the
+world comes from the environment's one seeded Generator, as in a training run.
+
+An action outside the mask does nothing: the state stays, the step counts, and the reward is the
+domain's for that action leaving the state unchanged (``info["allowed"]`` is False).
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any, Sequence
+
+import gymnasium
+import numpy as np
+from gymnasium import spaces
+
+from ..engine.hierarchy import CONTINUE, GOAL
+from ..engine.randomness import RandomStream
+from ..spec.model import Domain
+
+
+class DialogueEnv(gymnasium.Env):
+    """A flexhrl domain, flat: observed variables in, primitive actions out."""
+
+    metadata = {"render_modes": ["ansi"], "render_fps": 4}
+
+    def __init__(self, domain: str | Path | Domain, world: str | None = None,
+                 overrides: Sequence[str] = (), render_mode: str | None = None) -> None:
+        from ..errors import UsageError
+        from ..experiment.runs import default_world, ensure_models
+        from ..spec import load_domain
+        from ..world.world import build_flat
+
+        if not isinstance(domain, Domain):
+            domain = load_domain(domain, overrides=tuple(overrides))
+        world = world or default_world(domain)
+        if world not in ("declared", "learnt"):
+            raise UsageError("unknown world", where="world", found=world,
+                             expected="declared or learnt")
+        if world == "learnt":
+            if domain.models is None:
+                raise UsageError("the domain has no 'models:' section, so no learnt world",
+                                 where=f"{domain.source}: models", expected="world='declared'")
+            ensure_models(domain)
+        if render_mode is not None and render_mode not in self.metadata["render_modes"]:
+            raise UsageError("unknown render mode", where="render_mode", found=render_mode,
+                             expected="ansi or None")
+        hierarchy, self._world, _ = build_flat(domain, learnt=world == "learnt")
+        self.domain, self.world_name, self.render_mode = domain, world, render_mode
+        self._task = hierarchy.tasks[0]
+        self._vars = list(self._task.state_vars)
+        self._names = [domain.variables[v] for v in self._vars]
+        self.max_steps = domain.max_steps
+        self.observation_space = spaces.MultiDiscrete(np.array(self._task.radices,
+                                                               dtype=np.int64))
+        self.action_space = spaces.Discrete(len(self._task.actions))
+        self.action_names = tuple(self._task.actions)
+        self._kb = [0] * self._world.n_vars
+        self._u: RandomStream | None = None
+        self._steps = 0
+        self._available: tuple[int, ...] = ()
+        self._done = True
+
+    # -- gymnasium ----------------------------------------------------------------------------
+    def reset(self, *, seed: int | None = None, options: dict | None = None):
+        super().reset(seed=seed)
+        if seed is not None or self._u is None:
+            self._u = RandomStream(self.np_random)
+        kb = self._kb
+        for i in range(len(kb)):
+            kb[i] = 0
+        self._world.reset(kb, self._u)
+        self._world.on_focus(0, kb)
+        self._steps = 0
+        self._available = self._task.available(kb)
+        self._done = False
+        return self._observation(), self._info(allowed=True)
+
+    def step(self, action):
+        if self._done:
+            raise RuntimeError("step() after the episode ended: call reset() first")
+        task, kb, u = self._task, self._kb, self._u
+        a = int(action)
+        if not 0 <= a < self.action_space.n:
+            raise ValueError(f"action {action!r} is not in {self.action_space}")
+        state = task.state_key(kb)
+        allowed = a in self._available
+        if allowed:
+            self._world.execute(task.primitives[a], kb, u, None)
+            self._world.react(0, kb, u, None)
+        self._steps += 1
+        outcome = task.outcome(kb)
+        goal, terminal = task.pseudo
+        reward = task.reward(a, task.state_key(kb) == state, outcome, kb)
+        if outcome != CONTINUE:
+            reward += goal if outcome == GOAL else terminal
+        self._available = task.available(kb)
+        terminated = outcome != CONTINUE or not self._available
+        truncated = not terminated and self._steps >= self.max_steps
+        self._done = terminated or truncated
+        return self._observation(), float(reward), terminated, truncated, self._info(allowed)
+
+    def render(self) -> str | None:
+        if self.render_mode != "ansi":
+            return None
+        values = ", ".join(f"{v.name}={v.values[self._kb[i]]}"
+                           for i, v in zip(self._vars, self._names))
+        return f"step {self._steps}: {values}\n"
+
+    # -- helpers ------------------------------------------------------------------------------
+    def action_mask(self) -> np.ndarray:
+        mask = np.zeros(self.action_space.n, dtype=np.int8)
+        mask[list(self._available)] = 1
+        return mask
+
+    def _observation(self) -> np.ndarray:
+        return np.array([self._kb[v] for v in self._vars], dtype=np.int64)
+
+    def _info(self, allowed: bool) -> dict[str, Any]:
+        return {"action_mask": self.action_mask(), "allowed": allowed,
+                "success": bool(self._world.success(self._kb)), "steps": self._steps}

@@ -1,0 +1,32 @@
+"""What `flexhrl evaluate` prints: one table of estimates with 95 % intervals."""
+
+from __future__ import annotations
+
+from rich.console import Group
+from rich.table import Table
+
+from .console import escape
+
+
+def evaluation_table(data: dict) -> Group:
+    table = Table(title=f"{escape(data['domain'])}: {data['dialogues']:,} greedy dialogues, "
+                        f"{escape(data['control'])} control, {escape(data['world'])} world, "
+                        f"seed {data['seed']}", title_justify="left")
+    table.add_column("measure", style="bold")
+    table.add_column("estimate", justify="right")
+    table.add_column(f"{data['level']:.0%} interval", justify="right")
+    table.add_column("method")
+    s = data["success"]
+    table.add_row("success", f"{s['rate']:.1%}", f"[{s['low']:.1%}, {s['high']:.1%}]",
+                  f"Wilson ({s['successes']} of {data['dialogues']})")
+    for key, label in (("reward", "dialogue reward"), ("length", "length (primitive steps)"),
+                       ("flexible_transitions", "flexible transitions")):
+        m = data[key]
+        table.add_row(label, f"{m['mean']:.2f}", f"[{m['low']:.2f}, {m['high']:.2f}]",
+                      "Student t")
+    parts: list = [table, f"policy: {escape(data['policy'])}"]
+    if data["min_success"] is not None:
+        verdict = "[green]passed[/]" if data["passed"] else "[red]failed[/]"
+        parts.append(f"{verdict}: success {s['rate']:.1%} "
+                     f"{'≥' if data['passed'] else '<'} --min-success {data['min_success']:.1%}")
+    return Group(*parts)

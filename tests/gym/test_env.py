@@ -1,0 +1,173 @@
+"""The Gymnasium environment: the checker, the flat learner's own episodes, seeds, limits."""
+
+from __future__ import annotations
+
+import importlib.util
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+gymnasium = pytest.importorskip("gymnasium")
+
+import flexhrl_cli.gym  # noqa: E402,F401  (registers flexhrl/Dialogue-v0)
+from flexhrl_cli.errors import FlexHRLError  # noqa: E402
+from flexhrl_cli.experiment.train import make_learner  # noqa: E402
+from flexhrl_cli.gym import ENV_ID, DialogueEnv  # noqa: E402
+from flexhrl_cli.spec import load_domain  # noqa: E402
+
+ROOT = Path(__file__).resolve().parents[2]
+TAXI, QUIZ = ROOT / "domains" / "taxi.yaml", ROOT / "domains" / "quiz.yaml"
+
+
+@pytest.fixture(scope="module")
+def small_quiz(tmp_path_factory) -> tuple[str, ...]:
+    """Overrides giving the quiz a small corpus (8 dialogues) and models fitted in a temp dir."""
+    directory = tmp_path_factory.mktemp("quiz-gym")
+    spec = importlib.util.spec_from_file_location("quiz_make_corpus",
+                                                  ROOT / "domains" / "quiz" / "make_corpus.py")
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    from flexhrl_cli.models.corpus import write_corpus
+
+    overrides = (f"models.corpus={directory / 'corpus.jsonl'}",
+                 f"models.output={directory / 'models'}", "models.structure.max_indegree=2")
+    header, turns = module.generate(8, 3, 0.2, 0.3)
+    write_corpus(directory / "corpus.jsonl", header, turns,
+                 domain=load_domain(QUIZ, overrides=overrides))
+    return overrides
+
+
+def make(domain, world, overrides=()):
+    return gymnasium.make(ENV_ID, domain=str(domain), world=world, overrides=overrides)
+
+
+@pytest.mark.parametrize("case", ["taxi-declared", "quiz-declared", "quiz-learnt"])
+def test_the_gymnasium_checker_passes(case, small_quiz) -> None:
+    from gymnasium.utils.env_checker import check_env
+
+    name, world = case.split("-")
+    env = make(TAXI if name == "taxi" else QUIZ, world, small_quiz if name == "quiz" else ())
+    check_env(env.unwrapped, skip_render_check=False)
+    assert isinstance(env.observation_space, gymnasium.spaces.MultiDiscrete)
+    assert isinstance(env.action_space, gymnasium.spaces.Discrete)
+
+
+def test_spaces_are_the_flat_view() -> None:
+    env = make(TAXI, "declared").unwrapped
+    domain = load_domain(TAXI)
+    observed = domain.observed_variables
+    assert list(env.observation_space.nvec) == [len(v.values) for v in observed]
+    assert env.action_space.n == len(domain.actions)
+    flat_size = int(np.prod(env.observation_space.nvec)) * env.action_space.n
+    learner, _ = make_learner(domain, "flat", np.random.default_rng(0))
+    assert flat_size == learner.state_action_size()
+
+
+def test_the_taxi_has_no_learnt_world() -> None:
+    with pytest.raises(FlexHRLError) as error:
+        make(TAXI, "learnt")
+    assert "models" in error.value.line() and "\n" not in error.value.line()
+
+
+class _Recorder:
+    """Engine trace: the knowledge base before each primitive step, and the action taken."""
+
+    def __init__(self) -> None:
+        self.steps: list[tuple[list[int], int]] = []
+
+    def push(self, *args) -> None: ...
+    def pop(self, *args) -> None: ...
+    def flexible(self, *args) -> None: ...
+
+    def step(self, task, kb_before, action, said_system, said) -> None:
+        if action >= 0:
+            self.steps.append((list(kb_before), action))
+
+
+def play(env, seed: int, chooser_seed: int):
+    """One episode choosing uniformly among the masked actions; what was seen and done."""
+    chooser = np.random.default_rng(chooser_seed)
+    obs, info = env.reset(seed=seed)
+    seen, actions, rewards = [obs], [], []
+    while True:
+        allowed = np.flatnonzero(info["action_mask"])
+        a = int(chooser.choice(allowed))
+        obs, reward, terminated, truncated, info = env.step(a)
+        actions.append(a)
+        rewards.append(reward)
+        seen.append(obs)
+        if terminated or truncated:
+            return seen, actions, rewards, info, terminated, truncated
+
+
+@pytest.mark.parametrize("case", ["taxi-declared", "quiz-declared", "quiz-learnt"])
+def test_episodes_are_the_flat_learners_own(case, small_quiz) -> None:
+    """The engine's flat learner, given the same choices and seed, lives the same episode."""
+    name, world = case.split("-")
+    path, overrides = (TAXI, ()) if name == "taxi" else (QUIZ, small_quiz)
+    env = make(path, world, overrides).unwrapped
+    domain = env.domain
+    won = 0
+    for seed in range(1, 8):
+        seen, actions, rewards, info, _, _ = play(env, seed, chooser_seed=seed + 10)
+        learner, _ = make_learner(domain, "flat", np.random.default_rng(seed), world=world)
+        recorder = _Recorder()
+        learner.policy = lambda m, available, kb, u: actions[len(recorder.steps)]
+        episode = learner.run_episode(0.0, learn=False, trace=recorder)
+        assert [a for _, a in recorder.steps] == actions
+        observed = env._vars
+        assert [[kb[v] for v in observed] for kb, _ in recorder.steps] == \
+               [list(o) for o in seen[:-1]]
+        assert episode.steps == len(actions) == info["steps"]
+        assert episode.success == info["success"]
+        discounted = sum(r * domain.discount ** t for t, r in enumerate(rewards))
+        assert discounted == pytest.approx(episode.reward, abs=1e-9)
+        won += episode.success and rewards[-1] != 0
+    if case == "quiz-declared":  # the root's goal reward is paid on the last step
+        assert won >= 2
+
+
+def test_reset_with_a_seed_reproduces_an_episode() -> None:
+    env = make(TAXI, "declared").unwrapped
+    first = play(env, seed=7, chooser_seed=0)
+    again = play(env, seed=7, chooser_seed=0)
+    assert [list(o) for o in first[0]] == [list(o) for o in again[0]]
+    assert first[2] == again[2]
+    other = play(env, seed=8, chooser_seed=0)
+    assert [list(o) for o in other[0]] != [list(o) for o in first[0]]
+
+
+def test_truncated_exactly_at_max_steps() -> None:
+    env = make(TAXI, "declared", ("episode.max_steps=5",)).unwrapped
+    obs, info = env.reset(seed=0)
+    chooser = np.random.default_rng(0)
+    for k in range(1, 6):
+        moves = [a for a in np.flatnonzero(info["action_mask"])
+                 if env.action_names[a].startswith(("north", "south", "east", "west"))]
+        obs, _, terminated, truncated, info = env.step(int(chooser.choice(moves)))
+        assert not terminated
+        assert truncated == (k == 5), k
+    with pytest.raises(RuntimeError):
+        env.step(0)
+
+
+def test_an_action_outside_the_mask_does_nothing() -> None:
+    env = make(TAXI, "declared").unwrapped
+    obs, info = env.reset(seed=3)
+    blocked = int(np.flatnonzero(info["action_mask"] == 0)[0])
+    after, reward, terminated, truncated, info2 = env.step(blocked)
+    assert list(after) == list(obs) and info2["allowed"] is False and info2["steps"] == 1
+    assert not terminated and not truncated
+
+
+def test_the_cli_never_imports_gymnasium() -> None:
+    code = ("import sys; from flexhrl_cli.cli.main import app\n"
+            "from typer.testing import CliRunner\n"
+            "r = CliRunner().invoke(app, ['validate', sys.argv[1]]); assert r.exit_code == 0\n"
+            "print('gymnasium' in sys.modules)")
+    out = subprocess.run([sys.executable, "-c", code, str(TAXI)], capture_output=True,
+                         text=True, check=True)
+    assert out.stdout.strip() == "False"
