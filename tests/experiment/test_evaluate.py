@@ -175,7 +175,7 @@ def test_a_continued_run_starts_where_the_policy_was(policies, tmp_path) -> None
     assert runs["continued"] >= 0.6 and runs["fresh"] <= 0.2, runs
 
 
-@pytest.mark.parametrize("case", ["control", "overrides", "not-a-policy"])
+@pytest.mark.parametrize("case", ["control", "overrides", "domain", "not-a-policy"])
 def test_init_refuses_another_control_or_domain_version(policies, tmp_path, case) -> None:
     args = ["train", TAXI, "--episodes", 3, "--out", tmp_path / "out", "-q",
             "--world", "declared"]
@@ -183,6 +183,11 @@ def test_init_refuses_another_control_or_domain_version(policies, tmp_path, case
         args += ["--init", policies["strict"] / "policy.npz"]
     elif case == "overrides":
         args += ["--init", policies["good"] / "policy.npz", "--set", "learning.alpha=0.3"]
+    elif case == "domain":
+        quiz = load_domain(TAXI.parent / "quiz.yaml")
+        train_and_save(quiz, "flexible", tmp_path / "quiz", episodes=1, evaluate=0,
+                       world="declared")
+        args += ["--init", tmp_path / "quiz" / "policy.npz"]
     else:
         (tmp_path / "x.npz").write_bytes(b"not a zip")
         args += ["--init", tmp_path / "x.npz"]
