@@ -136,6 +136,10 @@ def _space_panel(ax, curves: Curves, controls: list[str]) -> None:
     if low > 0 and high / low > 100:
         ax.set_yscale("log")
         ax.set_ylabel("State–action space size |S×A| (log scale)")
+    elif high >= 1e7:  # flat's 6·10⁶ or 3·10¹³: a power of ten, not a row of zeros
+        power = int(np.floor(np.log10(high)))
+        ax.yaxis.set_major_formatter(FuncFormatter(lambda y, _: f"{y / 10 ** power:.2f}"))
+        ax.set_ylabel(f"State–action space size |S×A| (×10$^{{{power}}}$)")
     else:
         ax.yaxis.set_major_formatter(FuncFormatter(lambda y, _: f"{y:,.0f}"))
         ax.set_ylabel("State–action space size |S×A|")

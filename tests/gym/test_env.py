@@ -171,3 +171,12 @@ def test_the_cli_never_imports_gymnasium() -> None:
     out = subprocess.run([sys.executable, "-c", code, str(TAXI)], capture_output=True,
                          text=True, check=True)
     assert out.stdout.strip() == "False"
+
+
+def test_the_documented_q_learning_example_runs(tmp_path) -> None:
+    script = ROOT / "docs" / "examples" / "gym_q_learning.py"
+    out = subprocess.run([sys.executable, str(script), "--episodes", "30", "--test", "3",
+                          "--figure", str(tmp_path / "q.png")], capture_output=True, text=True,
+                         cwd=ROOT, check=True)
+    assert "greedy policy on 3 new episodes" in out.stdout
+    assert (tmp_path / "q.png").read_bytes()[:4] == b"\x89PNG"
