@@ -42,7 +42,9 @@ def compare(
              "trained (parameters from its compare.json).")] = None,
     backend: Annotated[Backend, typer.Option(
         help="local: worker processes on this machine; ray: one Ray task per run "
-             "(pip install .\\[ray]).")] = Backend.local,
+             "(pip install .\\[ray] on every node). The domain, its grammar and fitted models "
+             "are read here once and sent with the tasks: no shared disk is needed.")
+    ] = Backend.local,
     address: Annotated[Optional[str], typer.Option(
         help="Ray cluster address for --backend ray, e.g. auto or ray://host:10001 "
              "\\[default: start a local Ray].")] = None,
