@@ -94,6 +94,9 @@ def test_single_runs_side_by_side(drawn, tmp_path) -> None:
     axes = drawn[0].axes
     assert len(axes) == 4
     top = axes[0]
+    for a, b in ((axes[0], axes[1]), (axes[2], axes[3])):  # one y scale per row
+        assert a.get_shared_y_axes().joined(a, b)
+    assert axes[0].get_shared_x_axes().joined(axes[0], axes[2])  # one x scale per column
     smooth = [line for line in top.get_lines() if "moving average of 7" in line.get_label()]
     assert len(smooth) == 1
     assert np.allclose(smooth[0].get_ydata(), figures.moving_average(columns["reward"], 7))

@@ -180,3 +180,17 @@ def test_the_documented_q_learning_example_runs(tmp_path) -> None:
                          cwd=ROOT, check=True)
     assert "greedy policy on 3 new episodes" in out.stdout
     assert (tmp_path / "q.png").read_bytes()[:4] == b"\x89PNG"
+
+
+def test_ansi_render_names_the_observed_values() -> None:
+    env = gymnasium.make(ENV_ID, domain=str(TAXI), world="declared", render_mode="ansi")
+    obs, _ = env.reset(seed=0)
+    text = env.render()
+    domain = env.unwrapped.domain
+    for value, variable in zip(obs, domain.observed_variables):
+        assert f"{variable.name}={variable.values[value]}" in text
+    assert text.startswith("step 0:")
+    with pytest.raises(FlexHRLError):
+        make_bad = gymnasium.make(ENV_ID, domain=str(TAXI), world="declared",
+                                  render_mode="human")
+        make_bad.reset()
