@@ -43,6 +43,8 @@ class CompareProgress:
 
     def on_progress(self, done: dict[str, int]) -> None:
         for name, count in done.items():
+            if not count and name not in self.running:
+                continue  # queued, not started: no line yet
             if name not in self.running:
                 self.running[name] = self.progress.add_task(f"  {escape(name)}",
                                                             total=self.episodes, unit="")

@@ -241,8 +241,9 @@ def test_the_progress_bar_counts_dialogues_of_all_runs() -> None:
     bar.on_start(total=4, kept=1)
     task = bar.progress.tasks[0]
     assert (task.total, task.completed) == (400, 100)
-    bar.on_progress({"strict-1": 30, "flexible-1": 50})
+    bar.on_progress({"strict-1": 30, "flexible-1": 50, "strict-2": 0})
     assert task.completed == 180 and len(bar.progress.tasks) == 3  # the bar + a line per run
+    # in progress; a queued run gets no line
     bar.on_run(cmp.RunSpec("strict", 1, 0))
     assert task.completed == 250 and len(bar.progress.tasks) == 2
     assert "runs 2/4" in task.fields["unit"]
