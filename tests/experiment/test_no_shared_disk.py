@@ -88,7 +88,7 @@ def test_local_workers_need_no_domain_files(references: Path, tmp_path: Path, na
 
 def test_ray_without_a_shared_disk(references: Path, tmp_path: Path, monkeypatch) -> None:
     """flexhrl compare --backend ray on a local cluster; the folder goes once it is shipped."""
-    ray = pytest.importorskip("ray")
+    import ray  # the suite is run with .[test,ray], as in CI
     from typer.testing import CliRunner
 
     from flexhrl_cli.cli.main import app

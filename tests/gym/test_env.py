@@ -7,16 +7,15 @@ import subprocess
 import sys
 from pathlib import Path
 
+import gymnasium  # in the test extra: the suite runs Gymnasium's checker
 import numpy as np
 import pytest
 
-gymnasium = pytest.importorskip("gymnasium")
-
-import flexhrl_cli.gym  # noqa: E402,F401  (registers flexhrl/Dialogue-v0)
-from flexhrl_cli.errors import FlexHRLError  # noqa: E402
-from flexhrl_cli.experiment.train import make_learner  # noqa: E402
-from flexhrl_cli.gym import ENV_ID, DialogueEnv  # noqa: E402
-from flexhrl_cli.spec import load_domain  # noqa: E402
+import flexhrl_cli.gym  # noqa: F401  (registers flexhrl/Dialogue-v0)
+from flexhrl_cli.errors import FlexHRLError
+from flexhrl_cli.experiment.train import make_learner
+from flexhrl_cli.gym import ENV_ID
+from flexhrl_cli.spec import load_domain
 
 ROOT = Path(__file__).resolve().parents[2]
 TAXI, QUIZ = ROOT / "domains" / "taxi.yaml", ROOT / "domains" / "quiz.yaml"
