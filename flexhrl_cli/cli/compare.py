@@ -42,7 +42,9 @@ def compare(
              "trained (parameters from its compare.json).")] = None,
     backend: Annotated[Backend, typer.Option(
         help="local: worker processes on this machine; ray: one Ray task per run "
-             "(pip install .\\[ray]).")] = Backend.local,
+             "(pip install .\\[ray] on every node). The domain, its grammar and fitted models "
+             "are read here once and sent with the tasks: no shared disk is needed.")
+    ] = Backend.local,
     address: Annotated[Optional[str], typer.Option(
         help="Ray cluster address for --backend ray, e.g. auto or ray://host:10001 "
              "\\[default: start a local Ray].")] = None,
@@ -86,11 +88,12 @@ def compare(
                              world=world.value if world else None, overrides=set_ or ())
         name = Path(config.domain).stem
         folder = out if out is not None else Path("runs") / f"{name}-compare"
-    progress = CompareProgress(f"{Path(config.domain).stem}: {', '.join(config.controls)}")
+    progress = CompareProgress(f"{Path(config.domain).stem}: {', '.join(config.controls)}",
+                               config.episodes)
     try:
         result = run_compare(config, folder, jobs=jobs, backend=backend.value, address=address,
                              resume=resume is not None, on_start=progress.on_start,
-                             on_run=progress.on_run,
+                             on_run=progress.on_run, on_progress=progress.on_progress,
                              progress=lambda text: err.print(f"[cyan]{escape(text)}[/]"))
     except CompareInterrupted as stop:
         progress.stop()
