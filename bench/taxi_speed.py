@@ -6,6 +6,7 @@ A benchmark, not a test: it prints figures and asserts nothing about time.
     pip install -e ".[bench]"
     python bench/taxi_speed.py [--episodes 4000] [--gym-steps 600000] [--repeats 3] [--seed 0]
     python bench/taxi_speed.py --json        # only the JSON line
+    python bench/taxi_speed.py --baseline /path/to/other/checkout   # this tree against another
 
 The two sides do different work (see bench/README.md): flexhrl runs the *interactive* taxi
 (7 observed variables, a hierarchy of 9 subtasks with linear/tabular Q, a simulated passenger),
@@ -51,6 +52,10 @@ def parse_args(argv: list[str] | None = None) -> argparse.Namespace:
     p.add_argument("--domain", type=Path, default=TAXI_YAML,
                    help=f"flexhrl domain file (default: {TAXI_YAML.relative_to(REPO_ROOT)})")
     p.add_argument("--json", action="store_true", help="print only the JSON line")
+    p.add_argument("--baseline", type=Path, default=None,
+                   help="another source tree of flexhrl (e.g. a checkout of main): its training "
+                        "loop runs too, interleaved with this tree's, each run in a fresh "
+                        "process, and the table gets its rows and the speed ratio")
     args = p.parse_args(argv)
     if args.episodes < 1 or args.gym_steps < 1 or args.repeats < 1:
         p.error("--episodes, --gym-steps and --repeats must be positive")
@@ -105,6 +110,25 @@ def run_flexhrl(domain, control: str, episodes: int, seed: int) -> dict:
             "episodes": len(result.curve), "setup_seconds": wall - result.seconds,
             "success_last_100": sum(r.success for r in result.curve[-100:])
             / max(1, len(result.curve[-100:]))}
+
+
+def run_flexhrl_from(source: Path, domain_path: Path, control: str, episodes: int,
+                     seed: int) -> dict:
+    """``run_flexhrl`` with the flexhrl_cli package of ``source``, in a fresh interpreter."""
+    import subprocess
+
+    code = ("import json, sys; sys.path.insert(0, sys.argv[1]); sys.path.insert(0, sys.argv[2])\n"
+            "import taxi_speed\n"
+            "from flexhrl_cli.spec import load_domain\n"
+            "import flexhrl_cli; assert flexhrl_cli.__file__.startswith(sys.argv[1]), "
+            "flexhrl_cli.__file__\n"
+            "print(json.dumps(taxi_speed.run_flexhrl(load_domain(sys.argv[3]), sys.argv[4], "
+            "int(sys.argv[5]), int(sys.argv[6]))))\n")
+    out = subprocess.run([sys.executable, "-c", code, str(source.resolve()),
+                          str(Path(__file__).resolve().parent), str(domain_path), control,
+                          str(episodes), str(seed)], check=True, capture_output=True, text=True,
+                         env={**os.environ, "PYTHONPATH": ""})
+    return json.loads(out.stdout.strip().splitlines()[-1])
 
 
 # -- reporting ------------------------------------------------------------------------------------
@@ -195,12 +219,20 @@ def main(argv: list[str] | None = None) -> int:
         print(note, file=sys.stderr)
 
     flex_runs: dict[str, list[dict]] = {c: [] for c in controls}
+    base_runs: dict[str, list[dict]] = {c: [] for c in controls}
     gym_runs: list[dict] = []
     # Interleave the implementations so drifts of the machine (thermal, neighbours) hit them alike.
     for rep in range(args.repeats):
         for c in controls:
             say(f"[{rep + 1}/{args.repeats}] flexhrl {c}: {args.episodes} episodes ...")
-            flex_runs[c].append(run_flexhrl(domain, c, args.episodes, args.seed))
+            if args.baseline is None:
+                flex_runs[c].append(run_flexhrl(domain, c, args.episodes, args.seed))
+                continue
+            # both sides in fresh processes, the order alternating from one repeat to the next
+            sides = [(flex_runs, REPO_ROOT), (base_runs, args.baseline)]
+            for runs, source in sides if rep % 2 == 0 else sides[::-1]:
+                runs[c].append(run_flexhrl_from(source, args.domain, c, args.episodes,
+                                                args.seed))
         say(f"[{rep + 1}/{args.repeats}] gymnasium {gym_id}: {args.gym_steps:,} steps ...")
         gym_runs.append(run_gym(env, np, args.gym_steps, args.seed, args.gym_alpha,
                                 args.gym_gamma, args.gym_epsilon))
@@ -208,14 +240,23 @@ def main(argv: list[str] | None = None) -> int:
 
     gym = summarise(gym_runs)
     rows = []
-    for impl, control, runs in ([("flexhrl", c, flex_runs[c]) for c in controls]
+    baseline = ([(f"baseline {args.baseline}", c, base_runs[c]) for c in controls]
+                if args.baseline is not None else [])
+    for impl, control, runs in ([("flexhrl", c, flex_runs[c]) for c in controls] + baseline
                                 + [(f"gymnasium {gym_id}", "flat tabular Q", gym_runs)]):
         s = summarise(runs)
         s.update(implementation=impl, control=control,
                  ratio_best=s["steps_per_s_best"] / gym["steps_per_s_best"],
                  ratio_median=s["steps_per_s_median"] / gym["steps_per_s_median"])
-        if impl == "flexhrl":
+        if impl == "flexhrl" or impl.startswith("baseline"):
             s["setup_seconds"] = statistics.median(r["setup_seconds"] for r in runs)
+        if impl == "flexhrl" and args.baseline is not None:
+            base = summarise(base_runs[control])
+            s["vs_baseline_median"] = s["steps_per_s_median"] / base["steps_per_s_median"]
+            # per repeat: this tree's speed over the baseline's run next to it
+            s["vs_baseline_per_repeat"] = [
+                (a["steps"] / a["seconds"]) / (b["steps"] / b["seconds"])
+                for a, b in zip(runs, base_runs[control])]
         rows.append(s)
 
     try:
@@ -230,9 +271,15 @@ def main(argv: list[str] | None = None) -> int:
             "domain_load_seconds": round(load_seconds, 6), "episodes": args.episodes,
             "gym_steps": args.gym_steps, "gym_alpha": args.gym_alpha,
             "gym_gamma": args.gym_gamma, "gym_epsilon": args.gym_epsilon,
-            "repeats": args.repeats, "seed": args.seed}
+            "repeats": args.repeats, "seed": args.seed,
+            "baseline": str(args.baseline) if args.baseline is not None else None}
     if not args.json:
         print_table(rows, meta)
+        for r in rows:
+            if "vs_baseline_median" in r:
+                print(f"{r['control']}: this tree / baseline, median steps/s "
+                      f"{r['vs_baseline_median']:.3f}; per repeat "
+                      + ", ".join(f"{x:.3f}" for x in r["vs_baseline_per_repeat"]))
     out = dict(meta)
     out["results"] = [{k: (round(v, 6) if isinstance(v, float) else v) for k, v in r.items()}
                       for r in rows]

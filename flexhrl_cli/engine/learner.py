@@ -2,15 +2,24 @@
 
 ``flexible=False`` is the baseline: strict hierarchical control (G is ignored) and static state
 spaces.  ``flexible=True`` honours G with the two flexible transitions of Algorithm 1 and grows
-each subtask's state space when an unseen state appears.  Both learn θ with equation (7) and SMDP
-discounting γ^τ, τ being the number of primitive steps an action took.
+each subtask's state space when it acts in an unseen state.  Both learn θ with equation (7) and
+SMDP discounting γ^τ, τ being the number of primitive steps an action took.
 
-Reading of Algorithm 1 made here (the paper leaves it open): each recursive invocation keeps its
-own subtask; after a flexible transition it checks whether it is still active and, if not, ends.
-The reward of a composite action is the child's discounted total (line 20) plus what the parent's
-own reward function gives for the resulting transition.  A subtask's ``goal`` and ``terminal``
-rewards are pseudo-rewards (Dietterich 2000): they shape its own Q but are not passed up to the
-parent, which would otherwise learn to invoke children just to collect them.
+How the paper's open points are read here is in docs/architecture.md ("Algorithm 1 as read
+here"); in short:
+
+* every action gets one update when it ends, the action that triggered a flexible transition and
+  the composite actions of interrupted subtasks included; the target bootstraps from the state
+  the subtask was left in, over the actions that may actually be chosen there;
+* a case-2 subtask's return (line 13's r) and its primitive steps belong to the triggering
+  action's reward and τ;
+* a subtask that loses control ends, whatever else happened in the same step; the target of a
+  case-1 jump keeps control (a pending case 2 does not send it to the root);
+* the focus is announced (``Environment.on_focus``) to the subtask that gets control, at the
+  moment it gets it, and never to one that is being interrupted;
+* ``Episode.reward`` is the dialogue reward: every R^m given for every action at every level,
+  once and undiscounted, plus the root's goal or terminal reward.  The other subtasks' goal and
+  terminal rewards are pseudo-rewards (Dietterich 2000): they shape the subtask's own Q only.
 """
 
 from __future__ import annotations
@@ -20,8 +29,8 @@ from typing import Callable, Protocol, Sequence
 
 import numpy as np
 
-from .hierarchy import CONTINUE, KB, Environment, Hierarchy, Task
-from .qfunction import LinearQ
+from .hierarchy import CONTINUE, GOAL, KB, TERMINAL, Environment, Hierarchy, Task
+from .qfunction import LinearQ, smdp_target
 from .randomness import RandomStream
 from .stack import SubtaskStack
 
@@ -39,23 +48,44 @@ class Trace(Protocol):
     def flexible(self, case: int, source: int, target: int, interrupted: list[int]) -> None: ...
 
 
+# Why a subtask's loop ended: its trace label, and ``Episode.end`` for the root.
+GOAL_STATE, TERMINAL_STATE, INTERRUPTED = "goal", "terminal", "interrupted"
+NO_ACTION, STEP_LIMIT, DECISION_LIMIT = "no action", "step limit", "decision limit"
+ENDS = (GOAL_STATE, TERMINAL_STATE, INTERRUPTED, NO_ACTION, STEP_LIMIT, DECISION_LIMIT)
+
+REWARD_DEFINITION = (
+    "dialogue reward: the sum, undiscounted, of every reward the subtasks' reward functions "
+    "(step, same_state, rules) gave for every action taken at every level, each counted once "
+    "(primitive actions; composite actions when their child returned; actions that triggered a "
+    "flexible transition), plus the root's own goal or terminal reward; the other subtasks' goal "
+    "and terminal rewards are pseudo-rewards and are not counted. discounted_return is the "
+    "learner's discounted return of the root, pseudo-rewards included")
+
+
 @dataclass
 class Episode:
-    """What one episode returned."""
+    """What one episode returned.
+
+    ``reward`` is the dialogue reward (``REWARD_DEFINITION``); ``discounted_return`` the root's
+    discounted total of Algorithm 1 with its own pseudo-rewards, what the learner optimises.
+    """
 
     reward: float
     steps: int
     success: bool
     case1: int = 0
     case2: int = 0
+    discounted_return: float = 0.0
+    end: str = ""
 
 
 @dataclass
 class StateSpace:
-    """S^m_t: the initial state space S^m_0 and the unseen states met since.
+    """S^m_t: the initial state space S^m_0 and the unseen states acted in since.
 
     A dynamic space (flexible control) adds them: S_{t+1} = S_t ∪ {s̄}.  A static one (strict
-    control) only counts them; its size stays |S_0|.
+    control) only counts them; its size stays |S_0|.  A state counts once the subtask chose an
+    action in it, not when it was only looked at (e.g. to know whether a child could act).
     """
 
     initial: frozenset[int] | None
@@ -91,6 +121,7 @@ class FlexHSMQ:
         self.spaces = [StateSpace(t.initial_states,
                                   t.state_count if t.initial_states is None
                                   else len(t.initial_states), flexible) for t in self.tasks]
+        self._composite = [any(c >= 0 for c in t.children) for t in self.tasks]
         self._cache: list[dict[int, tuple]] = [{} for _ in self.tasks]
         self._decision_strides = [self._strides(t.decision_vars, kb_radices) for t in self.tasks]
         self.epsilon = 0.0
@@ -103,7 +134,7 @@ class FlexHSMQ:
         self.steps = 0
         self._decisions_left = 0
         self._episode = Episode(0.0, 0, False)
-        self._root_total = 0.0
+        self._holder = -1  # the subtask last announced to the environment as holding control
         self.decisions = 0  # choices made, and the actions available at them (branching)
         self.options = 0
 
@@ -125,15 +156,15 @@ class FlexHSMQ:
         return sum(s.size * len(t.actions) for s, t in zip(self.spaces, self.tasks))
 
     def branching_factor(self) -> float:
-        """Average number of actions available per decision so far."""
+        """Average number of actions that could be chosen per decision so far."""
         return self.options / self.decisions if self.decisions else 0.0
 
     def unseen_states(self) -> int:
-        """Distinct states met outside the initial state spaces (added to them if dynamic)."""
+        """Distinct states acted in outside the initial state spaces (added to them if dynamic)."""
         return sum(len(s.unseen) for s in self.spaces)
 
     def _observe(self, m: int, kb: KB) -> tuple:
-        """(available actions, feature offsets, state key) of subtask ``m`` in ``kb``."""
+        """(available actions, feature offsets, state key, outside S^m_0?) of ``m`` in ``kb``."""
         key = 0
         for v, s in self._decision_strides[m]:
             key += kb[v] * s
@@ -141,59 +172,39 @@ class FlexHSMQ:
         if entry is None:
             task = self.tasks[m]
             state = task.state_key(kb)
-            space = self.spaces[m]
-            if space.initial is not None and state not in space.initial:
-                space.unseen.add(state)  # a dynamic space grows by it; a static one counts it
-            entry = (task.available(kb), self.q[m].offsets(kb), state)
+            initial = self.spaces[m].initial
+            entry = (task.available(kb), self.q[m].offsets(kb), state,
+                     initial is not None and state not in initial)
             cache = self._cache[m]
             if len(cache) >= CACHE_LIMIT:  # a world that keeps producing new states: bound memory
                 cache.clear()
             cache[key] = entry
         return entry
 
+    def _choices(self, m: int, available: tuple[int, ...]) -> tuple[int, ...]:
+        """The actions that may be chosen: the available ones, less the children that could not
+        take a single action.  ε-greedy and the bootstrap max both range over these."""
+        if not self._composite[m]:
+            return available
+        children, kb = self.tasks[m].children, self.kb
+        return tuple(a for a in available if children[a] < 0 or self._observe(children[a], kb)[0])
+
+    def _announce(self, m: int) -> None:
+        """Tell the environment that ``m`` holds control now (the focus variable)."""
+        self._holder = m
+        self.env.on_focus(m, self.kb)
+
     # -- acting -------------------------------------------------------------------------------
-    def _choose(self, m: int, available: tuple[int, ...], offsets: tuple[int, ...]) -> int:
-        if len(available) == 1:
-            return available[0]
+    def _choose(self, m: int, choices: tuple[int, ...], offsets: tuple[int, ...]) -> int:
+        """Line 5: ε-greedy over ``choices`` (or the scripted policy)."""
+        if len(choices) == 1:
+            return choices[0]
         if self.policy is not None:
-            return self.policy(m, available, self.kb, self.u)
+            return self.policy(m, choices, self.kb, self.u)
         u = self.u
         if self.epsilon > 0.0 and u() < self.epsilon:
-            return available[int(u() * len(available))]
-        w = self.q[m].weights
-        best, best_q = available[0], -1e300
-        for a in available:
-            q = 0.0
-            for o in offsets:
-                q += w[o + a]
-            if q > best_q:
-                best, best_q = a, q
-        return best
-
-    def _max_q(self, m: int, available: tuple[int, ...], offsets: tuple[int, ...]) -> float:
-        qf = self.q[m]
-        w = qf.weights
-        best = -1e300
-        for a in available:
-            q = 0.0
-            for o in offsets:
-                q += w[o + a]
-            if q > best:
-                best = q
-        return best + (w[0] if qf.bias else 0.0)
-
-    def _update(self, m: int, offsets: tuple[int, ...], a: int, target: float) -> None:
-        qf = self.q[m]
-        w = qf.weights
-        q = w[0] if qf.bias else 0.0
-        for o in offsets:
-            q += w[o + a]
-        n = len(offsets) + (1 if qf.bias else 0)
-        step = self.alpha * (target - q) / n
-        for o in offsets:
-            w[o + a] += step
-        if qf.bias:
-            w[0] += step
+            return choices[int(u() * len(choices))]
+        return self.q[m].greedy(offsets, choices)
 
     # -- episodes -----------------------------------------------------------------------------
     def run_episode(self, epsilon: float, *, learn: bool = True,
@@ -207,42 +218,58 @@ class FlexHSMQ:
         self.stack = SubtaskStack()
         self.steps = 0
         self._decisions_left = self.max_decisions
-        self._episode = Episode(0.0, 0, False)
+        self._holder = -1
+        episode = self._episode = Episode(0.0, 0, False)
         self._run(0, "start")
-        self._episode.reward = self._root_total
-        self._episode.steps = self.steps
-        self._episode.success = self.env.success(kb)
-        return self._episode
+        episode.steps = self.steps
+        episode.success = self.env.success(kb)
+        return episode
 
-    def _run(self, m: int, reason: str) -> tuple[float, int]:
-        """FLEXHSMQ(K, S) for subtask ``m``: returns (discounted total reward, primitive steps)."""
+    def _run(self, m: int, reason: str) -> tuple[float, int, str]:
+        """FLEXHSMQ(K, S) for subtask ``m``.
+
+        Returns (discounted total of R^m and the children's rewards, without pseudo-rewards;
+        primitive steps τ; why the loop ended).
+        """
         task, env, kb, stack, u = self.tasks[m], self.env, self.kb, self.stack, self.u
-        gamma, trace = self.gamma, self.trace
+        gamma, trace, qf, episode = self.gamma, self.trace, self.q[m], self._episode
+        children, primitives = task.children, task.primitives
+        goal_bonus, terminal_bonus = task.pseudo
+        unseen = self.spaces[m].unseen
         depth = stack.push(m)
         if trace is not None:
             trace.push(m, depth, list(kb), reason)
-        env.on_focus(m, kb)
+        self._announce(m)
         total, with_pseudo, discount, tau_total = 0.0, 0.0, 1.0, 0
-        children, primitives = task.children, task.primitives
-        composite = any(c >= 0 for c in children)
-        goal_bonus, terminal_bonus = task.pseudo
-        available, offsets, state = self._observe(m, kb)
+        available, offsets, state, outside = self._observe(m, kb)
         outcome = task.outcome(kb)
-        while outcome == CONTINUE and stack.focus >= depth and self.steps < self.max_steps:
-            choices = available
-            if composite:  # a child that could not take a single action is no choice
-                choices = tuple(a for a in available
-                                if children[a] < 0 or self._observe(children[a], kb)[0])
-            if not choices or self._decisions_left <= 0:
+        choices = self._choices(m, available) if outcome == CONTINUE else ()
+        while True:  # line 4, each reason to stop named
+            if stack.focus < depth:  # losing control comes first, whatever else holds
+                why = INTERRUPTED
+            elif outcome != CONTINUE:
+                why = GOAL_STATE if outcome == GOAL else TERMINAL_STATE
+            elif self.steps >= self.max_steps:
+                why = STEP_LIMIT
+            elif not choices:
+                why = NO_ACTION
+            elif self._decisions_left <= 0:
+                why = DECISION_LIMIT
+            else:
+                why = ""
+            if why:
                 break
             self._decisions_left -= 1
             self.decisions += 1
             self.options += len(choices)
-            a = self._choose(m, choices, offsets)
+            if outside:
+                unseen.add(state)  # a dynamic space grows by it; a static one counts it
+            a = self._choose(m, choices, offsets)  # line 5
             child = children[a]
-            before = list(kb) if trace is not None else None
-            said: list[str] | None = [] if trace is not None else None
-            if child < 0:
+            if child < 0:  # line 7 (primitive)
+                said: list[str] | None = None
+                if trace is not None:
+                    before, said = list(kb), []
                 env.execute(primitives[a], kb, u, said)
                 self.steps += 1
                 if trace is not None:
@@ -252,45 +279,50 @@ class FlexHSMQ:
                 if trace is not None and said:
                     trace.step(m, list(kb), -1, False, said)
                 r, tau = 0.0, 1
-            else:
-                r, tau = self._run(child, "invoke")
-            if self.flexible and stack.focus >= depth:  # an interrupted subtask just ends
-                target = env.focus(m, kb, u)
-                if target != m:
-                    tau_total += tau + self._flexible_transition(m, target)
-                    available, offsets, state = self._observe(m, kb)
-                    outcome = task.outcome(kb)
-                    continue
-            nxt_available, nxt_offsets, nxt_state = self._observe(m, kb)
+            else:  # lines 18-20 (composite): the child's discounted total
+                r, tau, _ = self._run(child, "invoke")
+                if stack.focus == depth and self._holder != m:
+                    self._announce(m)  # control came back to m
+            nxt_available, nxt_offsets, nxt_state, nxt_outside = self._observe(m, kb)
             nxt_outcome = task.outcome(kb)
-            r += task.reward(a, nxt_state == state, nxt_outcome, kb)
-            pseudo = goal_bonus if nxt_outcome == 2 else terminal_bonus if nxt_outcome else 0.0
-            total += discount * r
+            own = task.reward(a, nxt_state == state, nxt_outcome, kb)  # line 16: R^m
+            episode.reward += own
+            r += own
+            if self.flexible and stack.focus == depth:  # line 8: only m holds control asks G
+                target = env.focus(m, kb, u)
+                if target != m:  # lines 9-14: the transition is part of the action a
+                    r_flex, tau_flex = self._flexible_transition(m, target)
+                    r += r_flex
+                    tau += tau_flex
+                    nxt_available, nxt_offsets, nxt_state, nxt_outside = self._observe(m, kb)
+                    nxt_outcome = task.outcome(kb)
+            pseudo = (goal_bonus if nxt_outcome == GOAL else
+                      terminal_bonus if nxt_outcome == TERMINAL else 0.0)
+            total += discount * r  # line 22
             with_pseudo += discount * (r + pseudo)
-            discount *= gamma
+            discount *= gamma  # line 23
             tau_total += tau
-            if self.learn:
-                future = 0.0
-                if nxt_outcome == CONTINUE and nxt_available:
-                    future = self._max_q(m, nxt_available, nxt_offsets)
-                self._update(m, offsets, a, r + pseudo + gamma ** tau * future)
-            available, offsets, state, outcome = nxt_available, nxt_offsets, nxt_state, nxt_outcome
+            nxt_choices = self._choices(m, nxt_available) if nxt_outcome == CONTINUE else ()
+            if self.learn:  # line 25, equation (7), from where m was left
+                future = qf.best(nxt_offsets, nxt_choices) if nxt_choices else 0.0
+                qf.update(offsets, a, self.alpha, smdp_target(r + pseudo, gamma, tau, future))
+            available, offsets, state, outside = nxt_available, nxt_offsets, nxt_state, nxt_outside
+            outcome, choices = nxt_outcome, nxt_choices
         if trace is not None:
-            why = ("goal" if outcome == 2 else "terminal") if outcome != CONTINUE else (
-                "interrupted" if stack.focus < depth else
-                "no action" if not available else "step limit")
             trace.pop(m, depth, list(kb), why)
-        stack.pop()
-        if stack.focus >= 0:
-            env.on_focus(stack.items[stack.focus], kb)
+        stack.pop()  # line 30; whoever gets control next is announced when it does
         if depth == 0:
-            self._root_total = with_pseudo
-        return total, tau_total
+            episode.end = why
+            episode.discounted_return = with_pseudo
+            if outcome == GOAL:  # the root's own goal and terminal rewards are real rewards
+                episode.reward += goal_bonus
+            elif outcome == TERMINAL:
+                episode.reward += terminal_bonus
+        return total, tau_total, why
 
-    def _flexible_transition(self, m: int, target: int) -> int:
-        """Lines 9–14 of Algorithm 1: interrupt down to ``target`` or push it, then go to root.
-
-        Returns the primitive steps the transition took (those of the pushed subtask in case 2).
+    def _flexible_transition(self, m: int, target: int) -> tuple[float, int]:
+        """Lines 9–14 of Algorithm 1: interrupt down to ``target``, or push it and then give
+        control to the root.  Returns (reward, primitive steps) of the pushed subtask (case 2).
         """
         stack, trace = self.stack, self.trace
         depth = stack.depth_of(target)
@@ -299,12 +331,15 @@ class FlexHSMQ:
             self._episode.case1 += 1
             if trace is not None:
                 trace.flexible(1, m, target, interrupted)
-            return 0
-        self._episode.case2 += 1  # case 2: push it, run it, then control goes back to the root
+            self._announce(target)
+            return 0.0, 0
+        self._episode.case2 += 1  # case 2: push it, run it, then control goes to the root
         if trace is not None:
             trace.flexible(2, m, target, [])
-        _, tau = self._run(target, "flexible")
-        interrupted = stack.interrupt_to(0)
-        if trace is not None and interrupted:
-            trace.flexible(0, target, self.tasks[0].index, interrupted)
-        return tau
+        r, tau, why = self._run(target, "flexible")
+        if why != INTERRUPTED:  # a case-1 jump out of the pushed subtask keeps its target
+            interrupted = stack.interrupt_to(0)
+            if trace is not None and interrupted:
+                trace.flexible(0, target, self.tasks[0].index, interrupted)
+            self._announce(0)
+        return r, tau

@@ -73,11 +73,49 @@ class LinearQ:
         return tuple(out)
 
     def value(self, offsets: Sequence[int], action: int) -> float:
+        """Q_θ(s, a), equation (5)."""
         w = self.weights
         q = w[0] if self.bias else 0.0
         for o in offsets:
             q += w[o + action]
         return q
+
+    def best(self, offsets: Sequence[int], actions: Sequence[int]) -> float:
+        """max_a Q_θ(s, a) over ``actions`` (non-empty): the bootstrap of equation (3)."""
+        w = self.weights
+        best = -1e300
+        for a in actions:
+            q = 0.0  # Q(s, a) without θ0, inlined from ``value``: this loop is the hot one
+            for o in offsets:
+                q += w[o + a]
+            if q > best:
+                best = q
+        return best + (w[0] if self.bias else 0.0)
+
+    def greedy(self, offsets: Sequence[int], actions: Sequence[int]) -> int:
+        """argmax_a Q_θ(s, a) over ``actions`` (non-empty); the first one on a tie."""
+        w = self.weights
+        best, best_q = actions[0], -1e300
+        for a in actions:
+            q = 0.0  # θ0 is the same for every action
+            for o in offsets:
+                q += w[o + a]
+            if q > best_q:
+                best, best_q = a, q
+        return best
+
+    def update(self, offsets: Sequence[int], action: int, alpha: float, target: float) -> None:
+        """Equation (7) towards ``target``: the same as ``linear_td_update(self.weights,
+        self.active(offsets, action), alpha, td_error(target, self.value(offsets, action)))``,
+        done in place because building the active list on every update is slow
+        (tests/engine/test_td_update.py ties the two together)."""
+        w = self.weights
+        step = alpha * td_error(target, self.value(offsets, action)) / (
+            len(offsets) + (1 if self.bias else 0))
+        for o in offsets:
+            w[o + action] += step
+        if self.bias:
+            w[0] += step
 
     def active(self, offsets: Sequence[int], action: int) -> list[int]:
         """Indices of the features φ_i(s, a) = 1 (θ0 included)."""

@@ -25,6 +25,7 @@ from typing import Callable, Iterable, Sequence
 import numpy as np
 
 from .. import __version__
+from ..engine.learner import REWARD_DEFINITION
 from ..errors import UsageError
 from .files import write_csv_atomic, write_json_atomic
 from .train import CURVE_COLUMNS, TrainConfig, make_learner, train
@@ -523,6 +524,7 @@ def summarise(config: CompareConfig, curves: Curves, initial: dict[str, int],
     return {
         "flexhrl": __version__, "domain": domain_name, "spec_hash": config.spec_hash,
         "config": config.as_dict(),
+        "reward_definition": REWARD_DEFINITION,
         "final_reward_definition": f"per run, the mean reward of the last {tail} episodes "
                                    f"({FINAL_FRACTION:.0%} of {n}); mean and std (ddof=1) over "
                                    f"the {config.runs} runs",

@@ -8,6 +8,7 @@ from pathlib import Path
 import numpy as np
 
 from .. import __version__
+from ..engine.learner import REWARD_DEFINITION
 from ..spec.model import Domain
 from .files import write_csv_atomic, write_json_atomic
 from .policy import load_policy, read_policy_info, save_policy
@@ -94,6 +95,7 @@ def summary_dict(report: TrainReport) -> dict:
         "epsilon": {"start": result.config.epsilon_start, "end": result.config.epsilon_end,
                     "decay": result.config.epsilon_decay},
         "discount": report.domain.discount,
+        "reward_definition": REWARD_DEFINITION,
         "primitive_steps": result.primitive_steps, "seconds": round(result.seconds, 3),
         "steps_per_second": round(result.primitive_steps / result.seconds)
         if result.seconds else None,

@@ -50,7 +50,7 @@ class CurveRow:
     """One training episode of the learning curve (CSV columns)."""
 
     episode: int
-    reward: float
+    reward: float  # the dialogue reward (engine.learner.REWARD_DEFINITION)
     steps: int
     success: int
     epsilon: float
@@ -58,6 +58,7 @@ class CurveRow:
     unseen_states: int
     case1: int
     case2: int
+    discounted_return: float  # what the learner optimises: the root's discounted return
 
 
 CURVE_COLUMNS = tuple(CurveRow.__dataclass_fields__)
@@ -114,7 +115,7 @@ def train(domain: Domain, config: TrainConfig, callback: TrainCallback | None = 
             result.primitive_steps += ep.steps
             row = CurveRow(episode + 1, round(ep.reward, 6), ep.steps, int(ep.success),
                            round(eps, 6), learner.state_action_size(), learner.unseen_states(),
-                           ep.case1, ep.case2)
+                           ep.case1, ep.case2, round(ep.discounted_return, 6))
             if episode % record_every == 0 or episode == config.episodes - 1:
                 result.curve.append(row)
             if callback is not None and callback.on_episode(row) is False:

@@ -153,8 +153,11 @@ def test_one_episode_by_hand(flexible):
     assert ep.steps == 4 and ep.success
     assert learner.q[1].weights == pytest.approx(X_AFTER, abs=1e-12)
     assert learner.q[0].weights == pytest.approx(ROOT_AFTER, abs=1e-12)
-    # Algorithm 1 lines 22-23 in the root: r_X + γ (0 + goal 7)
-    assert ep.reward == pytest.approx(-2.21 + 0.9 * 7.0, abs=1e-12)
+    # the dialogue reward: X's three -1, the root's 0.5 for X and its goal 7, undiscounted
+    assert ep.reward == pytest.approx(-3.0 + 0.5 + 7.0, abs=1e-12)
+    # the learner's return, Algorithm 1 lines 22-23 in the root: r_X + γ (0 + goal 7)
+    assert ep.discounted_return == pytest.approx(-2.21 + 0.9 * 7.0, abs=1e-12)
+    assert ep.end == "goal"
 
 
 def test_one_episode_from_the_formulas():
@@ -216,4 +219,40 @@ def test_no_learning_leaves_weights():
     ep = learner.run_episode(0.0, learn=False)
     assert learner.q[0].weights == [0.2, 0.3, 0.0, 0.0, 1.5]
     assert learner.q[1].weights == [0.0] * 5
-    assert ep.reward == pytest.approx(-2.21 + 0.9 * 7.0, abs=1e-12)
+    assert ep.reward == pytest.approx(4.5, abs=1e-12)
+    assert ep.discounted_return == pytest.approx(-2.21 + 0.9 * 7.0, abs=1e-12)
+
+
+def test_child_pseudo_rewards_are_not_in_the_dialogue_reward():
+    base = _learner(_root(), _x(terminal=10.0), False).run_episode(0.0, learn=False)
+    other = _learner(_root(), _x(terminal=1000.0), False).run_episode(0.0, learn=False)
+    assert base.reward == other.reward == pytest.approx(4.5, abs=1e-12)
+    # the root's own goal reward is counted
+    no_goal = _learner(_root(goal=0.0), _x(), False).run_episode(0.0, learn=False)
+    assert no_goal.reward == pytest.approx(-2.5, abs=1e-12)
+
+
+@pytest.mark.parametrize("bias", [True, False])
+def test_in_place_update_is_linear_td_update(bias):
+    """LinearQ.update works in place for speed; it must equal equation (7)'s pure functions."""
+    task = Task(index=0, name="t", state_vars=(S, T), radices=(2, 4), actions=("a", "b", "c"),
+                children=(-1, -1, -1), primitives=(0, 1, 2), available=lambda kb: (0, 1, 2),
+                decision_vars=(S, T), outcome=lambda kb: CONTINUE,
+                reward=lambda a, same, outcome, kb: 0.0, pseudo=(0.0, 0.0),
+                templates=((S,), (T,), (S, T)), bias=bias)
+    q = LinearQ(task, RADICES)
+    rng = np.random.default_rng(3)
+    q.weights[:] = rng.normal(size=q.size).tolist()
+    theta = list(q.weights)
+    for kb, action, target in (([1, 2, 0], 2, 3.5), ([0, 3, 0], 0, -1.25), ([1, 2, 0], 1, 0.0)):
+        offsets = q.offsets(kb)
+        old = sum(theta[i] for i in q.active(offsets, action))
+        assert q.value(offsets, action) == pytest.approx(old, abs=1e-12)
+        q.update(offsets, action, 0.3, target)
+        linear_td_update(theta, q.active(offsets, action), 0.3, td_error(target, old))
+        assert q.weights == pytest.approx(theta, abs=1e-12)
+    # best and greedy agree with value
+    offsets = q.offsets([1, 1, 0])
+    values = {a: q.value(offsets, a) for a in (0, 2)}
+    assert q.best(offsets, (0, 2)) == pytest.approx(max(values.values()), abs=1e-12)
+    assert q.greedy(offsets, (0, 2)) == max(values, key=values.get)
