@@ -52,6 +52,8 @@ class Recorder:
 
     def push(self, task: int, depth: int, kb: KB, reason: str) -> None:
         op = f"push {self.names[task]}"
+        if self._pending and reason != "start":  # the root's own push goes on the first row
+            op, self._pending = f"{self._pending}; {op}", ""
         if reason == "invoke" and self.stack:
             parent = self.stack[-1]
             self.rows.append(Row(self.names[parent], self._state(parent, kb), self.names[task],
