@@ -183,9 +183,9 @@ class FlexHSMQ:
 
     def _choices(self, m: int, available: tuple[int, ...]) -> tuple[int, ...]:
         """The actions that may be chosen: the available ones, less the children that could not
-        take a single action.  ε-greedy and the bootstrap max both range over these."""
-        if not self._composite[m]:
-            return available
+        take a single action.  ε-greedy and the bootstrap max both range over these.  (A subtask
+        without composite actions chooses among its available actions; ``_run`` skips the call.)
+        """
         children, kb = self.tasks[m].children, self.kb
         return tuple(a for a in available if children[a] < 0 or self._observe(children[a], kb)[0])
 
@@ -193,18 +193,6 @@ class FlexHSMQ:
         """Tell the environment that ``m`` holds control now (the focus variable)."""
         self._holder = m
         self.env.on_focus(m, self.kb)
-
-    # -- acting -------------------------------------------------------------------------------
-    def _choose(self, m: int, choices: tuple[int, ...], offsets: tuple[int, ...]) -> int:
-        """Line 5: ε-greedy over ``choices`` (or the scripted policy)."""
-        if len(choices) == 1:
-            return choices[0]
-        if self.policy is not None:
-            return self.policy(m, choices, self.kb, self.u)
-        u = self.u
-        if self.epsilon > 0.0 and u() < self.epsilon:
-            return choices[int(u() * len(choices))]
-        return self.q[m].greedy(offsets, choices)
 
     # -- episodes -----------------------------------------------------------------------------
     def run_episode(self, epsilon: float, *, learn: bool = True,
@@ -233,6 +221,7 @@ class FlexHSMQ:
         """
         task, env, kb, stack, u = self.tasks[m], self.env, self.kb, self.stack, self.u
         gamma, trace, qf, episode = self.gamma, self.trace, self.q[m], self._episode
+        epsilon, composite = self.epsilon, self._composite[m]
         children, primitives = task.children, task.primitives
         goal_bonus, terminal_bonus = task.pseudo
         unseen = self.spaces[m].unseen
@@ -243,7 +232,8 @@ class FlexHSMQ:
         total, with_pseudo, discount, tau_total = 0.0, 0.0, 1.0, 0
         available, offsets, state, outside = self._observe(m, kb)
         outcome = task.outcome(kb)
-        choices = self._choices(m, available) if outcome == CONTINUE else ()
+        choices = (() if outcome != CONTINUE else
+                   self._choices(m, available) if composite else available)
         while True:  # line 4, each reason to stop named
             if stack.focus < depth:  # losing control comes first, whatever else holds
                 why = INTERRUPTED
@@ -264,7 +254,14 @@ class FlexHSMQ:
             self.options += len(choices)
             if outside:
                 unseen.add(state)  # a dynamic space grows by it; a static one counts it
-            a = self._choose(m, choices, offsets)  # line 5
+            if len(choices) == 1:  # line 5: ε-greedy over the choices (or a scripted policy)
+                a = choices[0]
+            elif self.policy is not None:
+                a = self.policy(m, choices, kb, u)
+            elif epsilon > 0.0 and u() < epsilon:
+                a = choices[int(u() * len(choices))]
+            else:
+                a = qf.greedy(offsets, choices)
             child = children[a]
             if child < 0:  # line 7 (primitive)
                 said: list[str] | None = None
@@ -302,7 +299,8 @@ class FlexHSMQ:
             with_pseudo += discount * (r + pseudo)
             discount *= gamma  # line 23
             tau_total += tau
-            nxt_choices = self._choices(m, nxt_available) if nxt_outcome == CONTINUE else ()
+            nxt_choices = (() if nxt_outcome != CONTINUE else
+                           self._choices(m, nxt_available) if composite else nxt_available)
             if self.learn:  # line 25, equation (7), from where m was left
                 future = qf.best(nxt_offsets, nxt_choices) if nxt_choices else 0.0
                 qf.update(offsets, a, self.alpha, smdp_target(r + pseudo, gamma, tau, future))

@@ -110,8 +110,10 @@ class LinearQ:
         done in place because building the active list on every update is slow
         (tests/engine/test_td_update.py ties the two together)."""
         w = self.weights
-        step = alpha * td_error(target, self.value(offsets, action)) / (
-            len(offsets) + (1 if self.bias else 0))
+        q = w[0] if self.bias else 0.0  # Q(s, a), inlined from ``value``
+        for o in offsets:
+            q += w[o + action]
+        step = alpha * td_error(target, q) / (len(offsets) + (1 if self.bias else 0))
         for o in offsets:
             w[o + action] += step
         if self.bias:

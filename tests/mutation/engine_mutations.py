@@ -68,8 +68,8 @@ MUTATIONS: dict[str, tuple[str, list[tuple[str, str, str]]]] = {
           "                          if nxt_outcome == CONTINUE and nxt_available else 0.0)")]),
     "epsilon-unfiltered": (
         "ε-greedy and the greedy choice range over every available action",
-        [(LEARNER, "a = self._choose(m, choices, offsets)",
-          "a = self._choose(m, available, offsets)")]),
+        [(LEARNER, "            if len(choices) == 1:  # line 5",
+          "            choices = available\n            if len(choices) == 1:  # line 5")]),
     "stale-focus": (
         "the focus is announced on pop to the subtask below (as before), not at the transitions",
         [(LEARNER, "            self._announce(target)\n", ""),
