@@ -34,10 +34,15 @@ import pytest
 from flexhrl_cli.engine import (CONTINUE, GOAL, TERMINAL, FlexHSMQ, Hierarchy, Task,
                                 linear_td_update, smdp_target, td_error)
 
-A_DONE, B_COUNT, C_DONE, SIGNAL, FOCUS = range(5)
+from . import test_algorithm1 as algorithm1
+
+A_DONE, B_COUNT, C_DONE, SIGNAL, FOCUS = range(5)  # the first four as in test_algorithm1
 RADICES = [2, 3, 2, 4, 4]
 ROOT, A, B, C = range(4)
 B_STEP, A_STEP, C_STEP, R_ACK = range(4)  # primitive action ids
+assert (A_DONE, B_COUNT, C_DONE, SIGNAL, B_STEP, A_STEP, C_STEP, R_ACK) == (
+    algorithm1.A_DONE, algorithm1.B_COUNT, algorithm1.C_DONE, algorithm1.SIGNAL,
+    algorithm1.B_STEP, algorithm1.A_STEP, algorithm1.C_STEP, algorithm1.R_ACK)
 ALPHA, GAMMA = 0.5, 0.9
 # action positions
 R_A, R_C, R_RACK = 0, 1, 2
@@ -100,30 +105,23 @@ def make_tasks() -> list[Task]:
 
 SIGNALS = {"none": (0, 0), "case1": (1, 0), "case2": (2, 0), "root": (3, 0),
            "case2-then-case1": (2, 1)}
-TARGET_OF = {1: A, 2: C, 3: ROOT}
 
 
-class ScriptedEnv:
+class ScriptedEnv(algorithm1.ScriptedEnv):
+    """test_algorithm1's scripted world, with a second user turn (in C) and the focus variable."""
+
     n_vars = 5
 
     def __init__(self, scenario: str) -> None:
+        super().__init__("none")
         self.in_b, self.in_c = SIGNALS[scenario]
         self.spoken_b = self.spoken_c = False
         self.announced: list[int] = []
 
     def reset(self, kb, u):
+        super().reset(kb, u)
         self.spoken_b = self.spoken_c = False
         self.announced = []
-
-    def execute(self, action, kb, u, said):
-        if action == B_STEP:
-            kb[B_COUNT] = min(kb[B_COUNT] + 1, 2)
-        elif action == A_STEP:
-            kb[A_DONE], kb[SIGNAL] = 1, 0
-        elif action == C_STEP:
-            kb[C_DONE], kb[SIGNAL] = 1, 0
-        elif action == R_ACK:
-            kb[SIGNAL] = 0
 
     def react(self, task, kb, u, said):
         if task == B and self.in_b and not self.spoken_b and kb[B_COUNT] == 1:
@@ -131,15 +129,9 @@ class ScriptedEnv:
         elif task == C and self.in_c and not self.spoken_c:
             self.spoken_c, kb[SIGNAL] = True, self.in_c
 
-    def focus(self, task, kb, u):
-        return TARGET_OF.get(kb[SIGNAL], task)
-
     def on_focus(self, task, kb):
         self.announced.append(task)
         kb[FOCUS] = task
-
-    def success(self, kb):
-        return kb[A_DONE] == 1 and kb[C_DONE] == 1
 
 
 def initial_weights(tasks) -> list[list[float]]:
@@ -201,15 +193,7 @@ CASE1 = [
     (ROOT, kb(a_done=1, b_count=1), R_C, C_R + ROOT_R[R_C] + ROOT_GOAL, 1, None, ()),
 ]
 CASE1_REWARD = B_R + A_R[A_B] + A_R[A_ASTEP] + ROOT_R[R_A] + C_R + ROOT_R[R_C] + ROOT_GOAL
-
-
-def test_case1_weights():
-    learner, env = make_learner("case1")
-    ep = learner.run_episode(0.0)
-    assert (ep.case1, ep.case2, ep.steps, ep.success, ep.end) == (1, 0, 3, True, "goal")
-    check(learner, CASE1)
-    assert ep.reward == pytest.approx(CASE1_REWARD, abs=1e-12) == 6.25
-    assert env.announced == [ROOT, A, B, A, ROOT, C, ROOT]
+CASE1_ANNOUNCED = [ROOT, A, B, A, ROOT, C, ROOT]
 
 
 # -- case 2: B's user asks for C (not on the stack): C runs, then the root gets control --------
@@ -231,16 +215,8 @@ CASE2 = [
 ]
 CASE2_REWARD = (B_R + C_R + A_R[A_B] + ROOT_R[R_A]
                 + B_R + A_R[A_B] + A_R[A_ASTEP] + ROOT_R[R_A] + ROOT_GOAL)
-
-
-def test_case2_weights():
-    learner, env = make_learner("case2")
-    ep = learner.run_episode(0.0)
-    assert (ep.case1, ep.case2, ep.steps, ep.success, ep.end) == (0, 1, 4, True, "goal")
-    check(learner, CASE2)
-    assert ep.reward == pytest.approx(CASE2_REWARD, abs=1e-12) == 5.0
-    # the root is announced once C has finished, never A or B, which are being interrupted
-    assert env.announced == [ROOT, A, B, C, ROOT, A, B, A, ROOT]
+# the root is announced once C has finished, never A or B, which are being interrupted
+CASE2_ANNOUNCED = [ROOT, A, B, C, ROOT, A, B, A, ROOT]
 
 
 # -- case 2 followed by case 1: in C, the user asks for A (on the stack) -------------------------
@@ -256,16 +232,8 @@ CASE2_THEN_1 = [
     (ROOT, kb(), R_A,
      B_R + C_R + A_R[A_B] + GAMMA * A_R[A_ASTEP] + ROOT_R[R_A] + ROOT_GOAL, 3, None, ()),
 ]
-
-
-def test_case2_then_case1_weights():
-    learner, env = make_learner("case2-then-case1")
-    ep = learner.run_episode(0.0)
-    assert (ep.case1, ep.case2, ep.steps, ep.success, ep.end) == (1, 1, 3, True, "goal")
-    check(learner, CASE2_THEN_1)
-    assert ep.reward == pytest.approx(B_R + C_R + A_R[A_B] + A_R[A_ASTEP] + ROOT_R[R_A]
-                                      + ROOT_GOAL, abs=1e-12)
-    assert env.announced == [ROOT, A, B, C, A, ROOT]
+CASE2_THEN_1_REWARD = B_R + C_R + A_R[A_B] + A_R[A_ASTEP] + ROOT_R[R_A] + ROOT_GOAL
+CASE2_THEN_1_ANNOUNCED = [ROOT, A, B, C, A, ROOT]
 
 
 def test_case2_then_case1_trace():
@@ -291,16 +259,28 @@ STRICT = [
     (C, kb(a_done=1, b_count=2, focus=C), 0, C_R + C_GOAL, 1, None, ()),
     (ROOT, kb(a_done=1), R_C, C_R + ROOT_R[R_C] + ROOT_GOAL, 1, None, ()),
 ]
+STRICT_REWARD = 2 * B_R + A_R[A_B] + A_R[A_ASTEP] + ROOT_R[R_A] + C_R + ROOT_R[R_C] + ROOT_GOAL
 
 
-def test_strict_weights():
-    learner, env = make_learner("case2", flexible=False)
+@pytest.mark.parametrize("scenario, flexible, updates, counts, reward, announced", [
+    ("case1", True, CASE1, (1, 0, 3), CASE1_REWARD, CASE1_ANNOUNCED),
+    ("case2", True, CASE2, (0, 1, 4), CASE2_REWARD, CASE2_ANNOUNCED),
+    ("case2-then-case1", True, CASE2_THEN_1, (1, 1, 3), CASE2_THEN_1_REWARD,
+     CASE2_THEN_1_ANNOUNCED),
+    ("case2", False, STRICT, (0, 0, 4), STRICT_REWARD, CASE1_ANNOUNCED),
+], ids=["case1", "case2", "case2-then-case1", "strict"])
+def test_weights_by_hand(scenario, flexible, updates, counts, reward, announced):
+    learner, env = make_learner(scenario, flexible)
     ep = learner.run_episode(0.0)
-    assert (ep.case1, ep.case2, ep.steps, ep.success) == (0, 0, 4, True)
-    check(learner, STRICT)
-    assert ep.reward == pytest.approx(2 * B_R + A_R[A_B] + A_R[A_ASTEP] + ROOT_R[R_A] + C_R
-                                      + ROOT_R[R_C] + ROOT_GOAL, abs=1e-12)
-    assert env.announced == [ROOT, A, B, A, ROOT, C, ROOT]
+    assert (ep.case1, ep.case2, ep.steps, ep.success, ep.end) == (*counts, True, "goal")
+    check(learner, updates)
+    assert ep.reward == pytest.approx(reward, abs=1e-12)
+    assert env.announced == announced
+
+
+def test_dialogue_rewards_by_hand():
+    assert (CASE1_REWARD, CASE2_REWARD, CASE2_THEN_1_REWARD, STRICT_REWARD) == (
+        6.25, 5.0, 6.0, 5.25)
 
 
 def test_learner_return_is_discounted_root_total():
