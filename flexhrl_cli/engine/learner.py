@@ -55,7 +55,8 @@ ENDS = (GOAL_STATE, TERMINAL_STATE, INTERRUPTED, NO_ACTION, STEP_LIMIT, DECISION
 
 REWARD_DEFINITION = (
     "dialogue reward: the sum, undiscounted, of every reward the subtasks' reward functions "
-    "(step, same_state, rules) gave for every action taken at every level, each counted once "
+    "(every reward but goal and terminal: step, same_state, rules, ...) gave for every action "
+    "taken at every level, each counted once "
     "(primitive actions; composite actions when their child returned; actions that triggered a "
     "flexible transition), plus the root's own goal or terminal reward; the other subtasks' goal "
     "and terminal rewards are pseudo-rewards and are not counted. discounted_return is the "
