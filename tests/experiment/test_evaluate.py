@@ -172,7 +172,8 @@ def test_a_continued_run_starts_where_the_policy_was(policies, tmp_path) -> None
         report = train_and_save(domain, "flexible", tmp_path / name, episodes=20, seed=2,
                                 evaluate=0, world="declared", init=init)
         runs[name] = np.mean([row.success for row in report.result.curve])
-    assert runs["continued"] >= 0.6 and runs["fresh"] <= 0.2, runs
+    # ε starts again at 1, so the continued run still explores; it must do far better all the same
+    assert runs["continued"] >= runs["fresh"] + 0.3 and runs["fresh"] <= 0.2, runs
 
 
 @pytest.mark.parametrize("case", ["control", "overrides", "domain", "not-a-policy"])

@@ -122,8 +122,11 @@ def test_episodes_are_the_flat_learners_own(case, small_quiz) -> None:
                [list(o) for o in seen[:-1]]
         assert episode.steps == len(actions) == info["steps"]
         assert episode.success == info["success"]
+        # the environment's per-step rewards add up to the dialogue reward, and discounted
+        # they are the flat learner's own return
+        assert sum(rewards) == pytest.approx(episode.reward, abs=1e-9)
         discounted = sum(r * domain.discount ** t for t, r in enumerate(rewards))
-        assert discounted == pytest.approx(episode.reward, abs=1e-9)
+        assert discounted == pytest.approx(episode.discounted_return, abs=1e-9)
         won += episode.success and rewards[-1] != 0
     if case == "quiz-declared":  # the root's goal reward is paid on the last step
         assert won >= 2
