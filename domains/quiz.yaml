@@ -516,11 +516,36 @@ transitions:
 models:
   corpus: quiz/corpus.jsonl
   output: quiz/models
-  user: corpus                  # user acts: Witten-Bell bigrams P(a_usr | a_sys)
-  transitions: corpus           # T: a Bayesian network over {f_i, a_sys, a_usr, f'_i}
+  user: context                 # user acts: Witten-Bell over (a_sys, the user's last act),
+  #                               backing off to the paper's bigram P(a_usr | a_sys) (user: bigram)
+  transitions: corpus           # T: one joint change per (a_sys, a_usr, state), Witten-Bell
+  #                               backoff to a Bayesian network over {f_i, a_sys, a_usr, f'_i}
   subtask_transitions: corpus   # G: a Bayesian network over {m, f_i, a_sys, a_usr, m'}
-  recognition: {error_rate: 0.2, confidence: ConfScore, good: [6, 2], bad: [2, 6]}
-  structure: {max_indegree: 4, equivalent_sample_size: 5}   # f_i and a_sys are required parents of f'_i
+  # the robot's own counters: it knows how many questions it asked and how many were answered
+  # right (it says so), and how many rounds were played; the corpus logs them and T models them
+  logged: [asked, right, rounds]
+  recognition:
+    error_rate: 0.2             # the value of a user response is misrecognised at 20 %
+    confidence: ConfScore       # Beta(6,2) when heard right, Beta(2,6) when not
+    good: [6, 2]
+    bad: [2, 6]
+    families:                   # a misrecognised value stays within its act's family
+      - [Confirm(yes), Confirm(no)]
+      - [Confirm(PlayGame=yes), Confirm(PlayGame=no)]
+      - [Provide(Asker=robot), Provide(Asker=user)]
+      - [Provide(GameFun=yes), Provide(GameFun=no)]
+      - [Provide(QuizGame=keepPlaying), Provide(QuizGame=stopPlaying)]
+      - [Feedback(CorrectAnswer), Feedback(IncorrectAnswer)]
+      - [SwitchRole(Asker=robot), SwitchRole(Asker=user)]
+      # one act, a value of its own: a wrong name, choice or question is heard, the act is kept
+      - [Provide(Name)]
+      - [Confirm(no)+Provide(Name)]
+      - [Provide(Answer)]
+      - [Provide(CorrectAnswer)]
+      - [Provide(Question)]
+      - [Provide(Question+Answers)]
+      - [Provide(Answers)]
+  structure: {max_indegree: 3, equivalent_sample_size: 5}   # f_i and a_sys are required parents of f'_i
 
 # What `flexhrl play` needs to talk with a person in the terminal.
 play:

@@ -7,19 +7,26 @@ can regenerate it or replace it with real dialogues.  It is SYNTHETIC: made by f
 the declared quiz world (domains/quiz.yaml), with
 
 * a scripted wizard: in each subtask it takes the first available action in the subtask's
-  declared order, and with probability --wizard-randomness any available action; like a human
-  wizard it follows the person's requests (flexible control);
+  declared order, and with probability --wizard-randomness any available action.  At each turn
+  it follows a pending request of the person (a role switch, a stop) with probability --follow
+  (the declared G rules under flexible control); one dialogue in three comes from a wizard who
+  never follows one (strict control), so that the corpus shows what people do when ignored;
 * simulated people of varied initiative, taking turns dialogue by dialogue: "follower" (almost
   never takes the initiative), "average" (the domain's probabilities), "switcher" (switches roles
   often, at any point) and "quitter" (stops often, and often resumes);
-* simulated speech recognition of the person's dialogue acts: wrong with probability
-  --error-rate (spread evenly over the other acts), confidence from Beta(6,2) when right and
-  Beta(2,6) when wrong.
+* simulated speech recognition of the person's dialogue acts, as the domain declares it
+  (``models.recognition``): the value of a response is distorted at its family's error rate
+  (a wrong yes/no, role or choice), confidence from Beta(6,2) when right and Beta(2,6) when
+  wrong;
+* the system's own counters (``models.logged``: questions asked and answered right this round,
+  rounds played) logged with the observed state, as a robot's log would have them.
 
 Usage (from the repository root):
 
     python domains/quiz/make_corpus.py                  # writes domains/quiz/corpus.jsonl
     python domains/quiz/make_corpus.py --dialogues 30 --seed 7 --out /tmp/corpus.jsonl
+
+docs/corpus-format.md ("The bundled corpus") describes the design.
 
 The same arguments give the same file.
 """
@@ -33,9 +40,10 @@ from pathlib import Path
 import numpy as np
 
 from flexhrl_cli.errors import FlexHRLError
+from flexhrl_cli.experiment.fidelity import wizard
 from flexhrl_cli.experiment.recording import Recognition, TurnRecorder, user_acts
 from flexhrl_cli.experiment.train import make_learner
-from flexhrl_cli.models.corpus import corpus_summary, write_corpus
+from flexhrl_cli.models.corpus import corpus_summary, corpus_variables, write_corpus
 from flexhrl_cli.spec import load_domain
 
 HERE = Path(__file__).resolve().parent
@@ -51,43 +59,52 @@ PERSONAS = {
 }
 
 
-def wizard(randomness: float):
-    """The scripted wizard: the first available action, or now and then any of them."""
-    def choose(m, available, kb, u):
-        if u() < randomness:
-            return available[int(u() * len(available))]
-        return available[0]
-    return choose
+class LoggingRecorder(TurnRecorder):
+    """A TurnRecorder that also logs the system's own counters (``models.logged``)."""
+
+    def __init__(self, domain, *args, **kwargs) -> None:
+        super().__init__(domain, *args, **kwargs)
+        names = corpus_variables(domain)
+        self.observed = [(i, v) for i, v in enumerate(domain.variables) if v.name in names]
+        self.observed.sort(key=lambda pair: names.index(pair[1].name))
 
 
-def generate(dialogues: int, seed: int, error_rate: float, randomness: float) -> tuple[dict, list]:
+def generate(dialogues: int, seed: int, error_rate: float, randomness: float,
+             follow: float = 0.5) -> tuple[dict, list]:
     rng = np.random.default_rng(seed)
     personas = list(PERSONAS)
     worlds = {}
     turns: list[dict] = []
+    base = load_domain(DOMAIN)
+    follows = [f"transitions.{i}.probability={follow}" for i in range(len(base.transitions))]
+    errors = [f"models.recognition.error_rate={error_rate}"]
     for n in range(dialogues):
         persona = personas[n % len(personas)]
-        if persona not in worlds:
-            domain = load_domain(DOMAIN, overrides=PERSONAS[persona])
-            learner, _ = make_learner(domain, "flexible", rng)
+        control = "strict" if n % 3 == 2 else "flexible"  # a wizard who never follows
+        if (persona, control) not in worlds:
+            domain = load_domain(DOMAIN, overrides=PERSONAS[persona] + follows + errors)
+            learner, _ = make_learner(domain, control, rng)
             learner.policy = wizard(randomness)
-            confidence = domain.variable("ConfScore").values
-            worlds[persona] = (domain, learner, Recognition(user_acts(domain), confidence,
-                                                            error_rate))
-        domain, learner, recognition = worlds[persona]
+            assert domain.models is not None
+            confidence = domain.variable(domain.models.confidence).values
+            recognition = Recognition(user_acts(domain), confidence, domain.models.families,
+                                      domain.models.good, domain.models.bad)
+            worlds[persona, control] = (domain, learner, recognition)
+        domain, learner, recognition = worlds[persona, control]
         learner.reseed(rng)  # one generator for the whole corpus
-        recorder = TurnRecorder(domain, [t.name for t in learner.tasks], f"d{n + 1:03d}-{persona}",
-                                recognition, learner.u)
+        name = f"d{n + 1:03d}-{persona}" + ("-strict" if control == "strict" else "")
+        recorder = LoggingRecorder(domain, [t.name for t in learner.tasks], name, recognition,
+                                   learner.u)
         learner.run_episode(0.0, learn=False, trace=recorder)
         turns.extend(recorder.finish(learner.kb))
-    base = load_domain(DOMAIN)
     header = {"format": "flexhrl-corpus", "version": 1, "domain": base.name, "synthetic": True,
               "description": "Synthetic Wizard-of-Oz-style quiz dialogues: a scripted wizard "
                              "and simulated people of varied initiative on the declared quiz "
                              "world (see domains/quiz/make_corpus.py).",
               "generator": f"domains/quiz/make_corpus.py --dialogues {dialogues} --seed {seed} "
-                           f"--error-rate {error_rate} --wizard-randomness {randomness}",
-              "seed": seed, "variables": [v.name for v in base.observed_variables]}
+                           f"--error-rate {error_rate} --wizard-randomness {randomness} "
+                           f"--follow {follow}",
+              "seed": seed, "variables": list(corpus_variables(base))}
     return header, turns
 
 
@@ -95,14 +112,17 @@ def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--dialogues", type=int, default=60, help="dialogues to generate")
     parser.add_argument("--seed", type=int, default=2014, help="seed of the one generator")
-    parser.add_argument("--error-rate", type=float, default=0.2, help="speech recognition errors")
+    parser.add_argument("--error-rate", type=float, default=0.2,
+                        help="speech recognition errors in the values of user responses")
     parser.add_argument("--wizard-randomness", type=float, default=0.3,
                         help="how often the wizard picks any available action")
+    parser.add_argument("--follow", type=float, default=0.5,
+                        help="per turn, how likely a following wizard meets a pending request")
     parser.add_argument("--out", type=Path, default=HERE / "corpus.jsonl", help="output file")
     args = parser.parse_args(argv)
     try:
         header, turns = generate(args.dialogues, args.seed, args.error_rate,
-                                 args.wizard_randomness)
+                                 args.wizard_randomness, args.follow)
         corpus = write_corpus(args.out, header, turns, domain=load_domain(DOMAIN))
         summary = corpus_summary(corpus)
     except FlexHRLError as exc:

@@ -7,7 +7,7 @@ from typing import Annotated
 import typer
 
 from .. import __version__
-from . import compare, fit, info, play, report, simulate, states, train, validate
+from . import compare, fidelity, fit, info, play, report, simulate, states, train, validate
 
 app = typer.Typer(
     name="flexhrl", no_args_is_help=True, add_completion=False, rich_markup_mode="rich",
@@ -23,6 +23,7 @@ app.command("fit")(fit.fit)
 app.command("play")(play.play)
 app.command("report")(report.report)
 app.command("compare")(compare.compare)
+app.command("fidelity")(fidelity.fidelity)
 
 
 def _version(value: bool) -> None:

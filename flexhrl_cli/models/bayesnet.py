@@ -7,10 +7,12 @@ learns such a network from discrete data (``fit_network``), keeps the pgmpy mode
 queries, and compiles every class label's conditional distribution into a numpy table
 (``CompiledConditional``) that the training loop samples with one uniform draw and a ``bisect``.
 
-Why the compiled table is exact: the structure search is constrained so that every target (class
-label) is a *leaf* — no edge leaves a target and no edge joins two targets — hence, by the local
-Markov property, P(target | all other variables) = P(target | parents(target)), which is one
-column of the target's CPD.  A pgmpy query (``FittedNetwork.query``) costs ~0.6 ms (VE) on a
+Why the compiled tables are exact: no edge leads from a target (class label) to an input, and an
+edge between two targets only goes from an earlier to a later one in the order ``targets`` gives
+(``target_order=True``; by default targets are leaves and never linked).  Given every input, the
+joint distribution of the targets is then the product of their CPDs taken in that order, so
+drawing each target from its compiled table, one after another with the earlier draws as
+evidence (``sample_joint``), draws from P(targets | inputs) exactly.  A pgmpy query (``FittedNetwork.query``) costs ~0.6 ms (VE) on a
 15-variable network, a compiled sample under a microsecond (``bench/compiled_sampling.py``).
 
 Conventions:
@@ -192,6 +194,22 @@ class FittedNetwork:
         """``self[target].sample(row, u)``."""
         return self.conditionals[target].sample(row, u)
 
+    def sample_joint(self, row: Mapping[str, int], u: Callable[[], float]) -> dict[str, int]:
+        """Every target drawn in order, each given the inputs in ``row`` and the earlier draws."""
+        evidence = dict(row)
+        for target in self.targets:
+            evidence[target] = self.conditionals[target].sample(evidence, u)
+        return {t: evidence[t] for t in self.targets}
+
+    def joint_probability(self, row: Mapping[str, int], values: Mapping[str, int]) -> float:
+        """P(targets = ``values`` | the inputs in ``row``): the product of the compiled CPDs."""
+        evidence = {**row, **values}
+        p = 1.0
+        for target in self.targets:
+            p *= float(self.conditionals[target].table[self.conditionals[target].index(evidence),
+                                                        values[target]])
+        return p
+
     def query(self, target: str, evidence: Mapping[str, str]) -> dict[str, float]:
         """P(target | evidence) computed by pgmpy's VariableElimination (slow: for checking)."""
         if self._inference is None:
@@ -231,6 +249,7 @@ def fit_network(rows: Sequence[Mapping[str, str]], states: Mapping[str, Sequence
                 targets: Sequence[str], *, structure: str = "hillclimb",
                 parents: Mapping[str, Sequence[str]] | None = None, max_indegree: int = 3,
                 equivalent_sample_size: float = 5.0, whitelist: bool = True,
+                target_order: bool = False,
                 required: Sequence[tuple[str, str]] = (),
                 persistence: Mapping[str, str] | None = None,
                 persistence_weight: float = 1.0) -> FittedNetwork:
@@ -245,7 +264,11 @@ def fit_network(rows: Sequence[Mapping[str, str]], states: Mapping[str, Sequence
     with ``whitelist=True`` (the default), only edges from non-targets into targets allowed: the
     network then predicts each label from {f_i, a} (or {f_i, a, m}) as in the paper, the
     non-targets are roots, and the search stays small (it is the dominant cost otherwise).  With
-    ``whitelist=False`` edges among non-targets are searched as well.  A target that the search
+    ``whitelist=False`` edges among non-targets are searched as well.  With ``target_order`` an
+    edge from a target to a *later* target (in the order of ``targets``) is offered too, so that
+    targets that change together are drawn together (``sample_joint``).  Ties between equally
+    good moves are broken by a fixed order (the order of ``states``), never by Python's string
+    hashing, so a fit is a function of its data.  A target that the search
     leaves without a parent (no single edge raises the score) gets the one non-target parent
     with the best BDeu local score, recorded in ``FittedNetwork.forced_parents``.  ``required``
     edges (prior knowledge, e.g. f_i -> f'_i) are kept whatever the score; they count towards
@@ -281,7 +304,7 @@ def fit_network(rows: Sequence[Mapping[str, str]], states: Mapping[str, Sequence
         if parents is not None:
             raise ValueError("parents= is only for structure='fixed'")
         edges, forced = _hill_climb(frame, variables, state_names, targets, max_indegree,
-                                    equivalent_sample_size, whitelist, required)
+                                    equivalent_sample_size, whitelist, required, target_order)
     elif structure == "fixed":
         if parents is None:
             raise ValueError("structure='fixed' needs parents=")
@@ -309,10 +332,18 @@ def fit_network(rows: Sequence[Mapping[str, str]], states: Mapping[str, Sequence
         model.nodes[t][ROLE_PROPERTY] = ROLE_TARGET
     conditionals = compile_network(model, targets)
     parameter_seconds = time.perf_counter() - started
+    _check_order(edges, targets)
     return FittedNetwork(model=model, targets=tuple(targets), conditionals=conditionals,
                          states={v: tuple(state_names[v]) for v in variables},
                          forced_parents=forced, structure_seconds=structure_seconds,
                          parameter_seconds=parameter_seconds)
+
+
+def _check_order(edges: Sequence[tuple[str, str]], targets: Sequence[str]) -> None:
+    rank = {t: i for i, t in enumerate(targets)}
+    for a, b in edges:
+        if a in rank and (b not in rank or rank[b] <= rank[a]):
+            raise ValueError(f"edge {a} -> {b} leaves a target for an input or an earlier target")
 
 
 def _state_names(states: Mapping[str, Sequence[str]]) -> dict[str, list[str]]:
@@ -369,41 +400,123 @@ def _frame(rows: Sequence[Mapping[str, str]], variables: list[str],
 
 def _hill_climb(frame, variables: list[str], state_names: dict[str, list[str]],
                 targets: list[str], max_indegree: int, ess: float, whitelist: bool,
-                required: Sequence[tuple[str, str]] = ()
+                required: Sequence[tuple[str, str]] = (), target_order: bool = False
                 ) -> tuple[list[tuple[str, str]], dict[str, str]]:
-    from pgmpy.causal_discovery import ExpertKnowledge, HillClimbSearch
+    from pgmpy.causal_discovery import ExpertKnowledge
 
     target_set = set(targets)
     inputs = [v for v in variables if v not in target_set]
-    # Out of a target is forbidden: targets are leaves, and no target is another's parent.
-    forbidden = {(t, v) for t in targets for v in variables if v != t}
-    search_space = {(x, t) for x in inputs for t in targets} if whitelist else None
+    rank = {t: i for i, t in enumerate(targets)}
+    # Out of a target is forbidden, except (target_order) into a later target.
+    forbidden = {(t, v) for t in targets for v in variables
+                 if v != t and not (target_order and v in rank and rank[v] > rank[t])}
+    if whitelist:
+        search_space = [(x, t) for t in targets for x in inputs]
+        if target_order:
+            search_space += [(a, b) for b in targets for a in targets if rank[a] < rank[b]]
+    else:
+        search_space = [(x, y) for y in variables for x in variables
+                        if x != y and (x, y) not in forbidden]
     required = [tuple(e) for e in required]
     for a, b in required:
         if b not in target_set or a in target_set:
             raise ValueError(f"required edge {a} -> {b} must go from an input into a target")
-    if search_space is not None:
-        search_space |= set(required)
-    knowledge = ExpertKnowledge(forbidden_edges=forbidden, required_edges=required or None,
-                                search_space=search_space or None)
+    search_space += [e for e in required if e not in set(search_space)]
+    knowledge = ExpertKnowledge(forbidden_edges=forbidden, required_edges=required or None)
     score = _bdeu_score_class()(frame, equivalent_sample_size=ess, state_names=state_names)
-    search = HillClimbSearch(scoring_method=score, max_indegree=max_indegree,
-                             expert_knowledge=knowledge, return_type="dag", show_progress=False)
+    search = _ordered_search_class()(candidates=search_space, order=variables,
+                                     scoring_method=score, max_indegree=max_indegree,
+                                     expert_knowledge=knowledge, return_type="dag",
+                                     show_progress=False)
     search.fit(frame)
     dag = search.causal_graph_
-    edges = [(str(a), str(b)) for a, b in dag.edges()]
+    position = {v: i for i, v in enumerate(variables)}
+    edges = sorted(((str(a), str(b)) for a, b in dag.edges()),
+                   key=lambda e: (position[e[1]], position[e[0]]))
     forced: dict[str, str] = {}
     for t in targets:
         if dag.in_degree(t) == 0 and inputs:
             # Best single parent by BDeu local score (ties: the first in ``states`` order).  An
-            # edge into a leaf cannot close a cycle, and one parent respects max_indegree >= 1.
+            # edge from an input into a target cannot close a cycle, and one parent respects
+            # max_indegree >= 1.
             best = max(inputs, key=lambda x: score.local_score(t, (x,)))
             forced[t] = best
             edges.append((best, t))
-    bad = [(a, b) for a, b in edges if a in target_set]
+    bad = [(a, b) for a, b in edges if (a, b) in forbidden]
     if bad:  # pragma: no cover - guarded by the black list
-        raise RuntimeError(f"structure search produced edges out of targets: {bad}")
+        raise RuntimeError(f"structure search produced forbidden edges: {bad}")
     return edges, forced
+
+
+_SEARCH_CLASS: Any = None
+
+
+def _ordered_search_class() -> Any:
+    """pgmpy's ``HillClimbSearch``, enumerating its moves in a fixed order (defined lazily).
+
+    pgmpy 1.1.2 enumerates the edges it could add from a Python ``set`` of variable pairs, and
+    ``max`` keeps the first of equally good moves, so ties were broken by string hashing: two
+    fits of one corpus under different ``PYTHONHASHSEED`` values could differ.  This subclass
+    enumerates the same three kinds of move (add, remove, flip; same legality rules and score
+    deltas) over ``candidates`` (the search space, in the given order) and the current edges in
+    the order of ``order``.  Restricting additions to the search space up front also spares the
+    cycle checks of the ~2,000 pairs outside it.
+    """
+    global _SEARCH_CLASS
+    if _SEARCH_CLASS is None:
+        import networkx as nx
+        from pgmpy.causal_discovery import HillClimbSearch
+
+        class OrderedHillClimbSearch(HillClimbSearch):
+            def __init__(self, *, candidates, order, **kwargs):
+                super().__init__(**kwargs)
+                self._candidates = list(dict.fromkeys(tuple(e) for e in candidates))
+                self._position = {v: i for i, v in enumerate(order)}
+
+            def _ordered(self, edges):
+                p = self._position
+                return sorted(edges, key=lambda e: (p[e[1]], p[e[0]]))
+
+            def _legal_operations_dag(self, model, scoring_method, tabu_list, max_indegree,
+                                      forbidden_edges, required_edges):
+                tabu = set(tabu_list)
+                forbidden, required = set(forbidden_edges), set(required_edges)
+                present = set(model.edges())
+                local = scoring_method.local_score
+                for x, y in self._candidates:
+                    if (x, y) in present or (y, x) in present:
+                        continue
+                    operation = ("+", (x, y))
+                    if operation in tabu or (x, y) in forbidden or nx.has_path(model, y, x):
+                        continue
+                    old = tuple(model.get_parents(y))
+                    if len(old) + 1 <= max_indegree:
+                        yield operation, (local(y, old + (x,)) - local(y, old)
+                                          + scoring_method.structure_prior_ratio("+"))
+                edges = self._ordered(present)
+                for x, y in edges:
+                    operation = ("-", (x, y))
+                    if operation not in tabu and (x, y) not in required:
+                        old = tuple(model.get_parents(y))
+                        new = tuple(v for v in old if v != x)
+                        yield operation, (local(y, new) - local(y, old)
+                                          + scoring_method.structure_prior_ratio("-"))
+                for x, y in edges:
+                    operation = ("flip", (x, y))
+                    if (operation in tabu or ("flip", (y, x)) in tabu or (x, y) in required
+                            or (y, x) in forbidden):
+                        continue
+                    if any(len(path) > 2 for path in nx.all_simple_paths(model, x, y)):
+                        continue
+                    old_x, old_y = tuple(model.get_parents(x)), tuple(model.get_parents(y))
+                    if len(old_x) + 1 <= max_indegree:
+                        new_y = tuple(v for v in old_y if v != x)
+                        yield operation, (local(x, old_x + (y,)) + local(y, new_y)
+                                          - local(x, old_x) - local(y, old_y)
+                                          + scoring_method.structure_prior_ratio("flip"))
+
+        _SEARCH_CLASS = OrderedHillClimbSearch
+    return _SEARCH_CLASS
 
 
 _BDEU_CLASS: Any = None
@@ -442,6 +555,15 @@ def _bdeu_score_class() -> Any:
                         codes = np.array([position[v] for v in column], dtype=np.int64)
                     self._codes[var] = codes
                     self._cards[var] = len(names)
+                self._cache = {}
+
+            def local_score(self, variable, parents):
+                # the same parent set in any order gives the same number, bit for bit
+                key = (variable, tuple(sorted(parents, key=str)))
+                value = self._cache.get(key)
+                if value is None:
+                    value = self._cache[key] = self._local_score(variable, key[1])
+                return value
 
             def _local_score(self, variable, parents):
                 r = self._cards[variable]
@@ -507,9 +629,10 @@ def _fixed_edges(parents: Mapping[str, Sequence[str]], variables: list[str],
             for name in (child, p):
                 if name not in known:
                     raise ValueError(f"parents: unknown variable {name!r}")
-            if p in target_set:
+            if p in target_set and not (child in target_set
+                                        and targets.index(p) < targets.index(child)):
                 raise ValueError(f"parents: target {p!r} cannot be a parent (of {child!r}): "
-                                 f"targets must be leaves")
+                                 f"a target's children must be later targets")
             if p == child:
                 raise ValueError(f"parents: {child!r} cannot be its own parent")
             edges.append((p, child))
@@ -527,10 +650,11 @@ def compile_network(model: DiscreteBayesianNetwork,
                     targets: Sequence[str]) -> dict[str, CompiledConditional]:
     """The compiled conditional of each target of a fitted pgmpy model.
 
-    Raises ``ValueError`` if a target is not a node, has children (then P(target | parents)
-    would not be P(target | everything else)) or has no CPD, or if the state lists of a parent
-    disagree between CPDs.
+    Raises ``ValueError`` if a target is not a node, has a child that is not a later target
+    (then drawing the targets in order would not draw from P(targets | inputs)) or has no CPD,
+    or if the state lists of a parent disagree between CPDs.
     """
+    targets = list(targets)
     nodes = set(model.nodes())
     own_states: dict[str, tuple[str, ...]] = {}
     for cpd in model.get_cpds():
@@ -539,9 +663,11 @@ def compile_network(model: DiscreteBayesianNetwork,
     for t in targets:
         if t not in nodes:
             raise ValueError(f"target {t!r} is not a variable of the network")
-        children = sorted(str(c) for c in model.successors(t))
+        later = set(targets[targets.index(t) + 1:])
+        children = sorted(str(c) for c in model.successors(t) if str(c) not in later)
         if children:
-            raise ValueError(f"target {t!r} has children {children}: targets must be leaves")
+            raise ValueError(f"target {t!r} has children {children}: a target's children must "
+                             f"be later targets")
         cpd = model.get_cpds(t)
         if cpd is None:
             raise ValueError(f"target {t!r} has no conditional probability table")

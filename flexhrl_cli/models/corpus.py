@@ -13,7 +13,7 @@ system action, what the user said back and the observed state before and after i
   within a dialogue, that a dialogue's turns are contiguous and that ``confidence`` is set
   exactly when the user said something.
 - ``load_corpus(path, domain)`` also checks the names against a domain: the header's domain and
-  variables (the domain's observed variables, in order), subtask and action names, every state
+  variables (the domain's observed variables, in order, then its ``models.logged`` ones), subtask and action names, every state
   value and the confidence value.
 - The first problem found raises :class:`~flexhrl_cli.errors.SpecError` with ``where`` =
   ``"<path>:<line> <field>"`` (``"<path>:<line>:<column>"`` for a line that is not JSON).
@@ -40,7 +40,7 @@ if TYPE_CHECKING:  # pragma: no cover - typing only
     from ..spec.model import Domain
 
 __all__ = ["CORPUS_FORMAT", "CORPUS_VERSION", "NO_ACT", "Corpus", "CorpusHeader", "Turn",
-           "corpus_summary", "dump_corpus", "load_corpus", "parse_corpus", "write_corpus"]
+           "corpus_summary", "corpus_variables", "dump_corpus", "load_corpus", "parse_corpus", "write_corpus"]
 
 #: The header's ``format`` and ``version``.
 CORPUS_FORMAT = "flexhrl-corpus"
@@ -55,6 +55,13 @@ TURN_FIELDS = ("dialogue", "turn", "subtask", "system_act", "system_text", "user
 # Turn fields that are names and so must not be empty (the two texts may be).
 _NAME_FIELDS = ("dialogue", "subtask", "system_act", "user_act", "recognised_act",
                 "next_subtask")
+
+
+def corpus_variables(domain: Domain) -> tuple[str, ...]:
+    """The variables a corpus of ``domain`` records: the observed ones in declaration order,
+    then the hidden ones the system keeps and logs (``models.logged``, in that order)."""
+    logged = domain.models.logged if domain.models is not None else ()
+    return tuple(v.name for v in domain.observed_variables) + tuple(logged)
 
 
 # --------------------------------------------------------------------------------------------
@@ -249,7 +256,7 @@ class _Checker:
         if domain is not None:
             self.subtasks = tuple(s.name for s in domain.subtasks)
             self.actions = tuple(a.name for a in domain.actions)
-            self.values = {v.name: v.values for v in domain.observed_variables}
+            self.values = {v: domain.variable(v).values for v in corpus_variables(domain)}
             conf = [v for v in domain.variables if v.name == confidence_variable]
             self.confidence_values: tuple[str, ...] | None = conf[0].values if conf else None
 
@@ -349,14 +356,14 @@ class _Checker:
             if domain != self.domain.name:
                 self.fail("corpus of another domain", "domain", found=domain,
                           expected=f"'{self.domain.name}'")
-            wanted = [v.name for v in self.domain.observed_variables]
+            wanted = list(corpus_variables(self.domain))
             if variables != wanted:
                 extra = [v for v in variables if v not in wanted]
                 missing = [v for v in wanted if v not in variables]
                 detail = (f"unknown or hidden variable '{extra[0]}'" if extra else
                           f"missing variable '{missing[0]}'" if missing else
                           "variables in another order")
-                self.fail(f"header variables are not the domain's observed variables: "
+                self.fail(f"header variables are not the domain's observed and logged variables: "
                           f"{detail}", "variables", found=_show(variables),
                           expected=_show(wanted))
         return CorpusHeader(domain=domain, synthetic=synthetic, description=description,

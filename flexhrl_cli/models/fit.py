@@ -1,10 +1,15 @@
 """Fit a domain's learnt models to its corpus, and save them in formats other tools read.
 
-* the user simulation: Witten-Bell bigrams P(a_usr | a_sys) (``user.json``);
-* T, the state transition function: a Bayesian network over {f_i, a_sys, a_usr, f'_i}, each
-  f'_i a leaf with f_i and a_sys as required parents and more that hill climbing picks among
-  {f_j, a_sys, a_usr} (``transitions.bif``); a Dirichlet prior (BDeu's plus one pseudo-count
-  on "unchanged") makes parent configurations the corpus never shows predict no change;
+* the user simulation (``user.json``): Witten-Bell over (a_sys, the user's previous act) that
+  backs off to the paper's bigram P(a_usr | a_sys) (``models.user: context``), or the bigram
+  alone (``models.user: bigram``);
+* T, the state transition function: joint changes per (a_sys, a_usr, state) with Witten-Bell
+  backoff (``world/change.py``; counts in ``compiled.npz``) to a Bayesian network over
+  {f_i, a_sys, a_usr, f'_i} (``transitions.bif``): each f'_i has f_i and a_sys as required
+  parents and more that hill climbing picks among {f_j, a_sys, a_usr} and the earlier f'_j; a
+  Dirichlet prior (BDeu's plus one pseudo-count on "unchanged") makes parent configurations the
+  corpus never shows predict no change.  The f_i are the observed variables and the hidden ones
+  the system logs (``models.logged``); the focus variable is set by the subtask in focus;
 * G, the subtask transition function: a network over {m, f_i, a_sys, a_usr, m'}
   (``subtasks.bif``);
 * ``compiled.npz``: the conditional tables of both networks, for sampling without pgmpy;
@@ -14,6 +19,10 @@
 a_usr is the user act *as recognised*: the system updates its knowledge from what it heard.
 BIF cannot hold every character of dialogue-act names, so states are written as safe tokens;
 the manifest maps them back.
+
+Held-out figures (``models/heldout.py``): the structures and parameters are first fitted to the
+corpus without every 5th dialogue and scored on those; the saved models keep the structures
+found there and have their parameters (and counts) estimated on the whole corpus.
 """
 
 from __future__ import annotations
@@ -32,12 +41,14 @@ from ..errors import SpecError
 from ..experiment.files import write_atomic, write_json_atomic
 from ..experiment.recording import NO_ACT, user_acts
 from ..spec.model import Domain
-from ..world.usersim import WittenBellBigram
-from .corpus import Corpus, load_corpus
+from ..world.change import ChangeModel
+from ..world.usersim import ContextUser, Recognition, WittenBellBigram
+from .corpus import Corpus, Turn, load_corpus
+from .heldout import HOLD_OUT, held_out_dialogues, t_figures, user_figures
 
 MANIFEST = "manifest.json"
 FORMAT = "flexhrl-models"
-VERSION = 1
+VERSION = 2
 SYSTEM, USER, SUBTASK, NEXT_SUBTASK = "a_sys", "a_usr", "m", "next_m"
 
 
@@ -58,7 +69,8 @@ def inputs_hash(domain: Domain) -> str:
             "user_acts": list(user_acts(domain)),
             "models": None if spec is None else [spec.user, spec.transitions,
                                                  spec.subtask_transitions, spec.confidence,
-                                                 spec.max_indegree, spec.equivalent_sample_size]}
+                                                 spec.max_indegree, spec.equivalent_sample_size,
+                                                 spec.user_model, list(spec.logged)]}
     return hashlib.sha256(json.dumps(data, sort_keys=True).encode()).hexdigest()[:16]
 
 
@@ -88,15 +100,21 @@ class Vocabulary:
         return out
 
 
+def t_inputs(domain: Domain) -> list[str]:
+    """The state T reads: the observed variables, then the logged hidden ones."""
+    logged = list(domain.models.logged) if domain.models else []
+    return [v.name for v in domain.observed_variables] + logged
+
+
 def t_targets(domain: Domain) -> list[str]:
-    """The variables T predicts: observed ones except the confidence and focus variables."""
-    skip = {domain.focus_variable, domain.models.confidence if domain.models else None}
-    return [v.name for v in domain.observed_variables if v.name not in skip]
+    """The variables T predicts: the inputs except the focus variable (the confidence variable
+    included: acts such as Acknowledgement set it)."""
+    return [v for v in t_inputs(domain) if v != domain.focus_variable]
 
 
 def vocabulary(domain: Domain, corpus: Corpus) -> Vocabulary:
     acts = list(dict.fromkeys(list(user_acts(domain)) + list(corpus.user_acts)))
-    states: dict[str, list[str]] = {v.name: list(v.values) for v in domain.observed_variables}
+    states: dict[str, list[str]] = {v: list(domain.variable(v).values) for v in t_inputs(domain)}
     states[SYSTEM] = [a.name for a in domain.actions]
     states[USER] = acts
     states[SUBTASK] = [s.name for s in domain.subtasks]
@@ -106,17 +124,17 @@ def vocabulary(domain: Domain, corpus: Corpus) -> Vocabulary:
     return Vocabulary(states)
 
 
-def _rows(domain: Domain, corpus: Corpus, tokens: dict[str, list[str]], vocab: Vocabulary):
-    """The corpus as network rows (token strings), one per turn."""
+def _rows(domain: Domain, turns: list[Turn], tokens: dict[str, list[str]], vocab: Vocabulary):
+    """Turns as network rows (token strings), one per turn, for T and for G."""
     def tok(var: str, value: str) -> str:
         return tokens[var][vocab.states[var].index(value)]
 
-    observed = [v.name for v in domain.observed_variables]
+    inputs, observed = t_inputs(domain), [v.name for v in domain.observed_variables]
     targets = t_targets(domain)
     t_rows, g_rows = [], []
-    for turn in corpus.turns:
+    for turn in turns:
         before, after = turn.before_dict(), dict(turn.after)
-        common = {v: tok(v, before[v]) for v in observed}
+        common = {v: tok(v, before[v]) for v in inputs}
         common[SYSTEM] = tok(SYSTEM, turn.system_act)
         common[USER] = tok(USER, turn.recognised_act)
         t_row = dict(common)
@@ -129,6 +147,44 @@ def _rows(domain: Domain, corpus: Corpus, tokens: dict[str, list[str]], vocab: V
         g_row[NEXT_SUBTASK] = tok(NEXT_SUBTASK, turn.next_subtask)
         g_rows.append(g_row)
     return t_rows, g_rows
+
+
+def _encoded(domain: Domain, turns: list[Turn], vocab: Vocabulary):
+    """Turns as ``(a_sys, a_usr heard, inputs before, inputs after)`` value indices."""
+    inputs = t_inputs(domain)
+    position = {v: {x: i for i, x in enumerate(vocab.states[v])} for v in inputs + [SYSTEM, USER]}
+    out = []
+    for turn in turns:
+        before, after = turn.before_dict(), dict(turn.after)
+        out.append((position[SYSTEM][turn.system_act], position[USER][turn.recognised_act],
+                    tuple(position[v][before[v]] for v in inputs),
+                    tuple(position[v][after[v]] for v in inputs)))
+    return out
+
+
+def user_triples(turns: list[Turn]) -> list[tuple[str, str, str]]:
+    """(system act, the user's previous spoken act, user act) per turn; silent turns keep the
+    memory, and each dialogue starts with none (``NO_ACT``)."""
+    out, memory, dialogue = [], NO_ACT, None
+    for turn in turns:
+        if turn.dialogue != dialogue:
+            memory, dialogue = NO_ACT, turn.dialogue
+        out.append((turn.system_act, memory, turn.user_act))
+        if turn.user_act != NO_ACT:
+            memory = turn.user_act
+    return out
+
+
+def check_families(domain: Domain, acts: list[str]) -> None:
+    """A recognition family naming an act the domain's user never says is a spec error."""
+    spec = domain.models
+    assert spec is not None
+    try:
+        Recognition(acts, domain.variable(spec.confidence).values if spec.confidence else
+                    ("1.0",), spec.families, spec.good, spec.bad)
+    except ValueError as exc:
+        raise SpecError(str(exc), where=f"{domain.source} models.recognition.families",
+                        expected="the user acts of the domain's effects and events") from None
 
 
 def fit_models(domain: Domain, *, progress=None) -> dict:
@@ -151,41 +207,89 @@ def fit_models(domain: Domain, *, progress=None) -> dict:
                 "parts": {}, "seconds": {}}
     arrays: dict[str, np.ndarray] = {}
     started = time.perf_counter()
+    held = held_out_dialogues(corpus.dialogue_ids)
+    train = [t for t in corpus.turns if t.dialogue not in held]
+    test = [t for t in corpus.turns if t.dialogue in held]
+    manifest["held_out"] = {"every": HOLD_OUT, "dialogues": sorted(held),
+                            "turns": len(test)}
+    check_families(domain, vocab.states[USER])
     if spec.user:
-        say("user simulation: Witten-Bell bigrams P(a_usr | a_sys)")
-        model = WittenBellBigram.fit(((t.system_act, t.user_act) for t in corpus.turns),
-                                     vocab.states[SYSTEM], vocab.states[USER])
-        write_json_atomic(out / "user.json", model.to_dict())
+        say(f"user simulation: Witten-Bell, {spec.user_model} "
+            f"({'P(a_usr | a_sys, previous user act) backing off to ' if spec.user_model == 'context' else ''}"
+            f"P(a_usr | a_sys))")
+        systems, acts = vocab.states[SYSTEM], vocab.states[USER]
+        held_model = ContextUser.fit(user_triples(train), systems, acts)
+        test_triples = [(systems.index(a), acts.index(m), acts.index(w))
+                        for a, m, w in user_triples(test)]
+        figures = user_figures(held_model if spec.user_model == "context" else held_model.bigram,
+                               held_model.bigram, test_triples)
+        manifest.setdefault("fidelity", {})["user"] = {"model": spec.user_model, **figures}
+        model = ContextUser.fit(user_triples(list(corpus.turns)), systems, acts)
+        write_json_atomic(out / "user.json", model.to_dict() if spec.user_model == "context"
+                          else model.bigram.to_dict())
         manifest["parts"]["user"] = "user.json"
-    t_rows, g_rows = _rows(domain, corpus, tokens, vocab)
+    t_rows, g_rows = _rows(domain, list(corpus.turns), tokens, vocab)
+    train_rows = [r for r, t in zip(t_rows, corpus.turns) if t.dialogue not in held]
     networks = []
     # prior knowledge kept whatever the score: a variable's next value depends on its value and
     # on the system act; the next subtask on the current one and on what the user said
+    inputs, targets = t_inputs(domain), t_targets(domain)
     if spec.transitions:
-        networks.append(("transitions", t_rows,
-                         [v.name for v in domain.observed_variables] + [SYSTEM, USER],
-                         [next_name(v) for v in t_targets(domain)],
-                         [(e, next_name(v)) for v in t_targets(domain) for e in (v, SYSTEM)],
-                         {next_name(v): v for v in t_targets(domain)}))
+        networks.append(("transitions", t_rows, train_rows, inputs + [SYSTEM, USER],
+                         [next_name(v) for v in targets],
+                         [(e, next_name(v)) for v in targets for e in (v, SYSTEM)],
+                         {next_name(v): v for v in targets}))
     if spec.subtask_transitions:
-        networks.append(("subtasks", g_rows,
+        networks.append(("subtasks", g_rows, None,
                          [SUBTASK] + [v.name for v in domain.observed_variables] + [SYSTEM, USER],
                          [NEXT_SUBTASK], [(SUBTASK, NEXT_SUBTASK), (USER, NEXT_SUBTASK)],
                          {NEXT_SUBTASK: SUBTASK}))
-    for name, rows, inputs, targets, required, persistence in networks:
+    for name, rows, search_rows, net_inputs, net_targets, required, persistence in networks:
         say(f"{name}: structure (hill climbing, BDeu) and parameters with pgmpy")
-        states = {v: tokens[v] for v in inputs + targets}
+        states = {v: tokens[v] for v in net_inputs + net_targets}
         tick = time.perf_counter()
-        net = fit_network(rows, states, targets, max_indegree=spec.max_indegree,
-                          equivalent_sample_size=spec.equivalent_sample_size, required=required,
-                          persistence=persistence)
+        options = dict(max_indegree=spec.max_indegree, persistence=persistence,
+                       equivalent_sample_size=spec.equivalent_sample_size)
+        if search_rows is None:
+            net = fit_network(rows, states, net_targets, required=required, **options)
+        else:  # structure and held-out figures from the training dialogues
+            held_net = fit_network(search_rows, states, net_targets, required=required,
+                                   target_order=True, **options)
+            parents = {t: list(held_net.parents(t)) for t in net_targets}
+            net = fit_network(rows, states, net_targets, structure="fixed", parents=parents,
+                              **options)
+            net.forced_parents.update(held_net.forced_parents)
+            say("transitions: joint changes with Witten-Bell backoff; held-out figures")
+            index = {v: i for i, v in enumerate(inputs)}
+            target_inputs = [index[v] for v in targets]
+
+            def depends(network):
+                return {j: [index[p] for p in network.parents(next_name(v)) if p in index]
+                        for j, v in enumerate(targets)}
+
+            encoded = _encoded(domain, list(corpus.turns), vocab)
+            enc_train = [e for e, t in zip(encoded, corpus.turns) if t.dialogue not in held]
+            enc_test = [e for e, t in zip(encoded, corpus.turns) if t.dialogue in held]
+            n_system = len(vocab.states[SYSTEM])
+            held_change = ChangeModel.fit(enc_train, n_system=n_system,
+                                          target_inputs=target_inputs, depends=depends(held_net))
+            seen = {tuple(s[i] for i in target_inputs) for e in enc_train for s in (e[2], e[3])}
+            manifest.setdefault("fidelity", {})["transitions"] = t_figures(
+                held_change, held_net, enc_test, inputs=inputs, targets=net_targets,
+                network_inputs=inputs + [SYSTEM, USER], seen=seen)
+            change = ChangeModel.fit(encoded, n_system=n_system, target_inputs=target_inputs,
+                                     depends=depends(net))
+            arrays.update(change.arrays(len(inputs)))
+            manifest["parts"]["change"] = {"inputs": inputs, "targets": targets,
+                                           "changes": len(change.changes),
+                                           "contexts": [len(level) for level in change.levels]}
         manifest["parts"].setdefault("required_edges", {})[name] = [list(e) for e in required]
         manifest["seconds"][name] = round(time.perf_counter() - tick, 3)
         save_network(net, out / f"{name}.bif", verify=False)  # round trip: tests/models
-        manifest["parts"][name] = {"bif": f"{name}.bif", "targets": targets,
-                                   "parents": {t: list(net.parents(t)) for t in targets},
+        manifest["parts"][name] = {"bif": f"{name}.bif", "targets": net_targets,
+                                   "parents": {t: list(net.parents(t)) for t in net_targets},
                                    "forced_parents": dict(net.forced_parents)}
-        for target in targets:
+        for target in net_targets:
             arrays[f"{name}/{target}"] = np.asarray(net[target].table, dtype=np.float64)
     if arrays:
         write_atomic(out / "compiled.npz", lambda h: np.savez_compressed(h, **arrays))

@@ -22,7 +22,9 @@ def fit_summary(domain: Domain, manifest: dict) -> Table:
                   f" turns, {summary.get('user_turns', '?')} user turns")
     parts = manifest["parts"]
     if "user" in parts:
-        table.add_row("user", f"Witten-Bell bigrams over {len(manifest['states']['a_usr'])} user "
+        kind = ("Witten-Bell over (a_sys, previous user act), backing off to bigrams"
+                if spec.user_model == "context" else "Witten-Bell bigrams")
+        table.add_row("user", f"{kind} over {len(manifest['states']['a_usr'])} user "
                       f"acts × {len(manifest['states']['a_sys'])} system acts → {parts['user']}")
     for name, label in (("transitions", "T"), ("subtasks", "G")):
         if name in parts:
@@ -31,5 +33,45 @@ def fit_summary(domain: Domain, manifest: dict) -> Table:
             seconds = manifest["seconds"].get(name, 0)
             table.add_row(label, f"{len(part['targets'])} targets, {edges} edges (hill climbing, "
                           f"BDeu) in {seconds:.1f} s → {part['bif']}")
+    if "change" in parts:
+        change = parts["change"]
+        table.add_row("T changes", f"{change['changes']} joint changes; contexts per level "
+                      f"(state, act+heard+relevant, act+relevant, act+heard, act): "
+                      f"{', '.join(str(n) for n in change['contexts'])}; backoff to the network "
+                      f"→ compiled.npz")
+    fidelity = manifest.get("fidelity", {})
+    held = manifest.get("held_out", {})
+    if "transitions" in fidelity:
+        t = fidelity["transitions"]
+        table.add_row("held out", f"every {held.get('every', '?')}th dialogue: "
+                      f"{len(held.get('dialogues', []))} dialogues, {t['turns']} turns")
+        table.add_row("T fit", f"next-state accuracy {t['next_state_accuracy']:.3f}, never-seen "
+                      f"joint states {t['never_seen_rate']:.3f} (the network alone: "
+                      f"{t['network_next_state_accuracy']:.3f}, "
+                      f"{t['network_never_seen_rate']:.3f})")
+    if "user" in fidelity:
+        u = fidelity["user"]
+        table.add_row("user fit", f"log-likelihood {u['log_likelihood']:.3f} per turn "
+                      f"({u['model']}), bigram {u['bigram_log_likelihood']:.3f}")
     table.add_row("written", escape(str(Path(spec.output))))
+    return table
+
+
+def fidelity_table(rows, title: str) -> Table:
+    """`flexhrl fidelity`: one line per policy and world."""
+    table = Table(title=escape(title), title_justify="left")
+    for name, justify in (("policy", "left"), ("control", "left"), ("trained in", "left"),
+                          ("world", "left"), ("success", "right"), ("reward", "right"),
+                          ("length", "right"), ("flexible / dialogue", "right"),
+                          ("success gap", "right"), ("act JS divergence", "right")):
+        table.add_column(name, justify=justify)
+    for row in rows:
+        data = row.as_dict()
+        for i, (world, s) in enumerate(row.summaries.items()):
+            table.add_row(escape(row.label) if i == 0 else "", row.control if i == 0 else "",
+                          row.trained_in if i == 0 else "", world, f"{s.success_rate:.3f}",
+                          f"{s.average_reward:.1f}", f"{s.average_length:.1f}",
+                          f"{s.flexible_transitions:.2f}",
+                          f"{data['success_gap']:.3f}" if i == 0 else "",
+                          f"{data['act_js_divergence']:.3f}" if i == 0 else "")
     return table

@@ -142,17 +142,56 @@ class _Builder:
         r, path = self.r, ("models",)
         spec = r.mapping(raw, path, required=("corpus", "output"), allowed=(
             "corpus", "output", "user", "transitions", "subtask_transitions", "recognition",
-            "structure"))
+            "structure", "logged"))
         parts = {}
-        for key in ("user", "transitions", "subtask_transitions"):
+        user = spec.get("user", "context")
+        if user not in ("context", "bigram", "corpus", "declared"):
+            raise r.fail(path + ("user",), "unknown user model", found=user,
+                         expected="context (with memory), bigram (the paper's) or declared")
+        parts["user"] = user != "declared"
+        user_model = "bigram" if user == "bigram" else "context"
+        for key in ("transitions", "subtask_transitions"):
             value = spec.get(key, "corpus")
             if value not in ("corpus", "declared"):
                 raise r.fail(path + (key,), "unknown source", found=value,
                              expected="corpus (fitted) or declared (the YAML's own)")
             parts[key] = value == "corpus"
+        logged = []
+        for i, item in enumerate(r.sequence(spec.get("logged", []), path + ("logged",))):
+            var = self._var(item, path + ("logged", i))
+            if not var.hidden:
+                raise r.fail(path + ("logged", i), "only hidden variables are logged",
+                             found=var.name, expected="a hidden variable (observed ones are "
+                                                      "always in the corpus)")
+            logged.append(var.name)
         base = self.path.parent
         rec = r.mapping(spec.get("recognition"), path + ("recognition",),
-                        allowed=("error_rate", "confidence", "good", "bad"))
+                        allowed=("error_rate", "confidence", "good", "bad", "families"))
+        error_rate = r.number(rec.get("error_rate", 0.2), path + ("recognition", "error_rate"),
+                              low=0.0, high=1.0)
+        families = []
+        fpath = path + ("recognition", "families")
+        for i, item in enumerate(r.sequence(rec.get("families", []), fpath)):
+            rate = error_rate
+            if isinstance(item, dict):
+                item = r.mapping(item, fpath + (i,), required=("acts",),
+                                 allowed=("acts", "error_rate"))
+                rate = r.number(item.get("error_rate", error_rate), fpath + (i, "error_rate"),
+                                low=0.0, high=1.0)
+                acts_raw, apath = item["acts"], fpath + (i, "acts")
+            else:
+                acts_raw, apath = item, fpath + (i,)
+            acts = tuple(r.name(a, apath + (j,), what="a user act")
+                         for j, a in enumerate(r.sequence(acts_raw, apath)))
+            if not acts or len(set(acts)) != len(acts):
+                raise r.fail(apath, "a family lists each of its acts once", found=list(acts),
+                             expected="one or more distinct user acts")
+            for other, _ in families:
+                shared = set(acts) & set(other)
+                if shared:
+                    raise r.fail(apath, "an act belongs to one family only",
+                                 found=sorted(shared)[0], expected="disjoint families")
+            families.append((acts, rate))
         confidence = None
         if "confidence" in rec:
             confidence = self._var(rec["confidence"], path + ("recognition", "confidence")).name
@@ -169,8 +208,8 @@ class _Builder:
         return ModelsSpec(
             corpus=str((base / r.name(spec["corpus"], path + ("corpus",))).resolve()),
             output=str((base / r.name(spec["output"], path + ("output",))).resolve()),
-            error_rate=r.number(rec.get("error_rate", 0.2), path + ("recognition", "error_rate"),
-                                low=0.0, high=1.0),
+            error_rate=error_rate, user_model=user_model, logged=tuple(logged),
+            families=tuple(families),
             confidence=confidence, good=beta["good"], bad=beta["bad"],
             max_indegree=r.integer(st.get("max_indegree", 3), path + ("structure", "max_indegree"),
                                    low=1),

@@ -187,7 +187,7 @@ class ModelsSpec:
 
     corpus: str                      # the example dialogues (docs/corpus-format.md)
     output: str                      # where `flexhrl fit` writes the fitted models
-    user: bool                       # user acts from Witten-Bell bigrams P(a_usr | a_sys)
+    user: bool                       # user acts fitted to the corpus (else the YAML's events)
     transitions: bool                # T as a Bayesian network over {f_i, a, f'_i}
     subtask_transitions: bool        # G as a Bayesian network over {f_i, a, m, m'}
     error_rate: float = 0.2          # speech recognition errors, spread evenly
@@ -196,6 +196,10 @@ class ModelsSpec:
     bad: tuple[int, int] = (2, 6)    # ... and of bad recognition
     max_indegree: int = 3
     equivalent_sample_size: float = 5.0
+    user_model: str = "context"      # "context": Witten-Bell over (a_sys, previous user act)
+    #                                  backing off to "bigram": the paper's P(a_usr | a_sys)
+    logged: tuple[str, ...] = ()     # hidden variables the system keeps and the corpus logs
+    families: tuple[tuple[tuple[str, ...], float], ...] = ()  # (acts, value error rate)
 
 
 @dataclass(frozen=True)

@@ -2,15 +2,18 @@
 
 After each system act a_sys:
 
-1. the user's act a_usr ~ P(a_usr | a_sys), Witten-Bell bigrams;
-2. speech recognition hears it right with probability 1 − error rate, else a uniformly random
-   other act, with a confidence from Beta(6,2) or Beta(2,6) written to the confidence variable;
-3. every f'_i ~ P(f'_i | parents) from T's compiled tables, its parents read from the state
-   *before* the act, a_sys and the recognised act (Algorithm 1, line 7: "update knowledge base").
+1. the user's act a_usr ~ P(a_usr | a_sys, the user's previous act) (Witten-Bell, backing off
+   to the paper's bigram P(a_usr | a_sys); or the bigram alone, ``models.user: bigram``);
+2. speech recognition distorts the value of the response within its act family at the
+   declared rate (``models.recognition``; world/usersim.py, ``Recognition``);
+3. T changes the state: one joint change drawn given (a_sys, the recognised act, the state
+   before), with Witten-Bell backoff to a Bayesian network drawn in order (world/change.py),
+   the confidence variable and the logged counters included (Algorithm 1, line 7: "update
+   knowledge base").
 
 After each primitive act G's table gives the subtask in focus, m' ~ P(m' | m, f, a).  Sampling
-reads numpy-compiled tables (``compiled.npz``); pgmpy is not imported.  Parts the domain
-declares (``models: {user: declared, ...}``) keep the YAML's own effects, events and rules.
+reads numpy tables (``compiled.npz``); pgmpy is not imported.  Parts the domain declares
+(``models: {user: declared, ...}``) keep the YAML's own effects, events and rules.
 """
 
 from __future__ import annotations
@@ -25,56 +28,53 @@ import numpy as np
 from ..engine.hierarchy import KB
 from ..errors import SpecError
 from ..spec.model import Domain
+from .change import ChangeModel, JointSampler, NetworkSampler
 from .compile import Compiler
-from .usersim import Recognition, WittenBellBigram
+from .usersim import Recognition, load_user_model
 from .world import DeclaredWorld
 
 Uniform = Callable[[], float]
 SYSTEM, USER, SUBTASK = "a_sys", "a_usr", "m"
+_KIND = {SYSTEM: 1, USER: 2, SUBTASK: 3}
 
 
-class _Table:
-    """One compiled conditional: where each parent's value comes from, and cumulative rows."""
-
-    __slots__ = ("target", "sources", "rows")
-
-    def __init__(self, target: int, sources: list[tuple[int, int]], rows: list[list[float]]):
-        self.target = target      # KB index of the variable it predicts (-1 for m')
-        self.sources = sources    # (source, stride): source >= 0 a KB index, -1 a_sys, -2 a_usr,
-        self.rows = rows          # -3 the subtask m
-
-
-def _load_tables(domain: Domain, out: Path, manifest: dict, name: str,
-                 index: dict[str, int]) -> list[_Table]:
+def _network(data, manifest: dict, name: str, index: dict[str, int]) -> NetworkSampler | None:
+    """The compiled tables of network ``name``, in its targets' order, for ancestral sampling."""
     part = manifest["parts"].get(name)
     if part is None:
-        return []
+        return None
     states = manifest["states"]
-    special = {SYSTEM: -1, USER: -2, SUBTASK: -3}
-    try:
-        with np.load(out / "compiled.npz", allow_pickle=False) as data:
-            tables = []
-            for target in part["targets"]:
-                parents = sorted(part["parents"][target])
-                table = data[f"{name}/{target}"]
-                strides, acc = [], 1
-                for p in reversed(parents):
-                    strides.append(acc)
-                    acc *= len(states[p])
-                sources = [(special[p] if p in special else index[p], s)
-                           for p, s in zip(parents, reversed(strides))]
-                cumulative = np.cumsum(table, axis=1)
-                # from the last state of non-zero probability on, exactly 1.0: a draw can
-                # neither land past the end nor on a state of probability 0 (as in bayesnet)
-                last = table.shape[1] - 1 - np.argmax(table[:, ::-1] > 0, axis=1)
-                for r, k in enumerate(last):
-                    cumulative[r, k:] = 1.0
-                var = target[len("next_"):]
-                tables.append(_Table(index.get(var, -1), sources, cumulative.tolist()))
-            return tables
-    except (OSError, KeyError, ValueError) as exc:
-        raise SpecError(f"fitted models are unreadable: {exc}", where=str(out / "compiled.npz"),
-                        expected=f"run: flexhrl fit {domain.source}") from None
+    order = {t: j for j, t in enumerate(part["targets"])}
+    tables, writes = [], []
+    for target in part["targets"]:
+        parents = sorted(part["parents"][target])
+        table = np.asarray(data[f"{name}/{target}"], dtype=np.float64)
+        strides, acc = [], 1
+        for p in reversed(parents):
+            strides.append(acc)
+            acc *= len(states[p])
+        if table.shape[0] != acc:
+            raise ValueError(f"{name}/{target} has {table.shape[0]} rows, expected {acc}")
+        sources = []
+        for p, stride in zip(parents, reversed(strides)):
+            if p in _KIND:
+                sources.append((_KIND[p], 0, stride))
+            elif p in order:
+                if order[p] >= order[target]:
+                    raise ValueError(f"{name}/{target}: parent {p} is not an earlier target")
+                sources.append((4, order[p], stride))
+            else:
+                sources.append((0, index[p], stride))
+        cumulative = np.cumsum(table, axis=1)
+        # from the last state of non-zero probability on, exactly 1.0: a draw can
+        # neither land past the end nor on a state of probability 0 (as in bayesnet)
+        last = table.shape[1] - 1 - np.argmax(table[:, ::-1] > 0, axis=1)
+        for r, k in enumerate(last):
+            cumulative[r, k:] = 1.0
+        tables.append((sources, cumulative.tolist()))
+        var = target[len("next_"):]
+        writes.append(index.get(var, -1))
+    return NetworkSampler(writes, tables)
 
 
 class LearntWorld(DeclaredWorld):
@@ -91,42 +91,54 @@ class LearntWorld(DeclaredWorld):
         if spec.user:
             try:
                 data = json.loads((out / "user.json").read_text(encoding="utf-8"))
-                self.user = WittenBellBigram.from_dict(data)
-            except (OSError, ValueError) as exc:
+                self.user = load_user_model(data)
+            except (OSError, ValueError, KeyError) as exc:
                 raise SpecError(f"fitted user model is unreadable: {exc}",
                                 where=str(out / "user.json"),
                                 expected=f"run: flexhrl fit {domain.source}") from None
         self.confidence = compiler.index.get(spec.confidence, -1) if spec.confidence else -1
         values = compiler.values[self.confidence] if self.confidence >= 0 else ("1.0",)
-        self.recognition = Recognition(self.acts, values, spec.error_rate, spec.good, spec.bad)
-        self.t_tables = _load_tables(domain, out, manifest, "transitions", compiler.index)
-        g = [] if flat else _load_tables(domain, out, manifest, "subtasks", compiler.index)
-        self.g_table = g[0] if g else None
+        try:
+            self.recognition = Recognition(self.acts, values, spec.families, spec.good, spec.bad)
+        except ValueError as exc:
+            raise SpecError(str(exc), where=f"{domain.source} models.recognition.families",
+                            expected="the user acts of the domain's effects and events") from None
+        self.t = None
+        self.g = None
+        try:
+            with np.load(out / "compiled.npz", allow_pickle=False) as data:
+                if spec.transitions and "change" in manifest["parts"]:
+                    inputs = manifest["parts"]["change"]["inputs"]
+                    model = ChangeModel.from_arrays(data)
+                    network = _network(data, manifest, "transitions", compiler.index)
+                    self.t = JointSampler(model, [compiler.index[v] for v in inputs], network)
+                if not flat:
+                    self.g = _network(data, manifest, "subtasks", compiler.index)
+        except (OSError, KeyError, ValueError) as exc:
+            raise SpecError(f"fitted models are unreadable: {exc}", where=str(out / "compiled.npz"),
+                            expected=f"run: flexhrl fit {domain.source}") from None
         self._texts = _act_texts(domain)
         self._last = (0, 0)
         self._fresh = False
+        self._memory = 0  # the user's last spoken act (0: nothing yet)
+
+    def reset(self, kb: KB, u: Uniform) -> None:
+        super().reset(kb, u)
+        self._memory = 0
 
     def execute(self, action: int, kb: KB, u: Uniform, said: list | None) -> None:
-        if self.user is None or not self.t_tables:
+        if self.user is None or self.t is None:
             super().execute(action, kb, u, said)
             return
         if said is not None:
             said.append(("system", self.fill(self.says[action], kb) if self.says[action] else "",
                          self.action_names[action]))
-        act = self.user.sample(action, u)
-        heard, confidence = self.recognition.hear(act, u)
-        new = []
-        for table in self.t_tables:
-            row = 0
-            for source, stride in table.sources:
-                row += (kb[source] if source >= 0 else action if source == -1 else heard) * stride
-            cumulative = table.rows[row]
-            k = bisect_right(cumulative, u())
-            new.append((table.target, k if k < len(cumulative) else len(cumulative) - 1))
-        for target, value in new:
-            kb[target] = value
-        if confidence >= 0 and self.confidence >= 0:
-            kb[self.confidence] = confidence
+        act = self.user.draw(action, self._memory, u)
+        if act:
+            self._memory = act
+        heard, _ = self.recognition.hear(act, u)
+        # T draws the confidence variable too: in the corpus's world the effects set it
+        self.t.step(kb, action, heard, 0, u)
         self._last, self._fresh = (action, heard), True
         if said is not None and act:
             text = self._texts.get(self.acts[act], "")
@@ -138,20 +150,13 @@ class LearntWorld(DeclaredWorld):
             super().react(task, kb, u, said)
 
     def focus(self, task: int, kb: KB, u: Uniform) -> int:
-        if self.g_table is None:
+        if self.g is None:
             return super().focus(task, kb, u)
         if not self._fresh:  # G follows a primitive act of the subtask in focus
             return task
         self._fresh = False
         action, heard = self._last
-        row = 0
-        for source, stride in self.g_table.sources:
-            value = (kb[source] if source >= 0 else action if source == -1 else
-                     heard if source == -2 else task)
-            row += value * stride
-        cumulative = self.g_table.rows[row]
-        k = bisect_right(cumulative, u())
-        return min(k, len(cumulative) - 1)
+        return self.g.draw(kb, action, heard, task, u)[0]
 
 
 def _act_texts(domain: Domain) -> dict[str, str]:

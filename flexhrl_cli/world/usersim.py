@@ -34,6 +34,9 @@ __all__ = [
     "BetaConfidence",
     "confidence_bins",
     "confidence_value_indices",
+    "Recognition",
+    "ContextUser",
+    "load_user_model",
 ]
 
 
@@ -202,6 +205,14 @@ class WittenBellBigram:
         """One event index drawn from ``P(· | contexts[context_index])`` with one ``u()``."""
         j = _bisect(self.cumulative[context_index], u())
         return j if j <= self._last else self._last
+
+    def probabilities(self, a: int, m: int = 0) -> tuple[float, ...]:
+        """P(· | contexts[a]); ``m`` (the user's memory) is ignored: a bigram has none."""
+        return self._table[a]
+
+    def draw(self, a: int, m: int, u: Uniform) -> int:
+        """:meth:`sample`, with the signature of :meth:`ContextUser.draw` (``m`` ignored)."""
+        return self.sample(a, u)
 
     # -- saving -----------------------------------------------------------------------------
 
@@ -458,14 +469,36 @@ def confidence_value_indices(values: Sequence[str]) -> tuple[int, ...]:
 
 
 class Recognition:
-    """Simulated speech recognition of user acts, with confidence scores."""
+    """Simulated speech recognition of user acts, with confidence scores (section 5.1).
 
-    def __init__(self, acts: Sequence[str], values: Sequence[str], error_rate: float,
+    The paper distorts *the values* of user responses at an error rate of 20 %.  Here a value is
+    distorted within its act's family (``families``: ``((acts, error_rate), ...)``): a wrong
+    yes/no, a wrong role, a wrong answer choice.  A distorted act becomes a uniformly random
+    other act of its family; the act of a one-act family (a name, an answer) keeps its name, its
+    value is simply wrong.  Acts in no family carry no value and are never distorted.  The
+    confidence is drawn from Beta(6,2) (``good``) for a value heard right and from Beta(2,6)
+    (``bad``) for a distorted one.  One draw decides the distortion and picks the wrong act, one
+    more draws the confidence.
+    """
+
+    def __init__(self, acts: Sequence[str], values: Sequence[str],
+                 families: Sequence[tuple[Sequence[str], float]] = (),
                  good: tuple[int, int] = (6, 2), bad: tuple[int, int] = (2, 6)) -> None:
         self.acts = tuple(acts)
         self.values = tuple(values)
-        said = range(1, len(self.acts))  # NO_ACT is never misheard, nor heard by mistake
-        self.table = RecognitionTable(len(self.acts), error_rate, allowed=said)
+        index = {a: i for i, a in enumerate(self.acts)}
+        #: per act index: (its family's other acts, the value error rate)
+        self.rows: list[tuple[tuple[int, ...], float]] = [((), 0.0)] * len(self.acts)
+        for members, rate in families:
+            rate = _check_rate(rate)
+            unknown = [a for a in members if a not in index]
+            if unknown:
+                raise ValueError(f"unknown user act in a recognition family: {unknown[0]}")
+            ids = [index[a] for a in members]
+            for i in ids:
+                if i == 0:
+                    raise ValueError(f"{self.acts[0]} (nothing said) cannot be in a family")
+                self.rows[i] = (tuple(j for j in ids if j != i), rate)
         bins = confidence_bins(self.values)
         self.value_of_bin = confidence_value_indices(self.values)
         self.good = BetaConfidence(*good, bins=bins)
@@ -475,6 +508,110 @@ class Recognition:
         """(recognised act index, confidence value index); (0, -1) for no act."""
         if act == 0:
             return 0, -1
-        heard = self.table.sample(act, u)
-        score = (self.good if heard == act else self.bad).sample(u)
-        return heard, self.value_of_bin[score]
+        others, rate = self.rows[act]
+        r = u()
+        if r >= rate:
+            return act, self.value_of_bin[self.good.sample(u)]
+        if others:
+            k = int(r / rate * len(others))
+            act = others[k if k < len(others) else len(others) - 1]
+        return act, self.value_of_bin[self.bad.sample(u)]
+
+
+class ContextUser:
+    """User acts with memory: P(a_usr | a_sys, the user's previous act), Witten-Bell backoff.
+
+    With ``c(a, m, w)`` the count of user act ``w`` after system act ``a`` when the user's last
+    spoken act was ``m`` (``None`` before they said anything; silent turns do not change it),
+    ``c(a, m) = Σ_w c(a, m, w)`` and ``T(a, m)`` the number of distinct acts seen there::
+
+        P(w | a, m) = (c(a, m, w) + T(a, m) · P_bigram(w | a)) / (c(a, m) + T(a, m))
+
+    and ``P_bigram(w | a)`` for a context never seen: the paper's Witten-Bell bigram
+    (:class:`WittenBellBigram`), which the model contains and backs off to.
+    """
+
+    FORMAT = "flexhrl-witten-bell-context"
+    VERSION = 1
+
+    def __init__(self, bigram: WittenBellBigram,
+                 counts: Mapping[tuple[int, int], Mapping[int, int]]) -> None:
+        self.bigram = bigram
+        self.events = bigram.events
+        n = len(self.events)
+        self.counts = {k: {w: int(c) for w, c in row.items() if c}
+                       for k, row in counts.items() if any(row.values())}
+        self._rows: dict[int, tuple[float, ...]] = {}
+        self._probabilities: dict[int, tuple[float, ...]] = {}
+        for (a, m), row in self.counts.items():
+            total, types = sum(row.values()), len(row)
+            base = self.bigram._table[a]
+            p = tuple((row.get(w, 0) + types * base[w]) / (total + types) for w in range(n))
+            self._probabilities[a * n + m] = p
+            self._rows[a * n + m] = _cumulative(p)
+        self._n = n
+        self._last = n - 1
+
+    @classmethod
+    def fit(cls, triples: Iterable[tuple[str, str, str]], contexts: Sequence[str],
+            events: Sequence[str]) -> "ContextUser":
+        """From (system act, previous user act, user act) triples."""
+        triples = list(triples)
+        bigram = WittenBellBigram.fit(((a, w) for a, _, w in triples), contexts, events)
+        counts: dict[tuple[int, int], dict[int, int]] = {}
+        for a, m, w in triples:
+            key = (bigram.context_index(a), bigram.event_index(m))
+            row = counts.setdefault(key, {})
+            j = bigram.event_index(w)
+            row[j] = row.get(j, 0) + 1
+        return cls(bigram, counts)
+
+    def probabilities(self, a: int, m: int) -> tuple[float, ...]:
+        """P(· | contexts[a], events[m]) as a tuple over the events."""
+        row = self._probabilities.get(a * self._n + m)
+        return row if row is not None else self.bigram._table[a]
+
+    def draw(self, a: int, m: int, u: Uniform, _bisect=bisect_right) -> int:
+        """One user act index after system act ``a`` with memory ``m``, one draw of ``u``."""
+        row = self._rows.get(a * self._n + m)
+        if row is None:
+            row = self.bigram.cumulative[a]
+        j = _bisect(row, u())
+        return j if j <= self._last else self._last
+
+    def to_dict(self) -> dict[str, Any]:
+        contexts, events = self.bigram.contexts, self.events
+        counts: dict[str, dict[str, dict[str, int]]] = {}
+        for (a, m), row in sorted(self.counts.items()):
+            counts.setdefault(contexts[a], {})[events[m]] = {events[w]: c
+                                                            for w, c in sorted(row.items())}
+        return {"format": self.FORMAT, "version": self.VERSION, "bigram": self.bigram.to_dict(),
+                "counts": counts}
+
+    @classmethod
+    def from_dict(cls, data: Mapping[str, Any]) -> "ContextUser":
+        if data.get("format") != cls.FORMAT:
+            raise ValueError(f"not a {cls.FORMAT} document: format={data.get('format')!r}")
+        if data.get("version") != cls.VERSION:
+            raise ValueError(f"unsupported version {data.get('version')!r} "
+                             f"(expected {cls.VERSION})")
+        bigram = WittenBellBigram.from_dict(data["bigram"])
+        counts: dict[tuple[int, int], dict[int, int]] = {}
+        try:
+            for a, by_memory in data.get("counts", {}).items():
+                for m, row in by_memory.items():
+                    key = (bigram.context_index(a), bigram.event_index(m))
+                    for w, c in row.items():
+                        if not isinstance(c, Integral) or isinstance(c, bool) or c < 0:
+                            raise ValueError(f"bad count for ({a}, {m}, {w}): {c!r}")
+                        counts.setdefault(key, {})[bigram.event_index(w)] = int(c)
+        except KeyError as exc:
+            raise ValueError(f"unknown name in counts: {exc.args[0]}") from None
+        return cls(bigram, counts)
+
+
+def load_user_model(data: Mapping[str, Any]) -> WittenBellBigram | ContextUser:
+    """The user model saved in ``data`` (``user.json``), whichever of the two kinds it is."""
+    if data.get("format") == ContextUser.FORMAT:
+        return ContextUser.from_dict(data)
+    return WittenBellBigram.from_dict(data)

@@ -92,7 +92,7 @@ def test_fixed_structure_skips_the_search(rows):
     assert fixed.edges == [("a", "t1"), ("f0", "t1"), ("f1", "t2"), ("f2", "t2")]
     assert fixed["t2"].parents == ("f1", "f2") and fixed["t2"].parent_cards == (3, 3)
     assert fixed["t1"].table.shape == (3 * 4, 4)
-    with pytest.raises(ValueError, match="leaves"):
+    with pytest.raises(ValueError, match="later targets"):
         fit_network(rows, STATES, TARGETS, structure="fixed", parents={"f3": ["t1"]})
 
 
@@ -266,7 +266,7 @@ def test_missing_file_and_unmarked_targets(net, tmp_path):
     with pytest.raises(SpecError, match="no variable is marked"):
         load_network(path)
     assert load_network(path, targets=["t2"]).targets == ("t2",)
-    with pytest.raises(SpecError, match="leaves"):
+    with pytest.raises(SpecError, match="later targets"):
         load_network(path, targets=["a"])  # a is t1's parent
 
 

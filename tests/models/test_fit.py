@@ -27,7 +27,8 @@ pytest.importorskip("pgmpy")
 from flexhrl_cli.experiment.train import TrainConfig, train  # noqa: E402
 from flexhrl_cli.models.bayesnet import inference_engine, load_network  # noqa: E402
 from flexhrl_cli.models.corpus import load_corpus, write_corpus  # noqa: E402
-from flexhrl_cli.models.fit import fit_models, inputs_hash, models_status  # noqa: E402
+from flexhrl_cli.models.fit import (fit_models, inputs_hash, models_status,  # noqa: E402
+                                    t_inputs, t_targets)
 from flexhrl_cli.spec import load_domain  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -126,9 +127,11 @@ def test_required_edges_are_present(fitted, networks):
     domain, _, manifest, _, _, _ = fitted
     t_targets = manifest["parts"]["transitions"]["targets"]
     assert t_targets, "T predicts nothing"
-    skip = {domain.focus_variable, domain.models.confidence}
+    # every observed variable but the focus one (ConfScore included), and the logged counters
     assert t_targets == [f"next_{v.name}" for v in domain.observed_variables
-                         if v.name not in skip]
+                         if v.name != domain.focus_variable] + [
+                             f"next_{v}" for v in domain.models.logged]
+    assert "next_ConfScore" in t_targets and "next_asked" in t_targets
     t_edges = set(networks["transitions"].edges)
     for target in t_targets:
         variable = target[len("next_"):]
@@ -138,10 +141,11 @@ def test_required_edges_are_present(fitted, networks):
     g_edges = set(networks["subtasks"].edges)
     assert ("m", "next_m") in g_edges and ("a_usr", "next_m") in g_edges
     assert manifest["parts"]["subtasks"]["targets"] == ["next_m"]
-    # the targets are leaves: nothing leaves a class label
+    # an edge out of a class label only goes into a later one
     for name, net in networks.items():
-        targets = set(manifest["parts"][name]["targets"])
-        assert not [e for e in net.edges if e[0] in targets], name
+        targets = manifest["parts"][name]["targets"]
+        rank = {t: i for i, t in enumerate(targets)}
+        assert not [e for e in net.edges if e[0] in rank and not rank.get(e[1], -1) > rank[e[0]]]
         for target in targets:
             assert len(net.parents(target)) <= INDEGREE
 
@@ -166,6 +170,7 @@ def evidence_rows(domain, directory, manifest):
         return tokens[variable][states[variable].index(value)]
 
     observed = [v.name for v in domain.observed_variables]
+    inputs = t_inputs(domain)
     picks = np.linspace(0, len(corpus.turns) - 1, ROWS).round().astype(int)
     t_rows, g_rows = [], []
     for i in dict.fromkeys(int(k) for k in picks):
@@ -173,7 +178,8 @@ def evidence_rows(domain, directory, manifest):
         before, after = turn.before_dict(), turn.after_dict()
         acts = {"a_sys": tok("a_sys", turn.system_act),
                 "a_usr": tok("a_usr", turn.recognised_act)}
-        t_rows.append({**{v: tok(v, before[v]) for v in observed}, **acts})
+        t_rows.append({**{v: tok(v, before[v]) for v in inputs}, **acts,
+                       **{f"next_{v}": tok(f"next_{v}", after[v]) for v in t_targets(domain)}})
         g_rows.append({**{v: tok(v, after[v]) for v in observed}, **acts,
                        "m": tok("m", turn.subtask)})
     return {"transitions": t_rows, "subtasks": g_rows}
@@ -201,8 +207,10 @@ def test_compiled_tables_equal_variable_elimination(fitted, networks):
                 assert table.shape[1] == len(manifest["tokens"][target])
                 np.testing.assert_allclose(table.sum(axis=1), 1.0, rtol=0, atol=1e-9)
                 np.testing.assert_array_equal(table, net[target].table)
-                for evidence in rows[name]:
-                    assert target not in evidence
+                for row in rows[name]:
+                    evidence = {k: v for k, v in row.items() if k not in
+                                manifest["parts"][name]["targets"][
+                                    manifest["parts"][name]["targets"].index(target):]}
                     factor = ve.query([target], evidence=evidence, show_progress=False)
                     names = [str(s) for s in factor.state_names[target]]
                     answer = np.zeros(len(names))
@@ -239,7 +247,8 @@ def test_unseen_parent_configurations_predict_no_change(fitted):
 
 
 def test_learnt_world_reads_the_rows_variable_elimination_checked(fitted):
-    """LearntWorld's own indexing of compiled.npz (KB, a_sys, a_usr, m) picks the same rows."""
+    """LearntWorld's own indexing of compiled.npz (KB, a_sys, a_usr, m, earlier draws) picks
+    the same rows as the manifest's parents do."""
     from flexhrl_cli.world.world import build
 
     domain, directory, manifest, _, _, _ = fitted
@@ -247,16 +256,18 @@ def test_learnt_world_reads_the_rows_variable_elimination_checked(fitted):
     corpus = load_corpus(directory / "corpus.jsonl", domain)
     states = manifest["states"]
     targets = manifest["parts"]["transitions"]["targets"]
-    assert [compiler.index[t[len("next_"):]] for t in targets] == [
-        t.target for t in world.t_tables]
+    network = world.t.network
+    assert [compiler.index[t[len("next_"):]] for t in targets] == network.targets
     with np.load(directory / "models" / "compiled.npz", allow_pickle=False) as data:
         for i in np.linspace(0, len(corpus.turns) - 1, ROWS).round().astype(int):
             turn = corpus.turns[int(i)]
             action = states["a_sys"].index(turn.system_act)
             heard = states["a_usr"].index(turn.recognised_act)
-            for when, tables, part in (("before", world.t_tables, "transitions"),
-                                       ("after", [world.g_table], "subtasks")):
+            task = states["m"].index(turn.subtask)
+            for when, sampler, part in (("before", network, "transitions"),
+                                        ("after", world.g, "subtasks")):
                 values = turn.before_dict() if when == "before" else turn.after_dict()
+                after = turn.after_dict()
                 kb = [0] * len(domain.variables)
                 for name, value in values.items():
                     kb[compiler.index[name]] = compiler.value_index(name, value)
@@ -265,18 +276,22 @@ def test_learnt_world_reads_the_rows_variable_elimination_checked(fitted):
                 evidence.update(a_sys=manifest["tokens"]["a_sys"][action],
                                 a_usr=manifest["tokens"]["a_usr"][heard],
                                 m=manifest["tokens"]["m"][states["m"].index(turn.subtask)])
-                task = states["m"].index(turn.subtask)
-                for table, target in zip(tables, manifest["parts"][part]["targets"]):
+                part_targets = manifest["parts"][part]["targets"]
+                drawn = [states[t].index(after[t[len("next_"):]]) if t != "next_m" else 0
+                         for t in part_targets]
+                for t, k in zip(part_targets, drawn):
+                    evidence[t] = manifest["tokens"][t][k]
+                for (sources, rows), target in zip(sampler.tables, part_targets):
                     row = 0
-                    for source, stride in table.sources:
-                        value = (kb[source] if source >= 0 else action if source == -1 else
-                                 heard if source == -2 else task)
-                        row += value * stride
+                    for kind, index, stride in sources:
+                        row += (kb[index] if kind == 0 else action if kind == 1 else
+                                heard if kind == 2 else task if kind == 3 else
+                                drawn[index]) * stride
                     expected = np.cumsum(data[f"{part}/{target}"][
                         compiled_row(manifest, part, target, evidence)])
-                    np.testing.assert_allclose(table.rows[row][:-1], expected[:-1],
+                    np.testing.assert_allclose(rows[row][:-1], expected[:-1],
                                                rtol=0, atol=1e-12)
-                    assert table.rows[row][-1] == 1.0
+                    assert rows[row][-1] == 1.0
 
 
 EPISODES = 50

@@ -1,0 +1,52 @@
+"""flexhrl fidelity DOMAIN --policy P [--policy Q ...] [--wizard] [--dialogues N] [--seed S]"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Annotated, Optional
+
+import typer
+
+from .common import Control, SetOption, guarded
+
+
+@guarded
+def fidelity(
+    domain: Annotated[Path, typer.Argument(help="Domain YAML file with a 'models:' section, "
+                                                "e.g. domains/quiz.yaml.")],
+    policy: Annotated[Optional[list[Path]], typer.Option(
+        help="A policy.npz written by 'flexhrl train' (repeatable).")] = None,
+    wizard: Annotated[Optional[float], typer.Option(
+        help="Also run the corpus's scripted wizard, with this randomness (e.g. 0.3).")] = None,
+    dialogues: Annotated[int, typer.Option(min=1, help="Greedy dialogues per world.")] = 300,
+    seed: Annotated[int, typer.Option(help="Seed of the simulated users.")] = 1,
+    control: Annotated[Optional[Control], typer.Option(help="Control to run under "
+                                                       "\\[default: the policy's].")] = None,
+    json_: Annotated[Optional[Path], typer.Option("--json", help="Also write the figures to "
+                                                  "this JSON file.")] = None,
+    set_: SetOption = None,
+) -> None:
+    """Run the same policies in the fitted (learnt) and the declared world, side by side."""
+    from ..errors import UsageError
+    from ..experiment.fidelity import fidelity as run
+    from ..experiment.files import write_json_atomic
+    from ..experiment.runs import ensure_models
+    from ..render.console import err, out
+    from ..render.models import fidelity_table
+    from ..spec import load_domain
+
+    spec = load_domain(domain, overrides=set_ or ())
+    if not policy and wizard is None:
+        raise UsageError("nothing to run", where="--policy",
+                         expected="one or more --policy FILE, or --wizard RANDOMNESS")
+    if spec.models is None:
+        raise UsageError("the domain has no learnt world", where=str(domain),
+                         expected="a domain with a 'models:' section")
+    ensure_models(spec, progress=lambda text: err.print(f"[cyan]{text}[/]"))
+    rows = run(spec, list(policy or []), count=dialogues, seed=seed, wizard_randomness=wizard,
+               control=control.value if control else None)
+    out.print(fidelity_table(rows, f"{spec.name}: learnt vs declared world, {dialogues} greedy "
+                                   f"dialogues each, seed {seed}"))
+    if json_ is not None:
+        write_json_atomic(json_, {"domain": spec.name, "dialogues": dialogues, "seed": seed,
+                                  "rows": [r.as_dict() for r in rows]})

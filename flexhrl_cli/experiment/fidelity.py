@@ -1,0 +1,136 @@
+"""Fidelity: the same policies in the fitted (learnt) world and in the declared one.
+
+The corpus of a domain such as the quiz was made in its declared world, so the declared world is
+the ground truth the learnt world should reproduce.  ``fidelity`` runs each given policy (or the
+corpus's scripted wizard) greedily in both worlds on the same seed and reports, per world:
+success rate, dialogue reward, length (primitive steps), flexible transitions per dialogue, and
+the Jensen-Shannon divergence (base 2, in [0, 1]) between the two worlds' distributions of the
+system acts the policy chose.
+"""
+
+from __future__ import annotations
+
+import math
+from collections import Counter
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from ..spec.model import Domain
+from .policy import load_policy, read_policy_info
+from .simulate import Summary, run_dialogues
+from .train import make_learner
+
+WORLDS = ("learnt", "declared")
+
+__all__ = ["ActCounter", "FidelityRow", "fidelity", "js_divergence", "wizard"]
+
+
+def wizard(randomness: float):
+    """The corpus's scripted wizard: the first available action, now and then any of them."""
+    def choose(m, available, kb, u):
+        if u() < randomness:
+            return available[int(u() * len(available))]
+        return available[0]
+    return choose
+
+
+class ActCounter:
+    """An engine trace that counts the system acts (primitive actions) taken, by name."""
+
+    def __init__(self, task_actions) -> None:
+        self.actions = task_actions
+        self.counts: Counter[str] = Counter()
+
+    def push(self, task, depth, kb, reason) -> None:
+        pass
+
+    def pop(self, task, depth, kb, reason) -> None:
+        pass
+
+    def flexible(self, case, source, target, interrupted) -> None:
+        pass
+
+    def step(self, task, kb_before, action, said_system, said) -> None:
+        if action >= 0:
+            self.counts[self.actions[task][action]] += 1
+
+
+def js_divergence(p: Counter, q: Counter) -> float:
+    """Jensen-Shannon divergence (base 2) between two count distributions; 0 when equal."""
+    keys = sorted(set(p) | set(q))
+    sp, sq = sum(p.values()), sum(q.values())
+    if not keys or not sp or not sq:
+        return 0.0
+    out = 0.0
+    for k in keys:
+        a, b = p.get(k, 0) / sp, q.get(k, 0) / sq
+        mid = (a + b) / 2
+        if a:
+            out += 0.5 * a * math.log2(a / mid)
+        if b:
+            out += 0.5 * b * math.log2(b / mid)
+    return max(0.0, out)
+
+
+@dataclass
+class FidelityRow:
+    label: str
+    control: str
+    trained_in: str
+    summaries: dict[str, Summary]
+    divergence: float
+
+    def as_dict(self) -> dict:
+        return {"policy": self.label, "control": self.control, "trained_in": self.trained_in,
+                "worlds": {w: s.as_dict() for w, s in self.summaries.items()},
+                "success_gap": round(abs(self.summaries["learnt"].success_rate
+                                         - self.summaries["declared"].success_rate), 4),
+                "act_js_divergence": round(self.divergence, 4)}
+
+
+def _run(domain: Domain, control: str, world: str, seed: int, count: int, policy: Path | None,
+         randomness: float):
+    learner, _ = make_learner(domain, control, np.random.default_rng(seed), world=world)
+    if policy is not None:
+        load_policy(policy, learner, domain)
+    else:
+        learner.policy = wizard(randomness)
+    counter = ActCounter([t.actions for t in learner.tasks])
+    summary = _summarise(learner, domain, count, counter)
+    return summary, counter.counts
+
+
+def _summarise(learner, domain: Domain, count: int, counter: ActCounter) -> Summary:
+    rewards, steps, wins, flex = [], [], [], []
+    for _ in range(count):
+        ep = learner.run_episode(0.0, learn=False, trace=counter)
+        rewards.append(ep.reward)
+        steps.append(ep.steps)
+        wins.append(ep.success)
+        flex.append(ep.case1 + ep.case2)
+    return Summary(count, float(np.mean(wins)), float(np.mean(rewards)), float(np.mean(steps)),
+                   float(np.mean(flex)))
+
+
+def fidelity(domain: Domain, policies: list[Path], *, count: int = 300, seed: int = 1,
+             wizard_randomness: float | None = None, control: str | None = None
+             ) -> list[FidelityRow]:
+    """One row per policy (and one for the wizard when ``wizard_randomness`` is given)."""
+    runs: list[tuple[str, str, str, Path | None]] = []
+    for path in policies:
+        info = read_policy_info(path)
+        runs.append((str(path), control or info.control, str(info.meta.get("world", "?")), path))
+    if wizard_randomness is not None:
+        runs.append((f"corpus wizard (randomness {wizard_randomness})", control or "flexible",
+                     "-", None))
+    rows = []
+    for label, ctrl, trained_in, path in runs:
+        summaries, acts = {}, {}
+        for world in WORLDS:
+            summaries[world], acts[world] = _run(domain, ctrl, world, seed, count, path,
+                                                 wizard_randomness or 0.0)
+        rows.append(FidelityRow(label, ctrl, trained_in, summaries,
+                                js_divergence(acts["learnt"], acts["declared"])))
+    return rows

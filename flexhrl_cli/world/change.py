@@ -1,0 +1,305 @@
+"""T as joint changes: what one system act does to the state, drawn as one coherent change.
+
+Sampling each f'_i on its own from a Bayesian network gives joint states no dialogue ever showed
+(an answer heard as wrong leading to AnswerState = correct; a question closed in one variable and
+still open in another).  So T draws, after system act a and recognised user act h in state s,
+one *change* (the new values of the variables that changed, all at once) from an interpolated
+Witten-Bell model over three levels of context:
+
+1. (a, h, s): the whole state before, observed and logged variables;
+2. (a, h, s restricted to R(a)): R(a) holds the variables a changes anywhere in the corpus and
+   the inputs the network found their next values to depend on; a change seen at this level
+   only sets variables of R(a), from the values they had when it was seen;
+3. (a, s restricted to R(a)): what the act does in that state, whatever the user said;
+4. (a, h) and 5. (a): what the act does (the values it sets), whatever the state;
+6. the Bayesian network (``models/bayesnet.py``), every f'_i drawn in a fixed order given the
+   inputs and the earlier draws.
+
+With ``c(x, k)`` the count of change ``k`` in context x, ``c(x)`` their sum and ``T(x)`` the
+number of distinct changes seen in x, level x keeps weight λ(x) = c(x) / (c(x) + T(x)) and
+passes 1 − λ(x) to the next level (λ = 0 for a context never seen)::
+
+    P(k | x1) = λ(x1) c(x1, k) / c(x1) + (1 − λ(x1)) [λ(x2) c(x2, k) / c(x2) + (1 − λ(x2)) [...]]
+
+down to the network, which takes what the last level leaves.
+
+Fitting (``ChangeModel.fit``) counts; ``ChangeModel.arrays`` / ``ChangeModel.from_arrays`` store
+the counts as numpy arrays (``compiled.npz``); ``JointSampler`` draws with a few uniform draws
+and dictionary look-ups.  No pgmpy here.
+"""
+
+from __future__ import annotations
+
+from bisect import bisect_right
+from operator import itemgetter
+from typing import Callable, Iterable, Mapping, Sequence
+
+import numpy as np
+
+Uniform = Callable[[], float]
+Key = tuple[int, int, tuple[int, ...]]
+# the levels of context, as named in the arrays: (name, keeps h, which state values)
+LEVELS = (("exact", True, "all"), ("relevant", True, "relevant"), ("act_state", False, "relevant"),
+          ("act_heard", True, "none"), ("act", False, "none"))
+
+__all__ = ["ChangeModel", "JointSampler", "NetworkSampler", "change_of"]
+
+
+def change_of(before: Sequence[int], after: Sequence[int]) -> tuple[int, ...]:
+    """The change from ``before`` to ``after`` (target values): the new value, or −1 if the same."""
+    return tuple(b2 if b2 != b1 else -1 for b1, b2 in zip(before, after))
+
+
+def _positions(which: str, n_inputs: int, relevant: Sequence[int]) -> Sequence[int]:
+    return range(n_inputs) if which == "all" else relevant if which == "relevant" else ()
+
+
+def _getter(positions: Sequence[int]) -> Callable[[Sequence[int]], tuple[int, ...]]:
+    positions = list(positions)
+    if not positions:
+        return lambda values: ()
+    if len(positions) == 1:
+        i = positions[0]
+        return lambda values: (values[i],)
+    return itemgetter(*positions)
+
+
+class ChangeModel:
+    """Counts of joint changes at two levels of context (see the module's docstring).
+
+    ``inputs`` are the state variables of the contexts (positions 0..n−1), ``targets`` the
+    variables T changes, given as input positions (``target_inputs[j]`` is the input holding
+    target j's current value).  ``relevant[a]`` are the input positions of levels 2 and 3 for
+    system act a.  ``changes[k]`` is change k (one new value or −1 per target); ``levels[n]``
+    maps a context key ``(a, h, values)`` of level n to ``{change: count}`` (h = −1 where the
+    level ignores it, ``values`` as ``LEVELS`` says).
+    """
+
+    def __init__(self, target_inputs: Sequence[int], relevant: Sequence[Sequence[int]],
+                 changes: Sequence[tuple[int, ...]], levels: Sequence[Mapping[Key, Mapping[int, int]]]
+                 ) -> None:
+        self.target_inputs = tuple(int(i) for i in target_inputs)
+        self.relevant = tuple(tuple(int(i) for i in r) for r in relevant)
+        self.changes = [tuple(int(v) for v in c) for c in changes]
+        self.levels = [{k: dict(v) for k, v in level.items()} for level in levels]
+        self._getters = [_getter(r) for r in self.relevant]
+
+    # -- fitting ------------------------------------------------------------------------------
+
+    @classmethod
+    def fit(cls, turns: Iterable[tuple[int, int, Sequence[int], Sequence[int]]], *,
+            n_system: int, target_inputs: Sequence[int],
+            depends: Mapping[int, Sequence[int]] | None = None) -> "ChangeModel":
+        """Count ``(a, h, inputs before, inputs after)`` turns.
+
+        ``depends`` maps a target position to the input positions its next value depends on
+        (the network's input parents); they join R(a) for every act a that changes the target.
+        """
+        turns = [(int(a), int(h), tuple(b), tuple(x)) for a, h, b, x in turns]
+        target_inputs = list(target_inputs)
+        depends = depends or {}
+        touched: list[set[int]] = [set() for _ in range(n_system)]
+        encoded = []
+        for a, h, before, after in turns:
+            change = change_of([before[i] for i in target_inputs], [after[i] for i in target_inputs])
+            for j, v in enumerate(change):
+                if v >= 0:
+                    touched[a].add(j)
+            encoded.append((a, h, before, change))
+        relevant = []
+        for a in range(n_system):
+            positions = {target_inputs[j] for j in touched[a]}
+            for j in touched[a]:
+                positions.update(depends.get(j, ()))
+            relevant.append(tuple(sorted(positions)))
+        index: dict[tuple[int, ...], int] = {}
+        changes: list[tuple[int, ...]] = []
+        levels: list[dict[Key, dict[int, int]]] = [{} for _ in LEVELS]
+        model = cls(target_inputs, relevant, [], [])
+        for a, h, before, change in encoded:
+            k = index.get(change)
+            if k is None:
+                k = index[change] = len(changes)
+                changes.append(change)
+            for level, key in zip(levels, model.keys(a, h, before)):
+                row = level.setdefault(key, {})
+                row[k] = row.get(k, 0) + 1
+        return cls(target_inputs, relevant, changes, levels)
+
+    # -- probabilities -------------------------------------------------------------------------
+
+    def keys(self, a: int, h: int, before: Sequence[int]) -> tuple[Key, ...]:
+        before = tuple(before)
+        relevant = self._getters[a](before)
+        values = {"all": before, "relevant": relevant, "none": ()}
+        return tuple((a, h if keep else -1, values[which]) for _, keep, which in LEVELS)
+
+    def mixture(self, a: int, h: int, before: Sequence[int]) -> tuple[dict[int, float], float]:
+        """``({change: probability}, the probability left to the network)`` in context (a, h, s)."""
+        out: dict[int, float] = {}
+        left = 1.0
+        for level, key in zip(self.levels, self.keys(a, h, before)):
+            row = level.get(key)
+            if not row:
+                continue
+            total, types = sum(row.values()), len(row)
+            lam = total / (total + types)
+            for k, c in row.items():
+                out[k] = out.get(k, 0.0) + left * lam * c / total
+            left *= 1.0 - lam
+        return out, left
+
+    def apply(self, k: int, before: Sequence[int]) -> tuple[int, ...]:
+        """The inputs after change ``k`` in state ``before``."""
+        after = list(before)
+        for j, v in enumerate(self.changes[k]):
+            if v >= 0:
+                after[self.target_inputs[j]] = v
+        return tuple(after)
+
+    # -- saving --------------------------------------------------------------------------------
+
+    def arrays(self, n_inputs: int, prefix: str = "change/") -> dict[str, np.ndarray]:
+        """The counts as numpy arrays (for ``compiled.npz``)."""
+        n_system = len(self.relevant)
+        relevant = np.zeros((n_system, n_inputs), dtype=np.int8)
+        for a, r in enumerate(self.relevant):
+            relevant[a, list(r)] = 1
+        out = {prefix + "targets": np.asarray(self.target_inputs, dtype=np.int32),
+               prefix + "relevant": relevant,
+               prefix + "changes": np.asarray(self.changes, dtype=np.int16).reshape(
+                   len(self.changes), len(self.target_inputs))}
+        for level, (name, _, which) in zip(self.levels, LEVELS):
+            keys = np.full((len(level), 2 + n_inputs), -1, dtype=np.int16)
+            offsets = np.zeros(len(level) + 1, dtype=np.int64)
+            outcomes, counts = [], []
+            for i, ((a, h, values), row) in enumerate(level.items()):
+                keys[i, 0], keys[i, 1] = a, h
+                positions = _positions(which, n_inputs, self.relevant[a])
+                for p, v in zip(positions, values):
+                    keys[i, 2 + p] = v
+                for k in sorted(row):
+                    outcomes.append(k)
+                    counts.append(row[k])
+                offsets[i + 1] = len(outcomes)
+            out[f"{prefix}{name}/keys"] = keys
+            out[f"{prefix}{name}/offsets"] = offsets
+            out[f"{prefix}{name}/outcomes"] = np.asarray(outcomes, dtype=np.int32)
+            out[f"{prefix}{name}/counts"] = np.asarray(counts, dtype=np.int32)
+        return out
+
+    @classmethod
+    def from_arrays(cls, data: Mapping[str, np.ndarray], prefix: str = "change/") -> "ChangeModel":
+        """Inverse of :meth:`arrays`; ``ValueError`` or ``KeyError`` when they do not fit."""
+        target_inputs = [int(i) for i in data[prefix + "targets"]]
+        relevant_mask = np.asarray(data[prefix + "relevant"])
+        relevant = [tuple(int(i) for i in np.flatnonzero(row)) for row in relevant_mask]
+        changes = [tuple(int(v) for v in row) for row in np.asarray(data[prefix + "changes"])]
+        n_inputs = relevant_mask.shape[1]
+        levels = []
+        for name, _, which in LEVELS:
+            keys = np.asarray(data[f"{prefix}{name}/keys"])
+            offsets = np.asarray(data[f"{prefix}{name}/offsets"])
+            outcomes = np.asarray(data[f"{prefix}{name}/outcomes"])
+            counts = np.asarray(data[f"{prefix}{name}/counts"])
+            if keys.shape[1] != 2 + n_inputs or len(offsets) != len(keys) + 1:
+                raise ValueError(f"{prefix}{name}: tables of inconsistent shapes")
+            if len(outcomes) and (outcomes.max() >= len(changes) or outcomes.min() < 0):
+                raise ValueError(f"{prefix}{name}: a change index out of range")
+            level: dict[Key, dict[int, int]] = {}
+            for i, row in enumerate(keys.tolist()):
+                a, h = row[0], row[1]
+                if not 0 <= a < len(relevant):
+                    raise ValueError(f"{prefix}{name}: a system act index out of range")
+                values = tuple(row[2 + p] for p in _positions(which, n_inputs, relevant[a]))
+                lo, hi = int(offsets[i]), int(offsets[i + 1])
+                level[(a, h, values)] = dict(zip(outcomes[lo:hi].tolist(), counts[lo:hi].tolist()))
+            levels.append(level)
+        return cls(target_inputs, relevant, changes, levels)
+
+
+class NetworkSampler:
+    """Ancestral sampling from compiled conditionals (one table per target, in order).
+
+    Each table's row is the mixed-radix index of its parents' values; a parent is ``("kb", i)``
+    (the KB before), ``("sys",)``, ``("usr",)``, ``("task",)`` or ``("target", j)`` (target j's
+    value drawn earlier in the same step).  ``rows`` are cumulative, the last bound 1.0.
+    """
+
+    __slots__ = ("targets", "tables")
+
+    def __init__(self, targets: Sequence[int],
+                 tables: Sequence[tuple[Sequence[tuple[int, int, int]], list[list[float]]]]
+                 ) -> None:
+        self.targets = list(targets)          # KB index each table writes (-1: none, e.g. m')
+        # per table: ((kind, index, stride), ...) with kind 0 kb, 1 a_sys, 2 a_usr, 3 m,
+        # 4 an earlier target; and the cumulative rows
+        self.tables = [(tuple(sources), rows) for sources, rows in tables]
+
+    def draw(self, kb: Sequence[int], a: int, h: int, m: int, u: Uniform,
+             _bisect=bisect_right) -> list[int]:
+        drawn: list[int] = []
+        for sources, rows in self.tables:
+            r = 0
+            for kind, i, stride in sources:
+                r += (kb[i] if kind == 0 else a if kind == 1 else h if kind == 2 else
+                      m if kind == 3 else drawn[i]) * stride
+            row = rows[r]
+            k = _bisect(row, u())
+            drawn.append(k if k < len(row) else len(row) - 1)
+        return drawn
+
+
+class JointSampler:
+    """T in the training loop: one coherent change per step, or the network's draw."""
+
+    def __init__(self, model: ChangeModel, input_kb: Sequence[int],
+                 network: NetworkSampler | None) -> None:
+        self.input_kb = list(input_kb)
+        self.target_kb = [self.input_kb[i] for i in model.target_inputs]
+        self._state = _getter(self.input_kb)
+        self._relevant = [_getter([self.input_kb[i] for i in r]) for r in model.relevant]
+        self.network = network
+        # per change: the (KB index, value) pairs it sets
+        self._sets = [tuple((self.target_kb[j], v) for j, v in enumerate(c) if v >= 0)
+                      for c in model.changes]
+        self._levels = []
+        for level in model.levels:
+            compiled = {}
+            for key, row in level.items():
+                total, types = sum(row.values()), len(row)
+                ks = sorted(row)
+                cumulative, acc = [], 0
+                for k in ks:
+                    acc += row[k]
+                    cumulative.append(acc / total)
+                cumulative[-1] = 1.0
+                compiled[key] = (total / (total + types), cumulative,
+                                 [self._sets[k] for k in ks])
+            self._levels.append(compiled)
+
+    def step(self, kb: list[int], a: int, h: int, m: int, u: Uniform,
+             _bisect=bisect_right) -> None:
+        exact, relevant, act_state, act_heard, act = self._levels
+        entry = exact.get((a, h, self._state(kb)))
+        if entry is None or u() >= entry[0]:
+            values = self._relevant[a](kb)
+            entry = relevant.get((a, h, values))
+            if entry is None or u() >= entry[0]:
+                entry = act_state.get((a, -1, values))
+                if entry is None or u() >= entry[0]:
+                    entry = act_heard.get((a, h, ()))
+                    if entry is None or u() >= entry[0]:
+                        entry = act.get((a, -1, ()))
+                        if entry is None or u() >= entry[0]:
+                            entry = None
+        if entry is not None:
+            _, cumulative, sets = entry
+            k = _bisect(cumulative, u())
+            for i, v in sets[k if k < len(sets) else len(sets) - 1]:
+                kb[i] = v
+            return
+        if self.network is not None:
+            drawn = self.network.draw(kb, a, h, m, u)
+            for i, v in zip(self.network.targets, drawn):
+                kb[i] = v
