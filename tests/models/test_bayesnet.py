@@ -287,3 +287,100 @@ def test_fast_bif_reader_reads_what_pgmpys_reader_reads(net, tmp_path):
     assert fast.variable_cpds.keys() == stock.variable_cpds.keys()
     for var, values in stock.variable_cpds.items():
         np.testing.assert_array_equal(fast.variable_cpds[var], values)
+
+
+# (g) targets in order: joint sampling, determinism ------------------------------------------
+
+
+def make_joint_rows(n: int = 1200, seed: int = 7) -> list[dict[str, str]]:
+    """t2 copies t1 (mostly), t1 follows f0: only an edge t1 -> t2 makes the pair coherent."""
+    rng = np.random.default_rng(seed)
+    rows = []
+    for _ in range(n):
+        f0 = int(rng.integers(3))
+        t1 = f0 if rng.random() < 0.6 else int(rng.integers(3))
+        t2 = t1 if rng.random() < 0.95 else int(rng.integers(3))
+        rows.append({"f0": str(f0), "f1": str(int(rng.integers(3))), "t1": str(t1),
+                     "t2": str(t2)})
+    return rows
+
+
+JOINT_STATES = {"f0": ["0", "1", "2"], "f1": ["0", "1", "2"], "t1": ["0", "1", "2"],
+                "t2": ["0", "1", "2"]}
+
+
+@pytest.fixture(scope="module")
+def ordered():
+    return fit_network(make_joint_rows(), JOINT_STATES, ["t1", "t2"], target_order=True,
+                       max_indegree=2)
+
+
+def test_an_earlier_target_becomes_a_parent_and_never_the_reverse(ordered):
+    assert ("t1", "t2") in ordered.edges and ("t2", "t1") not in ordered.edges
+    with pytest.raises(ValueError, match="later targets"):
+        fit_network(make_joint_rows(200), JOINT_STATES, ["t1", "t2"], structure="fixed",
+                    parents={"t1": ["t2"]})
+
+
+def test_joint_sampler_matches_pgmpys_joint_distribution(ordered):
+    """P(t1, t2 | f0, f1) by ancestral sampling from compiled tables = pgmpy's joint query."""
+    from flexhrl_cli.models.bayesnet import inference_engine
+
+    ve = inference_engine(ordered.model, "ve")
+    u = RandomStream(np.random.default_rng(3))
+    for f0, f1 in (("0", "1"), ("2", "0")):
+        factor = ve.query(["t1", "t2"], evidence={"f0": f0, "f1": f1}, show_progress=False)
+        joint = np.asarray(factor.values, dtype=float)
+        order = [factor.state_names[v] for v in factor.variables]
+        row = ordered.encode({"f0": f0, "f1": f1})
+        n = 20_000
+        counts = np.zeros((3, 3))
+        for _ in range(n):
+            draw = ordered.sample_joint(row, u)
+            counts[draw["t1"], draw["t2"]] += 1
+        for i, a in enumerate(order[0]):
+            for j, b in enumerate(order[1]):
+                values = {factor.variables[0]: JOINT_STATES["t1"].index(a),
+                          factor.variables[1]: JOINT_STATES["t2"].index(b)}
+                p = ordered.joint_probability(row, values)
+                assert p == pytest.approx(joint[i, j], abs=1e-9)
+                k1, k2 = values["t1"], values["t2"]
+                assert counts[k1, k2] / n == pytest.approx(joint[i, j], abs=0.012)
+
+
+def tied_rows(n: int = 400, seed: int = 2) -> list[dict[str, str]]:
+    """Two identical inputs: adding either as t's parent scores the same (a tie)."""
+    rng = np.random.default_rng(seed)
+    rows = []
+    for _ in range(n):
+        x = int(rng.integers(3))
+        t = x if rng.random() < 0.9 else int(rng.integers(3))
+        rows.append({"a": "0", "zeta": str(x), "alpha": str(x), "mid": str(x), "t": str(t)})
+    return rows
+
+
+def test_ties_are_broken_in_the_order_of_states_whatever_the_string_hashing():
+    import json
+    import os
+    import subprocess
+    import sys
+
+    script = (
+        "import json, sys\n"
+        "sys.path.insert(0, 'tests/models')\n"
+        "from test_bayesnet import tied_rows\n"
+        "from flexhrl_cli.models.bayesnet import fit_network\n"
+        "states = {v: ['0', '1', '2'] for v in ('zeta', 'alpha', 'mid', 't')}\n"
+        "states = {'a': ['0'], **states}\n"
+        "net = fit_network(tied_rows(), states, ['t'], max_indegree=1)\n"
+        "print(json.dumps(net.edges))\n")
+    root = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+    outputs = set()
+    for seed in ("0", "1", "2", "3"):
+        env = {**os.environ, "PYTHONHASHSEED": seed}
+        done = subprocess.run([sys.executable, "-c", script], cwd=root, env=env,
+                              capture_output=True, text=True, check=True)
+        outputs.add(done.stdout.strip())
+    assert len(outputs) == 1
+    # the first of the tied inputs in the order of ``states`` wins
+    assert json.loads(outputs.pop()) == [["zeta", "t"]]

@@ -249,3 +249,78 @@ def test_confidence_bins_from_table_iv_values():
         confidence_bins(("null", "high"))
     with pytest.raises(ValueError):
         confidence_bins(("0.5", "0.9"))  # does not end at 1.0
+
+
+# -- recognition within act families, and the user with memory ----------------------------
+
+from flexhrl_cli.world.usersim import ContextUser, Recognition  # noqa: E402
+
+ACTS = ("None", "Yes", "No", "Name", "Okay", "A", "B", "C")
+CONF = ("null", "0.1", "0.2", "0.3", "0.4", "0.5", "0.6", "0.7", "0.8", "0.9", "1.0")
+
+
+def test_values_are_distorted_within_their_family_at_the_declared_rates():
+    rec = Recognition(ACTS, CONF, [(("Yes", "No"), 0.2), (("Name",), 0.3),
+                                   (("A", "B", "C"), 0.1)])
+    u = stream(11)
+    n = 30_000
+    heard = {a: Counter() for a in ("Yes", "Name", "Okay", "A")}
+    low = {a: 0 for a in heard}
+    for a in heard:
+        for _ in range(n):
+            h, c = rec.hear(ACTS.index(a), u)
+            heard[a][ACTS[h]] += 1
+            low[a] += float(CONF[c]) <= 0.5
+    # a yes heard as no, never as anything else
+    assert set(heard["Yes"]) == {"Yes", "No"}
+    assert heard["Yes"]["No"] / n == pytest.approx(0.2, abs=0.01)
+    # a name is heard as a name (a wrong one): the act is kept, the confidence is bad
+    assert set(heard["Name"]) == {"Name"}
+    # a three-act family: the wrong act is uniform over the other two
+    assert heard["A"]["B"] / n == pytest.approx(0.05, abs=0.006)
+    assert heard["A"]["C"] / n == pytest.approx(0.05, abs=0.006)
+    # an act in no family carries no value: never distorted, always good confidence
+    assert heard["Okay"] == Counter({"Okay": n})
+    # Beta(2,6) mass at or below 0.5 is ~0.94, Beta(6,2)'s ~0.06: the low-confidence share is
+    # about rate·0.94 + (1 − rate)·0.06
+    for a, rate in (("Name", 0.3), ("Yes", 0.2), ("Okay", 0.0)):
+        bad = BetaConfidence(2, 6, bins=confidence_bins(CONF))
+        good = BetaConfidence(6, 2, bins=confidence_bins(CONF))
+        expect = rate * sum(bad.probabilities[:5]) + (1 - rate) * sum(good.probabilities[:5])
+        assert low[a] / n == pytest.approx(expect, abs=0.012), a
+    assert rec.hear(0, u) == (0, -1)
+    with pytest.raises(ValueError, match="unknown user act"):
+        Recognition(ACTS, CONF, [(("Yes", "Maybe"), 0.2)])
+
+
+# Hand computation of the context model's backoff.  Triples (system act, memory, user act):
+#   (ask, None, yes) ×2, (ask, None, no) ×1, (ask, no, no) ×1, (greet, None, hello) ×1
+# Bigram contexts: ask → {yes 2, no 2}, greet → {hello 1}.
+TRIPLES = [("ask", "None", "yes")] * 2 + [("ask", "None", "no"), ("ask", "no", "no"),
+                                          ("greet", "None", "hello")]
+U_EVENTS = ("None", "hello", "yes", "no")
+
+
+def test_context_user_backs_off_to_the_bigram_by_hand():
+    model = ContextUser.fit(TRIPLES, ("greet", "ask"), U_EVENTS)
+    bigram = model.bigram
+    ask, none, no = 1, 0, 3
+    base = bigram.probabilities(ask)
+    # (ask, None): c = 3 (yes 2, no 1), T = 2:  P(w) = (c(w) + 2·P_bigram(w | ask)) / 5
+    row = model.probabilities(ask, none)
+    assert row[2] == pytest.approx((2 + 2 * base[2]) / 5)
+    assert row[3] == pytest.approx((1 + 2 * base[3]) / 5)
+    assert row[1] == pytest.approx(2 * base[1] / 5)
+    # (ask, no): c = 1, T = 1:  P(w) = (c(w) + P_bigram(w | ask)) / 2
+    row = model.probabilities(ask, no)
+    assert row[3] == pytest.approx((1 + base[3]) / 2) and row[2] == pytest.approx(base[2] / 2)
+    # an unseen memory: the bigram itself
+    assert model.probabilities(ask, 2) == base
+    assert sum(model.probabilities(ask, none)) == pytest.approx(1.0)
+    # sampling follows the row; the saved form reads back the same model
+    u = stream(4)
+    draws = Counter(model.draw(ask, no, u) for _ in range(20_000))
+    assert draws[3] / 20_000 == pytest.approx((1 + base[3]) / 2, abs=0.012)
+    back = ContextUser.from_dict(json.loads(json.dumps(model.to_dict())))
+    assert back.probabilities(ask, no) == model.probabilities(ask, no)
+    assert back.counts == model.counts

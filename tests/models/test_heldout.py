@@ -1,0 +1,70 @@
+"""Held-out fit figures (models/heldout.py) and fidelity's divergence, computed by hand."""
+
+from __future__ import annotations
+
+import math
+from collections import Counter
+
+import numpy as np
+import pytest
+
+from flexhrl_cli.experiment.fidelity import js_divergence
+from flexhrl_cli.models.bayesnet import CompiledConditional
+from flexhrl_cli.models.heldout import held_out_dialogues, t_figures, user_figures
+from flexhrl_cli.world.change import ChangeModel
+from flexhrl_cli.world.usersim import ContextUser
+
+
+def test_every_fifth_dialogue_is_held_out():
+    ids = [f"d{i}" for i in range(1, 12)]
+    assert held_out_dialogues(ids) == {"d5", "d10"}
+
+
+def tiny_network():
+    """next_x0, next_x1 each uniform over two values, no parents."""
+    half = np.array([[0.5, 0.5]])
+    return {t: CompiledConditional(t, (), (), half) for t in ("next_x0", "next_x1")}
+
+
+def test_t_figures_on_a_tiny_corpus_by_hand():
+    # training: twice, act 0 heard 0 turns (0, 0) into (1, 1); held out: the same turn, and a
+    # turn of an act the training dialogues never show, which only the network can predict
+    train = [(0, 0, (0, 0), (1, 1))] * 2
+    test = [(0, 0, (0, 0), (1, 1)), (1, 0, (0, 0), (0, 1))]
+    change = ChangeModel.fit(train, n_system=2, target_inputs=[0, 1])
+    seen = {(0, 0), (1, 1)}
+    figures = t_figures(change, tiny_network(), test, inputs=["x0", "x1"],
+                        targets=["next_x0", "next_x1"],
+                        network_inputs=["x0", "x1", "a_sys", "a_usr"], seen=seen)
+    # turn 1: every one of the five levels has c = 2, T = 1, λ = 2/3, so the network keeps
+    # L = (1/3)^5; the change is the actual next state; the network gives it 1/4, and a state
+    # never seen ((0, 1) or (1, 0)) 1/2.  Turn 2: act 1 is unknown: the network alone.
+    left = (1 / 3) ** 5
+    accuracy = ((1 - left) + left * 0.25 + 0.25) / 2
+    never = (left * 0.5 + 0.5) / 2
+    assert figures["turns"] == 2
+    assert figures["next_state_accuracy"] == pytest.approx(accuracy, abs=1e-4)
+    assert figures["never_seen_rate"] == pytest.approx(never, abs=1e-4)
+    assert figures["network_next_state_accuracy"] == pytest.approx(0.25)
+    assert figures["network_never_seen_rate"] == pytest.approx(0.5)
+    assert figures["data_never_seen_rate"] == pytest.approx(0.5)   # (0, 1) is new
+
+
+def test_user_figures_by_hand():
+    triples = [("ask", "None", "yes")] * 3 + [("ask", "yes", "no")]
+    model = ContextUser.fit(triples, ("ask",), ("None", "yes", "no"))
+    test = [(0, 1, 2)]            # after ask, having said yes, the user says no
+    got = user_figures(model, model.bigram, test)
+    base = model.bigram.probabilities(0)
+    assert got["log_likelihood"] == pytest.approx(math.log((1 + base[2]) / 2), abs=1e-4)
+    assert got["bigram_log_likelihood"] == pytest.approx(math.log(base[2]), abs=1e-4)
+    assert got["log_likelihood"] > got["bigram_log_likelihood"]
+
+
+def test_jensen_shannon_divergence_by_hand():
+    assert js_divergence(Counter(a=3, b=1), Counter(a=6, b=2)) == pytest.approx(0.0)
+    assert js_divergence(Counter(a=1), Counter(b=5)) == pytest.approx(1.0)
+    # p = (1/2, 1/2), q = (1, 0), m = (3/4, 1/4)
+    expect = 0.5 * (0.5 * math.log2(0.5 / 0.75) + 0.5 * math.log2(0.5 / 0.25)) \
+        + 0.5 * (1.0 * math.log2(1 / 0.75))
+    assert js_divergence(Counter(a=1, b=1), Counter(a=4)) == pytest.approx(expect)
