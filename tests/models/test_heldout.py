@@ -21,9 +21,9 @@ def test_every_fifth_dialogue_is_held_out():
 
 
 def tiny_network():
-    """next_x0, next_x1 each uniform over two values, no parents."""
-    half = np.array([[0.5, 0.5]])
-    return {t: CompiledConditional(t, (), (), half) for t in ("next_x0", "next_x1")}
+    """next_x0 = 1 with probability 0.8, next_x1 = 1 with 0.7; no parents."""
+    return {"next_x0": CompiledConditional("next_x0", (), (), np.array([[0.2, 0.8]])),
+            "next_x1": CompiledConditional("next_x1", (), (), np.array([[0.3, 0.7]]))}
 
 
 def test_t_figures_on_a_tiny_corpus_by_hand():
@@ -37,16 +37,17 @@ def test_t_figures_on_a_tiny_corpus_by_hand():
                         targets=["next_x0", "next_x1"],
                         network_inputs=["x0", "x1", "a_sys", "a_usr"], seen=seen)
     # turn 1: every one of the five levels has c = 2, T = 1, λ = 2/3, so the network keeps
-    # L = (1/3)^5; the change is the actual next state; the network gives it 1/4, and a state
-    # never seen ((0, 1) or (1, 0)) 1/2.  Turn 2: act 1 is unknown: the network alone.
+    # L = (1/3)^5; the change is the actual next state; the network gives it 0.8·0.7 = 0.56,
+    # and a state never seen ((0, 1) or (1, 0)) 1 − 0.56 − 0.2·0.3 = 0.38.  Turn 2: act 1 is
+    # unknown: the network alone, which gives its actual (0, 1) 0.2·0.7 = 0.14.
     left = (1 / 3) ** 5
-    accuracy = ((1 - left) + left * 0.25 + 0.25) / 2
-    never = (left * 0.5 + 0.5) / 2
+    accuracy = ((1 - left) + left * 0.56 + 0.14) / 2
+    never = (left * 0.38 + 0.38) / 2
     assert figures["turns"] == 2
     assert figures["next_state_accuracy"] == pytest.approx(accuracy, abs=1e-4)
     assert figures["never_seen_rate"] == pytest.approx(never, abs=1e-4)
-    assert figures["network_next_state_accuracy"] == pytest.approx(0.25)
-    assert figures["network_never_seen_rate"] == pytest.approx(0.5)
+    assert figures["network_next_state_accuracy"] == pytest.approx(0.35)
+    assert figures["network_never_seen_rate"] == pytest.approx(0.38)
     assert figures["data_never_seen_rate"] == pytest.approx(0.5)   # (0, 1) is new
 
 
