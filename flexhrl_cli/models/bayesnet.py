@@ -50,6 +50,8 @@ __all__ = ["CompiledConditional", "FittedNetwork", "compile_network", "fit_netwo
 #: Node property (written into the BIF file) that marks a class label.
 ROLE_PROPERTY = "flexhrl_role"
 ROLE_TARGET = "target"
+#: Node property holding a class label's position in the order targets are drawn in.
+ORDER_PROPERTY = "flexhrl_order"
 
 # What pgmpy's BIF reader parses back unchanged: it splits states on commas, strips blanks,
 # turns quotes into blanks and cuts comments at "//" and "/*"; names must also survive its
@@ -328,8 +330,9 @@ def fit_network(rows: Sequence[Mapping[str, str]], states: Mapping[str, Sequence
     estimator.fit(model, frame)
     model.add_cpds(*estimator.parameters_)
     model.check_model()
-    for t in targets:
+    for i, t in enumerate(targets):
         model.nodes[t][ROLE_PROPERTY] = ROLE_TARGET
+        model.nodes[t][ORDER_PROPERTY] = str(i)
     conditionals = compile_network(model, targets)
     parameter_seconds = time.perf_counter() - started
     _check_order(edges, targets)
@@ -718,8 +721,9 @@ def save_network(network: FittedNetwork, path: str | Path, *, verify: bool = Tru
             if not _BIF_STATE.match(value):
                 raise OutputError(f"state of {name} cannot be written to BIF", where=str(path),
                                   found=value, expected="letters, digits, '_', '.', '+', '-'")
-    for t in network.targets:
+    for i, t in enumerate(network.targets):
         model.nodes[t][ROLE_PROPERTY] = ROLE_TARGET
+        model.nodes[t][ORDER_PROPERTY] = str(i)
     text = str(BIFWriter(model))
     if verify:
         try:
@@ -739,8 +743,8 @@ def save_network(network: FittedNetwork, path: str | Path, *, verify: bool = Tru
 def load_network(path: str | Path, targets: Sequence[str] | None = None) -> FittedNetwork:
     """Read a BIF file written by ``save_network`` and compile it.
 
-    ``targets`` defaults to the variables marked ``flexhrl_role = target`` in the file (in the
-    file's order, i.e. sorted by name).  Any failure — unreadable file, BIF that does not parse,
+    ``targets`` defaults to the variables marked ``flexhrl_role = target`` in the file, in the
+    order given by their ``flexhrl_order`` property (else the file's, i.e. sorted by name).  Any failure — unreadable file, BIF that does not parse,
     inconsistent tables, a target that is not a leaf — raises a one-line ``SpecError`` whose
     ``where`` is the path.
     """
@@ -764,8 +768,14 @@ def load_network(path: str | Path, targets: Sequence[str] | None = None) -> Fitt
         raise SpecError(f"corrupt BIF file: {_one_line(exc)}", where=where,
                         expected="a Bayesian network written by flexhrl") from None
     if targets is None:
-        targets = [str(n) for n in reader.variable_names
-                   if model.nodes[n].get(ROLE_PROPERTY) == ROLE_TARGET]
+        marked = [str(n) for n in reader.variable_names
+                  if model.nodes[n].get(ROLE_PROPERTY) == ROLE_TARGET]
+
+        def rank(name: str) -> tuple[int, int]:  # the drawing order, where the file has one
+            value = str(model.nodes[name].get(ORDER_PROPERTY, "")).strip()
+            return (int(value), 0) if value.isdigit() else (len(marked), marked.index(name))
+
+        targets = sorted(marked, key=rank)
         if not targets:
             raise SpecError(f"no variable is marked '{ROLE_PROPERTY} = {ROLE_TARGET}'",
                             where=where, expected="a Bayesian network written by flexhrl")

@@ -25,7 +25,7 @@ down to the network, which takes what the last level leaves.
 
 Fitting (``ChangeModel.fit``) counts; ``ChangeModel.arrays`` / ``ChangeModel.from_arrays`` store
 the counts as numpy arrays (``compiled.npz``); ``JointSampler`` draws with a few uniform draws
-and dictionary look-ups.  No pgmpy here.
+and a dictionary look-up.  No pgmpy here.
 """
 
 from __future__ import annotations
@@ -83,6 +83,10 @@ class ChangeModel:
         self.changes = [tuple(int(v) for v in c) for c in changes]
         self.levels = [{k: dict(v) for k, v in level.items()} for level in levels]
         self._getters = [_getter(r) for r in self.relevant]
+        # per level and context: (λ, ((change, c / c(x)), ...)), for the mixtures
+        self._rows = [{key: (sum(row.values()) / (sum(row.values()) + len(row)),
+                             tuple((k, c / sum(row.values())) for k, c in row.items()))
+                       for key, row in level.items() if row} for level in self.levels]
 
     # -- fitting ------------------------------------------------------------------------------
 
@@ -136,16 +140,27 @@ class ChangeModel:
 
     def mixture(self, a: int, h: int, before: Sequence[int]) -> tuple[dict[int, float], float]:
         """``({change: probability}, the probability left to the network)`` in context (a, h, s)."""
+        return self._mixture(zip(self._rows, self.keys(a, h, before)))
+
+    def mixture_relevant(self, a: int, h: int, relevant: tuple[int, ...]
+                         ) -> tuple[dict[int, float], float]:
+        """The mixture of a state never seen whole: levels 2 on, from the values of R(a)."""
+        keys = tuple((a, h if keep else -1, relevant if which == "relevant" else ())
+                     for _, keep, which in LEVELS[1:])
+        return self._mixture(zip(self._rows[1:], keys))
+
+    @staticmethod
+    def _mixture(pairs) -> tuple[dict[int, float], float]:
         out: dict[int, float] = {}
         left = 1.0
-        for level, key in zip(self.levels, self.keys(a, h, before)):
-            row = level.get(key)
-            if not row:
+        for level, key in pairs:
+            found = level.get(key)
+            if found is None:
                 continue
-            total, types = sum(row.values()), len(row)
-            lam = total / (total + types)
-            for k, c in row.items():
-                out[k] = out.get(k, 0.0) + left * lam * c / total
+            lam, row = found
+            weight = left * lam
+            for k, p in row:
+                out[k] = out.get(k, 0.0) + weight * p
             left *= 1.0 - lam
         return out, left
 
@@ -251,55 +266,67 @@ class NetworkSampler:
 
 
 class JointSampler:
-    """T in the training loop: one coherent change per step, or the network's draw."""
+    """T in the training loop: one coherent change per step, or the network's draw.
+
+    The whole mixture of a context (every level and the network's share) is computed the first
+    time the context occurs and kept, so a step is a dictionary look-up or two and one draw: the
+    contexts the corpus shows whole are kept by state, the others by the values of R(a) their
+    mixture depends on (at most ``memo`` of those).
+    """
 
     def __init__(self, model: ChangeModel, input_kb: Sequence[int],
-                 network: NetworkSampler | None) -> None:
+                 network: NetworkSampler | None, memo: int = 1_000_000) -> None:
+        self.model = model
         self.input_kb = list(input_kb)
         self.target_kb = [self.input_kb[i] for i in model.target_inputs]
         self._state = _getter(self.input_kb)
-        self._relevant = [_getter([self.input_kb[i] for i in r]) for r in model.relevant]
         self.network = network
+        self._limit = memo
         # per change: the (KB index, value) pairs it sets
         self._sets = [tuple((self.target_kb[j], v) for j, v in enumerate(c) if v >= 0)
                       for c in model.changes]
-        self._levels = []
-        for level in model.levels:
-            compiled = {}
-            for key, row in level.items():
-                total, types = sum(row.values()), len(row)
-                ks = sorted(row)
-                cumulative, acc = [], 0
-                for k in ks:
-                    acc += row[k]
-                    cumulative.append(acc / total)
-                cumulative[-1] = 1.0
-                compiled[key] = (total / (total + types), cumulative,
-                                 [self._sets[k] for k in ks])
-            self._levels.append(compiled)
+        self._memo: dict[Key, tuple[list[float], list]] = {}
+        self._memo_relevant: dict[Key, tuple[list[float], list]] = {}
+        self._seen = model.levels[0]
+        self._relevant = [_getter([self.input_kb[i] for i in r]) for r in model.relevant]
+
+    def entry(self, a: int, h: int, state: tuple[int, ...]) -> tuple[list[float], list]:
+        """Cumulative probabilities and, per outcome, the pairs it sets (None: the network)."""
+        return self._compile(*self.model.mixture(a, h, state))
+
+    def _compile(self, mixture: dict[int, float], left: float) -> tuple[list[float], list]:
+        cumulative, outcomes, acc = [], [], 0.0
+        for k in sorted(mixture):
+            acc += mixture[k]
+            cumulative.append(acc)
+            outcomes.append(self._sets[k])
+        if left > 0 or not outcomes:
+            cumulative.append(1.0)
+            outcomes.append(None if self.network is not None else ())
+        cumulative[-1] = 1.0
+        return cumulative, outcomes
 
     def step(self, kb: list[int], a: int, h: int, m: int, u: Uniform,
              _bisect=bisect_right) -> None:
-        exact, relevant, act_state, act_heard, act = self._levels
-        entry = exact.get((a, h, self._state(kb)))
-        if entry is None or u() >= entry[0]:
-            values = self._relevant[a](kb)
-            entry = relevant.get((a, h, values))
-            if entry is None or u() >= entry[0]:
-                entry = act_state.get((a, -1, values))
-                if entry is None or u() >= entry[0]:
-                    entry = act_heard.get((a, h, ()))
-                    if entry is None or u() >= entry[0]:
-                        entry = act.get((a, -1, ()))
-                        if entry is None or u() >= entry[0]:
-                            entry = None
-        if entry is not None:
-            _, cumulative, sets = entry
-            k = _bisect(cumulative, u())
-            for i, v in sets[k if k < len(sets) else len(sets) - 1]:
+        key = (a, h, self._state(kb))
+        entry = self._memo.get(key)
+        if entry is None:
+            if key in self._seen:  # a whole state the corpus shows after (a, h)
+                entry = self._memo[key] = self.entry(a, h, key[2])
+            else:  # the mixture depends on the values of R(a) alone
+                rkey = (a, h, self._relevant[a](kb))
+                entry = self._memo_relevant.get(rkey)
+                if entry is None:
+                    entry = self._compile(*self.model.mixture_relevant(a, h, rkey[2]))
+                    if len(self._memo_relevant) < self._limit:
+                        self._memo_relevant[rkey] = entry
+        cumulative, outcomes = entry
+        k = _bisect(cumulative, u())
+        sets = outcomes[k if k < len(outcomes) else len(outcomes) - 1]
+        if sets is None:
+            drawn = self.network.draw(kb, a, h, m, u)  # type: ignore[union-attr]
+            for i, v in zip(self.network.targets, drawn):  # type: ignore[union-attr]
                 kb[i] = v
             return
-        if self.network is not None:
-            drawn = self.network.draw(kb, a, h, m, u)
-            for i, v in zip(self.network.targets, drawn):
-                kb[i] = v
+        for i, v in sets:
+            kb[i] = v
