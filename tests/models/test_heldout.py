@@ -69,3 +69,17 @@ def test_jensen_shannon_divergence_by_hand():
     expect = 0.5 * (0.5 * math.log2(0.5 / 0.75) + 0.5 * math.log2(0.5 / 0.25)) \
         + 0.5 * (1.0 * math.log2(1 / 0.75))
     assert js_divergence(Counter(a=1, b=1), Counter(a=4)) == pytest.approx(expect)
+
+
+def test_the_users_memory_survives_silent_turns_and_not_dialogues():
+    from flexhrl_cli.models.corpus import Turn
+    from flexhrl_cli.models.fit import user_triples
+
+    def turn(dialogue, n, system, user):
+        return Turn(dialogue, n, "root", system, "", user, "", user, None if user == "None"
+                    else "0.9", (), (), "root")
+
+    turns = [turn("d1", 1, "ask", "yes"), turn("d1", 2, "tell", "None"),
+             turn("d1", 3, "ask", "no"), turn("d2", 1, "ask", "yes")]
+    assert user_triples(turns) == [("ask", "None", "yes"), ("tell", "yes", "None"),
+                                   ("ask", "yes", "no"), ("ask", "None", "yes")]
