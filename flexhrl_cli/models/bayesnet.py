@@ -30,6 +30,7 @@ Conventions:
 
 from __future__ import annotations
 
+import itertools
 import re
 import time
 from bisect import bisect_right
@@ -707,8 +708,6 @@ def save_network(network: FittedNetwork, path: str | Path, *, verify: bool = Tru
     would not read back (commas, blanks, quotes, parentheses, ...), a failed verification or an
     OS error.
     """
-    from pgmpy.readwrite import BIFWriter
-
     from ..experiment.files import write_text_atomic
 
     path = Path(path)
@@ -724,7 +723,7 @@ def save_network(network: FittedNetwork, path: str | Path, *, verify: bool = Tru
     for i, t in enumerate(network.targets):
         model.nodes[t][ROLE_PROPERTY] = ROLE_TARGET
         model.nodes[t][ORDER_PROPERTY] = str(i)
-    text = str(BIFWriter(model))
+    text = _bif_text(model)
     if verify:
         try:
             back = _bif_reader(text).get_model()
@@ -738,6 +737,33 @@ def save_network(network: FittedNetwork, path: str | Path, *, verify: bool = Tru
                     or d.table.shape != c.table.shape or np.abs(d.table - c.table).max() > 1e-12):
                 raise OutputError(f"BIF round trip changed the table of {t}", where=str(path))
     write_text_atomic(path, text)
+
+
+def _bif_text(model) -> str:
+    """The text pgmpy's ``BIFWriter(model)`` writes, built with joins rather than one string
+    concatenation and one template per table row (~20 s for the quiz's T network); the tests
+    compare the two byte for byte."""
+    out = [f"network {model.name or 'unknown'} {{\n}}\n"]
+    cpds = {str(cpd.variable): cpd for cpd in model.get_cpds()}
+    nodes = sorted(model.nodes())
+    for var in nodes:
+        states = [str(x) for x in cpds[var].state_names[var]]
+        props = "".join(f"    property {k} = {v} ;\n" for k, v in sorted(model.nodes[var].items()))
+        out.append(f"variable {var} {{\n    type discrete [ {len(states)} ] "
+                   f"{{ {', '.join(states)} }};\n{props}}}\n")
+    for var in nodes:
+        cpd = cpds[var]
+        parents = [str(p) for p in cpd.variables[1:]]
+        if not parents:
+            values = ", ".join(map(repr, np.asarray(cpd.values, dtype=float).ravel().tolist()))
+            out.append(f"probability ( {var} ) {{\n    table {values} ;\n}}\n")
+            continue
+        rows = np.asarray(cpd.get_values(), dtype=float).T.tolist()
+        configs = itertools.product(*[[str(x) for x in cpd.state_names[p]] for p in parents])
+        body = "".join(f"    ( {', '.join(c)} ) {', '.join(map(repr, row))};\n"
+                       for c, row in zip(configs, rows))
+        out.append(f"probability ( {var} | {', '.join(parents)} ) {{\n{body}\n}}\n")
+    return "".join(out)
 
 
 def load_network(path: str | Path, targets: Sequence[str] | None = None) -> FittedNetwork:

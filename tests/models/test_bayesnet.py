@@ -384,3 +384,12 @@ def test_ties_are_broken_in_the_order_of_states_whatever_the_string_hashing():
     assert len(outputs) == 1
     # the first of the tied inputs in the order of ``states`` wins
     assert json.loads(outputs.pop()) == [["zeta", "t"]]
+
+
+def test_the_fast_bif_text_is_pgmpys_byte_for_byte(net, ordered):
+    from pgmpy.readwrite import BIFWriter
+
+    from flexhrl_cli.models.bayesnet import _bif_text
+
+    for network in (net, ordered):
+        assert _bif_text(network.model) == str(BIFWriter(network.model))
