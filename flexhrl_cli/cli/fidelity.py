@@ -30,6 +30,7 @@ def fidelity(
     from ..errors import UsageError
     from ..experiment.fidelity import fidelity as run
     from ..experiment.files import write_json_atomic
+    from ..experiment.policy import read_policy_info
     from ..experiment.runs import ensure_models
     from ..render.console import err, out
     from ..render.models import fidelity_table
@@ -42,6 +43,8 @@ def fidelity(
     if spec.models is None:
         raise UsageError("the domain has no learnt world", where=str(domain),
                          expected="a domain with a 'models:' section")
+    for path in policy or []:
+        read_policy_info(path)  # a missing or damaged file: one line, before any fitting
     ensure_models(spec, progress=lambda text: err.print(f"[cyan]{text}[/]"))
     rows = run(spec, list(policy or []), count=dialogues, seed=seed, wizard_randomness=wizard,
                control=control.value if control else None)

@@ -83,3 +83,19 @@ def test_the_users_memory_survives_silent_turns_and_not_dialogues():
              turn("d1", 3, "ask", "no"), turn("d2", 1, "ask", "yes")]
     assert user_triples(turns) == [("ask", "None", "yes"), ("tell", "yes", "None"),
                                    ("ask", "yes", "no"), ("ask", "None", "yes")]
+
+
+@pytest.mark.parametrize("args, words", [((), "nothing to run"),
+                                         (("--policy", "/nonexistent/policy.npz"), "policy")])
+def test_fidelity_refuses_bad_input_in_one_line(args, words):
+    from pathlib import Path
+
+    from typer.testing import CliRunner
+
+    from flexhrl_cli.cli.main import app
+
+    quiz = Path(__file__).resolve().parents[2] / "domains" / "quiz.yaml"
+    result = CliRunner().invoke(app, ["fidelity", str(quiz), *args])
+    assert result.exit_code == 2
+    text = (result.stderr if result.stderr_bytes is not None else result.output).strip()
+    assert len(text.splitlines()) == 1 and words in text and "Traceback" not in text
