@@ -45,6 +45,8 @@ def guarded(command: F) -> F:
     @functools.wraps(command)
     def wrapper(*args, **kwargs):
         from ..errors import FlexHRLError
+        from rich.markup import escape
+
         from ..render.console import err, error_line
 
         try:
@@ -53,7 +55,11 @@ def guarded(command: F) -> F:
             error_line(exc.line())
             raise typer.Exit(2) from None
         except KeyboardInterrupt:
-            err.print("[yellow]interrupted[/]: nothing was written")
+            from ..experiment.files import WRITTEN
+
+            done = ", ".join(dict.fromkeys(WRITTEN))  # what this command put in place
+            err.print(f"[yellow]interrupted[/]: already written before that: {escape(done)}"
+                      if done else "[yellow]interrupted[/]: nothing was written")
             raise typer.Exit(130) from None
 
     return wrapper  # type: ignore[return-value]

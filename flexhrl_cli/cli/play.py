@@ -31,12 +31,16 @@ def play(
 ) -> None:
     """Talk with the robot in the terminal (no learning while playing); type 'bye' to stop."""
     from ..dialogue.play import check_playable
+    from ..errors import UsageError
     from ..dialogue.play import play as run
     from ..render.console import err, escape, out
     from ..spec import load_domain
 
     spec = load_domain(domain, overrides=set_ or ())
     check_playable(spec)
+    if sys.stdin is None or sys.stdin.closed:
+        raise UsageError("standard input is closed: nobody can answer", where="stdin",
+                         expected="a terminal, or a pipe of replies")
     piped = not sys.stdin.isatty()
 
     def read() -> str | None:

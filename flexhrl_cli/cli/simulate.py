@@ -32,12 +32,13 @@ def simulate(
     set_: SetOption = None,
 ) -> None:
     """Print simulated interactions like the paper's Table III, then a summary."""
-    from ..experiment.runs import simulate_policy
+    from ..experiment.runs import check_world, simulate_policy
     from ..render.console import err, escape, out
     from ..render.dialogue import conversation_table, dialogue_table, summary_table
     from ..spec import load_domain
 
     spec = load_domain(domain, overrides=set_ or ())
+    check_world(spec, world.value if world else None)
     if policy is None:
         err.print(f"[yellow]no --policy given:[/] training a {escape(control.value if control else 'flexible')} "
                   f"policy first ({spec.learning.episodes} episodes, seed {seed}); pass "

@@ -29,7 +29,6 @@ pgmpy is imported lazily (inside ``fit``, ``save``, ``load`` and ``query_pgmpy``
 
 from __future__ import annotations
 
-import json
 import re
 import unicodedata
 from collections.abc import Iterable, Mapping, Sequence
@@ -38,9 +37,9 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-import yaml
 
 from ..errors import SpecError
+from ..readers import SafeLoader, read_json, read_yaml
 
 __all__ = ["ACT", "BINARY_FEATURES", "CONTEXT_FEATURES", "FEATURES", "NAME_REQUESTS", "NO_ACT",
            "ActRecogniser", "Utterance", "detect_features", "extract_name", "load_utterances"]
@@ -334,13 +333,7 @@ def load_utterances(path: str | Path) -> list[Utterance]:
     unreadable file, or an item that is not such a mapping of strings.
     """
     path = Path(path)
-    try:
-        data = yaml.safe_load(path.read_text(encoding="utf-8"))
-    except OSError as exc:
-        raise SpecError(f"cannot read utterances: {exc.strerror or exc}", where=str(path)) from None
-    except yaml.YAMLError as exc:
-        raise SpecError(f"utterances are not valid YAML: {' '.join(str(exc).split())[:200]}",
-                        where=str(path)) from None
+    data = read_yaml(path, what="utterances", loader=SafeLoader)[0]  # docs/input-limits.md
     if not isinstance(data, list):
         raise SpecError("utterances must be a YAML list", where=str(path),
                         expected="a list of {text, last_system_act, subtask, act}")
@@ -622,11 +615,7 @@ class ActRecogniser:
 
         path = Path(path)
         side = _sidecar(path)
-        try:
-            meta = json.loads(side.read_text(encoding="utf-8"))
-        except (OSError, UnicodeDecodeError, json.JSONDecodeError) as exc:
-            raise SpecError(f"cannot read the recogniser's vocabularies: {exc}",
-                            where=str(side)) from None
+        meta = read_json(side, what="recogniser's vocabularies")
         if not isinstance(meta, dict) or meta.get("format") != SIDECAR_FORMAT:
             raise SpecError("not a dialogue-act recogniser sidecar", where=str(side),
                             expected=f"format: {SIDECAR_FORMAT}")

@@ -2,10 +2,10 @@
 
 from __future__ import annotations
 
-import json
 from typing import Any, Callable, Iterable, NoReturn
 
 from ..errors import SpecError
+from ..readers import parse_json
 
 Fail = Callable[..., NoReturn]
 
@@ -23,11 +23,7 @@ def read_record(text: str, where: str, *, kind: str, format: str, version: int,
                 known: Iterable[str], hint: str) -> dict[str, Any]:
     """Parse a record's JSON and check its format, version and keys (the first problem raises)."""
     fail = failer(where)
-    try:
-        data = json.loads(text)
-    except json.JSONDecodeError as exc:
-        raise SpecError(f"corrupt {kind} file: {exc.msg}",
-                        where=f"{where}:{exc.lineno}:{exc.colno}", expected=hint) from None
+    data = parse_json(text, where, what=f"corrupt {kind} file")  # bounded: docs/input-limits.md
     if not isinstance(data, dict):
         fail(f"corrupt {kind} file: not a JSON object", found=type(data).__name__)
     if data.get("format") != format:

@@ -13,7 +13,6 @@ from __future__ import annotations
 
 import csv
 import functools
-import json
 import math
 import os
 import signal
@@ -26,11 +25,13 @@ import numpy as np
 
 from .. import __version__
 from ..errors import UsageError
+from ..readers import read_json
 from .files import write_csv_atomic, write_json_atomic
 from .train import CURVE_COLUMNS, TrainConfig, make_learner, train
 
 CONFIG_FILE = "compare.json"
 SUMMARY_FILE = "summary.json"
+FIGURE_FILES = ("reward.png", "state_actions.png")
 RUNS_FOLDER = "runs"
 FINAL_FRACTION = 0.10  # the final average reward is the mean over the last 10 % of episodes
 SMOOTHING_FRACTION = 0.01  # figures and time-to-95 %: moving average over 1 % of the episodes
@@ -112,14 +113,10 @@ def curve_path(folder: Path, spec: RunSpec) -> Path:
 
 def read_config(folder: Path) -> CompareConfig:
     path = Path(folder) / CONFIG_FILE
-    try:
-        data = json.loads(path.read_text(encoding="utf-8"))
-    except FileNotFoundError:
+    if not path.exists():
         raise UsageError("no comparison to resume here", where=str(path),
-                         expected=f"a folder with the {CONFIG_FILE} that flexhrl compare wrote"
-                         ) from None
-    except (OSError, ValueError) as exc:
-        raise UsageError(f"cannot read the comparison file: {exc}", where=str(path)) from None
+                         expected=f"a folder with the {CONFIG_FILE} that flexhrl compare wrote")
+    data = read_json(path, what="comparison file", error=UsageError)
     if not isinstance(data, dict):
         raise UsageError("not a comparison file", where=str(path), expected="a JSON object")
     return CompareConfig.from_dict(data, str(path))
@@ -147,9 +144,27 @@ def run_one(domain_path: str, overrides: Sequence[str], control: str, seed: int,
     return result.curve_dicts()
 
 
-def _ignore_sigint() -> None:
-    """Worker initializer: Ctrl-C reaches the whole process group; only the parent handles it."""
+def _ignore_sigint(parent: int | None = None) -> None:
+    """Worker initializer: Ctrl-C reaches the whole process group; only the parent handles it.
+
+    The worker also ends with its parent, ``kill -9`` included (Linux: PR_SET_PDEATHSIG), so a
+    killed comparison leaves no orphan computing on; the resource tracker then sees its pipe
+    close and ends too.
+    """
     signal.signal(signal.SIGINT, signal.SIG_IGN)
+    _die_with_parent(parent)
+
+
+def _die_with_parent(parent: int | None) -> None:
+    import ctypes
+
+    try:
+        libc = ctypes.CDLL(None, use_errno=True)
+        libc.prctl(1, int(signal.SIGKILL), 0, 0, 0)  # 1 = PR_SET_PDEATHSIG
+    except (OSError, AttributeError):
+        return  # not Linux: workers end when their task queue closes, as before
+    if parent is not None and os.getppid() != parent:  # the parent died before prctl
+        os._exit(1)
 
 
 # --------------------------------------------------------------------------- curves on disk
@@ -214,7 +229,7 @@ def _run_local(config: CompareConfig, todo: list[RunSpec], folder: Path, jobs: i
         return
     context = multiprocessing.get_context("spawn")  # no fork of a parent with threads
     executor = ProcessPoolExecutor(max_workers=min(jobs, len(todo)), mp_context=context,
-                                   initializer=_ignore_sigint)
+                                   initializer=_ignore_sigint, initargs=(os.getpid(),))
     try:
         pending = {executor.submit(run_one, *_args(config, spec)): spec for spec in todo}
         while pending:
@@ -336,6 +351,8 @@ def compare(config: CompareConfig, folder: Path, *, jobs: int | None = None,
         raise UsageError("unknown backend", where="--backend", found=backend,
                          expected="local or ray")
     specs = run_specs(config)
+    for stale in (SUMMARY_FILE, *FIGURE_FILES):  # results of an earlier start never look current
+        (folder / stale).unlink(missing_ok=True)
     if not resume:
         for spec in specs:  # a fresh comparison never mixes in the curves of an earlier one
             curve_path(folder, spec).unlink(missing_ok=True)
@@ -372,7 +389,7 @@ def compare(config: CompareConfig, folder: Path, *, jobs: int | None = None,
     if figures:
         from ..render.figures import reward_figure, state_actions_figure
 
-        reward_png, space_png = folder / "reward.png", folder / "state_actions.png"
+        reward_png, space_png = (folder / name for name in FIGURE_FILES)
         reward_figure(curves, reward_png, title=domain.name)
         state_actions_figure(curves, space_png, title=domain.name)
         result.files += [reward_png, space_png]

@@ -16,7 +16,6 @@ from __future__ import annotations
 
 import io
 import json
-import zipfile
 from collections import defaultdict
 from dataclasses import dataclass
 from pathlib import Path
@@ -26,12 +25,14 @@ import numpy as np
 
 from .. import __version__
 from ..engine import FlexHSMQ
-from ..errors import PolicyFileError
+from ..errors import OutputError, PolicyFileError
 from ..spec.model import Domain
-from .files import write_atomic
+from ..readers import parse_json, read_npz
+from .files import Writer, write_atomic
 
 FORMAT = "flexhrl-policy"
 VERSION = 1
+CONTROLS = ("flexible", "strict", "flat")
 
 
 @dataclass(frozen=True)
@@ -49,6 +50,13 @@ class PolicyInfo:
 def save_policy(path: Path, learner: FlexHSMQ, domain: Domain, *, control: str,
                 seed: int | None, episodes: int | None, world: str = "declared") -> None:
     """Write ``learner``'s θ and metadata to ``path`` atomically."""
+    write_atomic(Path(path), policy_writer(learner, domain, control=control, seed=seed,
+                                           episodes=episodes, world=world))
+
+
+def policy_writer(learner: FlexHSMQ, domain: Domain, *, control: str, seed: int | None,
+                  episodes: int | None, world: str = "declared") -> Writer:
+    """What ``save_policy`` writes, as a writer for a set of files (``write_set``)."""
     arrays: dict[str, np.ndarray] = {}
     subtasks = []
     for i, (task, qf, space) in enumerate(zip(learner.tasks, learner.q, learner.spaces)):
@@ -70,7 +78,12 @@ def save_policy(path: Path, learner: FlexHSMQ, domain: Domain, *, control: str,
             "world": world,
             "seed": seed, "episodes": episodes, "subtasks": subtasks}
     arrays["meta"] = np.frombuffer(json.dumps(meta).encode("utf-8"), dtype=np.uint8)
-    write_atomic(Path(path), lambda handle: np.savez_compressed(handle, **arrays))
+    for name, array in arrays.items():
+        if array.dtype.kind == "f" and not np.all(np.isfinite(array)):
+            raise OutputError("refusing to save weights that are not finite",
+                              where=f"subtask {learner.tasks[int(name.split('/')[1])].name}",
+                              expected="finite weights (lower alpha or the rewards)")
+    return lambda handle: np.savez_compressed(handle, **arrays)
 
 
 def load_policy(path: Path, learner: FlexHSMQ, domain: Domain) -> PolicyInfo:
@@ -78,9 +91,7 @@ def load_policy(path: Path, learner: FlexHSMQ, domain: Domain) -> PolicyInfo:
     where = str(path)
     arrays = _read_arrays(Path(path))
     meta = _meta(arrays, where)
-    if meta["domain"] != domain.name:
-        raise PolicyFileError("policy belongs to another domain", where=where,
-                              found=meta["domain"], expected=f"a policy of '{domain.name}'")
+    check_domain(meta, domain, where)
     if meta["spec_hash"] != domain.spec_hash:
         raise PolicyFileError(
             f"policy was trained on another version of domain '{meta.get('domain')}'",
@@ -106,6 +117,13 @@ def load_policy(path: Path, learner: FlexHSMQ, domain: Domain) -> PolicyInfo:
                       meta.get("seed"), meta.get("episodes"), meta)
 
 
+def check_domain(meta: dict, domain: Domain, where: str) -> None:
+    """A policy of another domain is refused before anything is built for it."""
+    if meta["domain"] != domain.name:
+        raise PolicyFileError("policy belongs to another domain", where=where,
+                              found=meta["domain"], expected=f"a policy of '{domain.name}'")
+
+
 def read_policy_info(path: Path) -> PolicyInfo:
     """The metadata of a policy file, checked, without a domain."""
     meta = _meta(_read_arrays(Path(path)), str(path))
@@ -114,18 +132,9 @@ def read_policy_info(path: Path) -> PolicyInfo:
 
 
 def _read_arrays(path: Path) -> dict[str, np.ndarray]:
-    where = str(path)
-    if not path.is_file():
-        raise PolicyFileError("policy file not found", where=where,
-                              expected="a file written by 'flexhrl train' (policy.npz)")
-    try:
-        with np.load(path, allow_pickle=False) as data:
-            return {name: data[name] for name in data.files}
-    except (zipfile.BadZipFile, ValueError, OSError, EOFError, KeyError) as exc:
-        raise PolicyFileError("not a readable policy file", where=where,
-                              found=type(exc).__name__,
-                              expected=f"an .npz written by 'flexhrl train' ({FORMAT} v{VERSION})"
-                              ) from None
+    """Every array, headers checked before allocation and values finite (readers.read_npz)."""
+    return read_npz(path, what="policy file", error=PolicyFileError,
+                    expected=f"an .npz written by 'flexhrl train' ({FORMAT} v{VERSION})")
 
 
 def _meta(arrays: dict[str, np.ndarray], where: str) -> dict[str, Any]:
@@ -134,9 +143,10 @@ def _meta(arrays: dict[str, np.ndarray], where: str) -> dict[str, Any]:
         raise PolicyFileError("policy file has no metadata", where=where,
                               expected=f"a 'meta' entry ({FORMAT} v{VERSION})")
     try:
-        meta = json.loads(raw.tobytes().decode("utf-8"))
-    except (UnicodeDecodeError, json.JSONDecodeError):
-        raise PolicyFileError("policy metadata is not valid JSON", where=where) from None
+        text = raw.tobytes().decode("utf-8")
+    except UnicodeDecodeError:
+        raise PolicyFileError("policy metadata is not UTF-8", where=where) from None
+    meta = parse_json(text, f"{where} meta", what="policy metadata", error=PolicyFileError)
     if not isinstance(meta, dict) or meta.get("format") != FORMAT:
         raise PolicyFileError("not a flexhrl policy", where=where,
                               found=meta.get("format") if isinstance(meta, dict) else type(meta),
@@ -148,11 +158,28 @@ def _meta(arrays: dict[str, np.ndarray], where: str) -> dict[str, Any]:
         if not isinstance(meta.get(key), kind):
             raise PolicyFileError(f"policy metadata lacks '{key}'", where=where,
                                   expected=kind.__name__)
-    for sub in meta["subtasks"]:
-        if not isinstance(sub, dict) or not isinstance(sub.get("size"), int):
-            raise PolicyFileError("policy metadata has a malformed subtask entry", where=where,
-                                  found=sub)
+    if meta.get("control", "flexible") not in CONTROLS:
+        raise PolicyFileError("policy metadata names an unknown control", where=f"{where} control",
+                              found=meta.get("control"), expected=", ".join(CONTROLS))
+    for key in ("seed", "episodes"):
+        if meta.get(key) is not None and not _is_int(meta.get(key)):
+            raise PolicyFileError(f"policy metadata has a malformed '{key}'",
+                                  where=f"{where} {key}", found=meta.get(key),
+                                  expected="a whole number")
+    for i, sub in enumerate(meta["subtasks"]):
+        if not isinstance(sub, dict) or not _is_int(sub.get("size")) or sub["size"] < 0:
+            raise PolicyFileError("policy metadata has a malformed subtask entry",
+                                  where=f"{where} subtasks[{i}]", found=sub)
+        unseen = sub.get("states_unseen", [])
+        if not isinstance(unseen, list) or not all(_is_int(k) and k >= 0 for k in unseen):
+            raise PolicyFileError("policy metadata has malformed unseen states",
+                                  where=f"{where} subtasks[{i}].states_unseen",
+                                  found=unseen, expected="a list of state keys (whole numbers)")
     return meta
+
+
+def _is_int(value: object) -> bool:
+    return isinstance(value, int) and not isinstance(value, bool)
 
 
 def _weights(arrays, i: int, sub: dict, size: int, where: str):
@@ -170,7 +197,8 @@ def _weights(arrays, i: int, sub: dict, size: int, where: str):
                                   where=where)
         return dense
     index, value = arrays.get(f"theta/{i}/index"), arrays.get(f"theta/{i}/value")
-    if index is None or value is None or index.shape != value.shape or (
+    if index is None or value is None or index.dtype != np.int64 or value.dtype != np.float64 \
+            or index.ndim != 1 or index.shape != value.shape or (
             index.size and (index.min() < 0 or index.max() >= size)):
         raise PolicyFileError(f"weights of subtask '{sub.get('name')}' are missing or malformed",
                               where=where, expected=f"theta/{i} or theta/{i}/index+value")

@@ -8,9 +8,10 @@ from pathlib import Path
 import numpy as np
 
 from .. import __version__
+from ..errors import UsageError
 from ..spec.model import Domain
-from .files import write_csv_atomic, write_json_atomic
-from .policy import load_policy, read_policy_info, save_policy
+from .files import csv_writer, json_writer, write_set
+from .policy import check_domain, load_policy, policy_writer, read_policy_info
 from .simulate import Dialogue, Summary, run_dialogues
 from .train import CURVE_COLUMNS, TrainCallback, TrainConfig, TrainResult, make_learner, train
 
@@ -38,12 +39,21 @@ def ensure_models(domain: Domain, progress=None) -> str | None:
     """Fit the domain's models when they are missing or stale; return why, or None."""
     from ..models.fit import fit_models, models_status
 
+    check_world(domain, "learnt")
     reason = models_status(domain)
     if reason is not None:
         if progress is not None:
             progress(f"fitting the models ({reason})")
         fit_models(domain, progress=progress)
     return reason
+
+
+def check_world(domain: Domain, world: str | None) -> None:
+    """A learnt world asked of a domain without ``models:`` is one line, before any work."""
+    if world == "learnt" and domain.models is None:
+        raise UsageError("a learnt world needs fitted models, and this domain declares none",
+                         where=domain.source, expected="--world declared, or a 'models:' "
+                         "section naming a corpus")
 
 
 def default_world(domain: Domain) -> str:
@@ -56,8 +66,8 @@ def train_and_save(domain: Domain, control: str, folder: Path, *, episodes: int 
                    progress=None) -> TrainReport:
     """Train, evaluate greedily, and write policy.npz, curve.csv and summary.json to ``folder``.
 
-    Files are written only after training finished, each atomically, so an interrupted run
-    leaves an earlier policy in ``folder`` untouched.
+    Files are written only after training finished, and replaced as a set (``write_set``), so
+    an interrupted or killed run leaves the earlier run's three files as they were.
     """
     world = world or default_world(domain)
     fitted = ensure_models(domain, progress) if world == "learnt" else None
@@ -74,11 +84,11 @@ def train_and_save(domain: Domain, control: str, folder: Path, *, episodes: int 
     folder = Path(folder)
     policy_path, curve_path, summary_path = (folder / "policy.npz", folder / "curve.csv",
                                              folder / "summary.json")
-    save_policy(policy_path, result.learner, domain, control=control, seed=seed,
-                episodes=result.config.episodes, world=world)
-    write_csv_atomic(curve_path, CURVE_COLUMNS, result.curve_dicts())
-    write_json_atomic(summary_path, summary_dict(report))
-    report.files = [policy_path, curve_path, summary_path]
+    report.files = write_set(folder, {  # the three come from one run, whenever a kill lands
+        policy_path.name: policy_writer(result.learner, domain, control=control, seed=seed,
+                                        episodes=result.config.episodes, world=world),
+        curve_path.name: csv_writer(CURVE_COLUMNS, result.curve_dicts()),
+        summary_path.name: json_writer(summary_dict(report), str(summary_path))})
     return report
 
 
@@ -123,6 +133,7 @@ def simulate_policy(domain: Domain, policy: Path | None, control: str | None, co
     """Greedy dialogues with a saved policy, or with one trained now when ``policy`` is None."""
     if policy is not None:
         info = read_policy_info(policy)
+        check_domain(info.meta, domain, str(policy))
         control = control or info.control
         world = world or info.meta.get("world") or default_world(domain)
         if world == "learnt":

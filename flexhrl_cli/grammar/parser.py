@@ -23,6 +23,7 @@ from lark import Lark, Token, Transformer
 from lark.exceptions import UnexpectedEOF, UnexpectedInput, UnexpectedToken, VisitError
 
 from flexhrl_cli.errors import GrammarError
+from flexhrl_cli.readers.limits import MAX_GRAMMAR_CHARS, MAX_GRAMMAR_RULES
 
 VALUE = "value"
 ASSIGNMENT = "assignment"
@@ -110,7 +111,14 @@ class Grammar:
 
     def rules_for(self, symbol: str) -> tuple[Rule, ...]:
         """All rules of ``symbol``: several rules with one head are alternatives."""
-        return tuple(rule for rule in self.rules if rule.head == symbol)
+        return self._by_head.get(symbol, ())
+
+    @cached_property
+    def _by_head(self) -> dict[str, tuple[Rule, ...]]:
+        grouped: dict[str, list[Rule]] = {}
+        for rule in self.rules:
+            grouped.setdefault(rule.head, []).append(rule)
+        return {head: tuple(rules) for head, rules in grouped.items()}
 
     def kind_of(self, symbol: str) -> str:
         """``VALUE`` if the symbol expands to bare values, else ``ASSIGNMENT``."""
@@ -163,6 +171,7 @@ def load_grammar(path: str | PathLike[str]) -> Grammar:
 
 def parse_grammar(text: str, source: str = "<string>") -> Grammar:
     """Parse grammar text and check it; ``source`` names the text in error locations."""
+    _check_size(text, source)
     try:
         tree = _lark().parse(text)
     except UnexpectedInput as error:
@@ -181,6 +190,31 @@ def parse_grammar(text: str, source: str = "<string>") -> Grammar:
             raise
         raise GrammarError("grammar is nested too deeply", where=f"{source}:1",
                            expected="fewer nested brackets or chained non-terminals") from None
+
+
+def _check_size(text: str, source: str) -> None:
+    """Refuse a grammar above the documented bounds before lark spends time on it.
+
+    Checking is linear in the number of rules, but lark's LALR parse with positions costs about a
+    millisecond a rule, so a grammar is bounded (docs/input-limits.md).
+    """
+    if len(text) > MAX_GRAMMAR_CHARS:
+        raise GrammarError("grammar file is too large", where=f"{source}:1",
+                           found=f"{len(text)} characters",
+                           expected=f"at most {MAX_GRAMMAR_CHARS} (docs/input-limits.md)")
+    rules = text.count("::=")
+    if rules > MAX_GRAMMAR_RULES:
+        line = text[:_nth(text, "::=", MAX_GRAMMAR_RULES + 1)].count("\n") + 1
+        raise GrammarError("grammar has too many rules", where=f"{source}:{line}",
+                           found=f"{rules} rules",
+                           expected=f"at most {MAX_GRAMMAR_RULES} (docs/input-limits.md)")
+
+
+def _nth(text: str, needle: str, n: int) -> int:
+    at = -1
+    for _ in range(n):
+        at = text.find(needle, at + 1)
+    return max(at, 0)
 
 
 def _position(token: Token) -> Position:
@@ -355,24 +389,25 @@ def _check_recursion(rules: tuple[Rule, ...], heads: tuple[str, ...], source: st
     dollar = {rule.head for rule in rules if rule.dollar}
     done: set[str] = set()
     for head in heads:
-        _visit(head, [], uses, done, dollar, source)
+        _visit(head, {}, uses, done, dollar, source)
 
 
-def _visit(symbol: str, path: list[str], uses: dict[str, list[Reference]], done: set[str],
+def _visit(symbol: str, path: dict[str, None], uses: dict[str, list[Reference]], done: set[str],
            dollar: set[str], source: str) -> None:
-    """Depth-first search; ``path`` is the chain of symbols currently being expanded."""
+    """Depth-first search; ``path`` is the chain of symbols being expanded (a dict: O(1) tests)."""
     if symbol in done:
         return
-    path.append(symbol)
+    path[symbol] = None
     for reference in uses[symbol]:
         if reference.name in path:
-            cycle = path[path.index(reference.name):] + [reference.name]
+            chain = list(path)
+            cycle = chain[chain.index(reference.name):] + [reference.name]
             shown = " -> ".join(f"${name}" if name in dollar else name for name in cycle)
             raise GrammarError(f"recursive non-terminal: {shown}",
                                where=where(source, reference.position), found=reference.spelling,
                                expected="a non-recursive grammar (state spaces are finite)")
         _visit(reference.name, path, uses, done, dollar, source)
-    path.pop()
+    path.popitem()
     done.add(symbol)
 
 
@@ -380,7 +415,9 @@ class _KindChecker:
     """Infer whether each symbol yields values or assignments; reject mixtures at the use site."""
 
     def __init__(self, rules: tuple[Rule, ...], source: str) -> None:
-        self._rules = rules
+        self._by_head: dict[str, list[Rule]] = {}
+        for rule in rules:  # grouped once: a scan of every rule per head is quadratic
+            self._by_head.setdefault(rule.head, []).append(rule)
         self._source = source
         self._kinds: dict[str, str] = {}
 
@@ -389,7 +426,7 @@ class _KindChecker:
 
     def symbol(self, name: str) -> str:
         if name not in self._kinds:
-            rules = [rule for rule in self._rules if rule.head == name]
+            rules = self._by_head.get(name, [])
             kinds = [self.expression(rule.body) for rule in rules]
             for rule, kind in zip(rules, kinds):
                 if kind != kinds[0]:

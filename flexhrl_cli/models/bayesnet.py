@@ -38,6 +38,7 @@ from typing import TYPE_CHECKING, Any, Callable, Mapping, Sequence
 import numpy as np
 
 from ..errors import OutputError, SpecError
+from ..readers import read_text
 
 if TYPE_CHECKING:  # pragma: no cover - typing only
     from pgmpy.models import DiscreteBayesianNetwork
@@ -620,13 +621,7 @@ def load_network(path: str | Path, targets: Sequence[str] | None = None) -> Fitt
     """
     path = Path(path)
     where = str(path)
-    try:
-        text = path.read_text(encoding="utf-8")
-    except OSError as exc:
-        raise SpecError(f"cannot read Bayesian network file: {exc.strerror or exc}",
-                        where=where) from None
-    except UnicodeDecodeError:
-        raise SpecError("not a BIF file (not UTF-8 text)", where=where) from None
+    text = read_text(path, what="Bayesian network file")  # bounded: docs/input-limits.md
     if "variable" not in text or "probability" not in text:
         raise SpecError("not a BIF file (no variable or probability blocks)", where=where,
                         expected="a Bayesian network written by flexhrl")

@@ -34,6 +34,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Any, Iterable, Iterator, Mapping, NoReturn
 
 from ..errors import SpecError
+from ..readers import parse_json
 from ..experiment.files import write_text_atomic
 
 if TYPE_CHECKING:  # pragma: no cover - typing only
@@ -277,13 +278,11 @@ class _Checker:
             self.fail("blank line", expected="one JSON object on every line (no blank lines "
                       "except a final newline)")
         try:
-            obj = json.loads(text, object_pairs_hook=_no_duplicates)
+            obj = parse_json(text.rstrip("\r\n"), self.source, what="line", first_line=self.lineno,
+                             object_pairs_hook=_no_duplicates)  # bounded: docs/input-limits.md
         except _DuplicateKey as exc:
             self.fail("field appears twice", exc.key, found=exc.key,
                       expected="every field once")
-        except json.JSONDecodeError as exc:
-            self.fail(f"line is not JSON: {exc.msg} at column {exc.colno}", column=exc.colno,
-                      expected="one JSON object on every line")
         if not isinstance(obj, dict):
             self.fail("line is not a JSON object", found=_kind(obj), expected="a JSON object")
         if self.header is None:

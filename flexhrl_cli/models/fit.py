@@ -29,7 +29,8 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import SpecError
-from ..experiment.files import write_atomic, write_json_atomic
+from ..experiment.files import replace_folder, staging_folder, write_atomic, write_json_atomic
+from ..readers import read_json
 from ..experiment.recording import NO_ACT, user_acts
 from ..spec.model import Domain
 from ..world.usersim import WittenBellBigram
@@ -140,13 +141,14 @@ def fit_models(domain: Domain, *, progress=None) -> dict:
         raise SpecError("the domain declares no learnt models", where=domain.source,
                         expected="a 'models:' section naming a corpus")
     say = progress or (lambda text: None)
-    corpus_path, out = Path(spec.corpus), Path(spec.output)
+    corpus_path, final = Path(spec.corpus), Path(spec.output)
     corpus = load_corpus(corpus_path, domain)
+    out = staging_folder(final)  # the new set is built aside and swapped in whole at the end
     vocab = vocabulary(domain, corpus)
     tokens = vocab.tokens()
     manifest = {"format": FORMAT, "version": VERSION, "domain": domain.name,
                 "inputs_hash": inputs_hash(domain),
-                "corpus": os.path.relpath(corpus_path, out),
+                "corpus": os.path.relpath(corpus_path, final),
                 "corpus_hash": file_hash(corpus_path), "states": vocab.states, "tokens": tokens,
                 "parts": {}, "seconds": {}}
     arrays: dict[str, np.ndarray] = {}
@@ -193,7 +195,9 @@ def fit_models(domain: Domain, *, progress=None) -> dict:
     manifest["seconds"]["total"] = round(time.perf_counter() - started, 3)
     manifest["corpus_summary"] = {"dialogues": corpus.dialogues, "turns": len(corpus.turns),
                                   "user_turns": len(corpus.user_turns)}
+    manifest["files"] = {p.name: file_hash(p) for p in sorted(out.iterdir()) if p.is_file()}
     write_json_atomic(out / MANIFEST, manifest)
+    replace_folder(out, final)
     return manifest
 
 
@@ -206,11 +210,15 @@ def models_status(domain: Domain) -> str | None:
     if not path.is_file():
         return "no fitted models yet"
     try:
-        manifest = json.loads(path.read_text(encoding="utf-8"))
-    except (OSError, json.JSONDecodeError):
+        manifest = read_json(path, what="models' manifest")
+    except SpecError:
         return "the models' manifest is unreadable"
-    if manifest.get("format") != FORMAT or manifest.get("version") != VERSION:
+    if not isinstance(manifest, dict) or manifest.get("format") != FORMAT \
+            or manifest.get("version") != VERSION:
         return "the models were written by another version"
+    damaged = _damaged(Path(spec.output), manifest.get("files"))
+    if damaged:
+        return f"the fitted models are not the set the manifest lists ({damaged})"
     if manifest.get("inputs_hash") != inputs_hash(domain):
         return "the domain's variables, acts or models changed since the models were fitted"
     if not Path(spec.corpus).is_file() or manifest.get("corpus_hash") != file_hash(spec.corpus):
@@ -218,15 +226,30 @@ def models_status(domain: Domain) -> str | None:
     return None
 
 
+def _damaged(folder: Path, files: object) -> str | None:
+    """The first model file that is missing or differs from its hash in the manifest."""
+    if not isinstance(files, dict) or not files:
+        return "the manifest lists no file hashes"
+    for name, digest in files.items():
+        path = folder / str(name)
+        if not path.is_file():
+            return f"{name} is missing"
+        if file_hash(path) != digest:
+            return f"{name} changed"
+    return None
+
+
 def read_manifest(domain: Domain) -> dict:
     spec = domain.models
-    assert spec is not None
+    if spec is None:
+        raise SpecError("the domain declares no learnt models", where=domain.source,
+                        expected="--world declared, or a 'models:' section naming a corpus")
     path = Path(spec.output) / MANIFEST
-    try:
-        manifest = json.loads(path.read_text(encoding="utf-8"))
-    except (OSError, json.JSONDecodeError) as exc:
-        raise SpecError(f"cannot read the fitted models: {exc}", where=str(path),
-                        expected="run: flexhrl fit " + domain.source) from None
+    manifest = read_json(path, what="models' manifest")
+    if not isinstance(manifest, dict) or not isinstance(manifest.get("states"), dict) \
+            or not isinstance(manifest.get("parts"), dict):
+        raise SpecError("the models' manifest is malformed", where=str(path),
+                        expected="run: flexhrl fit " + domain.source)
     return manifest
 
 

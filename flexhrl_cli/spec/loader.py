@@ -13,7 +13,6 @@ import re
 from pathlib import Path
 from typing import Any, Sequence
 
-import yaml
 
 from ..errors import FlexHRLError, SpecError, UsageError
 from .conditions import TRUE, Condition, Lookup, VarRef, parse_condition
@@ -21,7 +20,8 @@ from .model import (Action, BetaEffect, ChooseEffect, CopyEffect, Domain, Effect
                     ModelsSpec, MoveEffect, PlaySpec, QSpec, RewardRule, Rewards, SetEffect, Subtask,
                     TransitionRule, UniformEffect, Variable)
 from .reader import Reader, suggest
-from .yamlsource import KeyPath, SpecLoader, load_yaml
+from ..readers import parse_yaml
+from .yamlsource import KeyPath, load_yaml
 
 FORMAT_VERSION = 1
 TOP_KEYS = ("format", "name", "description", "discount", "grammar", "root", "focus_variable",
@@ -58,10 +58,8 @@ def apply_override(data: Any, override: str) -> None:
     if not sep or not parts:
         raise UsageError("expected KEY.PATH=VALUE", where=where, found=override,
                          expected="e.g. learning.episodes=500 or events.0.probability=0")
-    try:
-        value = yaml.load(text, Loader=SpecLoader)  # noqa: S506 - a SafeLoader subclass
-    except yaml.YAMLError:
-        raise UsageError("value is not valid YAML", where=where, found=text) from None
+    value = parse_yaml(text, where, error=UsageError,  # bounded like every file
+                       syntax="value is not valid YAML")[0]
     node = data
     for depth, part in enumerate(parts):
         last = depth == len(parts) - 1
@@ -102,7 +100,7 @@ class _Builder:
         if isinstance(version, bool) or version != FORMAT_VERSION:
             raise r.fail(("format",), "unsupported domain format", found=version,
                          expected=f"format: {FORMAT_VERSION}")
-        name = r.name(top["name"], ("name",))
+        name = r.file_name(top["name"], ("name",), what="a domain name")
         self.variables = self._variables(top.get("variables"))
         self.maps = self._maps(top.get("maps"))
         actions = self._actions(top.get("actions"))
@@ -266,6 +264,7 @@ class _Builder:
                              required=("width", "height"))
             width = r.integer(grid["width"], path + ("grid", "width"), low=1)
             height = r.integer(grid["height"], path + ("grid", "height"), low=1)
+            width, height = r.grid(width, height, path + ("grid",))
             values = tuple(f"{x},{y}" for x in range(width) for y in range(height))
             return Variable(name, values, hidden, (width, height),
                             self._default(spec, values, path))

@@ -3,9 +3,12 @@
 from __future__ import annotations
 
 import difflib
+import math
 from typing import Any, Iterable, Sequence
 
 from ..errors import SpecError
+from ..readers import safe_name
+from ..readers.limits import MAX_GRID_CELLS
 from .yamlsource import KeyPath, SourceMap
 
 
@@ -72,9 +75,24 @@ class Reader:
                high: float | None = None) -> float:
         if isinstance(value, bool) or not isinstance(value, (int, float)):
             raise self.fail(path, "expected a number", found=value, expected=_range(low, high))
+        if not math.isfinite(value):  # NaN passes every comparison below
+            raise self.fail(path, "number is not finite", found=value,
+                            expected=_range(low, high))
         if (low is not None and value < low) or (high is not None and value > high):
             raise self.fail(path, "number out of range", found=value, expected=_range(low, high))
         return float(value)
+
+    def file_name(self, value: Any, path: KeyPath, *, what: str = "a name") -> str:
+        """A name that becomes part of a file or folder name: it cannot leave its folder."""
+        return safe_name(self.name(value, path), self.source.where(path),
+                         what=what.removeprefix("a ").removeprefix("an "))
+
+    def grid(self, width: int, height: int, path: KeyPath) -> tuple[int, int]:
+        """A grid's size, bounded before its cells are listed."""
+        if width * height > MAX_GRID_CELLS:
+            raise self.fail(path, "grid is too large", found=f"{width} x {height} cells",
+                            expected=f"at most {MAX_GRID_CELLS} cells (docs/input-limits.md)")
+        return width, height
 
     def integer(self, value: Any, path: KeyPath, *, low: int = 0) -> int:
         if isinstance(value, bool) or not isinstance(value, int) or value < low:

@@ -15,8 +15,8 @@ declares (``models: {user: declared, ...}``) keep the YAML's own effects, events
 
 from __future__ import annotations
 
-import json
 from bisect import bisect_right
+from contextlib import nullcontext
 from pathlib import Path
 from typing import Callable
 
@@ -24,6 +24,7 @@ import numpy as np
 
 from ..engine.hierarchy import KB
 from ..errors import SpecError
+from ..readers import read_json, read_npz
 from ..spec.model import Domain
 from .compile import Compiler
 from .usersim import Recognition, WittenBellBigram
@@ -52,11 +53,13 @@ def _load_tables(domain: Domain, out: Path, manifest: dict, name: str,
     states = manifest["states"]
     special = {SYSTEM: -1, USER: -2, SUBTASK: -3}
     try:
-        with np.load(out / "compiled.npz", allow_pickle=False) as data:
+        with nullcontext(read_npz(out / "compiled.npz", what="fitted models", error=SpecError,
+                                  expected=f"run: flexhrl fit {domain.source}")) as data:
             tables = []
             for target in part["targets"]:
                 parents = sorted(part["parents"][target])
                 table = data[f"{name}/{target}"]
+                _check_table(table, parents, states, target, out)
                 strides, acc = [], 1
                 for p in reversed(parents):
                     strides.append(acc)
@@ -77,6 +80,17 @@ def _load_tables(domain: Domain, out: Path, manifest: dict, name: str,
                         expected=f"run: flexhrl fit {domain.source}") from None
 
 
+def _check_table(table: np.ndarray, parents: list[str], states: dict, target: str,
+                 out: Path) -> None:
+    """A compiled table has one row per parent configuration and sums to 1 in each row."""
+    rows = int(np.prod([len(states[p]) for p in parents], dtype=np.int64))
+    shape = (rows, len(states[target]))
+    if table.shape != shape or (table.size and not np.allclose(table.sum(axis=1), 1.0)):
+        raise SpecError(f"fitted table of '{target}' is malformed", where=str(out / "compiled.npz"),
+                        found=f"shape {list(table.shape)}",
+                        expected=f"shape {list(shape)} with rows summing to 1; run: flexhrl fit")
+
+
 class LearntWorld(DeclaredWorld):
     """DeclaredWorld with the user, T and G replaced by fitted models where the spec says so."""
 
@@ -90,9 +104,9 @@ class LearntWorld(DeclaredWorld):
         self.user = None
         if spec.user:
             try:
-                data = json.loads((out / "user.json").read_text(encoding="utf-8"))
+                data = read_json(out / "user.json", what="fitted user model")
                 self.user = WittenBellBigram.from_dict(data)
-            except (OSError, ValueError) as exc:
+            except (OSError, ValueError, KeyError, TypeError) as exc:
                 raise SpecError(f"fitted user model is unreadable: {exc}",
                                 where=str(out / "user.json"),
                                 expected=f"run: flexhrl fit {domain.source}") from None

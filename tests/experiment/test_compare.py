@@ -146,10 +146,6 @@ def test_moving_average() -> None:
 
 
 def test_flat_control(tmp_path: Path) -> None:
-    try:
-        train(load_domain(TAXI), TrainConfig(control="flat", episodes=1, seed=0))
-    except ValueError:
-        pytest.skip("the flat learner is not there yet")
     result = cmp.compare(config(controls=("strict", "flat"), runs=1, episodes=10), tmp_path,
                          jobs=1, figures=False)
     assert set(result.summary["controls"]) == {"strict", "flat"}

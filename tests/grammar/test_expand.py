@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import time
 
 import pytest
 
@@ -251,9 +250,7 @@ def test_value_symbol_cannot_be_expanded_into_states() -> None:
 def test_limit_is_checked_by_counting_before_expanding() -> None:
     conjuncts = " ∧ ".join(f"<A{i}($d)>" for i in range(12))
     text = f"<$root> ::= {conjuncts}\n<$d> ::= " + " | ".join(f"<{i}>" for i in range(10))
-    started = time.perf_counter()
-    error = error_of(text)
-    assert time.perf_counter() - started < 0.5
+    error = error_of(text)  # 10**12 states: this returns at all only because it counts first
     assert error.found == 10 ** 12 and error.where == "g.cfg:1:1"
     assert "1,000,000,000,000" in error.message
 

@@ -203,7 +203,7 @@ def test_not_utf8(tmp_path):
     path = tmp_path / "latin1.yaml"
     path.write_bytes(b"name: caf\xe9\n")
     error = spec_error(path)
-    assert error.where == str(path) and "cannot read" in error.message
+    assert error.where == f"{path}:1" and "not valid UTF-8" in error.message  # with its line
 
 
 def test_yaml_syntax_error_names_line_and_column(tmp_path):

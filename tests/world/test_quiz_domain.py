@@ -25,7 +25,8 @@ from flexhrl_cli.world.world import build, flat_space
 
 ROOT = Path(__file__).resolve().parents[2]
 QUIZ = ROOT / "domains" / "quiz.yaml"
-PAPER = Path("/work/shared/paper/nonstrict-hrl.txt")
+# Table IV exactly as the paper's text gives it (Cuayáhuitl et al. 2014), kept with the tests
+PAPER_TABLE_IV = Path(__file__).parent / "data" / "table_iv.txt"
 
 # Table IV of the paper, "Discretized state variables for the reinforcement learning dialogue
 # agents in the quiz domain", transcribed by hand: (ID, state variable, values).
@@ -114,10 +115,8 @@ def test_table_iv_observed_variables_and_values(quiz):
 
 
 def test_table_iv_transcription_matches_the_paper_text():
-    """Guard the hand transcription above against the paper's own text (when it is at hand)."""
-    if not PAPER.is_file():
-        pytest.skip("paper text not available")
-    text = PAPER.read_text(encoding="utf-8")
+    """Guard the hand transcription above against the paper's own text of Table IV."""
+    text = PAPER_TABLE_IV.read_text(encoding="utf-8")
     start = text.index("Table IV. Discretized state variables")
     rows: list[list[str]] = []
     for line in text[start:].splitlines()[3:]:

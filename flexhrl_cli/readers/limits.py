@@ -1,0 +1,20 @@
+"""The bounds every file the tool reads is held to (documented in docs/input-limits.md).
+
+They are generous for hand-written and generated files alike: the bundled quiz, the largest
+domain, uses a few per cent of each. A file beyond a bound is refused in one line before the
+work (or the memory) it would take is spent.
+"""
+
+from __future__ import annotations
+
+MAX_DEPTH = 64                  # nested mappings/lists in one YAML or JSON document
+MAX_NODES = 500_000             # values in one YAML document, counted after aliases expand
+MAX_NUMBER_CHARS = 40           # characters of one number (digits, sign, point, exponent)
+MAX_TEXT_BYTES = 16 * 2**20     # one YAML, JSON, grammar or BIF file
+MAX_CORPUS_BYTES = 512 * 2**20  # one corpus (JSON lines)
+MAX_NPZ_ENTRIES = 10_000        # arrays in one .npz
+MAX_NPZ_BYTES = 1 * 2**30       # all arrays of one .npz, as declared by their headers
+MAX_GRID_CELLS = 10_000         # cells of one grid variable
+MAX_GRAMMAR_RULES = 5_000       # rules ("::=") in one initial-state grammar
+MAX_GRAMMAR_CHARS = 2_000_000   # characters of one grammar
+MAX_NAME_CHARS = 100            # a name that becomes part of a file or folder name
