@@ -107,6 +107,25 @@ def vocabulary(domain: Domain, corpus: Corpus) -> Vocabulary:
     return Vocabulary(states)
 
 
+MIN_TURNS = 2  # structure search needs at least two rows of data
+
+
+def check_corpus(corpus: Corpus, vocab: Vocabulary, path: Path) -> None:
+    """Enough turns, and every name a turn uses known to the networks: one line otherwise."""
+    if len(corpus.turns) < MIN_TURNS:
+        raise SpecError("the corpus has too few turns to fit models from", where=str(path),
+                        found=f"{len(corpus.turns)} turns", expected=f"at least {MIN_TURNS}")
+    for i, turn in enumerate(corpus.turns):
+        for field, var, value in (("system_act", SYSTEM, turn.system_act),
+                                  ("recognised_act", USER, turn.recognised_act),
+                                  ("subtask", SUBTASK, turn.subtask),
+                                  ("next_subtask", NEXT_SUBTASK, turn.next_subtask)):
+            if value not in vocab.states[var]:
+                raise SpecError(f"the corpus names an unknown {field.replace('_', ' ')}",
+                                where=f"{path}:{i + 2} {field}", found=value,
+                                expected=f"one of the domain's ({len(vocab.states[var])})")
+
+
 def _rows(domain: Domain, corpus: Corpus, tokens: dict[str, list[str]], vocab: Vocabulary):
     """The corpus as network rows (token strings), one per turn."""
     def tok(var: str, value: str) -> str:
@@ -145,6 +164,7 @@ def fit_models(domain: Domain, *, progress=None) -> dict:
     corpus = load_corpus(corpus_path, domain)
     out = staging_folder(final)  # the new set is built aside and swapped in whole at the end
     vocab = vocabulary(domain, corpus)
+    check_corpus(corpus, vocab, corpus_path)
     tokens = vocab.tokens()
     manifest = {"format": FORMAT, "version": VERSION, "domain": domain.name,
                 "inputs_hash": inputs_hash(domain),

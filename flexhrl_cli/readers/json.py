@@ -53,14 +53,14 @@ def parse_json(text: str, name: str, *, what: str = "JSON", error: type[FlexHRLE
     refused: list[_Refused] = []
 
     def constant(token: str) -> _Refused:
-        refused.append(_Refused(token, "is not a finite number"))
+        refused.append(_Refused(token, "is not finite"))
         return refused[-1]
 
     def floating(token: str) -> float | _Refused:
         value = float(token) if len(token) <= MAX_NUMBER_CHARS else math.inf
         if math.isfinite(value):
             return value
-        refused.append(_Refused(token, "is not a finite number" if len(token) <= MAX_NUMBER_CHARS
+        refused.append(_Refused(token, "is not finite" if len(token) <= MAX_NUMBER_CHARS
                                 else "is absurdly long"))
         return refused[-1]
 

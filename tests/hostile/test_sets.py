@@ -1,0 +1,165 @@
+"""Sets of files replaced whole: train --out, fit's models, and what is left after a kill."""
+
+from __future__ import annotations
+
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+from typer.testing import CliRunner
+
+from flexhrl_cli.cli.main import app
+from flexhrl_cli.experiment import files
+from flexhrl_cli.experiment.files import (STAGING, replace_folder, staging_folder, text_writer,
+                                          tidy, write_set)
+
+from . import make
+
+THREE = ("policy.npz", "curve.csv", "summary.json")
+
+
+def writers(tag: str) -> dict:
+    return {name: text_writer(f"{tag} {name}") for name in THREE}
+
+
+def contents(folder: Path) -> dict[str, str]:
+    return {p.name: p.read_text() for p in sorted(folder.iterdir())}
+
+
+def test_a_set_replaces_the_old_one_whole(tmp_path):
+    out = tmp_path / "run"
+    write_set(out, writers("old"))
+    write_set(out, writers("new"))
+    assert contents(out) == {name: f"new {name}" for name in THREE}
+    assert [p.name for p in tmp_path.iterdir()] == ["run"]  # no staging, no old set
+
+
+def test_a_failing_writer_leaves_the_old_set_and_no_staging(tmp_path):
+    out = tmp_path / "run"
+    write_set(out, writers("old"))
+
+    def broken(handle):
+        handle.write(b"half")
+        raise OSError(28, "No space left on device")
+
+    new = writers("new")
+    new["summary.json"] = broken
+    with pytest.raises(Exception, match="No space left"):
+        write_set(out, new)
+    assert contents(out) == {name: f"old {name}" for name in THREE}
+    assert [p.name for p in tmp_path.iterdir()] == ["run"]
+
+
+def test_without_the_exchange_the_two_renames_are_repaired(tmp_path, monkeypatch):
+    out = tmp_path / "run"
+    write_set(out, writers("old"))
+    monkeypatch.setattr(files, "_exchange", lambda a, b: False)
+    write_set(out, writers("new"))
+    assert contents(out) == {name: f"new {name}" for name in THREE}
+    # a kill between the two renames: the old set is aside and the target is missing
+    aside = tmp_path / f".run{files.ASIDE}999999999"
+    out.rename(aside)
+    tidy(out)
+    assert contents(out) == {name: f"new {name}" for name in THREE} and not aside.exists()
+
+
+def test_leftovers_of_dead_runs_are_removed_and_live_ones_kept(tmp_path):
+    out = tmp_path / "run"
+    write_set(out, writers("old"))
+    dead = tmp_path / f".run{STAGING}999999999"
+    live = tmp_path / f".run{STAGING}{os.getppid()}"
+    dead.mkdir()
+    live.mkdir()
+    (out / f".curve.csv.999999999-abc.tmp").write_text("x")
+    tidy(out)
+    assert not dead.exists() and live.exists() and sorted(contents(out)) == sorted(THREE)
+    live.rmdir()
+
+
+def test_a_folder_with_other_files_gets_each_file_replaced(tmp_path):
+    out = tmp_path / "mine"
+    out.mkdir()
+    (out / "notes.txt").write_text("keep me")
+    write_set(out, writers("new"))
+    assert contents(out)["notes.txt"] == "keep me" and contents(out)["curve.csv"] == "new curve.csv"
+
+
+def test_staged_files_are_not_reported_as_written_until_the_set_is_in_place(tmp_path):
+    files.WRITTEN.clear()
+    staging = staging_folder(tmp_path / "models")
+    files.write_atomic(staging / "user.json", text_writer("{}"))
+    assert files.WRITTEN == []
+    replace_folder(staging, tmp_path / "models")
+    assert files.WRITTEN == [str(tmp_path / "models")]
+
+
+def test_train_out_holds_one_runs_files(tmp_path):
+    taxi = make.small_taxi(tmp_path)
+    out = tmp_path / "run"
+    for episodes in ("3", "5"):
+        result = CliRunner().invoke(app, ["train", str(taxi), "--episodes", episodes,
+                                          "--evaluate", "0", "-q", "--out", str(out)])
+        assert result.exit_code == 0, result.output
+    import json
+
+    import numpy as np
+
+    summary = json.loads((out / "summary.json").read_text())
+    with np.load(out / "policy.npz") as data:
+        meta = json.loads(data["meta"].tobytes())
+    rows = (out / "curve.csv").read_text().splitlines()
+    assert summary["episodes"] == meta["episodes"] == 5 == len(rows) - 1
+    assert sorted(p.name for p in out.iterdir()) == sorted(THREE)
+
+
+def test_compare_workers_end_with_their_parent(tmp_path):
+    """kill -9 of compare's main process: its workers (and so the resource tracker) end too."""
+    taxi = make.small_taxi(tmp_path)
+    code = ("import sys; from flexhrl_cli.cli.main import app; sys.argv=['flexhrl', 'compare', "
+            f"{str(taxi)!r}, '--runs', '2', '--episodes', '100000', '--jobs', '2', '--out', "
+            f"{str(tmp_path / 'cmp')!r}]; app()")
+    parent = subprocess.Popen([sys.executable, "-c", code], stdout=subprocess.DEVNULL,
+                              stderr=subprocess.DEVNULL)
+    try:
+        workers = _wait_for(lambda: _children(parent.pid) if len(_children(parent.pid)) >= 2
+                            else None)
+        assert workers, "compare started no workers"
+    finally:
+        parent.kill()
+        parent.wait()
+    assert _wait_for(lambda: not any(_exists(pid) for pid in workers) or None), workers
+
+
+def _children(pid: int) -> list[int]:
+    out = []
+    for entry in Path("/proc").iterdir():
+        if entry.name.isdigit():
+            try:
+                stat = (entry / "stat").read_text()
+            except OSError:
+                continue
+            if int(stat.rsplit(")", 1)[1].split()[1]) == pid:
+                out.append(int(entry.name))
+    return out
+
+
+def _exists(pid: int) -> bool:
+    try:
+        state = Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()[0]
+    except OSError:
+        return False
+    return state != "Z"
+
+
+def _wait_for(probe, tries: int = 600):
+    """Poll ``probe`` every 0.1 s until it gives something (a bound for a busy machine)."""
+    import time
+
+    for _ in range(tries):
+        value = probe()
+        if value:
+            return value
+        time.sleep(0.1)
+    return None
