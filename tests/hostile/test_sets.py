@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import os
+import signal
 import subprocess
 import sys
 from pathlib import Path
@@ -118,18 +119,23 @@ def test_compare_workers_end_with_their_parent(tmp_path):
     """kill -9 of compare's main process: its workers (and so the resource tracker) end too."""
     taxi = make.small_taxi(tmp_path)
     code = ("import sys; from flexhrl_cli.cli.main import app; sys.argv=['flexhrl', 'compare', "
-            f"{str(taxi)!r}, '--runs', '2', '--episodes', '100000', '--jobs', '2', '--out', "
+            f"{str(taxi)!r}, '--runs', '2', '--episodes', '10000000', '--jobs', '2', '--out', "
             f"{str(tmp_path / 'cmp')!r}]; app()")
     parent = subprocess.Popen([sys.executable, "-c", code], stdout=subprocess.DEVNULL,
                               stderr=subprocess.DEVNULL)
     try:
-        workers = _wait_for(lambda: _children(parent.pid) if len(_children(parent.pid)) >= 2
-                            else None)
+        # workers past their start-up (a worker killed while starting ends anyway): each has
+        # spent 3 s of CPU, i.e. it is training
+        workers = _wait_for(lambda: _busy(_children(parent.pid)), tries=1200)
         assert workers, "compare started no workers"
     finally:
         parent.kill()
         parent.wait()
-    assert _wait_for(lambda: not any(_exists(pid) for pid in workers) or None), workers
+    _wait_for(lambda: not any(_exists(pid) for pid in workers) or None)
+    orphans = [pid for pid in workers if _exists(pid)]
+    for pid in orphans:  # a failing test leaves nothing behind either
+        os.kill(pid, signal.SIGKILL)
+    assert not orphans, "workers outlived their parent"
 
 
 def _children(pid: int) -> list[int]:
@@ -143,6 +149,19 @@ def _children(pid: int) -> list[int]:
             if int(stat.rsplit(")", 1)[1].split()[1]) == pid:
                 out.append(int(entry.name))
     return out
+
+
+def _busy(pids: list[int]) -> list[int] | None:
+    ticks = os.sysconf("SC_CLK_TCK")
+    busy = []
+    for pid in pids:
+        try:
+            fields = Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()
+        except OSError:
+            continue
+        if int(fields[11]) >= 3 * ticks:  # utime
+            busy.append(pid)
+    return busy if len(busy) >= 2 else None
 
 
 def _exists(pid: int) -> bool:
