@@ -16,7 +16,7 @@ import pytest
 from typer.testing import CliRunner
 
 from flexhrl_cli.cli.main import app
-from flexhrl_cli.readers.limits import MAX_GRAMMAR_RULES
+from flexhrl_cli.readers.limits import MAX_GRAMMAR_RULES, MAX_GRID_CELLS
 
 from . import make
 
@@ -141,6 +141,13 @@ def _(d):
 def _(d):
     return ["validate", make.taxi_replacing(d, "width: 10", "width: 100000").parent /
             "taxi.yaml", "--set", "variables.taxiLoc.grid.height=100000"], "grid"
+
+
+@case("grid-just-over-the-bound")
+def _(d):
+    side = int(MAX_GRID_CELLS ** 0.5)
+    return ["validate", make.taxi_replacing(d, "width: 10", f"width: {side + 1}"), "--set",
+            f"variables.taxiLoc.grid.height={side}"], "grid"
 
 
 @case("not-utf8")

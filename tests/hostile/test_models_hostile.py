@@ -93,6 +93,8 @@ def test_a_mixed_or_damaged_set_is_refitted(copy, damage):
 def test_a_failing_fit_leaves_the_earlier_models_exactly(copy, monkeypatch):
     domain = load_quiz(copy)
     before = snapshot(copy / "models")
+    corpus = copy / "corpus.jsonl"  # a different corpus: the new user.json differs from the old
+    corpus.write_text("".join(corpus.read_text().splitlines(keepends=True)[:-12]))
     calls = []
 
     def fail_second(*args, **kwargs):

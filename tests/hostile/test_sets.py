@@ -182,3 +182,36 @@ def _wait_for(probe, tries: int = 600):
             return value
         time.sleep(0.1)
     return None
+
+
+def test_a_new_compare_removes_the_old_summary_and_figures_first(tmp_path):
+    from flexhrl_cli.experiment import compare as cmp
+
+    for name in ("summary.json", "reward.png", "state_actions.png"):
+        (tmp_path / name).write_text("from an earlier comparison")
+    config = cmp.make_config(make.small_taxi(tmp_path), controls=("strict",), runs=1,
+                             episodes=3, seed=0)
+    cmp.compare(config, tmp_path, jobs=1, figures=False)
+    assert not (tmp_path / "reward.png").exists() and not (tmp_path / "state_actions.png").exists()
+    assert "earlier" not in (tmp_path / "summary.json").read_text()
+
+
+def test_ctrl_c_says_what_was_already_written(tmp_path, capsys):
+    import typer
+
+    from flexhrl_cli.cli.common import guarded
+
+    files.WRITTEN.clear()
+
+    @guarded
+    def command(stop_after: bool):
+        if stop_after:
+            files.write_text_atomic(tmp_path / "a.txt", "a")
+        raise KeyboardInterrupt
+
+    for wrote in (False, True):
+        with pytest.raises(typer.Exit):
+            command(wrote)
+        said = capsys.readouterr().err
+        assert ("already written before that" in said and "a.txt" in said) if wrote else \
+            "nothing was written" in said, said
