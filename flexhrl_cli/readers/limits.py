@@ -13,7 +13,7 @@ MAX_NUMBER_CHARS = 40           # characters of one number (digits, sign, point,
 MAX_TEXT_BYTES = 16 * 2**20     # one YAML, JSON, grammar or BIF file
 MAX_CORPUS_BYTES = 512 * 2**20  # one corpus (JSON lines)
 MAX_NPZ_ENTRIES = 10_000        # arrays in one .npz
-MAX_NPZ_BYTES = 1 * 2**30       # all arrays of one .npz, as declared by their headers
+MAX_NPZ_BYTES = 256 * 2**20    # all arrays of one .npz, as declared by their headers
 MAX_GRID_CELLS = 10_000         # cells of one grid variable
 MAX_GRAMMAR_RULES = 5_000       # rules ("::=") in one initial-state grammar
 MAX_GRAMMAR_CHARS = 2_000_000   # characters of one grammar

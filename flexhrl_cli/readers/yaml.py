@@ -110,10 +110,7 @@ class _Measure:
                              found=f"more than {MAX_DEPTH} levels",
                              expected=f"at most {MAX_DEPTH} (docs/input-limits.md)")
         if total > MAX_NODES:
-            raise self.error("YAML expands to too many values (an alias bomb?)",
-                             where=f"{self.name}:{root.start_mark.line + 1}",
-                             found=f"{total} values after aliases",
-                             expected=f"at most {MAX_NODES} (docs/input-limits.md)")
+            self.too_many(root, total)
 
     def visit(self, node: pyyaml.Node) -> int:
         key = id(node)
@@ -133,8 +130,16 @@ class _Measure:
                 if depth > MAX_DEPTH:  # stop before the recursion itself gets deep
                     break
             self.open.discard(key)
+            if total > MAX_NODES:  # post-order: the first node over the bound is the deepest
+                self.too_many(node, total)
         self.size[key], self.depth[key] = total, depth
         return total
+
+    def too_many(self, node: pyyaml.Node, total: int) -> None:
+        raise self.error("YAML expands to too many values (an alias bomb?)",
+                         where=f"{self.name}:{node.start_mark.line + 1}",
+                         found=f"more than {MAX_NODES} values after aliases",
+                         expected=f"at most {MAX_NODES} (docs/input-limits.md)")
 
 
 class _Builder:

@@ -114,43 +114,36 @@ def test_a_failing_fit_leaves_the_earlier_models_exactly(copy, monkeypatch):
     assert not [p for p in copy.iterdir() if p.name.startswith(".")]
 
 
-def test_a_truncated_compiled_table_is_one_line(copy):
-    domain = load_quiz(copy)
-    path = copy / "models" / "compiled.npz"
-    path.write_bytes(path.read_bytes()[:-100])
-    _refresh_hashes(copy)
-    with pytest.raises(SpecError) as info:
-        train(domain, TrainConfig(control="flexible", world="learnt", episodes=1, seed=0))
-    one_line(info.value, "compiled.npz")
-
-
-def test_a_table_cut_to_one_row_is_one_line(copy):
-    domain = load_quiz(copy)
-    path = copy / "models" / "compiled.npz"
-    with np.load(path) as data:
-        arrays = {k: data[k] for k in data.files}
+def _cut(arrays: dict) -> str:
     first = next(iter(arrays))
     arrays[first] = arrays[first][:1]
-    np.savez_compressed(path, **arrays)
-    _refresh_hashes(copy)
-    with pytest.raises(SpecError) as info:
-        train(domain, TrainConfig(control="flexible", world="learnt", episodes=1, seed=0))
-    one_line(info.value, "compiled.npz")
+    return "compiled.npz"
 
 
-def test_nan_in_a_compiled_table_is_one_line(copy):
-    domain = load_quiz(copy)
-    path = copy / "models" / "compiled.npz"
-    with np.load(path) as data:
-        arrays = {k: data[k] for k in data.files}
+def _nan(arrays: dict) -> str:
     first = next(iter(arrays))
     arrays[first] = arrays[first].copy()
     arrays[first][0, 0] = np.nan
-    np.savez_compressed(path, **arrays)
+    return first
+
+
+@pytest.mark.parametrize("damage", [None, _cut, _nan], ids=["truncated", "one-row", "nan"])
+def test_a_damaged_compiled_table_is_one_line(copy, damage):
+    """Damage that the manifest's hashes cannot see (they are made to agree) still is caught."""
+    domain = load_quiz(copy)
+    path = copy / "models" / "compiled.npz"
+    if damage is None:
+        path.write_bytes(path.read_bytes()[:-100])
+        place = "compiled.npz"
+    else:
+        with np.load(path) as data:
+            arrays = {k: data[k] for k in data.files}
+        place = damage(arrays)
+        np.savez_compressed(path, **arrays)
     _refresh_hashes(copy)
     with pytest.raises(SpecError) as info:
         train(domain, TrainConfig(control="flexible", world="learnt", episodes=1, seed=0))
-    one_line(info.value, first)
+    one_line(info.value, place)
 
 
 def test_a_deep_user_model_is_one_line(copy):
