@@ -372,9 +372,10 @@ def _suggest(name: str, candidates: tuple[str, ...]) -> str:
 
 def _check_references(rules: tuple[Rule, ...], heads: tuple[str, ...], source: str) -> None:
     """An undefined non-terminal is reported at its use site."""
+    defined = set(heads)  # a set: a tuple scan per reference would be quadratic
     for rule in rules:
         for reference in _references(rule.body):
-            if reference.name not in heads:
+            if reference.name not in defined:
                 raise GrammarError(
                     f"undefined non-terminal {reference.spelling}{_suggest(reference.name, heads)}",
                     where=where(source, reference.position), found=reference.spelling,

@@ -57,3 +57,23 @@ def test_the_kind_checker_scans_the_rules_once_for_any_number_of_rules():
         kinds = parser._KindChecker(rules, "g.cfg").kinds(heads)
         assert len(kinds) == count and {k for _, k in kinds} == {parser.VALUE}
         assert _CountingRules.scans == 1, count
+
+
+def test_every_check_of_100_000_rules_ends_within_a_generous_bound():
+    """References, recursion and kinds together: linear, about 4 s on a busy 2-core machine;
+    a quadratic step (a tuple scanned per reference, say) takes minutes and trips the alarm.
+    The alarm is a hang guard, not a timing assertion."""
+    import signal
+
+    def stop(*_):
+        raise TimeoutError("checking 100,000 rules took over 90 s: a step is not linear")
+
+    rules = _chain(100_000)
+    previous = signal.signal(signal.SIGALRM, stop)
+    signal.alarm(90)
+    try:
+        kinds = parser._check(rules, "g.cfg")
+    finally:
+        signal.alarm(0)
+        signal.signal(signal.SIGALRM, previous)
+    assert len(kinds) == 100_000
