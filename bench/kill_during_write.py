@@ -12,8 +12,9 @@ rows agree, and are those of the earlier set or of the killed run.
 fit: the quiz's models are fitted (max_indegree 2) from one of two small corpora, alternately,
 into one folder, with kills placed the same way. After each kill the folder must be one fit's
 complete set: every file the manifest lists is there with its hash, nothing else is, and the
-manifest's corpus hash is one of the two corpora. Its write-phase kills land 0-300 ms after the
-last table (compiled.npz) appears in the staging folder: the manifest, the swap, the removal.
+manifest's corpus hash is one of the two corpora. Its write-phase kills land 0-20 ms after the
+last table (compiled.npz) appears in the staging folder: the hashes, the manifest, the swap and
+the removal of the old set take about that long.
 
 Left-overs (staging folders of killed runs) are counted; the next run removes them, and the
 figures say how many remained after a final clean run. Exit status 1 if any check failed.
@@ -96,12 +97,12 @@ def leftovers(folder: Path) -> list[str]:
 
 
 def kill_once(args: list[str], watch: Path, rng: np.random.Generator, typical: float,
-              write_phase: bool, last: str = "") -> tuple[str, float]:
+              write_phase: bool, last: str = "", spread: float = 0.3) -> tuple[str, float]:
     """Start ``args``; kill -9 it at a random moment or in its write phase; say which.
 
     The write phase starts when ``last`` appears in the run's staging folder (the folder
-    itself when ``last`` is empty); the kill lands 0-300 ms later: while the files are
-    written, the folders exchanged or the old set removed.
+    itself when ``last`` is empty); the kill lands 0 to ``spread`` seconds later: while the
+    files are written, the folders exchanged or the old set removed.
     """
     started = time.monotonic()
     process = subprocess.Popen(args, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
@@ -109,7 +110,7 @@ def kill_once(args: list[str], watch: Path, rng: np.random.Generator, typical: f
     staging = watch.parent / f".{watch.name}.staging-{process.pid}"
     while process.poll() is None and time.monotonic() < deadline:
         if write_phase and (staging / last).exists():
-            time.sleep(rng.uniform(0, 0.3))
+            time.sleep(rng.uniform(0, spread))
             break
         time.sleep(0.002 if write_phase else 0.01)
     moment = time.monotonic() - started
@@ -172,7 +173,7 @@ def run_fit(work: Path, kills: int, rng: np.random.Generator) -> tuple[list[dict
         before = fit_state(models, corpora)
         corpus = "a" if k % 4 < 2 else "b"
         how, moment = kill_once(fit_args(work, work / f"corpus-{corpus}.jsonl"), models, rng,
-                                typical, k % 2 == 1, last="compiled.npz")
+                                typical, k % 2 == 1, last="compiled.npz", spread=0.02)
         after = fit_state(models, corpora)
         ok = after in (before, corpus)
         rows.append({"kill": k, "how": how, "at_s": round(moment, 2), "before": before,
