@@ -5,9 +5,10 @@
 train: a small taxi is trained into one --out folder again and again, each run with its own
 number of episodes, so that every file says which run wrote it. Half of the kills land at a
 uniformly random moment of the run, half in its write phase (0-300 ms after its staging folder
-appears: writing, swapping and removing the old set). After each kill the folder must hold exactly policy.npz, curve.csv and
-summary.json of ONE run: the episodes in the summary, in the policy's metadata and the curve's
-rows agree, and are those of the earlier set or of the killed run.
+appears: writing, swapping and removing the old set). After each kill the folder must hold
+exactly policy.npz, curve.csv and summary.json of ONE run: the episodes in the summary, in the
+policy's metadata and the curve's rows agree, and are those of the earlier set or of the killed
+run.
 
 fit: the quiz's models are fitted (max_indegree 2) from one of two small corpora, alternately,
 into one folder, with kills placed the same way. After each kill the folder must be one fit's

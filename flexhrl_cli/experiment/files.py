@@ -97,7 +97,8 @@ def write_json_atomic(path: Path, data: object) -> None:
     write_atomic(path, json_writer(data, str(path)))
 
 
-def write_csv_atomic(path: Path, header: Sequence[str], rows: Iterable[Mapping[str, object]]) -> None:
+def write_csv_atomic(path: Path, header: Sequence[str],
+                     rows: Iterable[Mapping[str, object]]) -> None:
     write_atomic(path, csv_writer(header, rows))
 
 

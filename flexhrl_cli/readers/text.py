@@ -8,8 +8,8 @@ from ..errors import FlexHRLError, SpecError
 from .limits import MAX_TEXT_BYTES
 
 
-def read_bytes(path: str | os.PathLike, *, what: str = "file", error: type[FlexHRLError] = SpecError,
-               max_bytes: int = MAX_TEXT_BYTES) -> bytes:
+def read_bytes(path: str | os.PathLike, *, what: str = "file",
+               error: type[FlexHRLError] = SpecError, max_bytes: int = MAX_TEXT_BYTES) -> bytes:
     """The file's bytes; a missing, unreadable or too large file is one ``error``."""
     name = str(path)
     try:

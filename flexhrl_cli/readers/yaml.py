@@ -86,7 +86,8 @@ def _check_depth(loader: type, text: str, name: str, error: type[FlexHRLError]) 
         if isinstance(event, pyyaml.CollectionStartEvent):
             depth += 1
             if depth > MAX_DEPTH:
-                raise error("YAML is nested too deeply", where=f"{name}:{event.start_mark.line + 1}",
+                raise error("YAML is nested too deeply",
+                            where=f"{name}:{event.start_mark.line + 1}",
                             found=f"more than {MAX_DEPTH} levels",
                             expected=f"at most {MAX_DEPTH} (docs/input-limits.md)")
         elif isinstance(event, pyyaml.CollectionEndEvent):
