@@ -270,6 +270,40 @@ def _real_policy(d: Path, *, sparse_float: bool) -> Path:
     return d / "odd.npz"
 
 
+# --------------------------------------------------------------------------------- corpora
+
+def _fit_corpus(d: Path, edit: Callable[[dict], str]) -> list[str]:
+    """The first turns of the bundled corpus, the third turn's line replaced by ``edit``."""
+    lines = (make.ROOT / "domains" / "quiz" / "corpus.jsonl").read_text().splitlines()[:30]
+    lines[3] = edit(json.loads(lines[3]))
+    corpus = d / "corpus.jsonl"
+    corpus.write_text("\n".join(lines) + "\n")
+    return ["fit", make.ROOT / "domains" / "quiz.yaml", "--set", f"models.corpus={corpus}",
+            "--set", f"models.output={d / 'models'}"]
+
+
+@case("corpus-deep-field")
+def _(d):
+    return _fit_corpus(d, lambda turn: json.dumps(turn).replace(
+        '"user_text": ', '"user_text": ' + make.deep_json(100_000) + ', "x": ', 1)), \
+        "corpus.jsonl:4"
+
+
+@case("corpus-nan-confidence")
+def _(d):
+    return _fit_corpus(d, lambda turn: json.dumps({**turn, "confidence": 0.5}).replace(
+        '"confidence": 0.5', '"confidence": NaN')), "corpus.jsonl:4 confidence"
+
+
+@case("corpus-header-only")
+def _(d):
+    corpus = d / "corpus.jsonl"
+    corpus.write_text((make.ROOT / "domains" / "quiz" / "corpus.jsonl").read_text()
+                      .splitlines()[0] + "\n")
+    return ["fit", make.ROOT / "domains" / "quiz.yaml", "--set", f"models.corpus={corpus}",
+            "--set", f"models.output={d / 'models'}"], "too few turns"
+
+
 # --------------------------------------------------------------------- sessions, compare
 
 @case("session-deep-json")

@@ -14,17 +14,15 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-pytest.importorskip("pgmpy")
+from flexhrl_cli.errors import FlexHRLError, SpecError
+from flexhrl_cli.experiment.runs import ensure_models
+from flexhrl_cli.experiment.train import TrainConfig, train
+from flexhrl_cli.models import fit as fit_module
+from flexhrl_cli.models.corpus import write_corpus
+from flexhrl_cli.models.fit import fit_models, models_status
+from flexhrl_cli.spec import load_domain
 
-from flexhrl_cli.errors import FlexHRLError, SpecError  # noqa: E402
-from flexhrl_cli.experiment.runs import ensure_models  # noqa: E402
-from flexhrl_cli.experiment.train import TrainConfig, train  # noqa: E402
-from flexhrl_cli.models import fit as fit_module  # noqa: E402
-from flexhrl_cli.models.corpus import write_corpus  # noqa: E402
-from flexhrl_cli.models.fit import fit_models, models_status  # noqa: E402
-from flexhrl_cli.spec import load_domain  # noqa: E402
-
-from . import make  # noqa: E402
+from . import make
 
 QUIZ = make.ROOT / "domains" / "quiz.yaml"
 MAKE_CORPUS = make.ROOT / "domains" / "quiz" / "make_corpus.py"
