@@ -12,7 +12,6 @@ scipy and ray are imported inside the functions that need them.
 from __future__ import annotations
 
 import csv
-import json
 import math
 import os
 import signal
@@ -28,11 +27,13 @@ from ..engine.learner import REWARD_DEFINITION
 from ..errors import UsageError
 from ..spec.model import Domain
 from ..world.learnt import FittedModels
+from ..readers import read_json
 from .files import write_csv_atomic, write_json_atomic
 from .train import CURVE_COLUMNS, TrainConfig, make_learner, train
 
 CONFIG_FILE = "compare.json"
 SUMMARY_FILE = "summary.json"
+FIGURE_FILES = ("reward.png", "state_actions.png")
 RUNS_FOLDER = "runs"
 FINAL_FRACTION = 0.10  # the final average reward is the mean over the last 10 % of episodes
 SMOOTHING_FRACTION = 0.01  # figures and time-to-95 %: moving average over 1 % of the episodes
@@ -114,14 +115,10 @@ def curve_path(folder: Path, spec: RunSpec) -> Path:
 
 def read_config(folder: Path) -> CompareConfig:
     path = Path(folder) / CONFIG_FILE
-    try:
-        data = json.loads(path.read_text(encoding="utf-8"))
-    except FileNotFoundError:
+    if not path.exists():
         raise UsageError("no comparison to resume here", where=str(path),
-                         expected=f"a folder with the {CONFIG_FILE} that flexhrl compare wrote"
-                         ) from None
-    except (OSError, ValueError) as exc:
-        raise UsageError(f"cannot read the comparison file: {exc}", where=str(path)) from None
+                         expected=f"a folder with the {CONFIG_FILE} that flexhrl compare wrote")
+    data = read_json(path, what="comparison file", error=UsageError)
     if not isinstance(data, dict):
         raise UsageError("not a comparison file", where=str(path), expected="a JSON object")
     return CompareConfig.from_dict(data, str(path))
@@ -204,12 +201,30 @@ def run_one(shipment: Shipment, control: str, seed: int, slot: int = -1, sink=No
     return result.curve_dicts()
 
 
-def _init_worker(slots) -> None:
+def _init_worker(slots, parent: int | None = None) -> None:
     """Pool worker initializer: Ctrl-C reaches the whole process group; only the parent
-    handles it. ``slots`` is the shared array the worker writes its progress to."""
+    handles it. ``slots`` is the shared array the worker writes its progress to.
+
+    The worker also ends with its parent, ``kill -9`` included (Linux: PR_SET_PDEATHSIG), so a
+    killed comparison leaves no orphan computing on; the resource tracker then sees its pipe
+    close and ends too.
+    """
     global _SLOTS
     signal.signal(signal.SIGINT, signal.SIG_IGN)
     _SLOTS = slots
+    _die_with_parent(parent)
+
+
+def _die_with_parent(parent: int | None) -> None:
+    import ctypes
+
+    try:
+        libc = ctypes.CDLL(None, use_errno=True)
+        libc.prctl(1, int(signal.SIGKILL), 0, 0, 0)  # 1 = PR_SET_PDEATHSIG
+    except (OSError, AttributeError):
+        return  # not Linux: workers end when their task queue closes, as before
+    if parent is not None and os.getppid() != parent:  # the parent died before prctl
+        os._exit(1)
 
 
 # --------------------------------------------------------------------------- curves on disk
@@ -275,7 +290,7 @@ def _run_local(shipment: Shipment, todo: list[RunSpec], folder: Path, jobs: int,
     context = multiprocessing.get_context("spawn")  # no fork of a parent with threads
     slots = context.RawArray("q", len(todo))  # one writer per slot: no lock needed
     executor = ProcessPoolExecutor(max_workers=min(jobs, len(todo)), mp_context=context,
-                                   initializer=_init_worker, initargs=(slots,))
+                                   initializer=_init_worker, initargs=(slots, os.getpid()))
     try:
         pending = {executor.submit(run_one, shipment, spec.control, spec.seed,
                                    slot if on_progress is not None else -1): (slot, spec)
@@ -427,6 +442,8 @@ def compare(config: CompareConfig, folder: Path, *, jobs: int | None = None,
         raise UsageError("unknown backend", where="--backend", found=backend,
                          expected="local or ray")
     specs = run_specs(config)
+    for stale in (SUMMARY_FILE, *FIGURE_FILES):  # results of an earlier start never look current
+        (folder / stale).unlink(missing_ok=True)
     if not resume:
         for spec in specs:  # a fresh comparison never mixes in the curves of an earlier one
             curve_path(folder, spec).unlink(missing_ok=True)
@@ -466,7 +483,7 @@ def compare(config: CompareConfig, folder: Path, *, jobs: int | None = None,
     if figures:
         from ..render.figures import reward_figure, state_actions_figure
 
-        reward_png, space_png = folder / "reward.png", folder / "state_actions.png"
+        reward_png, space_png = (folder / name for name in FIGURE_FILES)
         title = f"{domain.name} ({config.world} world)"
         reward_figure(curves, reward_png, title=title)
         state_actions_figure(curves, space_png, title=title)

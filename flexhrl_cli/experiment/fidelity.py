@@ -19,7 +19,7 @@ import numpy as np
 
 from ..spec.model import Domain
 from .policy import load_policy, read_policy_info
-from .simulate import Summary, run_dialogues
+from .simulate import Summary
 from .train import make_learner
 
 WORLDS = ("learnt", "declared")

@@ -18,8 +18,6 @@ reads numpy tables (``compiled.npz``); pgmpy is not imported.  Parts the domain 
 
 from __future__ import annotations
 
-import json
-from bisect import bisect_right
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Callable
@@ -28,6 +26,7 @@ import numpy as np
 
 from ..engine.hierarchy import KB
 from ..errors import SpecError
+from ..readers import read_json, read_npz
 from ..spec.model import Domain
 from .change import ChangeModel, JointSampler, NetworkSampler
 from .compile import Compiler
@@ -63,21 +62,22 @@ def read_fitted(domain: Domain) -> FittedModels:
     user = None
     if spec.user:
         try:
-            user = json.loads((out / "user.json").read_text(encoding="utf-8"))
-        except (OSError, ValueError) as exc:
+            user = read_json(out / "user.json", what="fitted user model")
+        except OSError as exc:
             raise SpecError(f"fitted user model is unreadable: {exc}",
                             where=str(out / "user.json"),
                             expected=f"run: flexhrl fit {domain.source}") from None
     try:
-        with np.load(out / "compiled.npz", allow_pickle=False) as data:
-            arrays = {key: np.asarray(data[key]) for key in data.files}
-    except (OSError, ValueError) as exc:
+        arrays = read_npz(out / "compiled.npz", what="fitted models", error=SpecError,
+                          expected=f"run: flexhrl fit {domain.source}")
+    except OSError as exc:
         raise SpecError(f"fitted models are unreadable: {exc}", where=str(out / "compiled.npz"),
                         expected=f"run: flexhrl fit {domain.source}") from None
     return FittedModels(manifest, user, arrays)
 
 
-def _network(data, manifest: dict, name: str, index: dict[str, int]) -> NetworkSampler | None:
+def _network(data, manifest: dict, name: str, index: dict[str, int],
+             out: Path) -> NetworkSampler | None:
     """The compiled tables of network ``name``, in its targets' order, for ancestral sampling."""
     part = manifest["parts"].get(name)
     if part is None:
@@ -88,6 +88,7 @@ def _network(data, manifest: dict, name: str, index: dict[str, int]) -> NetworkS
     for target in part["targets"]:
         parents = sorted(part["parents"][target])
         table = np.asarray(data[f"{name}/{target}"], dtype=np.float64)
+        _check_table(table, parents, states, target, out)
         strides, acc = [], 1
         for p in reversed(parents):
             strides.append(acc)
@@ -116,6 +117,17 @@ def _network(data, manifest: dict, name: str, index: dict[str, int]) -> NetworkS
     return NetworkSampler(writes, tables)
 
 
+def _check_table(table: np.ndarray, parents: list[str], states: dict, target: str,
+                 out: Path) -> None:
+    """A compiled table has one row per parent configuration and sums to 1 in each row."""
+    rows = int(np.prod([len(states[p]) for p in parents], dtype=np.int64))
+    shape = (rows, len(states[target]))
+    if table.shape != shape or (table.size and not np.allclose(table.sum(axis=1), 1.0)):
+        raise SpecError(f"fitted table of '{target}' is malformed", where=str(out / "compiled.npz"),
+                        found=f"shape {list(table.shape)}",
+                        expected=f"shape {list(shape)} with rows summing to 1; run: flexhrl fit")
+
+
 class LearntWorld(DeclaredWorld):
     """DeclaredWorld with the user, T and G replaced by fitted models where the spec says so."""
 
@@ -129,7 +141,7 @@ class LearntWorld(DeclaredWorld):
         if spec.user and fitted.user is not None:
             try:
                 self.user = load_user_model(fitted.user)
-            except (ValueError, KeyError) as exc:
+            except (ValueError, KeyError, TypeError) as exc:
                 raise SpecError(f"fitted user model is unreadable: {exc}",
                                 where=str(Path(spec.output) / "user.json"),
                                 expected=f"run: flexhrl fit {domain.source}") from None
@@ -143,16 +155,15 @@ class LearntWorld(DeclaredWorld):
         self.t = None
         self.g = None
         try:
-            data, manifest = fitted.arrays, fitted.manifest
+            data, manifest, out = fitted.arrays, fitted.manifest, Path(spec.output)
             if spec.transitions and "change" in manifest["parts"]:
                 inputs = manifest["parts"]["change"]["inputs"]
                 model = ChangeModel.from_arrays(data)
-                network = _network(data, manifest, "transitions", compiler.index)
+                network = _network(data, manifest, "transitions", compiler.index, out)
                 self.t = JointSampler(model, [compiler.index[v] for v in inputs], network)
             if not flat:
-                self.g = _network(data, manifest, "subtasks", compiler.index)
+                self.g = _network(data, manifest, "subtasks", compiler.index, out)
         except (KeyError, ValueError) as exc:
-            out = Path(spec.output)
             raise SpecError(f"fitted models are unreadable: {exc}", where=str(out / "compiled.npz"),
                             expected=f"run: flexhrl fit {domain.source}") from None
         self._texts = _act_texts(domain)
