@@ -9,6 +9,8 @@ import typer
 
 from .common import Control, SetOption, WorldOption, guarded
 
+LOW_SUCCESS = 0.5  # below this greedy success rate, train says so
+
 
 @guarded
 def train(
@@ -52,3 +54,8 @@ def train(
                             world=world.value if world else None,
                             progress=lambda text: err.print(f"[cyan]{text}[/]"), init=init)
     console.print(training_summary(report))
+    ev = report.evaluation
+    if ev is not None and ev.dialogues and ev.success_rate < LOW_SUCCESS:
+        err.print(f"[yellow]warning: the greedy policy reaches the goal in only "
+                  f"{ev.success_rate:.0%} of {ev.dialogues} dialogues; more --episodes, "
+                  f"another --seed or `flexhrl simulate` on the policy may tell why[/]")

@@ -8,14 +8,18 @@ error but a run to train again.
 from __future__ import annotations
 
 import csv
-import json
+import io
+import math
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
-from ..errors import UsageError
+from ..errors import FlexHRLError, UsageError
+from ..readers import read_json, read_text
 from .train import CURVE_COLUMNS
+
+MAX_CURVE_BYTES = 256 * 2**20  # a million-dialogue curve is about 60 MB
 
 PLOTTED = ("episode", "reward", "state_actions")
 
@@ -30,8 +34,8 @@ class RunCurve:
 def _label(folder: Path) -> str:
     path = folder / "summary.json"
     try:
-        data = json.loads(path.read_text(encoding="utf-8"))
-    except (OSError, ValueError):
+        data = read_json(path, what="run summary")
+    except FlexHRLError:  # a label is a nicety: an unreadable summary just goes without
         return folder.name
     if not isinstance(data, dict):
         return folder.name
@@ -52,8 +56,9 @@ def read_run(folder: Path) -> RunCurve:
     if not path.is_file():
         raise UsageError("no learning curve here", where=str(path),
                          expected="a folder written by flexhrl train (with curve.csv)")
+    text = read_text(path, what="learning curve", error=UsageError, max_bytes=MAX_CURVE_BYTES)
     try:
-        with open(path, newline="", encoding="utf-8") as handle:
+        with io.StringIO(text, newline="") as handle:
             reader = csv.DictReader(handle)
             missing = [c for c in PLOTTED if c not in (reader.fieldnames or ())]
             if missing:
@@ -67,10 +72,13 @@ def read_run(folder: Path) -> RunCurve:
     for line, row in enumerate(rows, start=2):
         for c in PLOTTED:
             try:
-                columns[c].append(float(row[c]))
+                value = float(row[c])
+                if not math.isfinite(value):
+                    raise ValueError(value)
+                columns[c].append(value)
             except (TypeError, ValueError):
                 raise UsageError("not a number", where=f"{path}:{line} {c}", found=row[c],
-                                 expected="a number") from None
+                                 expected="a finite number") from None
     if not rows:
         raise UsageError("the learning curve is empty", where=str(path),
                          expected="one row per training dialogue")

@@ -17,7 +17,9 @@ from typing import Sequence
 import numpy as np
 
 from .. import __version__
-from ..errors import UsageError
+from ..errors import PolicyFileError, UsageError
+from ..readers import read_bytes
+from ..readers.limits import MAX_NPZ_BYTES
 from ..spec.model import Domain
 
 LEVEL = 0.95
@@ -129,6 +131,7 @@ def evaluate_policy(domain: Domain, policy: Path, *, dialogues: int = 200, seed:
         rewards.append(float(episode.reward))
         lengths.append(int(episode.steps))
         flexible.append(int(episode.case1 + episode.case2))
-    digest = hashlib.sha256(Path(policy).read_bytes()).hexdigest()
+    digest = hashlib.sha256(read_bytes(policy, what="policy file", error=PolicyFileError,
+                                       max_bytes=MAX_NPZ_BYTES)).hexdigest()
     return Evaluation(domain.name, str(policy), info.control, world, seed, dialogues, wins,
                       rewards, lengths, flexible, min_success, digest)

@@ -10,6 +10,8 @@ import numpy as np
 from .. import __version__
 from ..engine.learner import REWARD_DEFINITION
 from ..errors import UsageError
+from ..readers import read_bytes
+from ..readers.limits import MAX_NPZ_BYTES
 from ..spec.model import Domain
 from .files import csv_writer, json_writer, write_set
 from .policy import check_domain, load_policy, policy_writer, read_policy_info
@@ -72,7 +74,8 @@ def check_init(domain: Domain, control: str, policy: Path) -> dict:
         raise PolicyFileError("the policy to continue from was trained under another control",
                               where=where, found=info.control,
                               expected=f"{control} (or --control {info.control})")
-    return {"path": str(policy), "sha256": hashlib.sha256(Path(policy).read_bytes()).hexdigest(),
+    return {"path": str(policy), "sha256": hashlib.sha256(read_bytes(policy, what="policy file", error=PolicyFileError,
+                                                   max_bytes=MAX_NPZ_BYTES)).hexdigest(),
             "control": info.control, "world": info.meta.get("world"), "seed": info.seed,
             "episodes": info.episodes}
 

@@ -42,6 +42,7 @@ import numpy as np
 
 from ..errors import OutputError, SpecError
 from ..readers import read_text
+from ..readers.limits import MAX_BIF_BYTES
 
 if TYPE_CHECKING:  # pragma: no cover - typing only
     from pgmpy.models import DiscreteBayesianNetwork
@@ -777,7 +778,8 @@ def load_network(path: str | Path, targets: Sequence[str] | None = None) -> Fitt
     """
     path = Path(path)
     where = str(path)
-    text = read_text(path, what="Bayesian network file")  # bounded: docs/input-limits.md
+    text = read_text(path, what="Bayesian network file",
+                     max_bytes=MAX_BIF_BYTES)  # bounded: docs/input-limits.md
     if "variable" not in text or "probability" not in text:
         raise SpecError("not a BIF file (no variable or probability blocks)", where=where,
                         expected="a Bayesian network written by flexhrl")

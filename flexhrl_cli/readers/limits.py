@@ -10,7 +10,8 @@ from __future__ import annotations
 MAX_DEPTH = 64                  # nested mappings/lists in one YAML or JSON document
 MAX_NODES = 500_000             # values in one YAML document, counted after aliases expand
 MAX_NUMBER_CHARS = 40           # characters of one number (digits, sign, point, exponent)
-MAX_TEXT_BYTES = 16 * 2**20     # one YAML, JSON, grammar or BIF file
+MAX_TEXT_BYTES = 16 * 2**20     # one YAML, JSON or grammar file
+MAX_BIF_BYTES = 64 * 2**20      # one BIF file (the quiz's fitted T is about 18 MB)
 MAX_CORPUS_BYTES = 512 * 2**20  # one corpus (JSON lines)
 MAX_NPZ_ENTRIES = 10_000        # arrays in one .npz
 MAX_NPZ_BYTES = 256 * 2**20    # all arrays of one .npz, as declared by their headers

@@ -19,6 +19,10 @@ def training_summary(report: TrainReport) -> Table:
     world = result.config.world
     table.add_row("world", world + (f" (models fitted first: {report.fitted})"
                                     if report.fitted else ""))
+    init = report.init
+    if init:
+        table.add_row("continued from", f"{escape(init['path'])} ({init['episodes']:,} dialogues, "
+                      f"seed {init['seed']})")
     table.add_row("training", f"{len(result.curve):,} dialogues, {result.primitive_steps:,} "
                   f"primitive steps in {result.seconds:.1f} s ({rate:,.0f} steps/s)")
     table.add_row("branching", f"{learner.branching_factor():.2f} actions available per decision "

@@ -133,7 +133,7 @@ def test_plot_draws_runs_side_by_side_with_the_window(policies, tmp_path) -> Non
     assert svg.exit_code == 0 and (tmp_path / "one.svg").read_text().lstrip().startswith("<")
 
 
-@pytest.mark.parametrize("case", ["missing", "bad-format", "bad-number"])
+@pytest.mark.parametrize("case", ["missing", "bad-format", "bad-number", "nan"])
 def test_plot_errors_are_one_line(tmp_path, policies, case) -> None:
     target, out = tmp_path / "nothing", tmp_path / "x.png"
     if case == "bad-format":
@@ -142,11 +142,27 @@ def test_plot_errors_are_one_line(tmp_path, policies, case) -> None:
         target = tmp_path / "run"
         target.mkdir()
         (target / "curve.csv").write_text("episode,reward,state_actions\n1,abc,3\n")
+    elif case == "nan":
+        target = tmp_path / "run"
+        target.mkdir()
+        (target / "curve.csv").write_text("episode,reward,state_actions\n1,2,3\n2,nan,3\n")
     result = invoke("plot", target, "--out", out)
     assert result.exit_code == 2, result.output
     assert len(result.output.strip().splitlines()) == 1 and "Traceback" not in result.output
     if case == "bad-number":
         assert "curve.csv:2" in result.output
+    if case == "nan":
+        assert "curve.csv:3 reward" in result.output and "finite" in result.output
+
+
+def test_train_warns_when_the_greedy_policy_rarely_succeeds(tmp_path) -> None:
+    weak = invoke("train", TAXI, "--episodes", 1, "--seed", 1, "--evaluate", 20, "-q",
+                  "--world", "declared", "--out", tmp_path / "weak")
+    assert weak.exit_code == 0, weak.output
+    assert "warning: the greedy policy reaches the goal in only" in weak.output
+    fine = invoke("train", TAXI, "--episodes", 600, "--seed", 1, "--evaluate", 20, "-q",
+                  "--world", "declared", "--out", tmp_path / "fine")
+    assert fine.exit_code == 0 and "warning" not in fine.output, fine.output
 
 
 # ------------------------------------------------------------------------------ train --init
