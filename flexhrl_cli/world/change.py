@@ -210,7 +210,11 @@ class ChangeModel:
         relevant_mask = np.asarray(data[prefix + "relevant"])
         relevant = [tuple(int(i) for i in np.flatnonzero(row)) for row in relevant_mask]
         changes = [tuple(int(v) for v in row) for row in np.asarray(data[prefix + "changes"])]
+        if relevant_mask.ndim != 2 or any(len(c) != len(target_inputs) for c in changes):
+            raise ValueError(f"{prefix}changes: tables of inconsistent shapes")
         n_inputs = relevant_mask.shape[1]
+        if any(not 0 <= i < n_inputs for i in target_inputs):
+            raise ValueError(f"{prefix}targets: an input index out of range")
         levels = []
         for name, _, which in LEVELS:
             keys = np.asarray(data[f"{prefix}{name}/keys"])

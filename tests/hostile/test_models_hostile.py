@@ -113,19 +113,25 @@ def test_a_failing_fit_leaves_the_earlier_models_exactly(copy, monkeypatch):
 
 
 def _cut(arrays: dict) -> str:
-    first = next(iter(arrays))
-    arrays[first] = arrays[first][:1]
+    for key in list(arrays):  # every table cut to one row: the change tables and the networks'
+        arrays[key] = arrays[key][:1]
+    return "compiled.npz"
+
+
+def _cut_changes(arrays: dict) -> str:
+    arrays["change/targets"] = arrays["change/targets"][:1]  # T's joint changes lose targets
     return "compiled.npz"
 
 
 def _nan(arrays: dict) -> str:
-    first = next(iter(arrays))
+    first = next(k for k, a in arrays.items() if a.dtype.kind == "f" and a.ndim == 2)
     arrays[first] = arrays[first].copy()
     arrays[first][0, 0] = np.nan
     return first
 
 
-@pytest.mark.parametrize("damage", [None, _cut, _nan], ids=["truncated", "one-row", "nan"])
+@pytest.mark.parametrize("damage", [None, _cut, _cut_changes, _nan],
+                         ids=["truncated", "one-row", "changes-cut", "nan"])
 def test_a_damaged_compiled_table_is_one_line(copy, damage):
     """Damage that the manifest's hashes cannot see (they are made to agree) still is caught."""
     domain = load_quiz(copy)
