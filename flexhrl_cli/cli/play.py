@@ -27,6 +27,10 @@ def play(
     data_dir: Annotated[Optional[Path], typer.Option(help="Where profiles and sessions are "
                                                      "kept \\[default: $FLEXHRL_DATA_DIR, else "
                                                      "~/.local/share/flexhrl].")] = None,
+    recogniser_report: Annotated[bool, typer.Option(
+        "--recogniser-report", help="Print the dialogue-act recogniser's accuracy and per-act "
+        "confusion table on a held-out fifth of the domain's utterances (split by --seed), "
+        "then exit.")] = False,
     set_: SetOption = None,
 ) -> None:
     """Talk with the robot in the terminal (no learning while playing); type 'bye' to stop."""
@@ -37,6 +41,11 @@ def play(
 
     spec = load_domain(domain, overrides=set_ or ())
     check_playable(spec)
+    if recogniser_report:
+        from ..dialogue.play import recogniser_report as held_out
+
+        out.print(_confusion_table(held_out(spec, seed)))
+        return
     piped = not sys.stdin.isatty()
 
     def read() -> str | None:
@@ -62,3 +71,25 @@ def play(
                  data_dir=data_dir, read=read, write=write)
     err.print(f"[dim]session {result.ended}; saved {escape(str(result.session_file))} and "
               f"{escape(str(result.profile_file))}[/]")
+
+
+def _confusion_table(report):
+    """The held-out report as a table: per true act, its count, recall and what it was taken for."""
+    from rich.table import Table
+
+    from ..render.console import escape
+
+    table = Table(title=f"dialogue-act recogniser: trained on {report.train} utterances, "
+                        f"{report.accuracy:.1%} right on {report.test} held out",
+                  title_justify="left")
+    table.add_column("act (true)", overflow="fold")
+    table.add_column("n", justify="right")
+    table.add_column("recall", justify="right")
+    table.add_column("recognised as (count)", overflow="fold")
+    recall = report.per_act()
+    for act in report.acts:
+        row = report.confusion[act]
+        taken = ", ".join(f"{escape(a)} ({n})" for a, n in
+                          sorted(row.items(), key=lambda x: (-x[1], x[0])))
+        table.add_row(escape(act), str(sum(row.values())), f"{recall[act]:.0%}", taken)
+    return table

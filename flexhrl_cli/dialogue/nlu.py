@@ -683,3 +683,54 @@ def _tokens(values: Sequence[str]) -> list[str]:
 
 def _sidecar(path: Path) -> Path:
     return path.with_name(path.name + ".json")
+
+
+# --------------------------------------------------------------------------------------------
+# held-out evaluation
+
+
+@dataclass(frozen=True)
+class RecogniserReport:
+    """Accuracy and the per-act confusion table of a recogniser on a held-out split."""
+
+    train: int
+    test: int
+    accuracy: float
+    acts: tuple[str, ...]                       # the acts that occur in the test split
+    confusion: dict[str, dict[str, int]]        # true act -> recognised act -> count
+
+    def per_act(self) -> dict[str, float]:
+        """Recall of each true act (share of its test utterances recognised as it)."""
+        return {a: row.get(a, 0) / sum(row.values()) for a, row in self.confusion.items()}
+
+
+def split_held_out(examples: Sequence[Utterance], rng: np.random.Generator,
+                   fraction: float = 0.2) -> tuple[list[Utterance], list[Utterance]]:
+    """A stratified split: about ``fraction`` of each act's utterances (acts with at least two
+    utterances keep one or more in training) go to the test part; the order is ``rng``'s."""
+    by_act: dict[str, list[int]] = {}
+    for i, ex in enumerate(examples):
+        by_act.setdefault(ex.act, []).append(i)
+    test: set[int] = set()
+    for act in sorted(by_act):
+        rows = by_act[act]
+        if len(rows) < 2:
+            continue
+        k = max(1, int(round(fraction * len(rows))))
+        test.update(int(i) for i in rng.permutation(rows)[:k])
+    return ([ex for i, ex in enumerate(examples) if i not in test],
+            [ex for i, ex in enumerate(examples) if i in test])
+
+
+def evaluate(recogniser: ActRecogniser, test: Sequence[Utterance], train_size: int = 0,
+             names: Sequence[str] = ()) -> RecogniserReport:
+    """Recognise every test utterance in its context and tabulate what was recognised."""
+    confusion: dict[str, dict[str, int]] = {}
+    right = 0
+    for ex in test:
+        act, _ = recogniser.recognise(ex.text, ex.last_system_act, ex.subtask, names=names)
+        row = confusion.setdefault(ex.act, {})
+        row[act] = row.get(act, 0) + 1
+        right += act == ex.act
+    return RecogniserReport(train_size, len(test), right / len(test) if test else 0.0,
+                            tuple(sorted(confusion)), confusion)

@@ -22,7 +22,8 @@ from ..world.human import HumanWorld
 from ..world.world import build, kb_radices
 from .conversation import EndOfConversation, TerminalPerson
 from .nlg import Templates
-from .nlu import ActRecogniser, load_utterances
+from .nlu import (ActRecogniser, RecogniserReport, Utterance, evaluate, load_utterances,
+                  split_held_out)
 from .profile import load_profile, save_profile
 from .questionnaire import QUESTIONNAIRE, Session, parse_rating, save_session, sessions_dir
 from .questions import load_questions
@@ -47,13 +48,25 @@ def check_playable(domain: Domain) -> None:
                         expected="a 'play:' section with templates, utterances and questions")
 
 
-def recogniser_for(domain: Domain) -> ActRecogniser:
-    """The dialogue-act recogniser, trained on the domain's labelled utterances."""
+def recogniser_for(domain: Domain, examples: list[Utterance] | None = None) -> ActRecogniser:
+    """The dialogue-act recogniser, trained on the domain's labelled utterances (or on
+    ``examples``, a part of them)."""
     assert domain.play is not None and domain.play.utterances
-    examples = load_utterances(domain.play.utterances)
-    acts = sorted({e.act for e in examples} | set(user_acts(domain)))
-    return ActRecogniser.fit(examples, [a.name for a in domain.actions],
+    every = load_utterances(domain.play.utterances)
+    acts = sorted({e.act for e in every} | set(user_acts(domain)))
+    return ActRecogniser.fit(every if examples is None else examples,
+                             [a.name for a in domain.actions],
                              [s.name for s in domain.subtasks], acts)
+
+
+def recogniser_report(domain: Domain, seed: int) -> RecogniserReport:
+    """Held-out accuracy and confusion table: trained on a seeded, stratified four fifths of
+    the domain's utterances, tested on the other fifth."""
+    check_playable(domain)
+    assert domain.play is not None and domain.play.utterances
+    train_part, test_part = split_held_out(load_utterances(domain.play.utterances),
+                                           np.random.default_rng(seed))
+    return evaluate(recogniser_for(domain, train_part), test_part, len(train_part))
 
 
 def play(domain: Domain, *, policy: Path | None, control: str, user: str | None, seed: int,
