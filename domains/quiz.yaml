@@ -529,3 +529,18 @@ play:
   questions: quiz/questions.yaml        # the question bank
   answer_variable: knows                # yes/no: whether the person's answer was right
   returning_user: {UserName: known}     # a person the robot has met is re-greeted by name
+  speaker: NAO
+  # what the person's dialogue acts are to play (docs/domain-spec.md, "play")
+  acts:
+    answer: ["Provide(Answer)"]                         # judged against the bank question
+    dont_know: ["Provide(IDontKnow)"]                   # a try at the question, too
+    name: ["Provide(Name)", "Confirm(no)+Provide(Name)"]  # hold the person's name
+    name_request: ["Salutation(Greet)", "Request(Name)", "Apology(Name)", "Confirm(Name)"]
+    question: ["Provide(Question)", "Provide(Question+Answers)"]  # the person asks
+    answers: ["Provide(Answers)", "Provide(Question+Answers)"]    # ... and reads choices
+    their_answer: ["Provide(CorrectAnswer)"]            # ... and tells the right one
+    wrong: ["Feedback(IncorrectAnswer)"]                # the robot's pick was wrong
+    switch: ["SwitchRole(Asker=user)", "SwitchRole(Asker=robot)"]
+    repeat: ["Request(Repeat)", "Repeat"]               # say that again
+  repeat_limit: 2                       # no system act more than twice in a row
+  reveal: {action: Provide(CorrectAnswer), after: 2}   # the answer, after two wrong tries

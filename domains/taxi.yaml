@@ -197,3 +197,49 @@ events:
 # The subtask transition function G, declared (honoured under flexible control only).
 transitions:
   - {from: ["nav(*)", put, get, pay], when: "destination == requested", to: where}
+
+# `flexhrl play domains/taxi.yaml`: you are the passenger (docs/domain-spec.md, "play").
+# None of this changes a simulation (it is left out of the domain's hash).
+play:
+  templates: taxi/nlg.yaml
+  utterances: taxi/utterances.yaml
+  speaker: TAXI
+  slots:
+    places:                     # the words that name a stand, in what you type and the taxi says
+      variables: [wantedDest, heardDest, passengerDest, passengerLoc]
+      words:
+        R: [the red stand, red stand, red, the red one, R]
+        G: [the green stand, green stand, green, the green one, G]
+        B: [the blue stand, blue stand, blue, the blue one, B]
+        Y: [the yellow stand, yellow stand, yellow, the yellow one, Y]
+  # what your acts mean after each of the taxi's actions (its effects carry no act labels)
+  replies:
+    hello: {Salutation(Greet): {}}
+    askDestination: &destination-replies
+      Provide(Destination): {wantedDest: "{places}", heardDest: "{places}"}
+    rejectDestination: *destination-replies
+    confirmDestination:
+      Confirm(yes): {wantedDest: "{heardDest}"}
+      Confirm(no): {wantedDest: "!{heardDest}"}       # not what it heard (you say where next)
+      Confirm(no)+Provide(Destination): {wantedDest: "{places}"}
+    askPayment: &fare-replies
+      Provide(Payment): {fareHeard: right}
+      Request(Repeat): {fareHeard: wrong}
+    rejectPayment: *fare-replies
+    confirmPayment:
+      Confirm(yes): {fareHeard: right}
+      Provide(Payment): {fareHeard: right}
+      Confirm(no): {fareHeard: wrong}
+      Request(Repeat): {fareHeard: wrong}
+  confidence: {variable: confScore, levels: {low: 0.0, medium: 0.6, high: 0.9}}
+  # while the taxi drives, you may speak between its moves: a change of destination is the
+  # declared event (Table III), honoured at once under flexible control (G), not under strict
+  interject:
+    subtasks: ["nav(*)"]
+    acts:
+      ChangeDestination:
+        event: change of destination
+        set: {wantedDest: "{places}", heardDest: "{places}"}
+  acts:
+    repeat: ["Request(Repeat)"]
+  repeat_limit: 3                # the taxi's words: never one line more than three times in a row

@@ -15,12 +15,20 @@
 #   {question}  the question being played, as read out         "What is a typical magic instrument?"
 #   {choices}   its choices, read out with their numbers       "1 guitar, 2 drums, 3 violin, 4 flute"
 #   {answer}    the correct choice, read out                   "number four, flute"
-#   {choice}    the choice picked (by the person or the robot); in Provide(Hint) a wrong choice
-#               that is ruled out                              "drums"
+#   {choice}    the choice the person named, or the robot's pick among the choices the person
+#               read out                                       "drums"
+#   {wrong}     a wrong choice of the question the person has not named (hints)   "drums"
 #   {right}     questions answered right in this round         "2"
 #   {asked}     questions asked in this round                  "3"
 #   {rounds}    rounds played in this session                  "2"
 #   {score}     the session's score so far                     "4 out of 6"
+#   any variable of domains/quiz.yaml, e.g. {rounds}, is its value
+# A variation is said only when all its placeholders have a value (nothing is made up); when
+# none can be, the `unsure` line below is said instead.
+#
+# `lines:` are the robot's own words outside the dialogue acts: `clarify` when it did not
+# understand (then it asks again; {said} is what it said last), `repeat` when asked to say it
+# again, `unsure` (above), `closing` when the person ends the conversation.
 format: 1
 templates:
   # ------------------------------------------------------------------ root: greeting, set-up
@@ -255,9 +263,9 @@ templates:
     - "Don't worry, just guess. Which one?"
     - "No idea? Pick the one that sounds best!"
   Provide(Hint):
-    - "Here is a hint: it is not {choice}."
-    - "A little help: you can forget about {choice}."
-    - "I'll give you a clue: {choice} is wrong."
+    - "Here is a hint: it is not {wrong}."
+    - "A little help: you can forget about {wrong}."
+    - "I'll give you a clue: {wrong} is wrong."
 
   # ------------------------------------------------------------------- UserAsks (M(1,1))
   Request(Question):
@@ -299,3 +307,18 @@ templates:
     - "I have no idea. I will guess {choice}."
     - "That's a tough one. Maybe {choice}?"
     - "I'm not sure... let's say {choice}."
+
+lines:
+  clarify:
+    - "Hmm, I didn't understand that. {said}"
+    - "Sorry, I did not catch that. {said}"
+    - "I'm not sure what you mean. {said}"
+  repeat:
+    - "Sure. {said}"
+    - "Of course. {said}"
+  unsure:
+    - "Hmm, I really don't know."
+    - "I have no idea, to be honest."
+  closing:
+    - "Okay, let's stop here. Thank you for playing with me, {name}. Bye!"
+    - "Alright, that's it for today. Thanks for playing, {name}. Goodbye!"

@@ -5,6 +5,7 @@
 # "1 ..., 2 ..., 3 ...".
 #
 # Format (loaded and validated by flexhrl_cli.dialogue.questions.load_questions):
+#   topics: [...]              # the topics below may use
 #   questions:
 #     - id: sci-001            # unique, <topic prefix>-<number>
 #       topic: science         # science, literature, history, geography, health, art, music,
@@ -15,6 +16,8 @@
 #
 # Facts are meant to be uncontroversial and stable over time; questions about current record
 # holders, office holders or disputed facts are deliberately left out.
+
+topics: [science, literature, history, geography, health, art, music, sports, cinema]
 
 questions:
 

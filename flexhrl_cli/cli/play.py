@@ -33,7 +33,11 @@ def play(
         "then exit.")] = False,
     set_: SetOption = None,
 ) -> None:
-    """Talk with the robot in the terminal (no learning while playing); type 'bye' to stop."""
+    """Talk with the robot in the terminal or through a pipe (no learning while playing).
+
+    Type 'bye' (or goodbye, quit, exit, stop) to end: a closing line, then a short
+    questionnaire you may 'skip'. Your session is filed under the name you give.
+    """
     from ..dialogue.play import check_playable
     from ..dialogue.play import play as run
     from ..render.console import err, escape, out
@@ -46,12 +50,16 @@ def play(
 
         out.print(_confusion_table(held_out(spec, seed)))
         return
-    piped = not sys.stdin.isatty()
+    stdin = sys.stdin
+    piped = stdin is None or not stdin.isatty()
+    robot = escape(spec.play.speaker if spec.play else "robot")
 
     def read() -> str | None:
+        if stdin is None or stdin.closed:  # started with standard input closed (<&-)
+            return None
         try:
-            line = sys.stdin.readline() if piped else input("you> ")
-        except EOFError:
+            line = stdin.readline() if piped else input("you> ")
+        except (EOFError, OSError, ValueError):
             return None
         if piped:
             if line == "":
@@ -60,17 +68,20 @@ def play(
         return line
 
     def write(speaker: str, text: str, act: str = "") -> None:
-        out.print(f"[bold cyan]NAO:[/] {escape(text)}")
+        out.print(f"[bold cyan]{robot}:[/] {escape(text)}")
 
     if policy is None:
         err.print(f"[yellow]no --policy given:[/] training a {control.value} policy first "
                   f"({spec.learning.episodes} episodes, declared world)")
-    err.print("[dim]Speak freely; you may switch roles, stop or change your mind at any time. "
-              "Ctrl-C or Ctrl-D saves and ends.[/]")
+    err.print("[dim]Speak freely, and change your mind at any time; 'bye', Ctrl-C or Ctrl-D "
+              "ends and saves. Where the robot goes on by itself, press Enter to let it, or "
+              "speak.[/]")
     result = run(spec, policy=policy, control=control.value, user=user, seed=seed,
                  data_dir=data_dir, read=read, write=write)
-    err.print(f"[dim]session {result.ended}; saved {escape(str(result.session_file))} and "
-              f"{escape(str(result.profile_file))}[/]")
+    why = {"asked": "you said goodbye", "goodbye": "the robot said goodbye"}.get(
+        result.ended, result.ended)
+    err.print(f"[dim]session ended ({why}); filed under {escape(result.session.user)}: saved "
+              f"{escape(str(result.session_file))} and {escape(str(result.profile_file))}[/]")
 
 
 def _confusion_table(report):

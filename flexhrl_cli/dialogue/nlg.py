@@ -44,15 +44,27 @@ PLACEHOLDERS: dict[str, str] = {
     "question": "the question being played, as read out",
     "choices": "its choices read out with their numbers, e.g. '1 guitar, 2 drums, 3 violin'",
     "answer": "the correct choice, read out, e.g. 'number four, flute'",
-    "choice": "the choice picked (in Provide(Hint): a wrong choice ruled out)",
+    "choice": "the choice the person named, or the robot's pick among the person's choices",
+    "wrong": "a wrong choice of the question that the person has not named (for hints)",
     "right": "questions answered right in this round",
     "asked": "questions asked in this round",
     "rounds": "rounds played in this session",
     "score": "the session's score so far, e.g. '4 out of 6'",
+    "said": "(in lines:) what the robot said last",
+}
+#: Besides these, every variable of the domain is a placeholder: its value, said with the
+#: first word of its slot when the `play:` section has one (``{heardDest}`` -> "the station").
+#: Lines the templates may give under ``lines:`` (say() falls back to built-in texts).
+LINES: dict[str, str] = {
+    "clarify": "Sorry, I did not understand that. {said}",
+    "repeat": "{said}",
+    "unsure": "Hmm, I am not sure.",
+    "closing": "Okay, let's stop here. Thank you, {name}. Bye!",
+    "interject": "(Press Enter to let me go on, or speak.)",
 }
 
 _PLACEHOLDER = re.compile(r"\{([A-Za-z_][A-Za-z0-9_]*)\}")
-_TOP_KEYS = ("format", "templates")
+_TOP_KEYS = ("format", "templates", "lines")
 
 Uniform = Callable[[], float]
 
@@ -76,6 +88,7 @@ class Templates:
     #: actions that use the domain's ``say`` text because the template file has none for them
     fallbacks: tuple[str, ...] = ()
     source: str = ""
+    lines: dict[str, tuple[str, ...]] = field(default_factory=dict)
     _last: dict[str, int] = field(default_factory=dict, repr=False, compare=False)
 
     # ------------------------------------------------------------------------------ loading
@@ -102,7 +115,7 @@ class Templates:
         for key in data:
             if key not in _TOP_KEYS:
                 fail("unknown top-level key", (str(key),), found=str(key),
-                     expected="only 'format' and 'templates'")
+                     expected="only 'format', 'templates' and 'lines'")
         if "format" not in data:
             fail("missing key 'format'", (), expected=f"format: {FORMAT_VERSION}")
         if data["format"] != FORMAT_VERSION or isinstance(data["format"], bool):
@@ -117,6 +130,15 @@ class Templates:
         _check_duplicate_keys(path, where)
 
         actions = {a.name: a for a in domain.actions}
+        known = (*PLACEHOLDERS, *(v.name for v in domain.variables))
+        lines = data.get("lines") or {}
+        if not isinstance(lines, dict):
+            fail("'lines' must be a mapping", ("lines",), found=type(lines).__name__,
+                 expected=f"a mapping of {', '.join(LINES)} to lists of variations")
+        for key in lines:
+            if key not in LINES:
+                fail("unknown line", ("lines", str(key)), found=str(key),
+                     expected="one of " + ", ".join(LINES))
         variations: dict[str, tuple[str, ...]] = {}
         for name, items in table.items():
             at: KeyPath = ("templates", str(name))
@@ -125,25 +147,8 @@ class Templates:
                 fail("unknown action", at, found=str(name),
                      expected=f"'{close[0]}'" if close else
                      f"a primitive action of domain '{domain.name}'")
-            if isinstance(items, str):
-                items = [items]
-            if not isinstance(items, list) or not items:
-                fail("the variations must be a non-empty list of strings", at,
-                     found=items if not isinstance(items, (dict, list)) else type(items).__name__,
-                     expected="a list of quoted strings")
-            seen: dict[str, int] = {}
-            for i, text in enumerate(items):
-                here = at + (i,)
-                if not isinstance(text, str) or not text.strip():
-                    fail("a variation must be a non-empty string", here, found=text,
-                         expected="a quoted sentence")
-                text = " ".join(text.split())
-                _check_placeholders(text, lambda m, f, e, at=here: fail(m, at, f, e))
-                if text in seen:
-                    fail("duplicate variation", here, found=text,
-                         expected=f"a text different from variation [{seen[text]}]")
-                seen[text] = i
-            variations[str(name)] = tuple(" ".join(t.split()) for t in items)
+            variations[str(name)] = _variations(items, at, known, fail)
+        said = {k: _variations(v, ("lines", str(k)), PLACEHOLDERS, fail) for k, v in lines.items()}
 
         fallbacks = []
         for action in domain.actions:
@@ -155,7 +160,7 @@ class Templates:
             variations[action.name] = (action.say,)
             fallbacks.append(action.name)
         ordered = {a.name: variations[a.name] for a in domain.actions}
-        return cls(ordered, fallbacks=tuple(fallbacks), source=str(path))
+        return cls(ordered, fallbacks=tuple(fallbacks), source=str(path), lines=said)
 
     # ---------------------------------------------------------------------------- speaking
 
@@ -182,9 +187,28 @@ class Templates:
         return index
 
     def say(self, action: str, values: Mapping[str, Any], u: Uniform) -> str:
-        """One variation for ``action`` with its placeholders filled from ``values``."""
-        index = self.choose(action, u)
-        return fill(self.variations[action][index], values)
+        """One variation for ``action`` with its placeholders filled from ``values``.
+
+        Only variations whose placeholders all have a value are said; when none has, the
+        ``unsure`` line is (nothing is made up, and no "{choice}" shows).
+        """
+        options = self._options(action)
+        usable = [i for i, t in enumerate(options) if all(p in values for p in placeholders(t))]
+        if not usable:
+            return self.line("unsure", values, u)
+        if len(usable) == len(options):
+            return fill(options[self.choose(action, u)], values)
+        if len(usable) > 1 and self._last.get(action) in usable:  # not the same twice in a row
+            usable.remove(self._last[action])
+        index = usable[min(int(u() * len(usable)), len(usable) - 1)]
+        self._last[action] = index
+        return fill(options[index], values)
+
+    def line(self, key: str, values: Mapping[str, Any], u: Uniform) -> str:
+        """One of the ``lines:`` (e.g. ``clarify``), or the built-in text for ``key``."""
+        options = self.lines.get(key) or (LINES[key],)
+        return " ".join(fill(options[min(int(u() * len(options)), len(options) - 1)],
+                             values).split())
 
     def reset(self) -> None:
         """Forget the last choices (a new conversation may start with any variation)."""
@@ -200,13 +224,39 @@ class Templates:
                              "a primitive action of the domain") from None
 
 
-def _check_placeholders(text: str, fail: Callable[[str, object, str | None], NoReturn]) -> None:
+def _variations(items: Any, at: KeyPath, known: Any, fail: Callable[..., NoReturn]
+                ) -> tuple[str, ...]:
+    """A validated list of distinct variations (a lone string is a list of one)."""
+    if isinstance(items, str):
+        items = [items]
+    if not isinstance(items, list) or not items:
+        fail("the variations must be a non-empty list of strings", at,
+             found=items if not isinstance(items, (dict, list)) else type(items).__name__,
+             expected="a list of quoted strings")
+    seen: dict[str, int] = {}
+    for i, text in enumerate(items):
+        here = at + (i,)
+        if not isinstance(text, str) or not text.strip():
+            fail("a variation must be a non-empty string", here, found=text,
+                 expected="a quoted sentence")
+        text = " ".join(text.split())
+        _check_placeholders(text, lambda m, f, e, at=here: fail(m, at, f, e), known)
+        if text in seen:
+            fail("duplicate variation", here, found=text,
+                 expected=f"a text different from variation [{seen[text]}]")
+        seen[text] = i
+    return tuple(" ".join(t.split()) for t in items)
+
+
+def _check_placeholders(text: str, fail: Callable[[str, object, str | None], NoReturn],
+                        known: Any = PLACEHOLDERS) -> None:
     for name in placeholders(text):
-        if name not in PLACEHOLDERS:
-            close = difflib.get_close_matches(name, list(PLACEHOLDERS), n=1)
+        if name not in known:
+            close = difflib.get_close_matches(name, list(known), n=1)
             fail("unknown placeholder", "{" + name + "}",
                  "{" + close[0] + "}" if close else
-                 "one of " + ", ".join("{" + p + "}" for p in PLACEHOLDERS))
+                 "one of " + ", ".join("{" + p + "}" for p in PLACEHOLDERS) +
+                 " or a variable of the domain")
     rest = _PLACEHOLDER.sub("", text)
     if "{" in rest or "}" in rest:
         fail("malformed placeholder (a stray brace)", text,

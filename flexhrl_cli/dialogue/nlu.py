@@ -42,7 +42,7 @@ import yaml
 
 from ..errors import SpecError
 
-__all__ = ["ACT", "BINARY_FEATURES", "CONTEXT_FEATURES", "FEATURES", "NAME_REQUESTS", "NO_ACT",
+__all__ = ["ACT", "BINARY_FEATURES", "CONTEXT_FEATURES", "FEATURES", "NO_ACT",
            "ActRecogniser", "Utterance", "detect_features", "extract_name", "load_utterances"]
 
 NO_ACT = "None"
@@ -52,9 +52,6 @@ BINARY_FEATURES = ("hasName", "hasYes", "hasNo", "hasCorrect", "hasIncorrect", "
                    "hasStop", "hasContinue", "hasAskMe", "hasAskYou", "hasAnswer", "hasAnswers",
                    "hasIDontKnow", "hasQuestion")
 FEATURES = CONTEXT_FEATURES + BINARY_FEATURES
-#: System acts after which a lone word is taken for the person's name.
-NAME_REQUESTS = frozenset({"Salutation(Greet)", "Request(Name)", "Apology(Name)",
-                           "Confirm(Name)"})
 #: Longer input is cut to this many characters before anything else.
 MAX_CHARS = 1000
 #: BDeu equivalent sample size of the context features' tables (see ``ActRecogniser.fit``).
@@ -389,6 +386,9 @@ class ActRecogniser:
     names: tuple[str, ...] = ()
     equivalent_sample_size: float = 5.0
     context_sample_size: float = 5.0
+    #: system acts after which a lone word is taken for the person's name (the domain's
+    #: ``play: acts: name_request``)
+    name_requests: frozenset[str] = frozenset()
     network: Any = field(default=None, repr=False)
     _sys_index: dict[str, int] = field(init=False, repr=False)
     _sub_index: dict[str, int] = field(init=False, repr=False)
@@ -405,6 +405,7 @@ class ActRecogniser:
     @classmethod
     def fit(cls, examples: Iterable[Utterance | Mapping[str, str]], system_acts: Sequence[str],
             subtasks: Sequence[str], acts: Sequence[str], *, names: Sequence[str] = (),
+            name_requests: Iterable[str] = (), choices: Sequence[str] = (),
             equivalent_sample_size: float = 5.0,
             context_sample_size: float = CONTEXT_SAMPLE_SIZE) -> ActRecogniser:
         """Learn the network from labelled ``examples`` (``Utterance``s or mappings alike).
@@ -418,6 +419,7 @@ class ActRecogniser:
         features and of ``context_sample_size`` for the two context features.
         """
         acts = tuple(dict.fromkeys([*acts, NO_ACT]))
+        name_requests = frozenset(name_requests)
         system_acts = tuple(dict.fromkeys(system_acts))
         subtasks = tuple(dict.fromkeys(subtasks))
         tokens = {ACT: _tokens(acts), "lastSystemDialogueAct": _tokens(system_acts),
@@ -438,7 +440,8 @@ class ActRecogniser:
                        tokens["lastSystemDialogueAct"][system_acts.index(u.last_system_act)],
                    "subtask": tokens["subtask"][subtasks.index(u.subtask)]}
             feats = detect_features(u.text, names,
-                                    expecting_name=u.last_system_act in NAME_REQUESTS)
+                                    expecting_name=u.last_system_act in name_requests,
+                                    choices=choices)
             row.update({f: str(v) for f, v in feats.items()})
             rows.append(row)
             if u.act != NO_ACT:
@@ -454,12 +457,13 @@ class ActRecogniser:
         network = _fit_naive_bayes(rows, states, ess)
         return cls._compile(network, acts, system_acts, subtasks, lexicon=frozenset(lexicon),
                             names=tuple(names), ess=equivalent_sample_size,
-                            context_ess=context_sample_size)
+                            context_ess=context_sample_size, name_requests=name_requests)
 
     @classmethod
     def _compile(cls, network: Any, acts: tuple[str, ...], system_acts: tuple[str, ...],
                  subtasks: tuple[str, ...], *, lexicon: frozenset[str], names: tuple[str, ...],
-                 ess: float, context_ess: float) -> ActRecogniser:
+                 ess: float, context_ess: float,
+                 name_requests: frozenset[str] = frozenset()) -> ActRecogniser:
         """The numpy tables of a fitted naive-Bayes network whose states are tokens."""
         act_states = network.states[ACT]
         if len(act_states) != len(acts):
@@ -484,7 +488,8 @@ class ActRecogniser:
         return cls(acts=acts, system_acts=system_acts, subtasks=subtasks,
                    log_prior=np.log(prior), log_context=context, log_binary=binary,
                    lexicon=lexicon, names=names, equivalent_sample_size=ess,
-                   context_sample_size=context_ess, network=network)
+                   context_sample_size=context_ess, name_requests=name_requests,
+                   network=network)
 
     # ---------------------------------------------------------------------- recognition
 
@@ -494,7 +499,7 @@ class ActRecogniser:
         """The evidence for ``text`` in context: context values (as given) and binary features."""
         feats: dict[str, Any] = {"lastSystemDialogueAct": last_system_act, "subtask": subtask}
         feats.update(detect_features(text, (*self.names, *names),
-                                     expecting_name=last_system_act in NAME_REQUESTS,
+                                     expecting_name=last_system_act in self.name_requests,
                                      choices=choices))
         return feats
 
@@ -613,7 +618,8 @@ class ActRecogniser:
                        for k in (ACT, "lastSystemDialogueAct", "subtask")},
             "equivalent_sample_size": self.equivalent_sample_size,
             "context_sample_size": self.context_sample_size,
-            "names": list(self.names), "lexicon": sorted(self.lexicon)})
+            "names": list(self.names), "lexicon": sorted(self.lexicon),
+            "name_requests": sorted(self.name_requests)})
 
     @classmethod
     def load(cls, path: str | Path) -> ActRecogniser:
@@ -641,7 +647,8 @@ class ActRecogniser:
                                 tuple(states["subtask"]), lexicon=frozenset(meta["lexicon"]),
                                 names=tuple(meta.get("names", ())),
                                 ess=float(meta.get("equivalent_sample_size", 5.0)),
-                                context_ess=float(meta.get("context_sample_size", 5.0)))
+                                context_ess=float(meta.get("context_sample_size", 5.0)),
+                                name_requests=frozenset(meta.get("name_requests", ())))
         except (KeyError, TypeError, ValueError) as exc:
             raise SpecError(f"unusable recogniser: {exc}", where=str(side)) from None
 
@@ -723,12 +730,13 @@ def split_held_out(examples: Sequence[Utterance], rng: np.random.Generator,
 
 
 def evaluate(recogniser: ActRecogniser, test: Sequence[Utterance], train_size: int = 0,
-             names: Sequence[str] = ()) -> RecogniserReport:
+             names: Sequence[str] = (), choices: Sequence[str] = ()) -> RecogniserReport:
     """Recognise every test utterance in its context and tabulate what was recognised."""
     confusion: dict[str, dict[str, int]] = {}
     right = 0
     for ex in test:
-        act, _ = recogniser.recognise(ex.text, ex.last_system_act, ex.subtask, names=names)
+        act, _ = recogniser.recognise(ex.text, ex.last_system_act, ex.subtask, names=names,
+                                      choices=choices)
         row = confusion.setdefault(ex.act, {})
         row[act] = row.get(act, 0) + 1
         right += act == ex.act

@@ -6,6 +6,7 @@ Learning is off; the profile and the session log are saved however the conversat
 
 from __future__ import annotations
 
+import copy
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Callable
@@ -20,11 +21,11 @@ from ..experiment.train import TrainConfig, train
 from ..spec.model import Domain
 from ..world.human import HumanWorld
 from ..world.world import build, kb_radices
-from .conversation import EndOfConversation, TerminalPerson
+from .conversation import EndOfConversation, TerminalPerson, is_end
 from .nlg import Templates
-from .nlu import (ActRecogniser, RecogniserReport, Utterance, evaluate, load_utterances,
+from .nlu import (ActRecogniser, normalise, RecogniserReport, Utterance, evaluate, load_utterances,
                   split_held_out)
-from .profile import load_profile, save_profile
+from .profile import Profile, check_writable, load_profile, merge_profile
 from .questionnaire import QUESTIONNAIRE, Session, parse_rating, save_session, sessions_dir
 from .questions import load_questions
 
@@ -35,7 +36,8 @@ Write = Callable[[str, str, str], None]  # (speaker, text, dialogue act)
 @dataclass
 class PlayResult:
     session: Session
-    ended: str            # "goodbye", "end of input", "interrupted" or "step limit"
+    ended: str  # "goodbye" (the robot's), "asked" (the person's), "end of input",
+    #             "interrupted" (Ctrl-C) or "step limit"
     profile_file: Path
     session_file: Path
     policy: str
@@ -43,9 +45,9 @@ class PlayResult:
 
 def check_playable(domain: Domain) -> None:
     play = domain.play
-    if play is None or not (play.templates and play.utterances and play.questions):
+    if play is None or not (play.templates and play.utterances):
         raise SpecError("the domain cannot be played", where=domain.source,
-                        expected="a 'play:' section with templates, utterances and questions")
+                        expected="a 'play:' section with templates and utterances")
 
 
 def recogniser_for(domain: Domain, examples: list[Utterance] | None = None) -> ActRecogniser:
@@ -56,7 +58,9 @@ def recogniser_for(domain: Domain, examples: list[Utterance] | None = None) -> A
     acts = sorted({e.act for e in every} | set(user_acts(domain)))
     return ActRecogniser.fit(every if examples is None else examples,
                              [a.name for a in domain.actions],
-                             [s.name for s in domain.subtasks], acts)
+                             [s.name for s in domain.subtasks], acts,
+                             name_requests=domain.play.role("name_request"),
+                             choices=slot_words(domain))
 
 
 def recogniser_report(domain: Domain, seed: int) -> RecogniserReport:
@@ -66,54 +70,102 @@ def recogniser_report(domain: Domain, seed: int) -> RecogniserReport:
     assert domain.play is not None and domain.play.utterances
     train_part, test_part = split_held_out(load_utterances(domain.play.utterances),
                                            np.random.default_rng(seed))
-    return evaluate(recogniser_for(domain, train_part), test_part, len(train_part))
+    return evaluate(recogniser_for(domain, train_part), test_part, len(train_part),
+                    choices=slot_words(domain))
+
+
+def slot_words(domain: Domain) -> tuple[str, ...]:
+    """Every word of the `play:` slots (they count as naming a choice: ``hasAnswer``)."""
+    assert domain.play is not None
+    return tuple(w for s in domain.play.slots for _, words in s.words for w in words)
 
 
 def play(domain: Domain, *, policy: Path | None, control: str, user: str | None, seed: int,
          data_dir: Path | None, read: Read, write: Write,
-         recogniser: ActRecogniser | None = None) -> PlayResult:
-    """One conversation, then the questionnaire; returns what was saved where."""
+         recogniser: ActRecogniser | None = None, questionnaire: bool = True) -> PlayResult:
+    """One conversation, then the questionnaire; returns what was saved where.
+
+    Files are checked before anything is said.  The session and the profile are filed under
+    ``user`` if given, else under the name the person gave (else "guest"); the profile update
+    is merged into what is saved under a file lock.  However it ends (the robot's goodbye, the
+    person's "bye", Ctrl-C, end of input), everything is saved.
+    """
     check_playable(domain)
     assert domain.play is not None
+    check_writable(data_dir)
     templates = Templates.load(domain.play.templates, domain)
-    questions = load_questions(domain.play.questions)
+    questions = load_questions(domain.play.questions) if domain.play.questions else ()
     recogniser = recogniser or recogniser_for(domain)
-    profile = load_profile(user or "guest", data_dir)
+    profile = load_profile(user, data_dir) if user else Profile("guest")
+    before = copy.deepcopy(profile)
     session = Session.new(profile.name, control, meta={"domain": domain.name,
                                                        "policy": str(policy or "trained now")})
     rng = np.random.default_rng(seed)
-    learner, person = _learner(domain, policy, control, rng, templates, recogniser, questions,
-                               profile, session, read, write)
+    learner, person, world = _learner(domain, policy, control, rng, templates, recogniser,
+                                      questions, profile, session, read, write)
     returning = profile.returning
     profile.start_session()
-    ended = "step limit"
+    ended, still_open = "step limit", True
     try:
         learner.run_episode(0.0, learn=False)
         if learner.tasks[0].outcome(learner.kb) != CONTINUE:
             ended = "goodbye"
-        _questionnaire(session, read, write)
-    except EndOfConversation as stop:
-        ended = "interrupted" if stop.interrupted else "end of input"
-    except KeyboardInterrupt:
-        ended = "interrupted"
+    except (EndOfConversation, KeyboardInterrupt) as stop:
+        ended = stop.why if isinstance(stop, EndOfConversation) else "interrupted"
+        still_open = ended != "end of input"
+        person.say(person.line("closing"), "Closing", "")
+    if questionnaire and still_open:
+        try:
+            _questionnaire(session, person, read, write)
+        except EndOfConversation:
+            pass
     profile.record_score(person.right, person.answered)
-    if person.name and not user:  # a guest who said their name is remembered by it
-        profile.name = person.name
-    session.meta["returning"] = returning
-    session.meta["ended"] = ended
-    profile_file = save_profile(profile, data_dir)
+    name = user or person.name or "guest"
+    session.user = name
+    session.meta.update(returning=returning, ended=ended, steps=learner.steps)
+    profile_file = merge_profile(before, profile, name, data_dir)
     session_file = save_session(session, sessions_dir(data_dir))
     return PlayResult(session, ended, profile_file, session_file, str(policy or "trained now"))
 
 
+def play_rules(learner: FlexHSMQ, world: HumanWorld, person: TerminalPerson,
+               domain: Domain) -> Callable:
+    """The frozen policy's greedy choice under the `play:` section's limits: the reveal action
+    once the person has had ``reveal.after`` wrong tries at a question, and no system act more
+    than ``repeat_limit`` times in a row (when something else is available).  They change only
+    which action is picked, never the world."""
+    assert domain.play is not None
+    limit, reveal = domain.play.repeat_limit, domain.play.reveal
+    names = [a.name for a in domain.actions]
+
+    def name_of(m: int, a: int) -> str:
+        p = learner.tasks[m].primitives[a]
+        return names[p] if p >= 0 else ""
+
+    def choose(m: int, available: tuple[int, ...], kb, u) -> int:
+        if reveal is not None and person.tries >= reveal[1]:
+            for a in available:
+                if name_of(m, a) == reveal[0]:
+                    return a
+        options = available
+        if limit is not None and world.run >= limit:
+            options = tuple(a for a in available if name_of(m, a) != world.last_action) \
+                or available
+        q = learner.q[m]
+        offsets = q.offsets(kb)
+        return max(options, key=lambda a: (sum(q.weights[o + a] for o in offsets), -a))
+
+    return choose
+
+
 def _learner(domain, policy, control, rng, templates, recogniser, questions, profile, session,
-             read, write) -> tuple[FlexHSMQ, TerminalPerson]:
+             read, write) -> tuple[FlexHSMQ, TerminalPerson, HumanWorld]:
     hierarchy, _, compiler = build(domain)
     person = TerminalPerson(domain, templates, recogniser, questions, profile, session, read,
                             write, lambda: float(rng.random()))
     start = dict(domain.play.returning_user) if profile.returning else {}
     world = HumanWorld(domain, compiler, {s.name: i for i, s in enumerate(domain.subtasks)},
-                       person, start=start)
+                       person, start=start, ends=hierarchy.tasks[0].outcome)
     learner = FlexHSMQ(hierarchy, world, flexible=control == "flexible",
                        alpha=domain.learning.alpha, rng=rng, max_steps=domain.max_steps,
                        kb_radices=kb_radices(domain))
@@ -123,24 +175,34 @@ def _learner(domain, policy, control, rng, templates, recogniser, questions, pro
         trained = train(domain, TrainConfig(control=control, world="declared", seed=0)).learner
         for mine, theirs in zip(learner.q, trained.q):
             mine.weights = theirs.weights
-    return learner, person
+    learner.policy = play_rules(learner, world, person, domain)
+    return learner, person, world
 
 
-def _questionnaire(session: Session, read: Read, write: Write) -> None:
+SKIP = frozenset({"skip", "no", "no thanks", "later"})
+
+
+def _questionnaire(session: Session, person: TerminalPerson, read: Read, write: Write) -> None:
+    """The nine ratings; "skip" (or "bye") skips the rest, and every rating given is kept."""
     write("robot", "Before you go: please rate a few things from 1 (not at all) to 5 (very "
-                   "much).", "Request(Questionnaire)")
+                   "much), or type 'skip'.", "Request(Questionnaire)")
     for item in QUESTIONNAIRE:
         for attempt in range(3):
             write("robot", f"({item.id}) {item.text} [1-5]", f"Request({item.id})")
             try:
                 line = read()
             except KeyboardInterrupt:
-                raise EndOfConversation(True) from None
+                return
             if line is None:
-                raise EndOfConversation(False)
-            rating = parse_rating(line.strip()[:50])
+                return
+            text = line.strip()[:50]
+            if normalise(text) in SKIP or is_end(text):
+                session.meta["questionnaire"] = "skipped"
+                return
+            rating = parse_rating(text)
             if rating is not None:
                 session.set_answer(item.id, rating)
                 break
             if attempt < 2:
-                write("robot", "Please answer with a number from 1 to 5.", "Request(Rating)")
+                write("robot", "Please answer with a number from 1 to 5, or 'skip'.",
+                      "Request(Rating)")

@@ -259,3 +259,54 @@ def save_profile(profile: Profile, data_dir: str | Path | None = None) -> Path:
     path = profile_path(profile.name, data_dir)
     write_json_atomic(path, profile.to_json())
     return path
+
+
+def merge_profile(before: Profile, after: Profile, name: str,
+                  data_dir: str | Path | None = None) -> Path:
+    """Add what one session changed (``after`` less ``before``) to ``name``'s saved profile.
+
+    The file is read, updated and written (atomically) under an exclusive ``flock`` on
+    ``<profile>.lock``, so two sessions of one person at once both count.
+    """
+    import fcntl
+
+    path = profile_path(name, data_dir)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    with open(path.with_name(path.name + ".lock"), "a+") as lock:
+        fcntl.flock(lock, fcntl.LOCK_EX)
+        try:
+            saved = load_profile(name, data_dir)
+            saved.name = name
+            saved.sessions += max(0, after.sessions - before.sessions)
+            for qid in after.questions_asked:
+                saved.record_asked(qid)
+            for qid, right in after.questions_answered.items():
+                if before.questions_answered.get(qid) != right or qid not in \
+                        before.questions_answered:
+                    saved.questions_answered[qid] = right
+            saved.scores.extend(after.scores[len(before.scores):])
+            saved.role_switches += max(0, after.role_switches - before.role_switches)
+            write_json_atomic(path, saved.to_json())
+        finally:
+            fcntl.flock(lock, fcntl.LOCK_UN)
+    return path
+
+
+def check_writable(data_dir: str | Path | None = None) -> Path:
+    """Make sure profiles and sessions can be written under the data folder, before anything
+    is said; ``UsageError`` naming the folder otherwise."""
+    import tempfile
+
+    from .questionnaire import SESSIONS
+
+    root = resolve_data_dir(data_dir)
+    for folder in (root / PROFILES, root / SESSIONS):
+        try:
+            folder.mkdir(parents=True, exist_ok=True)
+            with tempfile.NamedTemporaryFile(dir=folder, prefix=".write-check-"):
+                pass
+        except OSError as exc:
+            raise UsageError(f"cannot write in the data folder: {exc.strerror or exc}",
+                             where=str(folder), expected="a writable folder (--data-dir or "
+                             f"${ENV_VAR})") from None
+    return root

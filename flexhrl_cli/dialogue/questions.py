@@ -1,7 +1,9 @@
 """The quiz question bank: load and validate ``questions.yaml``, and understand typed answers.
 
-A bank is a YAML mapping with one key, ``questions``, a list of multiple-choice questions::
+A bank is a YAML mapping with ``questions``, a list of multiple-choice questions, and
+optionally ``topics``, the topics a question may have (the bank's own, not the code's)::
 
+    topics: [science, history]
     questions:
       - id: sci-001
         topic: science
@@ -27,8 +29,6 @@ import yaml
 from ..errors import SpecError
 from ..spec.yamlsource import KeyPath, SourceMap, load_yaml
 
-TOPICS = ("science", "literature", "history", "geography", "health", "art", "music", "sports",
-          "cinema")
 FIELDS = ("id", "topic", "question", "choices", "answer")
 MIN_CHOICES = 3
 MAX_CHOICES = 4
@@ -71,8 +71,14 @@ def load_questions(path: str | Path) -> tuple[Question, ...]:
         fail("a question bank must be a mapping", (), found=type(data).__name__,
              expected="a mapping with a 'questions' list")
     for key in data:
-        if key != "questions":
-            fail("unknown top-level key", (str(key),), found=str(key), expected="only 'questions'")
+        if key not in ("topics", "questions"):
+            fail("unknown top-level key", (str(key),), found=str(key),
+                 expected="only 'topics' and 'questions'")
+    topics = data.get("topics")
+    if topics is not None and (not isinstance(topics, list) or not topics or not all(
+            isinstance(t, str) and t.strip() for t in topics)):
+        fail("'topics' must be a non-empty list of names", ("topics",), found=topics,
+             expected="e.g. [science, history]")
     if "questions" not in data:
         fail("missing key 'questions'", (), expected="a 'questions' list")
     items = data["questions"]
@@ -106,9 +112,11 @@ def load_questions(path: str | Path) -> tuple[Question, ...]:
         first_line[qid] = source.lines.get(at + ("id",), 0)
 
         topic = item["topic"]
-        if topic not in TOPICS:
+        if not isinstance(topic, str) or not topic.strip():
+            fail("the topic must be a name", at + ("topic",), found=topic, expected="a name")
+        if topics is not None and topic not in topics:
             fail("unknown topic", at + ("topic",), found=topic,
-                 expected=f"one of {', '.join(TOPICS)}")
+                 expected=f"one of the bank's topics: {', '.join(topics)}")
 
         text = item["question"]
         if not isinstance(text, str) or not text.strip():

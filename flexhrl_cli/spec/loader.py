@@ -18,8 +18,8 @@ import yaml
 from ..errors import FlexHRLError, SpecError, UsageError
 from .conditions import TRUE, Condition, Lookup, VarRef, parse_condition
 from .model import (Action, BetaEffect, ChooseEffect, CopyEffect, Domain, Effect, Event, Learning,
-                    ModelsSpec, MoveEffect, PlaySpec, QSpec, RewardRule, Rewards, SetEffect, Subtask,
-                    TransitionRule, UniformEffect, Variable)
+                    ModelsSpec, MoveEffect, PlayReply, PlaySlot, PlaySpec, QSpec, RewardRule,
+                    Rewards, SetEffect, Subtask, TransitionRule, UniformEffect, Variable)
 from .reader import Reader, suggest
 from .yamlsource import KeyPath, SpecLoader, load_yaml
 
@@ -129,7 +129,7 @@ class _Builder:
             focus_variable=self._focus_variable(subtasks),
             layout=self._layout(),
             models=self._models(),
-            play=self._play(),
+            play=self._play(actions, subtasks),
             **self._unresponsive(),
             initial_states=initial,
         )
@@ -179,13 +179,16 @@ class _Builder:
                                             low=1e-9),
             **parts)
 
-    def _play(self) -> PlaySpec | None:
+    def _play(self, actions, subtasks) -> PlaySpec | None:
+        """The `play:` section (docs/domain-spec.md, "play"); its meaning is dialogue/'s."""
         raw = self.top.get("play")
         if raw is None:
             return None
         r, path = self.r, ("play",)
-        spec = r.mapping(raw, path, allowed=("templates", "utterances", "questions",
-                                             "answer_variable", "returning_user"))
+        spec = r.mapping(raw, path, allowed=(
+            "templates", "utterances", "questions", "answer_variable", "returning_user",
+            "speaker", "acts", "repeat_limit", "reveal", "confidence", "slots", "replies",
+            "interject"))
         files = {}
         for key in ("templates", "utterances", "questions"):
             if key in spec:
@@ -199,7 +202,93 @@ class _Builder:
         returning = tuple((self._var(k, path + ("returning_user", k)).name,
                            self._val(self.variables[k], v, path + ("returning_user", k)))
                           for k, v in known.items())
-        return PlaySpec(answer_variable=answer, returning_user=returning, **files)
+        acts = tuple((role, tuple(r.name(a, path + ("acts", role, i), what="a dialogue act")
+                                  for i, a in enumerate(r.sequence(v, path + ("acts", role)))))
+                     for role, v in r.mapping(spec.get("acts"), path + ("acts",)).items())
+        limit = None if spec.get("repeat_limit") is None else r.integer(
+            spec["repeat_limit"], path + ("repeat_limit",), low=1)
+        reveal = None
+        if spec.get("reveal") is not None:
+            rv = r.mapping(spec["reveal"], path + ("reveal",), allowed=("action", "after"),
+                           required=("action", "after"))
+            reveal = (self._action_ref(rv["action"], path + ("reveal", "action"), actions),
+                      r.integer(rv["after"], path + ("reveal", "after"), low=1))
+        confidence = None
+        if spec.get("confidence") is not None:
+            cf = r.mapping(spec["confidence"], path + ("confidence",),
+                           allowed=("variable", "levels"), required=("variable", "levels"))
+            var = self._var(cf["variable"], path + ("confidence", "variable"))
+            levels = r.mapping(cf["levels"], path + ("confidence", "levels"),
+                               what="a mapping value: lowest confidence")
+            confidence = (var.name, tuple(
+                (self._val(var, k, path + ("confidence", "levels", k)),
+                 r.number(v, path + ("confidence", "levels", k), low=0.0, high=1.0))
+                for k, v in levels.items()))
+        slots = []
+        for name, sl in r.mapping(spec.get("slots"), path + ("slots",)).items():
+            at = path + ("slots", name)
+            sl = r.mapping(sl, at, allowed=("variables", "words"), required=("variables", "words"))
+            variables = tuple(self._var(v, at + ("variables", i)).name
+                              for i, v in enumerate(r.sequence(sl["variables"], at + ("variables",))))
+            words = []
+            for value, ws in r.mapping(sl["words"], at + ("words",)).items():
+                for v in variables:
+                    self._val(self.variables[v], value, at + ("words", value))
+                words.append((value, tuple(r.name(w, at + ("words", value, i), what="a word")
+                                           for i, w in enumerate(r.sequence(ws, at + ("words", value))))))
+            slots.append(PlaySlot(name, tuple(words), variables))
+        slot_names = {s.name for s in slots}
+        replies = tuple((self._action_ref(a, path + ("replies", a), actions),
+                         self._play_replies(v, path + ("replies", a), slot_names, False))
+                        for a, v in r.mapping(spec.get("replies"), path + ("replies",)).items())
+        inter = r.mapping(spec.get("interject"), path + ("interject",),
+                          allowed=("subtasks", "acts"))
+        where = self._subtask_refs(inter.get("subtasks"), path + ("interject", "subtasks"),
+                                   subtasks) or ()
+        interjections = self._play_replies(inter.get("acts"), path + ("interject", "acts"),
+                                           slot_names, True)
+        return PlaySpec(answer_variable=answer, returning_user=returning,
+                        speaker=r.name(spec.get("speaker", "robot"), path + ("speaker",)),
+                        acts=acts, repeat_limit=limit, reveal=reveal, confidence=confidence,
+                        slots=tuple(slots), replies=replies, interject_subtasks=where,
+                        interjections=interjections, **files)
+
+    def _action_ref(self, name: Any, path: KeyPath, actions) -> str:
+        if name not in actions:
+            raise self.r.fail(path, "unknown action", found=name,
+                              expected=suggest(str(name), list(actions)))
+        return name
+
+    def _play_replies(self, raw: Any, path: KeyPath, slots: set[str],
+                      events: bool) -> tuple[PlayReply, ...]:
+        """``{act: {Var: value, ...}}`` (or, for interjections, ``{act: {event, set}}``)."""
+        r, out = self.r, []
+        names = [str(e.get("name")) for e in (self.top.get("events") or [])
+                 if isinstance(e, dict)]
+        for act, body in r.mapping(raw, path).items():
+            at, event = path + (act,), None
+            body = r.mapping(body, at)
+            if events:
+                body = r.mapping(body, at, allowed=("event", "set"), required=("event",))
+                event = body["event"]
+                if event not in names:
+                    raise r.fail(at + ("event",), "unknown event", found=event,
+                                 expected=suggest(str(event), names))
+                body = r.mapping(body.get("set"), at + ("set",))
+                at = at + ("set",)
+            assign = []
+            for var, value in body.items():
+                v = self._var(var, at + (var,))
+                text = r.value(value, at + (var,))
+                ref = re.fullmatch(r"!?\{(\w+)\}", text)
+                if ref is None:
+                    self._val(v, text, at + (var,))
+                elif ref.group(1) not in slots and ref.group(1) not in self.variables:
+                    raise r.fail(at + (var,), "unknown slot or variable", found=text,
+                                 expected="{slot}, {Variable} or !{Variable}")
+                assign.append((v.name, text))
+            out.append(PlayReply(act, tuple(assign), event))
+        return tuple(out)
 
     def _layout(self) -> str:
         layout = self.top.get("layout", "state")
@@ -230,7 +319,9 @@ class _Builder:
         return var.name
 
     def _hash(self, grammar_path: Path | None) -> str:
-        digest = hashlib.sha256(json.dumps(self.top, sort_keys=True, default=str).encode())
+        # `play:` changes no simulation, so editing it does not make policies stale
+        learnt = {k: v for k, v in self.top.items() if k != "play"}
+        digest = hashlib.sha256(json.dumps(learnt, sort_keys=True, default=str).encode())
         if grammar_path is not None:
             digest.update(grammar_path.read_bytes())
         return digest.hexdigest()[:16]

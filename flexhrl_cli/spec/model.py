@@ -199,14 +199,48 @@ class ModelsSpec:
 
 
 @dataclass(frozen=True)
+class PlayReply:
+    """What a recognised user act means in play: the values it gives, or the event it starts.
+
+    A value is a value of the variable, ``{slot}`` (the value a slot's words named in what the
+    person typed), ``{Var}`` (the value of another variable) or ``!{Var}`` (the first value
+    that differs from it)."""
+
+    act: str
+    assign: tuple[tuple[str, str], ...] = ()
+    event: str | None = None          # interjections: the declared event whose effects run
+
+
+@dataclass(frozen=True)
+class PlaySlot:
+    """Words that name the values of variables in what the person types and the robot says."""
+
+    name: str
+    words: tuple[tuple[str, tuple[str, ...]], ...]  # value -> words (the first is said)
+    variables: tuple[str, ...]
+
+
+@dataclass(frozen=True)
 class PlaySpec:
-    """What `flexhrl play` needs besides the world: texts, understanding, questions."""
+    """What `flexhrl play` needs besides the world: texts, understanding, questions, limits."""
 
     templates: str | None = None      # NLG variations (dialogue/nlg.py)
     utterances: str | None = None     # labelled utterances the act recogniser learns from
-    questions: str | None = None      # the question bank
+    questions: str | None = None      # the question bank (optional)
     answer_variable: str | None = None  # set yes/no by whether the person's answer was right
     returning_user: tuple[tuple[str, str], ...] = ()  # set at the start for a known person
+    speaker: str = "robot"            # the name the system's lines are shown under
+    acts: tuple[tuple[str, tuple[str, ...]], ...] = ()  # role -> dialogue acts (see ROLES)
+    repeat_limit: int | None = None   # one system act at most this many times in a row
+    reveal: tuple[str, int] | None = None  # (action, after K wrong answers) reveals the answer
+    confidence: tuple[str, tuple[tuple[str, float], ...]] | None = None  # variable, levels
+    slots: tuple[PlaySlot, ...] = ()
+    replies: tuple[tuple[str, tuple[PlayReply, ...]], ...] = ()  # system action -> replies
+    interject_subtasks: tuple[str, ...] = ()  # where the person may speak between steps
+    interjections: tuple[PlayReply, ...] = ()
+
+    def role(self, name: str) -> tuple[str, ...]:
+        return dict(self.acts).get(name, ())
 
 
 @dataclass(frozen=True)

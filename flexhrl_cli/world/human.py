@@ -19,12 +19,14 @@ Nothing random about the person is simulated: events do not fire on their own an
 from __future__ import annotations
 
 import re
-from typing import Callable, Mapping, Protocol, Sequence
+from typing import Callable, Collection, Mapping, Protocol, Sequence
 
 from ..engine.hierarchy import KB
 from ..spec.conditions import Condition
-from ..spec.model import (BetaEffect, ChooseEffect, CopyEffect, Domain, Effect, UniformEffect)
+from ..spec.model import (BetaEffect, ChooseEffect, CopyEffect, Domain, Effect, PlayReply,
+                          UniformEffect)
 from .compile import Compiler
+from .compile import run_effects
 from .world import DeclaredWorld
 
 Uniform = Callable[[], float]
@@ -32,17 +34,24 @@ _PARAM = re.compile(r"([A-Za-z_][\w\-]*)=([^,()]+)")
 
 
 class Reply(Protocol):
-    act: str                 # the recognised user act ("None" when nothing was understood)
+    act: str                 # the recognised user act
     confidence: float        # P(act | evidence)
     assignments: Mapping[str, str]  # values the person decided (variable -> value)
+    slots: Mapping[str, str]        # slot -> the value the person named
 
 
 class Person(Protocol):
     def speak(self, action: str, task: str, kb: KB) -> None:
         """The system says ``action`` (rendered and shown by the person's side)."""
 
-    def reply(self, action: str, task: str, kb: KB) -> Reply:
-        """The person's answer to ``action``; raises to end the conversation."""
+    def reply(self, action: str, task: str, kb: KB, allowed: Collection[str] | None,
+              needs: Mapping[str, Collection[str]]) -> Reply:
+        """The person's understood answer to ``action`` (one of ``allowed``, naming the slots
+        ``needs`` lists for it); asks again until there is one, or raises to end."""
+
+    def interject(self, action: str, task: str, kb: KB, allowed: Collection[str],
+                  needs: Mapping[str, Collection[str]]) -> Reply | None:
+        """A turn between system steps: ``None`` when the person lets the system go on."""
 
 
 def _target(effect: Effect) -> str | None:
@@ -65,7 +74,8 @@ class HumanWorld(DeclaredWorld):
     """The declared world with a person choosing the replies (see the module docstring)."""
 
     def __init__(self, domain: Domain, compiler: Compiler, task_index: dict[str, int],
-                 person: Person, start: Mapping[str, str] | None = None) -> None:
+                 person: Person, start: Mapping[str, str] | None = None,
+                 ends: Callable[[KB], int] | None = None) -> None:
         super().__init__(domain, compiler, task_index)
         self.person = person
         self._start_values = [(compiler.index[k], compiler.values[compiler.index[k]].index(v))
@@ -75,19 +85,29 @@ class HumanWorld(DeclaredWorld):
         self.task = 0
         self._unresponsive = None  # a person is never simulated as stubborn
         self._spec = [a.effects for a in domain.actions]
-        self._expects = [any(e.act for e in effects) for effects in self._spec]
-        # what only the person's answers may set (never drawn at random while playing)
-        self._decided_only = {domain.play.answer_variable} if domain.play and \
-            domain.play.answer_variable else set()
+        play = domain.play
+        # what a user act means after a system act whose effects carry no act labels
+        self._replies: dict[str, dict[str, PlayReply]] = {
+            action: {r.act: r for r in replies} for action, replies in (play.replies if play
+                                                                        else ())}
+        self._expects = [any(e.act for e in effects) or a.name in self._replies
+                         for a, effects in zip(domain.actions, self._spec)]
         self._confidence = None
-        if domain.models is not None and domain.models.confidence:
+        self._levels: tuple[tuple[str, float], ...] = ()
+        if play is not None and play.confidence is not None:
+            self._confidence, self._levels = play.confidence
+        elif domain.models is not None and domain.models.confidence:
             self._confidence = domain.models.confidence
         self._initiative: dict[str, list] = {}
+        self._events = {e.name: (e, compiler.effects(e.effects)) for e in domain.events}
         for event in domain.events:
-            compiled = compiler.effects(event.effects)
             for spec_e in event.effects:
                 if spec_e.act and spec_e.act not in self._initiative:
-                    self._initiative[spec_e.act] = [event, compiled]
+                    self._initiative[spec_e.act] = list(self._events[event.name])
+        self._interject_in = set(play.interject_subtasks) if play else set()
+        self._interjections = {r.act: r for r in (play.interjections if play else ())}
+        self.last_action, self.run = "", 0  # the last system act and how often in a row
+        self._ends = ends  # the root's outcome: a closing that ends it awaits no reply
 
     def reset(self, kb: KB, u: Uniform) -> None:
         super().reset(kb, u)
@@ -99,32 +119,96 @@ class HumanWorld(DeclaredWorld):
         super().on_focus(task, kb)
 
     def react(self, task: int, kb: KB, u: Uniform, said: list | None) -> None:
-        return None  # the person's initiative comes with their replies
+        """Between steps, where the domain lets the person interject, they get a turn."""
+        name = self.task_names.get(task, "")
+        if name not in self._interject_in:
+            return
+        open_now = {act: r for act, r in self._interjections.items()
+                    if self._event_open(self._events[r.event][0], name, kb)}
+        if not open_now:
+            return
+        reply = self.person.interject(self.last_action, name, kb, set(open_now),
+                                      _needs(open_now.values(), self.compiler.index))
+        if reply is not None:
+            event, compiled = self._events[open_now[reply.act].event]
+            self._run_event(event, compiled, kb, u, reply, open_now[reply.act])
+
+    def _event_open(self, event, task: str, kb: KB) -> bool:
+        if event.subtasks is not None and task not in event.subtasks:
+            return False
+        when = self.compiler.predicate(event.when)
+        return when is None or when(kb)
+
+    def _run_event(self, event, compiled, kb: KB, u: Uniform, reply: Reply,
+                   meaning: PlayReply | None) -> None:
+        decided = self._decisions(reply, meaning, kb)
+        self._apply(event.effects, compiled, kb, u, reply.act, decided)
 
     def execute(self, action: int, kb: KB, u: Uniform, said: list | None) -> None:
         name = self.action_names[action]
         task = self.task_names.get(self.task, "")
+        self.run = self.run + 1 if name == self.last_action else 1
+        self.last_action = name
         self.person.speak(name, task, kb)
-        if not self._expects[action]:
-            self._apply(self._spec[action], self._actions[action], kb, u, None, {})
+        if not self._expects[action]:  # the system's own doing (e.g. a move): as declared
+            run_effects(self._actions[action], kb, u)
             return
-        reply = self.person.reply(name, task, kb)
-        decided = dict(_named(reply.act))
-        decided.update(reply.assignments)
-        if self._confidence and reply.act != "None":
-            decided.setdefault(self._confidence, self._confidence_value(reply.confidence))
         labels = {e.act for e in self._spec[action] if e.act}
-        if reply.act not in labels and reply.act in self._initiative:
-            event, compiled = self._initiative[reply.act]
-            if event.subtasks is None or task in event.subtasks:
-                self._apply(event.effects, compiled, kb, u, reply.act, decided)
+        meanings = self._replies.get(name, {})
+        if len(labels) == 1 and not meanings and self._ends is not None:
+            trial = list(kb)
+            self._apply(self._spec[action], self._actions[action], trial, u, next(iter(labels)),
+                        {})
+            if self._ends(trial):  # e.g. the robot's "Bye!": nothing the person says changes it
+                kb[:] = trial
                 return
-        act = reply.act if reply.act in labels else None
-        if act is None and len(labels) == 1 and reply.act != "None":
-            act = next(iter(labels))  # only one way to answer: any reply counts as it
+        initiative = {act for act, (event, _) in self._initiative.items()
+                      if act not in labels and (event.subtasks is None or task in event.subtasks)}
+        allowed = None if len(labels) == 1 and not meanings else labels | set(meanings) | \
+            initiative
+        reply = self.person.reply(name, task, kb, allowed, _needs(meanings.values(), self.compiler.index))
+        if reply.act in initiative:
+            event, compiled = self._initiative[reply.act]
+            self._run_event(event, compiled, kb, u, reply, None)
+            return
+        act = reply.act if reply.act in labels else next(iter(labels)) if len(labels) == 1 \
+            else None
+        decided = self._decisions(reply, meanings.get(reply.act), kb)
         self._apply(self._spec[action], self._actions[action], kb, u, act, decided)
 
+    def _decisions(self, reply: Reply, meaning: PlayReply | None, kb: KB) -> dict[str, str]:
+        """The values the person's reply gives: the act's own parameters, what the person's
+        side supplied, the play section's meaning of the act (set at once: they are the
+        person's mind), and the recognition confidence."""
+        decided = dict(_named(reply.act))
+        decided.update(reply.assignments)
+        index, values = self.compiler.index, self.compiler.values
+        for var, text in (meaning.assign if meaning else ()):
+            value = self._resolve(text, reply, kb)
+            if value in values[index[var]]:
+                decided[var] = value
+                kb[index[var]] = values[index[var]].index(value)
+        if self._confidence:
+            decided.setdefault(self._confidence, self._confidence_value(reply.confidence))
+        return decided
+
+    def _resolve(self, text: str, reply: Reply, kb: KB) -> str | None:
+        ref = re.fullmatch(r"(!?)\{(\w+)\}", text)
+        if ref is None:
+            return text
+        name = ref.group(2)
+        if name not in self.compiler.index:
+            return reply.slots.get(name)
+        i = self.compiler.index[name]
+        value = self.compiler.values[i][kb[i]]
+        if not ref.group(1):
+            return value
+        return next((v for v in self.compiler.values[i] if v != value), None)
+
     def _confidence_value(self, p: float) -> str:
+        if self._levels:  # the highest level whose lowest confidence p reaches
+            reached = [(low, v) for v, low in self._levels if p >= low]
+            return max(reached)[1] if reached else min((low, v) for v, low in self._levels)[1]
         values = self.domain.variable(self._confidence).values
         numeric = [(float(v), v) for v in values if _is_number(v)]
         return min(numeric, key=lambda x: abs(x[0] - p))[1] if numeric else values[0]
@@ -145,13 +229,13 @@ class HumanWorld(DeclaredWorld):
                 if value is not None and value in values[index[target]]:
                     kb[index[target]] = values[index[target]].index(value)
                     continue
-                if target in self._decided_only:
-                    continue
+                if _random(effect):
+                    continue  # nothing about the person is drawn at random
             code.apply(kb, u)
 
     def _abduce(self, effect: Effect, target: str, later: Sequence[Effect], kb: KB,
                 act: str) -> str | None:
-        """The value of ``target`` under which a later effect labelled ``act`` applies."""
+        """The first value of ``target`` under which a later effect labelled ``act`` applies."""
         conditions: list[Condition] = [e.when for e in later
                                        if e.act == act and target in e.when.variables()]
         if not conditions:
@@ -160,9 +244,21 @@ class HumanWorld(DeclaredWorld):
         for value in _candidates(effect, self.compiler.values[i]):
             trial = list(kb)
             trial[i] = self.compiler.values[i].index(value)
-            if all((p := self.compiler.predicate(c)) is None or p(trial) for c in conditions):
+            if any((p := self.compiler.predicate(c)) is None or p(trial) for c in conditions):
                 return value
         return None
+
+
+def _random(effect: Effect) -> bool:
+    if isinstance(effect, CopyEffect):
+        return effect.p < 1.0
+    return isinstance(effect, (ChooseEffect, BetaEffect, UniformEffect))
+
+
+def _needs(meanings, variables: Collection[str]) -> dict[str, set[str]]:
+    """act -> the slots its meaning takes values from (the person must name them)."""
+    return {m.act: {t.strip("{}") for _, t in m.assign
+                    if t.startswith("{") and t.strip("{}") not in variables} for m in meanings}
 
 
 def _named(act: str) -> list[tuple[str, str]]:

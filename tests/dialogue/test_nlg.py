@@ -107,8 +107,8 @@ def test_never_the_same_variation_twice_in_a_row(quiz: Domain) -> None:
     for action in ("Salutation(Greet)", "Feedback(CorrectAnswer)", "Provide(Answer)"):
         said = [templates.say(action, {"choice": "Tokyo"}, u) for _ in range(400)]
         assert all(a != b for a, b in pairwise(said)), action
-        assert set(said) == {fill(t, {"choice": "Tokyo"})
-                             for t in templates.variations[action]}  # every variation is used
+        assert set(said) == {fill(t, {"choice": "Tokyo"}) for t in templates.variations[action]
+                             if set(placeholders(t)) <= {"choice"}}  # every one that can be
 
 
 def test_no_repeat_is_per_act_and_uniform_over_the_others(tmp_path: Path, quiz: Domain) -> None:

@@ -12,10 +12,14 @@ from pathlib import Path
 
 import pytest
 
-from flexhrl_cli.dialogue.questions import TOPICS, Question, load_questions, match_choice
+import yaml
+
+from flexhrl_cli.dialogue.questions import Question, load_questions, match_choice
 from flexhrl_cli.errors import SpecError
 
 ROOT = Path(__file__).resolve().parents[2]
+# the bank's own topics (the code holds none)
+TOPICS = yaml.safe_load((ROOT / "domains" / "quiz" / "questions.yaml").read_text())["topics"]
 BANK = ROOT / "domains" / "quiz" / "questions.yaml"
 
 
@@ -92,7 +96,7 @@ def test_every_position_is_understood(bank: tuple[Question, ...]) -> None:
 # --------------------------------------------------------------------------- the loader
 
 VALID = """\
-# a small bank
+topics: [science, music, cinema]
 questions:
   - id: sci-001
     topic: science
@@ -213,10 +217,17 @@ def test_duplicate_id_says_where_it_was_first_used(tmp_path: Path) -> None:
     assert "line 3" in (error.expected or "")
 
 
+def test_topics_are_optional_and_any_name_then(tmp_path: Path) -> None:
+    path = tmp_path / "bank.yaml"
+    path.write_text('questions:\n  - {id: c-1, topic: cooking, question: "Which?", '
+                    'choices: ["a", "b", "c"], answer: 0}\n')
+    assert load_questions(path)[0].topic == "cooking"
+
+
 def test_unknown_topic_lists_the_topics(tmp_path: Path) -> None:
     error = error_of(broken(tmp_path, "    topic: music", "    topic: cooking"))
     assert error.found == "cooking"
-    assert all(topic in (error.expected or "") for topic in TOPICS)
+    assert all(topic in (error.expected or "") for topic in ("science", "music", "cinema"))
 
 
 def test_unquoted_yes_choice_hints_at_quoting(tmp_path: Path) -> None:

@@ -1,0 +1,150 @@
+# Labelled passenger utterances for the taxi's dialogue-act recogniser in `flexhrl play
+# domains/taxi.yaml` (flexhrl_cli/dialogue/nlu.py; format as domains/quiz/utterances.yaml).
+#
+# Written for the flexhrl project: what a passenger types to the taxi of Cuayahuitl et al.
+# (2014), section 3 -- greeting it, saying where to go (the four stands R, G, B, Y), confirming,
+# changing their mind while it drives, and paying -- each labelled with its act, in context:
+#   last_system_act: the taxi's last action in domains/taxi.yaml (a move, while it drives)
+#   subtask:         the subtask in focus (root, where, pay, nav(R) ...)
+#   act:             the user act; what it means is the `play:` section of domains/taxi.yaml
+
+- {text: "hi", last_system_act: "hello", subtask: "root", act: "Salutation(Greet)"}
+- {text: "hello", last_system_act: "hello", subtask: "root", act: "Salutation(Greet)"}
+- {text: "hi there", last_system_act: "hello", subtask: "root", act: "Salutation(Greet)"}
+- {text: "hello, thanks", last_system_act: "hello", subtask: "root", act: "Salutation(Greet)"}
+- {text: "good morning", last_system_act: "hello", subtask: "root", act: "Salutation(Greet)"}
+- {text: "hey", last_system_act: "hello", subtask: "root", act: "Salutation(Greet)"}
+- {text: "great, thanks", last_system_act: "hello", subtask: "root", act: "Salutation(Greet)"}
+- {text: "thank you", last_system_act: "hello", subtask: "root", act: "Salutation(Greet)"}
+- {text: "ok, thanks", last_system_act: "hello", subtask: "root", act: "Salutation(Greet)"}
+- {text: "lovely, thanks", last_system_act: "hello", subtask: "root", act: "Salutation(Greet)"}
+- {text: "cheers", last_system_act: "hello", subtask: "root", act: "Salutation(Greet)"}
+- {text: "hi, I'm waiting outside", last_system_act: "hello", subtask: "root", act: "Salutation(Greet)"}
+- {text: "hello taxi", last_system_act: "hello", subtask: "root", act: "Salutation(Greet)"}
+- {text: "good evening", last_system_act: "hello", subtask: "root", act: "Salutation(Greet)"}
+- {text: "thanks, see you soon", last_system_act: "hello", subtask: "root", act: "Salutation(Greet)"}
+- {text: "to blue please", last_system_act: "askDestination", subtask: "where", act: "Provide(Destination)"}
+- {text: "the yellow stand", last_system_act: "askDestination", subtask: "where", act: "Provide(Destination)"}
+- {text: "the red stand, please", last_system_act: "askDestination", subtask: "where", act: "Provide(Destination)"}
+- {text: "take me to the blue stand", last_system_act: "askDestination", subtask: "where", act: "Provide(Destination)"}
+- {text: "I'm going to the green stand", last_system_act: "askDestination", subtask: "where", act: "Provide(Destination)"}
+- {text: "I want to go to R", last_system_act: "askDestination", subtask: "where", act: "Provide(Destination)"}
+- {text: "the yellow stand please", last_system_act: "askDestination", subtask: "where", act: "Provide(Destination)"}
+- {text: "can you take me to the green stand?", last_system_act: "askDestination", subtask: "where", act: "Provide(Destination)"}
+- {text: "I need to get to the yellow stand", last_system_act: "askDestination", subtask: "where", act: "Provide(Destination)"}
+- {text: "to red", last_system_act: "askDestination", subtask: "where", act: "Provide(Destination)"}
+- {text: "drive me to R, thanks", last_system_act: "askDestination", subtask: "where", act: "Provide(Destination)"}
+- {text: "red I think", last_system_act: "askDestination", subtask: "where", act: "Provide(Destination)"}
+- {text: "I'd like to go to red", last_system_act: "askDestination", subtask: "where", act: "Provide(Destination)"}
+- {text: "go to B", last_system_act: "askDestination", subtask: "where", act: "Provide(Destination)"}
+- {text: "erm, the green stand", last_system_act: "askDestination", subtask: "where", act: "Provide(Destination)"}
+- {text: "to blue please", last_system_act: "rejectDestination", subtask: "where", act: "Provide(Destination)"}
+- {text: "red", last_system_act: "rejectDestination", subtask: "where", act: "Provide(Destination)"}
+- {text: "the blue stand, please", last_system_act: "rejectDestination", subtask: "where", act: "Provide(Destination)"}
+- {text: "take me to the red stand", last_system_act: "rejectDestination", subtask: "where", act: "Provide(Destination)"}
+- {text: "I'm going to G", last_system_act: "rejectDestination", subtask: "where", act: "Provide(Destination)"}
+- {text: "I want to go to the yellow one", last_system_act: "rejectDestination", subtask: "where", act: "Provide(Destination)"}
+- {text: "Y please", last_system_act: "rejectDestination", subtask: "where", act: "Provide(Destination)"}
+- {text: "can you take me to the blue one?", last_system_act: "rejectDestination", subtask: "where", act: "Provide(Destination)"}
+- {text: "I need to get to green", last_system_act: "rejectDestination", subtask: "where", act: "Provide(Destination)"}
+- {text: "yes", last_system_act: "confirmDestination", subtask: "where", act: "Confirm(yes)"}
+- {text: "yes please", last_system_act: "confirmDestination", subtask: "where", act: "Confirm(yes)"}
+- {text: "yeah", last_system_act: "confirmDestination", subtask: "where", act: "Confirm(yes)"}
+- {text: "that's right", last_system_act: "confirmDestination", subtask: "where", act: "Confirm(yes)"}
+- {text: "correct", last_system_act: "confirmDestination", subtask: "where", act: "Confirm(yes)"}
+- {text: "yep", last_system_act: "confirmDestination", subtask: "where", act: "Confirm(yes)"}
+- {text: "exactly", last_system_act: "confirmDestination", subtask: "where", act: "Confirm(yes)"}
+- {text: "sure", last_system_act: "confirmDestination", subtask: "where", act: "Confirm(yes)"}
+- {text: "yes, that's it", last_system_act: "confirmDestination", subtask: "where", act: "Confirm(yes)"}
+- {text: "right", last_system_act: "confirmDestination", subtask: "where", act: "Confirm(yes)"}
+- {text: "ok", last_system_act: "confirmDestination", subtask: "where", act: "Confirm(yes)"}
+- {text: "uh huh", last_system_act: "confirmDestination", subtask: "where", act: "Confirm(yes)"}
+- {text: "no", last_system_act: "confirmDestination", subtask: "where", act: "Confirm(no)"}
+- {text: "nope", last_system_act: "confirmDestination", subtask: "where", act: "Confirm(no)"}
+- {text: "no, that's wrong", last_system_act: "confirmDestination", subtask: "where", act: "Confirm(no)"}
+- {text: "not quite", last_system_act: "confirmDestination", subtask: "where", act: "Confirm(no)"}
+- {text: "no!", last_system_act: "confirmDestination", subtask: "where", act: "Confirm(no)"}
+- {text: "wrong", last_system_act: "confirmDestination", subtask: "where", act: "Confirm(no)"}
+- {text: "no, not there", last_system_act: "confirmDestination", subtask: "where", act: "Confirm(no)"}
+- {text: "nah", last_system_act: "confirmDestination", subtask: "where", act: "Confirm(no)"}
+- {text: "no, the green stand", last_system_act: "confirmDestination", subtask: "where", act: "Confirm(no)+Provide(Destination)"}
+- {text: "no, I said B", last_system_act: "confirmDestination", subtask: "where", act: "Confirm(no)+Provide(Destination)"}
+- {text: "no, to B", last_system_act: "confirmDestination", subtask: "where", act: "Confirm(no)+Provide(Destination)"}
+- {text: "not there, the blue stand", last_system_act: "confirmDestination", subtask: "where", act: "Confirm(no)+Provide(Destination)"}
+- {text: "nope, R please", last_system_act: "confirmDestination", subtask: "where", act: "Confirm(no)+Provide(Destination)"}
+- {text: "no, I want the green one", last_system_act: "confirmDestination", subtask: "where", act: "Confirm(no)+Provide(Destination)"}
+- {text: "wrong, G", last_system_act: "confirmDestination", subtask: "where", act: "Confirm(no)+Provide(Destination)"}
+- {text: "sorry?", last_system_act: "confirmDestination", subtask: "where", act: "Request(Repeat)"}
+- {text: "what?", last_system_act: "confirmDestination", subtask: "where", act: "Request(Repeat)"}
+- {text: "come again?", last_system_act: "askDestination", subtask: "where", act: "Request(Repeat)"}
+- {text: "pardon?", last_system_act: "askDestination", subtask: "where", act: "Request(Repeat)"}
+- {text: "can you repeat that?", last_system_act: "confirmDestination", subtask: "where", act: "Request(Repeat)"}
+- {text: "what did you say?", last_system_act: "askDestination", subtask: "where", act: "Request(Repeat)"}
+- {text: "sorry, how much?", last_system_act: "askPayment", subtask: "pay", act: "Request(Repeat)"}
+- {text: "how much was that?", last_system_act: "askPayment", subtask: "pay", act: "Request(Repeat)"}
+- {text: "what was the fare again?", last_system_act: "askPayment", subtask: "pay", act: "Request(Repeat)"}
+- {text: "sorry, what?", last_system_act: "askPayment", subtask: "pay", act: "Request(Repeat)"}
+- {text: "say that again please", last_system_act: "rejectPayment", subtask: "pay", act: "Request(Repeat)"}
+- {text: "pardon?", last_system_act: "confirmPayment", subtask: "pay", act: "Request(Repeat)"}
+- {text: "sorry, I didn't catch that", last_system_act: "askPayment", subtask: "pay", act: "Request(Repeat)"}
+- {text: "actually, take me to the yellow stand instead", last_system_act: "north", subtask: "nav(B)", act: "ChangeDestination"}
+- {text: "change of plan, the blue one please", last_system_act: "west", subtask: "nav(Y)", act: "ChangeDestination"}
+- {text: "I changed my mind, go to the red stand", last_system_act: "east", subtask: "nav(Y)", act: "ChangeDestination"}
+- {text: "can we go to the red stand instead?", last_system_act: "east", subtask: "nav(Y)", act: "ChangeDestination"}
+- {text: "wait, B instead", last_system_act: "east", subtask: "nav(R)", act: "ChangeDestination"}
+- {text: "sorry, make that the yellow one", last_system_act: "south", subtask: "nav(R)", act: "ChangeDestination"}
+- {text: "oh no, I need to go to the yellow stand", last_system_act: "south", subtask: "nav(B)", act: "ChangeDestination"}
+- {text: "on second thought, green", last_system_act: "west", subtask: "nav(Y)", act: "ChangeDestination"}
+- {text: "stop, take me to the yellow stand", last_system_act: "south", subtask: "nav(Y)", act: "ChangeDestination"}
+- {text: "let's go to the yellow one instead", last_system_act: "south", subtask: "nav(Y)", act: "ChangeDestination"}
+- {text: "actually I'd rather go to B", last_system_act: "east", subtask: "nav(Y)", act: "ChangeDestination"}
+- {text: "new destination: green", last_system_act: "north", subtask: "nav(G)", act: "ChangeDestination"}
+- {text: "hang on, green please", last_system_act: "south", subtask: "nav(R)", act: "ChangeDestination"}
+- {text: "I meant yellow", last_system_act: "east", subtask: "nav(B)", act: "ChangeDestination"}
+- {text: "turn around, red please", last_system_act: "west", subtask: "nav(B)", act: "ChangeDestination"}
+- {text: "please go to blue instead", last_system_act: "north", subtask: "nav(Y)", act: "ChangeDestination"}
+- {text: "actually, take me to Y instead", last_system_act: "west", subtask: "nav(Y)", act: "ChangeDestination"}
+- {text: "change of plan, R please", last_system_act: "west", subtask: "nav(R)", act: "ChangeDestination"}
+- {text: "I changed my mind, go to the green stand", last_system_act: "south", subtask: "nav(Y)", act: "ChangeDestination"}
+- {text: "can we go to the green stand instead?", last_system_act: "east", subtask: "nav(R)", act: "ChangeDestination"}
+- {text: "wait, the red stand instead", last_system_act: "south", subtask: "nav(R)", act: "ChangeDestination"}
+- {text: "sorry, make that the blue stand", last_system_act: "north", subtask: "nav(G)", act: "ChangeDestination"}
+- {text: "oh no, I need to go to yellow", last_system_act: "east", subtask: "nav(B)", act: "ChangeDestination"}
+- {text: "on second thought, B", last_system_act: "north", subtask: "nav(R)", act: "ChangeDestination"}
+- {text: "here you go", last_system_act: "rejectPayment", subtask: "pay", act: "Provide(Payment)"}
+- {text: "there you go", last_system_act: "rejectPayment", subtask: "pay", act: "Provide(Payment)"}
+- {text: "seven fifty, here you are", last_system_act: "rejectPayment", subtask: "pay", act: "Provide(Payment)"}
+- {text: "here's ten, keep the change", last_system_act: "rejectPayment", subtask: "pay", act: "Provide(Payment)"}
+- {text: "ok, here is the money", last_system_act: "rejectPayment", subtask: "pay", act: "Provide(Payment)"}
+- {text: "sure, here", last_system_act: "askPayment", subtask: "pay", act: "Provide(Payment)"}
+- {text: "here you are", last_system_act: "askPayment", subtask: "pay", act: "Provide(Payment)"}
+- {text: "take this", last_system_act: "askPayment", subtask: "pay", act: "Provide(Payment)"}
+- {text: "£7.50, there you go", last_system_act: "rejectPayment", subtask: "pay", act: "Provide(Payment)"}
+- {text: "here's a tenner", last_system_act: "rejectPayment", subtask: "pay", act: "Provide(Payment)"}
+- {text: "fine, here", last_system_act: "rejectPayment", subtask: "pay", act: "Provide(Payment)"}
+- {text: "paying by card", last_system_act: "askPayment", subtask: "pay", act: "Provide(Payment)"}
+- {text: "seven fifty", last_system_act: "askPayment", subtask: "pay", act: "Provide(Payment)"}
+- {text: "here, thanks for the ride", last_system_act: "askPayment", subtask: "pay", act: "Provide(Payment)"}
+- {text: "no problem, here you go", last_system_act: "rejectPayment", subtask: "pay", act: "Provide(Payment)"}
+- {text: "yes", last_system_act: "confirmPayment", subtask: "pay", act: "Confirm(yes)"}
+- {text: "yes, thanks", last_system_act: "confirmPayment", subtask: "pay", act: "Confirm(yes)"}
+- {text: "all good", last_system_act: "confirmPayment", subtask: "pay", act: "Confirm(yes)"}
+- {text: "that's right", last_system_act: "confirmPayment", subtask: "pay", act: "Confirm(yes)"}
+- {text: "yep", last_system_act: "confirmPayment", subtask: "pay", act: "Confirm(yes)"}
+- {text: "sure, thanks", last_system_act: "confirmPayment", subtask: "pay", act: "Confirm(yes)"}
+- {text: "ok", last_system_act: "confirmPayment", subtask: "pay", act: "Confirm(yes)"}
+- {text: "perfect", last_system_act: "confirmPayment", subtask: "pay", act: "Confirm(yes)"}
+- {text: "no", last_system_act: "confirmPayment", subtask: "pay", act: "Confirm(no)"}
+- {text: "no, I gave you ten", last_system_act: "confirmPayment", subtask: "pay", act: "Confirm(no)"}
+- {text: "not quite", last_system_act: "confirmPayment", subtask: "pay", act: "Confirm(no)"}
+- {text: "nope", last_system_act: "confirmPayment", subtask: "pay", act: "Confirm(no)"}
+- {text: "", last_system_act: "hello", subtask: "root", act: "None"}
+- {text: "", last_system_act: "askDestination", subtask: "where", act: "None"}
+- {text: "asdf", last_system_act: "confirmDestination", subtask: "where", act: "None"}
+- {text: "qwerty", last_system_act: "askPayment", subtask: "pay", act: "None"}
+- {text: "zzz", last_system_act: "north", subtask: "nav(R)", act: "None"}
+- {text: "???", last_system_act: "askDestination", subtask: "where", act: "None"}
+- {text: "hmmmm", last_system_act: "confirmPayment", subtask: "pay", act: "None"}
+- {text: "xkcd jjj", last_system_act: "west", subtask: "nav(G)", act: "None"}
+- {text: "blah blah", last_system_act: "askDestination", subtask: "where", act: "None"}
+- {text: "", last_system_act: "confirmPayment", subtask: "pay", act: "None"}
