@@ -50,6 +50,9 @@ def play(
 
         out.print(_confusion_table(held_out(spec, seed)))
         return
+    from ..dialogue.profile import check_writable
+
+    check_writable(data_dir)  # before anything is said
     stdin = sys.stdin
     piped = stdin is None or not stdin.isatty()
     robot = escape(spec.play.speaker if spec.play else "robot")

@@ -88,7 +88,7 @@ class TerminalPerson:
         self.their_answer = ""                 # the right answer to it, as they said it
         self.ruled_out: set[str] = set()       # the robot's picks the person said were wrong
         self.choice = ""  # the choice last named: the person's answer or the robot's pick
-        self.answered = 0  # bank questions the person answered this session, and right
+        self.answered = 0  # bank questions the person answered this session, and got right
         self.right = 0
         self.last_line = ""  # what the robot said last (said again on a repeat request)
 
@@ -231,7 +231,7 @@ class TerminalPerson:
             self.named.append(chosen)
             reply.assignments[self.answer_variable] = "yes" if right else "no"
             self.profile.record_answer(self.question, right)
-            self.answered += 1
+            self.answered += len(self.named) == 1  # questions answered, and answered right
             self.right += int(right)
             self.tries += not right
             self.closed = right
