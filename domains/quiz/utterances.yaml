@@ -573,3 +573,46 @@
 - {text: "err", last_system_act: "Request(Question)", subtask: UserAsks, act: "None"}
 - {text: "grrr", last_system_act: "Provide(Answer)", subtask: UserAsks, act: "None"}
 - {text: "oops wrong window", last_system_act: "Request(KeepPlaying)", subtask: root, act: "None"}
+
+# --- added for issue 10, where the held-out confusion table was weak: Insist vs SwitchRole and
+# Stop, Accept vs Provide(Answer), Confirm(no), Acknowledgement, repeat requests, a change of
+# mind after stopping, answers by number, ordinal or name
+- {text: "let me ask a question", last_system_act: "Feedback(CorrectAnswer)", subtask: RobotAsks, act: "SwitchRole(Asker=user)"}
+- {text: "can I be the one asking now?", last_system_act: "Provide(CorrectAnswer)", subtask: RobotAsks, act: "SwitchRole(Asker=user)"}
+- {text: "my turn to ask you something", last_system_act: "Provide(GamePerformance,you)", subtask: RobotAsks, act: "SwitchRole(Asker=user)"}
+- {text: "I'd like to ask you one now", last_system_act: "Retrieve(Question)+Provide(Question)+Provide(Answers)+Request(Answer)", subtask: RobotAsks, act: "SwitchRole(Asker=user)"}
+- {text: "you ask me one now", last_system_act: "Express(Success)", subtask: UserAsks, act: "SwitchRole(Asker=robot)"}
+- {text: "I'd rather answer, you ask", last_system_act: "Request(Question)", subtask: UserAsks, act: "SwitchRole(Asker=robot)"}
+- {text: "your turn to ask me", last_system_act: "Acknowledgement(CorrectAnswer)", subtask: UserAsks, act: "SwitchRole(Asker=robot)"}
+- {text: "quiz me instead", last_system_act: "Request(Answers)", subtask: UserAsks, act: "SwitchRole(Asker=robot)"}
+- {text: "okay, fine, go on then", last_system_act: "Retrieve(Question)+Provide(Question)+Provide(Answers)+Request(Answer)", subtask: RobotAsks, act: "Accept"}
+- {text: "ok, if you say so", last_system_act: "Feedback(CorrectAnswer)", subtask: RobotAsks, act: "Accept"}
+- {text: "alright, alright", last_system_act: "Request(Question)", subtask: UserAsks, act: "Accept"}
+- {text: "fine, you win", last_system_act: "SwitchRole(Asker=user)", subtask: root, act: "Accept"}
+- {text: "okay, no problem", last_system_act: "SwitchRole(Asker=robot)", subtask: root, act: "Accept"}
+- {text: "no, that's not my name", last_system_act: "Confirm(Name)", subtask: root, act: "Confirm(no)"}
+- {text: "no, I didn't say that", last_system_act: "Confirm(Answer)", subtask: RobotAsks, act: "Confirm(no)"}
+- {text: "no I don't", last_system_act: "Confirm(PlayGame)", subtask: root, act: "Confirm(no)"}
+- {text: "nope, not that", last_system_act: "Confirm(Asker)", subtask: root, act: "Confirm(no)"}
+- {text: "no, not really", last_system_act: "Confirm(GameFun)", subtask: root, act: "Confirm(no)"}
+- {text: "okay, clear", last_system_act: "Provide(Instructions)", subtask: root, act: "Acknowledgement"}
+- {text: "right", last_system_act: "Provide(GameInstructions)", subtask: RobotAsks, act: "Acknowledgement"}
+- {text: "sure, understood", last_system_act: "Provide(GameInstructions)", subtask: UserAsks, act: "Acknowledgement"}
+- {text: "oh ok", last_system_act: "Provide(RunningScore)", subtask: RobotAsks, act: "Acknowledgement"}
+- {text: "yes, I get it", last_system_act: "Provide(Instructions)", subtask: root, act: "Acknowledgement"}
+- {text: "can you repeat that please?", last_system_act: "Request(PlayGame)", subtask: root, act: "Request(Repeat)"}
+- {text: "what was the question again?", last_system_act: "Feedback(IncorrectAnswer)+Request(AnswerAgain)", subtask: RobotAsks, act: "Request(Repeat)"}
+- {text: "sorry, say that again?", last_system_act: "Request(Asker)", subtask: root, act: "Request(Repeat)"}
+- {text: "could you read the choices again", last_system_act: "Retrieve(Question)+Provide(Question)+Provide(Answers)+Request(Answer)", subtask: RobotAsks, act: "Request(Repeat)"}
+- {text: "pardon me?", last_system_act: "Request(GameFun)", subtask: root, act: "Request(Repeat)"}
+- {text: "one more time please", last_system_act: "Provide(Hint)", subtask: RobotAsks, act: "Request(Repeat)"}
+- {text: "actually, I changed my mind, let's keep playing", last_system_act: "Stop(Game)", subtask: root, act: "Provide(QuizGame=keepPlaying)"}
+- {text: "wait, I want to play more after all", last_system_act: "Provide(GlobalGameScore)", subtask: root, act: "Provide(QuizGame=keepPlaying)"}
+- {text: "hmm no, let's go on", last_system_act: "Stop(Game)", subtask: root, act: "Provide(QuizGame=keepPlaying)"}
+- {text: "on second thought, one more round", last_system_act: "Provide(GlobalGameScore,SoFar)", subtask: root, act: "Provide(QuizGame=keepPlaying)"}
+- {text: "the third one", last_system_act: "Retrieve(Question)+Provide(Question)+Provide(Answers)+Request(Answer)", subtask: RobotAsks, act: "Provide(Answer)"}
+- {text: "I'll say the last one", last_system_act: "Feedback(IncorrectAnswer)+Request(AnswerAgain)", subtask: RobotAsks, act: "Provide(Answer)"}
+- {text: "4", last_system_act: "Request(AnswerAgain)", subtask: RobotAsks, act: "Provide(Answer)"}
+- {text: "is it Canberra?", last_system_act: "Retrieve(Question)+Provide(Question)+Provide(Answers)+Request(Answer)", subtask: RobotAsks, act: "Provide(Answer)"}
+- {text: "I have no idea at all", last_system_act: "Provide(Hint)", subtask: RobotAsks, act: "Provide(IDontKnow)"}
+- {text: "no clue, sorry", last_system_act: "Feedback(IncorrectAnswer)+Request(AnswerAgain)", subtask: RobotAsks, act: "Provide(IDontKnow)"}

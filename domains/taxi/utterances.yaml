@@ -148,3 +148,11 @@
 - {text: "xkcd jjj", last_system_act: "west", subtask: "nav(G)", act: "None"}
 - {text: "blah blah", last_system_act: "askDestination", subtask: "where", act: "None"}
 - {text: "", last_system_act: "confirmPayment", subtask: "pay", act: "None"}
+- {text: "how much?", last_system_act: "askPayment", subtask: "pay", act: "Request(Repeat)"}
+- {text: "sorry, how much is it?", last_system_act: "rejectPayment", subtask: "pay", act: "Request(Repeat)"}
+- {text: "what did it come to?", last_system_act: "askPayment", subtask: "pay", act: "Request(Repeat)"}
+- {text: "sorry, what was that?", last_system_act: "confirmPayment", subtask: "pay", act: "Request(Repeat)"}
+- {text: "could you say the fare again?", last_system_act: "askPayment", subtask: "pay", act: "Request(Repeat)"}
+- {text: "yes, the red stand", last_system_act: "confirmDestination", subtask: "where", act: "Confirm(yes)"}
+- {text: "yes, to the yellow one", last_system_act: "confirmDestination", subtask: "where", act: "Confirm(yes)"}
+- {text: "no, wrong place", last_system_act: "confirmDestination", subtask: "where", act: "Confirm(no)"}
