@@ -1,16 +1,21 @@
 """A real person as the environment: the declared world, with the person's replies choosing it.
 
-After a system act that expects a reply (one of its effects carries a user act label), the
-:class:`Person` is asked; the act it recognises selects the effects, generically:
+After a system act that expects a reply (one of its effects carries a user act label, or the
+`play:` section's ``replies`` lists it), the :class:`Person` is asked, and only an understood
+reply comes back (the person's side clarifies and asks again otherwise).  The act it recognises
+selects the effects, generically:
 
 * an effect labelled with another act does not apply;
 * a random effect (choose, beta, uniform, copy) on a variable is decided by the person instead:
-  by an assignment the act itself names (``Confirm(PlayGame=yes)`` → PlayGame = yes), by one the
-  person supplies (e.g. whether an answer was right), by the recognition confidence for the
-  confidence variable, or by the value that makes the effects labelled with the recognised act
-  applicable (``Provide(Name)`` after Salutation(Greet) → UserName = filled);
+  by an assignment the act itself names (``Confirm(PlayGame=yes)`` → PlayGame = yes), by the
+  values the `play:` meaning of the act gives (``Provide(Destination)`` → wantedDest = the
+  stand named), by one the person's side supplies (whether an answer was right), by the
+  recognition confidence for the confidence variable, or by the first value that makes an effect
+  labelled with the recognised act applicable; a random effect left undecided is not drawn;
 * an act that none of the system act's effects expects is the person's own initiative: the
-  effects of the declared event that carries it apply (e.g. "let me ask you" in RobotAsks).
+  effects of the declared event that carries it apply (e.g. "let me ask you" in RobotAsks);
+* between steps in the `play: interject` subtasks, while one of its events is open, the person
+  may speak (the passenger changing their destination while the taxi drives).
 
 Nothing random about the person is simulated: events do not fire on their own and the
 ``unresponsive`` rule does not apply.  G is the declared one, honoured under flexible control.
@@ -166,7 +171,8 @@ class HumanWorld(DeclaredWorld):
                       if act not in labels and (event.subtasks is None or task in event.subtasks)}
         allowed = None if len(labels) == 1 and not meanings else labels | set(meanings) | \
             initiative
-        reply = self.person.reply(name, task, kb, allowed, _needs(meanings.values(), self.compiler.index))
+        reply = self.person.reply(name, task, kb, allowed,
+                                  _needs(meanings.values(), self.compiler.index))
         if reply.act in initiative:
             event, compiled = self._initiative[reply.act]
             self._run_event(event, compiled, kb, u, reply, None)
