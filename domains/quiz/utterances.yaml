@@ -616,3 +616,6 @@
 - {text: "is it Canberra?", last_system_act: "Retrieve(Question)+Provide(Question)+Provide(Answers)+Request(Answer)", subtask: RobotAsks, act: "Provide(Answer)"}
 - {text: "I have no idea at all", last_system_act: "Provide(Hint)", subtask: RobotAsks, act: "Provide(IDontKnow)"}
 - {text: "no clue, sorry", last_system_act: "Feedback(IncorrectAnswer)+Request(AnswerAgain)", subtask: RobotAsks, act: "Provide(IDontKnow)"}
+- {text: "can you repeat that please?", last_system_act: "Provide(GameInstructions)", subtask: RobotAsks, act: "Request(Repeat)"}
+- {text: "sorry, could you say that again?", last_system_act: "Provide(Instructions)", subtask: root, act: "Request(Repeat)"}
+- {text: "repeat the rules please", last_system_act: "Provide(GameInstructions)", subtask: UserAsks, act: "Request(Repeat)"}
