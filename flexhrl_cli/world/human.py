@@ -183,14 +183,15 @@ class HumanWorld(DeclaredWorld):
         self._apply(self._spec[action], self._actions[action], kb, u, act, decided)
 
     def _decisions(self, reply: Reply, meaning: PlayReply | None, kb: KB) -> dict[str, str]:
-        """The values the person's reply gives: the act's own parameters, what the person's
-        side supplied, the play section's meaning of the act (set at once: they are the
-        person's mind), and the recognition confidence."""
+        """The values the person's reply gives: the act's own parameters, the play section's
+        meaning of the act and what the person's side supplied (these two set at once: they
+        are the person's mind, e.g. whether their answer was right), and the recognition
+        confidence."""
         decided = dict(_named(reply.act))
-        decided.update(reply.assignments)
         index, values = self.compiler.index, self.compiler.values
-        for var, text in (meaning.assign if meaning else ()):
-            value = self._resolve(text, reply, kb)
+        given = [(var, self._resolve(text, reply, kb)) for var, text in
+                 (meaning.assign if meaning else ())] + list(reply.assignments.items())
+        for var, value in given:
             if value in values[index[var]]:
                 decided[var] = value
                 kb[index[var]] = values[index[var]].index(value)

@@ -473,3 +473,18 @@ def test_taxi_gibberish_gets_a_clarification_and_nothing_is_drawn(taxi, tmp_path
     log = result.session.log
     at = next(i for i, t in enumerate(log) if t.text == "asdf qwerty")
     assert log[at + 1].act == "Clarify"
+
+
+def test_a_right_answer_after_the_question_is_said_again_is_judged_right(quiz, tmp_path):
+    bank = load_questions(quiz[0].play.questions)
+
+    def right(p):
+        return next(q.correct for q in bank if q.text in p.text)
+
+    person = Person(quiz_answers(**{ASKS: "what was the question again?",
+                                    "Provide(Question,Again)": right}), stop_after=16)
+    result = run(quiz, "flexible", tmp_path, person)
+    acts = [t.act for t in result.session.log]
+    again = acts.index("Provide(Question,Again)")
+    judged = next(a for a in acts[again:] if a.startswith("Feedback"))
+    assert judged == "Feedback(CorrectAnswer)"
