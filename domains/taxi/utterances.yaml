@@ -156,3 +156,6 @@
 - {text: "yes, the red stand", last_system_act: "confirmDestination", subtask: "where", act: "Confirm(yes)"}
 - {text: "yes, to the yellow one", last_system_act: "confirmDestination", subtask: "where", act: "Confirm(yes)"}
 - {text: "no, wrong place", last_system_act: "confirmDestination", subtask: "where", act: "Confirm(no)"}
+- {text: "here you go", last_system_act: "confirmPayment", subtask: "pay", act: "Provide(Payment)"}
+- {text: "there you are", last_system_act: "confirmPayment", subtask: "pay", act: "Provide(Payment)"}
+- {text: "here's the money", last_system_act: "confirmPayment", subtask: "pay", act: "Provide(Payment)"}

@@ -128,6 +128,7 @@ class TerminalPerson:
         self.say(text, action, task)
 
     def say(self, text: str, act: str, task: str, again: bool = True) -> None:
+        text = text[:1].upper() + text[1:]  # "the blue stand, is that right?" starts a sentence
         self.write("robot", text, act)
         self.session.add_turn("robot", text, act, task)
         if again:
