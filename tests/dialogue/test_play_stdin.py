@@ -488,3 +488,83 @@ def test_a_right_answer_after_the_question_is_said_again_is_judged_right(quiz, t
     again = acts.index("Provide(Question,Again)")
     judged = next(a for a in acts[again:] if a.startswith("Feedback"))
     assert judged == "Feedback(CorrectAnswer)"
+
+
+@pytest.mark.parametrize("act", ["Provide(IDontKnow)", "Provide(Answer)", "Request(Repeat)"])
+def test_nothing_about_the_person_is_drawn_at_random(act):
+    """The world applies a reply to the robot's question without a single random draw."""
+    from dataclasses import dataclass, field
+
+    from flexhrl_cli.world.human import HumanWorld
+    from flexhrl_cli.world.world import build
+
+    @dataclass
+    class Said:
+        act: str
+        confidence: float = 0.9
+        assignments: dict = field(default_factory=dict)
+        slots: dict = field(default_factory=dict)
+
+    class Scripted:
+        def speak(self, action, task, kb):
+            pass
+
+        def reply(self, action, task, kb, allowed, needs):
+            return Said(act, assignments={"knows": "yes"} if act == "Provide(Answer)" else {})
+
+    domain = load_domain(QUIZ)
+    _, _, compiler = build(domain)
+    tasks = {s.name: i for i, s in enumerate(domain.subtasks)}
+    world = HumanWorld(domain, compiler, tasks, Scripted())
+    kb = [0] * len(domain.variables)
+    world.reset(kb, lambda: 0.5)
+    world.on_focus(tasks["RobotAsks"], kb)
+
+    def no_draw():
+        raise AssertionError("a random draw")
+
+    names = [a.name for a in domain.actions]
+    world.execute(names.index(ASKS), kb, no_draw, None)
+
+
+def _terminal(domain, recogniser, lines=()):
+    """A TerminalPerson on the quiz, reading ``lines``; what it writes is in ``.said``."""
+    import numpy as np
+
+    from flexhrl_cli.dialogue.conversation import TerminalPerson
+    from flexhrl_cli.dialogue.nlg import Templates
+    from flexhrl_cli.dialogue.questionnaire import Session
+
+    rng = np.random.default_rng(0)
+    said: list[tuple[str, str]] = []
+    todo = list(lines)
+    person = TerminalPerson(domain, Templates.load(domain.play.templates, domain), recogniser,
+                            load_questions(domain.play.questions), Profile("x"),
+                            Session.new("x", "flexible"), lambda: todo.pop(0) if todo else None,
+                            lambda who, text, act: said.append((act, text)),
+                            lambda: float(rng.random()))
+    return person, said
+
+
+def test_no_choice_is_made_up_when_none_was_named(quiz):
+    domain, _, recogniser = quiz
+    person, said = _terminal(domain, recogniser)
+    kb = [0] * len(domain.variables)
+    for action in ("Confirm(Answer)", "Provide(Answer)", "Provide(Answer,Guess)"):
+        person.speak(action, "UserAsks", kb)  # no answer given, no choices read out
+    unsure = set(person.templates.lines["unsure"])
+    assert all(text in unsure for _, text in said), said
+
+
+def test_hints_come_from_the_question_and_never_call_the_answer_wrong(quiz):
+    domain, _, recogniser = quiz
+    person, said = _terminal(domain, recogniser, ["number one"])
+    kb = [0] * len(domain.variables)
+    person.speak(ASKS, "RobotAsks", kb)
+    q = person.question
+    person.reply(ASKS, "RobotAsks", kb, None, {})
+    for _ in range(30):
+        person.speak("Provide(Hint)", "RobotAsks", kb)
+    hints = [text for act, text in said if act == "Provide(Hint)"]
+    named = {c for text in hints for c in q.choices if c in text}
+    assert named and q.correct not in named and q.choices[0] not in named
