@@ -36,22 +36,22 @@ OWN_LINES = {"Clarify", "Repeat", "Interject", "Closing"}  # the robot's words o
 MOVES = {"north", "south", "east", "west"}
 
 
-@pytest.fixture(scope="module")
-def quiz(tmp_path_factory):
-    domain = load_domain(QUIZ)
-    folder = tmp_path_factory.mktemp("quiz-policies")
-    policies = {c: train_and_save(domain, c, folder / c, episodes=1500, seed=1, evaluate=0,
+def _setup(path: Path, episodes: int, folder: Path):
+    """The domain, a policy per control trained in its declared world, and its recogniser."""
+    domain = load_domain(path)
+    policies = {c: train_and_save(domain, c, folder / c, episodes=episodes, seed=1, evaluate=0,
                                   world="declared").files[0] for c in ("flexible", "strict")}
     return domain, policies, recogniser_for(domain)
+
+
+@pytest.fixture(scope="module")
+def quiz(tmp_path_factory):
+    return _setup(QUIZ, 1500, tmp_path_factory.mktemp("quiz-policies"))
 
 
 @pytest.fixture(scope="module")
 def taxi(tmp_path_factory):
-    domain = load_domain(TAXI)
-    folder = tmp_path_factory.mktemp("taxi-policies")
-    policies = {c: train_and_save(domain, c, folder / c, episodes=3000, seed=1, evaluate=0,
-                                  world="declared").files[0] for c in ("flexible", "strict")}
-    return domain, policies, recogniser_for(domain)
+    return _setup(TAXI, 3000, tmp_path_factory.mktemp("taxi-policies"))
 
 
 class Person:
