@@ -248,5 +248,12 @@ def test_play_reads_a_piped_conversation_and_survives_odd_input(tmp_path: Path) 
     assert "Traceback" not in result.output
     assert list((tmp_path / "data" / "sessions").glob("*.json"))
     assert (tmp_path / "data" / "profiles").is_dir()
-    text = one_error_line(invoke("play", QUIZ.parent / "taxi.yaml"))
-    assert "cannot be played" in text
+    import yaml
+
+    data = yaml.safe_load(QUIZ.read_text(encoding="utf-8"))
+    del data["play"]  # a domain without a `play:` section
+    data["grammar"] = str((QUIZ.parent / data["grammar"]).resolve())
+    unplayable = tmp_path / "unplayable.yaml"
+    unplayable.write_text(yaml.safe_dump(data, sort_keys=False), encoding="utf-8")
+    text = one_error_line(invoke("play", unplayable, "--data-dir", tmp_path / "never"))
+    assert "cannot be played" in text and not (tmp_path / "never").exists()
