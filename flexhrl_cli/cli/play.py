@@ -27,26 +27,42 @@ def play(
     data_dir: Annotated[Optional[Path], typer.Option(help="Where profiles and sessions are "
                                                      "kept \\[default: $FLEXHRL_DATA_DIR, else "
                                                      "~/.local/share/flexhrl].")] = None,
+    recogniser_report: Annotated[bool, typer.Option(
+        "--recogniser-report", help="Print the dialogue-act recogniser's accuracy and per-act "
+        "confusion table on a held-out fifth of the domain's utterances (split by --seed), "
+        "then exit.")] = False,
     set_: SetOption = None,
 ) -> None:
-    """Talk with the robot in the terminal (no learning while playing); type 'bye' to stop."""
+    """Talk with the robot in the terminal or through a pipe (no learning while playing).
+
+    Type 'bye' (or goodbye, quit, exit, stop) to end: a closing line, then a short
+    questionnaire you may 'skip'. Your session is filed under the name you give.
+    """
     from ..dialogue.play import check_playable
-    from ..errors import UsageError
     from ..dialogue.play import play as run
     from ..render.console import err, escape, out
     from ..spec import load_domain
 
     spec = load_domain(domain, overrides=set_ or ())
     check_playable(spec)
-    if sys.stdin is None or sys.stdin.closed:
-        raise UsageError("standard input is closed: nobody can answer", where="stdin",
-                         expected="a terminal, or a pipe of replies")
-    piped = not sys.stdin.isatty()
+    if recogniser_report:
+        from ..dialogue.play import recogniser_report as held_out
+
+        out.print(_confusion_table(held_out(spec, seed)))
+        return
+    from ..dialogue.profile import check_writable
+
+    check_writable(data_dir)  # before anything is said
+    stdin = sys.stdin
+    piped = stdin is None or not stdin.isatty()
+    robot = escape(spec.play.speaker if spec.play else "robot")
 
     def read() -> str | None:
+        if stdin is None or stdin.closed:  # started with standard input closed (<&-)
+            return None
         try:
-            line = sys.stdin.readline() if piped else input("you> ")
-        except EOFError:
+            line = stdin.readline() if piped else input("you> ")
+        except (EOFError, OSError, ValueError):
             return None
         if piped:
             if line == "":
@@ -55,14 +71,39 @@ def play(
         return line
 
     def write(speaker: str, text: str, act: str = "") -> None:
-        out.print(f"[bold cyan]NAO:[/] {escape(text)}")
+        out.print(f"[bold cyan]{robot}:[/] {escape(text)}")
 
     if policy is None:
         err.print(f"[yellow]no --policy given:[/] training a {control.value} policy first "
                   f"({spec.learning.episodes} episodes, declared world)")
-    err.print("[dim]Speak freely; you may switch roles, stop or change your mind at any time. "
-              "Ctrl-C or Ctrl-D saves and ends.[/]")
+    err.print("[dim]Speak freely, and change your mind at any time; 'bye', Ctrl-C or Ctrl-D "
+              "ends and saves. Where the robot goes on by itself, press Enter to let it, or "
+              "speak.[/]")
     result = run(spec, policy=policy, control=control.value, user=user, seed=seed,
                  data_dir=data_dir, read=read, write=write)
-    err.print(f"[dim]session {result.ended}; saved {escape(str(result.session_file))} and "
-              f"{escape(str(result.profile_file))}[/]")
+    why = {"asked": "you said goodbye", "goodbye": "the robot said goodbye"}.get(
+        result.ended, result.ended)
+    err.print(f"[dim]session ended ({why}); filed under {escape(result.session.user)}: saved "
+              f"{escape(str(result.session_file))} and {escape(str(result.profile_file))}[/]")
+
+
+def _confusion_table(report):
+    """The held-out report as a table: per true act, its count, recall and what it was taken for."""
+    from rich.table import Table
+
+    from ..render.console import escape
+
+    table = Table(title=f"dialogue-act recogniser: trained on {report.train} utterances, "
+                        f"{report.accuracy:.1%} right on {report.test} held out",
+                  title_justify="left")
+    table.add_column("act (true)", overflow="fold")
+    table.add_column("n", justify="right")
+    table.add_column("recall", justify="right")
+    table.add_column("recognised as (count)", overflow="fold")
+    recall = report.per_act()
+    for act in report.acts:
+        row = report.confusion[act]
+        taken = ", ".join(f"{escape(a)} ({n})" for a, n in
+                          sorted(row.items(), key=lambda x: (-x[1], x[0])))
+        table.add_row(escape(act), str(sum(row.values())), f"{recall[act]:.0%}", taken)
+    return table
