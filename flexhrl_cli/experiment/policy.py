@@ -5,7 +5,7 @@ Layout (format ``flexhrl-policy``, version 1; see docs/policy-format.md):
 * ``meta``: a uint8 array holding UTF-8 JSON: format, version, flexhrl version, domain name,
   ``spec_hash`` (of the YAML and its grammar), control, seed, episodes, and per subtask its name,
   actions, feature templates (variable names), whether it has θ0, the number of weights and the
-  state keys met outside its initial state space (``states_unseen``);
+  state keys outside its initial state space that it acted in (``states_unseen``);
 * ``theta/<i>``: float64 weights of subtask ``i`` (dense), or ``theta/<i>/index`` (int64) and
   ``theta/<i>/value`` (float64) for a sparse one.
 
