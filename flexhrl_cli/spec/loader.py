@@ -60,8 +60,12 @@ def apply_override(data: Any, override: str) -> None:
     if not sep or not parts:
         raise UsageError("expected KEY.PATH=VALUE", where=where, found=override,
                          expected="e.g. learning.episodes=500 or events.0.probability=0")
-    value = parse_yaml(text, where, error=UsageError,  # bounded like every file
-                       syntax="value is not valid YAML")[0]
+    try:
+        value = parse_yaml(text, where, error=UsageError,  # bounded like every file
+                           syntax="value is not valid YAML")[0]
+    except UsageError as exc:  # a line:column inside a one-line value says nothing: drop it
+        raise UsageError(exc.message, where=where, found=exc.found,
+                         expected=exc.expected) from None
     node = data
     for depth, part in enumerate(parts):
         last = depth == len(parts) - 1

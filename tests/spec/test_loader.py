@@ -619,4 +619,4 @@ def test_overrides_set_values_and_change_the_hash(tmp_path):
 def test_bad_overrides_are_one_line_usage_errors(tmp_path, override, fragment):
     with pytest.raises(FlexHRLError) as info:
         load_domain(write(tmp_path, VALID), overrides=[override])
-    assert fragment in info.value.message and info.value.where.startswith("--set ")
+    assert fragment in info.value.message and info.value.where == f"--set {override}"
