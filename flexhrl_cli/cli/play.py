@@ -47,8 +47,9 @@ def play(
     check_playable(spec)
     if recogniser_report:
         from ..dialogue.play import recogniser_report as held_out
+        from ..render.report import recogniser_table
 
-        out.print(_confusion_table(held_out(spec, seed)))
+        out.print(recogniser_table(held_out(spec, seed)))
         return
     from ..dialogue.profile import check_writable
 
@@ -86,24 +87,3 @@ def play(
     err.print(f"[dim]session ended ({why}); filed under {escape(result.session.user)}: saved "
               f"{escape(str(result.session_file))} and {escape(str(result.profile_file))}[/]")
 
-
-def _confusion_table(report):
-    """The held-out report as a table: per true act, its count, recall and what it was taken for."""
-    from rich.table import Table
-
-    from ..render.console import escape
-
-    table = Table(title=f"dialogue-act recogniser: trained on {report.train} utterances, "
-                        f"{report.accuracy:.1%} right on {report.test} held out",
-                  title_justify="left")
-    table.add_column("act (true)", overflow="fold")
-    table.add_column("n", justify="right")
-    table.add_column("recall", justify="right")
-    table.add_column("recognised as (count)", overflow="fold")
-    recall = report.per_act()
-    for act in report.acts:
-        row = report.confusion[act]
-        taken = ", ".join(f"{escape(a)} ({n})" for a, n in
-                          sorted(row.items(), key=lambda x: (-x[1], x[0])))
-        table.add_row(escape(act), str(sum(row.values())), f"{recall[act]:.0%}", taken)
-    return table

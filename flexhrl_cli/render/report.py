@@ -1,4 +1,5 @@
-"""Table VI: user satisfaction under flexible and strict control."""
+"""Table VI (user satisfaction under flexible and strict control), and the recogniser's held-out
+confusion table of ``play --recogniser-report``."""
 
 from __future__ import annotations
 
@@ -39,4 +40,22 @@ def report_table(report: ReportTable, source: str) -> Table:
     overall = report.overall
     table.add_row("[bold]All[/]", f"[bold]{_cell(overall.flexible)}[/]",
                   f"[bold]{_cell(overall.strict)}[/]", _p(overall))
+    return table
+
+
+def recogniser_table(report) -> Table:
+    """The held-out report as a table: per true act, its count, recall and what it was taken for."""
+    table = Table(title=f"dialogue-act recogniser: trained on {report.train} utterances, "
+                        f"{report.accuracy:.1%} right on {report.test} held out",
+                  title_justify="left")
+    table.add_column("act (true)", overflow="fold")
+    table.add_column("n", justify="right")
+    table.add_column("recall", justify="right")
+    table.add_column("recognised as (count)", overflow="fold")
+    recall = report.per_act()
+    for act in report.acts:
+        row = report.confusion[act]
+        taken = ", ".join(f"{escape(a)} ({n})" for a, n in
+                          sorted(row.items(), key=lambda x: (-x[1], x[0])))
+        table.add_row(escape(act), str(sum(row.values())), f"{recall[act]:.0%}", taken)
     return table

@@ -60,19 +60,10 @@ def read_fitted(domain: Domain) -> FittedModels:
     out = Path(spec.output)
     manifest = read_manifest(domain)
     user = None
-    if spec.user:
-        try:
-            user = read_json(out / "user.json", what="fitted user model")
-        except OSError as exc:
-            raise SpecError(f"fitted user model is unreadable: {exc}",
-                            where=str(out / "user.json"),
-                            expected=f"run: flexhrl fit {domain.source}") from None
-    try:
-        arrays = read_npz(out / "compiled.npz", what="fitted models", error=SpecError,
-                          expected=f"run: flexhrl fit {domain.source}")
-    except OSError as exc:
-        raise SpecError(f"fitted models are unreadable: {exc}", where=str(out / "compiled.npz"),
-                        expected=f"run: flexhrl fit {domain.source}") from None
+    if spec.user:  # the readers turn any problem into one SpecError naming the file
+        user = read_json(out / "user.json", what="fitted user model")
+    arrays = read_npz(out / "compiled.npz", what="fitted models", error=SpecError,
+                      expected=f"run: flexhrl fit {domain.source}")
     return FittedModels(manifest, user, arrays)
 
 
