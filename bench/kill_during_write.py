@@ -150,7 +150,7 @@ def make_corpora(work: Path) -> dict[str, str]:
     spec.loader.exec_module(module)
     from flexhrl_cli.models.corpus import write_corpus
     from flexhrl_cli.models.fit import file_hash
-    from flexhrl_cli.spec import load_domain
+    from flexhrl_cli.domain import load_domain
 
     domain = load_domain(ROOT / "domains" / "quiz.yaml")
     corpora = {}

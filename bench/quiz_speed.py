@@ -310,7 +310,7 @@ def main(argv: list[str] | None = None) -> int:
     os.chdir(REPO_ROOT)  # the domain's model paths are relative to the repository
 
     from flexhrl_cli.experiment.runs import ensure_models
-    from flexhrl_cli.spec import load_domain
+    from flexhrl_cli.domain import load_domain
 
     domain = load_domain(str(QUIZ_YAML))
     reason = ensure_models(domain, progress=lambda text: print(text, file=sys.stderr))

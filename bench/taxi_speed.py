@@ -119,7 +119,7 @@ def run_flexhrl_from(source: Path, domain_path: Path, control: str, episodes: in
 
     code = ("import json, sys; sys.path.insert(0, sys.argv[1]); sys.path.insert(0, sys.argv[2])\n"
             "import taxi_speed\n"
-            "from flexhrl_cli.spec import load_domain\n"
+            "from flexhrl_cli.domain import load_domain\n"
             "import flexhrl_cli; assert flexhrl_cli.__file__.startswith(sys.argv[1]), "
             "flexhrl_cli.__file__\n"
             "print(json.dumps(taxi_speed.run_flexhrl(load_domain(sys.argv[3]), sys.argv[4], "
@@ -206,7 +206,7 @@ def main(argv: list[str] | None = None) -> int:
     import numpy as np
 
     import flexhrl_cli
-    from flexhrl_cli.spec import load_domain
+    from flexhrl_cli.domain import load_domain
 
     controls = [c.strip() for c in args.controls.split(",") if c.strip()]
     say = (lambda *a: None) if args.json else (lambda *a: print(*a, file=sys.stderr, flush=True))

@@ -44,7 +44,7 @@ from flexhrl_cli.experiment.fidelity import wizard
 from flexhrl_cli.experiment.recording import Recognition, TurnRecorder, user_acts
 from flexhrl_cli.experiment.train import make_learner
 from flexhrl_cli.models.corpus import corpus_summary, corpus_variables, write_corpus
-from flexhrl_cli.spec import load_domain
+from flexhrl_cli.domain import load_domain
 
 HERE = Path(__file__).resolve().parent
 DOMAIN = HERE.parent / "quiz.yaml"

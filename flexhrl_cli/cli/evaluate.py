@@ -31,7 +31,7 @@ def evaluate(
     from ..experiment.evaluate import evaluate_policy
     from ..render.console import err, escape, out
     from ..render.evaluation import evaluation_table
-    from ..spec import load_domain
+    from ..domain import load_domain
 
     spec = load_domain(domain, overrides=set_ or ())
     result = evaluate_policy(spec, policy, dialogues=dialogues, seed=seed,

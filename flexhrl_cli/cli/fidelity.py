@@ -34,7 +34,7 @@ def fidelity(
     from ..experiment.runs import ensure_models
     from ..render.console import err, out
     from ..render.models import fidelity_table
-    from ..spec import load_domain
+    from ..domain import load_domain
 
     spec = load_domain(domain, overrides=set_ or ())
     if not policy and wizard is None:

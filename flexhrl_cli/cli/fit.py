@@ -20,7 +20,7 @@ def fit(
     from ..models.fit import fit_models
     from ..render.console import err, out
     from ..render.models import fit_summary
-    from ..spec import load_domain
+    from ..domain import load_domain
 
     spec = load_domain(domain, overrides=set_ or ())
     manifest = fit_models(spec, progress=lambda text: err.print(f"[cyan]{text}[/]"))

@@ -18,7 +18,7 @@ def info(
     """Show the hierarchy as a tree and each subtask's variables, actions and |S×A| (Table I)."""
     from ..render.console import out
     from ..render.info import hierarchy_tree, space_table
-    from ..spec import load_domain
+    from ..domain import load_domain
 
     spec = load_domain(domain, overrides=set_ or ())
     out.print(hierarchy_tree(spec))

@@ -41,7 +41,7 @@ def play(
     from ..dialogue.play import check_playable
     from ..dialogue.play import play as run
     from ..render.console import err, escape, out
-    from ..spec import load_domain
+    from ..domain import load_domain
 
     spec = load_domain(domain, overrides=set_ or ())
     check_playable(spec)

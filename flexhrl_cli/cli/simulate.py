@@ -35,7 +35,7 @@ def simulate(
     from ..experiment.runs import check_world, simulate_policy
     from ..render.console import err, escape, out
     from ..render.dialogue import conversation_table, dialogue_table, summary_table
-    from ..spec import load_domain
+    from ..domain import load_domain
 
     spec = load_domain(domain, overrides=set_ or ())
     check_world(spec, world.value if world else None)

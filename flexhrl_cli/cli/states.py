@@ -24,7 +24,7 @@ def states(
     from ..errors import UsageError
     from ..render.console import out
     from ..render.info import state_listing, states_table
-    from ..spec import load_domain
+    from ..domain import load_domain
 
     spec = load_domain(domain, grammar_limit=grammar_limit, overrides=set_ or ())
     if subtask is not None and not spec.is_subtask(subtask):

@@ -42,7 +42,7 @@ def train(
     from ..render.console import out as console
     from ..render.progress import TrainProgress
     from ..render.training import training_summary
-    from ..spec import load_domain
+    from ..domain import load_domain
 
     spec = load_domain(domain, overrides=set_ or ())
     folder = out if out is not None else Path("runs") / f"{spec.name}-{control.value}"

@@ -19,6 +19,6 @@ def validate(
 ) -> None:
     """Check a domain spec and its grammar; print a short summary."""
     from ..render.info import print_validation
-    from ..spec import load_domain
+    from ..domain import load_domain
 
     print_validation(load_domain(domain, grammar_limit=grammar_limit, overrides=set_ or ()))

@@ -19,7 +19,7 @@ from dataclasses import dataclass, field
 from typing import Callable, Collection, Mapping, Sequence
 
 from ..engine.hierarchy import KB
-from ..spec.model import Domain
+from ..domain.model import Domain
 from .nlg import Templates
 from .nlu import ActRecogniser, NO_ACT, extract_name, normalise
 from .profile import Profile

@@ -33,8 +33,8 @@ from typing import Any, Callable, Mapping, NoReturn
 import yaml
 
 from ..errors import SpecError, UsageError
-from ..spec.model import Domain
-from ..spec.yamlsource import KeyPath, SourceMap, SpecLoader, load_yaml
+from ..domain.model import Domain
+from ..domain.yamlsource import KeyPath, SourceMap, SpecLoader, load_yaml
 
 FORMAT_VERSION = 1
 

@@ -18,7 +18,7 @@ from ..errors import SpecError
 from ..experiment.policy import load_policy
 from ..experiment.recording import user_acts
 from ..experiment.train import TrainConfig, train
-from ..spec.model import Domain
+from ..domain.model import Domain
 from ..world.human import HumanWorld
 from ..world.world import build, kb_radices
 from .conversation import EndOfConversation, TerminalPerson, is_end

@@ -27,7 +27,7 @@ from typing import Any, NoReturn
 import yaml
 
 from ..errors import SpecError
-from ..spec.yamlsource import KeyPath, SourceMap, load_yaml
+from ..domain.yamlsource import KeyPath, SourceMap, load_yaml
 
 FIELDS = ("id", "topic", "question", "choices", "answer")
 MIN_CHOICES = 3

@@ -25,7 +25,7 @@ import numpy as np
 from .. import __version__
 from ..engine.learner import REWARD_DEFINITION
 from ..errors import UsageError
-from ..spec.model import Domain
+from ..domain.model import Domain
 from ..world.learnt import FittedModels
 from ..readers import read_json
 from .files import write_csv_atomic, write_json_atomic
@@ -393,7 +393,7 @@ def make_config(domain_path: str | Path, *, controls: Sequence[str], runs: int,
                 episodes: int | None, seed: int = 0, world: str | None = None,
                 overrides: Sequence[str] = ()) -> CompareConfig:
     """Resolve a comparison's parameters (the domain's defaults filled in) and check them."""
-    from ..spec import load_domain
+    from ..domain import load_domain
     from .runs import default_world
 
     domain = load_domain(domain_path, overrides=tuple(overrides))
@@ -427,7 +427,7 @@ def compare(config: CompareConfig, folder: Path, *, jobs: int | None = None,
     Ctrl-C the runs in progress are stopped and ``CompareInterrupted`` says how many are kept.
     With ``resume=False`` an earlier comparison in ``folder`` is replaced.
     """
-    from ..spec import load_domain
+    from ..domain import load_domain
     from .runs import ensure_models
 
     folder = Path(folder)

@@ -20,7 +20,7 @@ from .. import __version__
 from ..errors import PolicyFileError, UsageError
 from ..readers import read_bytes
 from ..readers.limits import MAX_NPZ_BYTES
-from ..spec.model import Domain
+from ..domain.model import Domain
 
 LEVEL = 0.95
 

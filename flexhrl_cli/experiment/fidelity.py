@@ -17,7 +17,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..spec.model import Domain
+from ..domain.model import Domain
 from .policy import load_policy, read_policy_info
 from .simulate import Summary
 from .train import make_learner

@@ -26,7 +26,7 @@ import numpy as np
 from .. import __version__
 from ..engine import FlexHSMQ
 from ..errors import OutputError, PolicyFileError
-from ..spec.model import Domain
+from ..domain.model import Domain
 from ..readers import parse_json, read_npz
 from .files import Writer, write_atomic
 

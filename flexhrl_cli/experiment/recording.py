@@ -14,7 +14,7 @@ from typing import Callable, Sequence
 __all__ = ["NO_ACT", "Recognition", "TurnRecorder", "user_acts"]
 
 from ..engine.hierarchy import KB
-from ..spec.model import Domain
+from ..domain.model import Domain
 from ..world.usersim import Recognition
 
 NO_ACT = "None"

@@ -12,7 +12,7 @@ from ..engine.learner import REWARD_DEFINITION
 from ..errors import UsageError
 from ..readers import read_bytes
 from ..readers.limits import MAX_NPZ_BYTES
-from ..spec.model import Domain
+from ..domain.model import Domain
 from .files import csv_writer, json_writer, write_set
 from .policy import check_domain, load_policy, policy_writer, read_policy_info
 from .simulate import Dialogue, Summary, run_dialogues

@@ -8,7 +8,7 @@ import numpy as np
 
 from ..engine import FlexHSMQ
 from ..engine.hierarchy import KB
-from ..spec.model import Domain
+from ..domain.model import Domain
 from ..world.world import describe_state
 
 

@@ -9,7 +9,7 @@ from typing import Protocol
 import numpy as np
 
 from ..engine import FlexHSMQ
-from ..spec.model import Domain
+from ..domain.model import Domain
 from ..world.world import DeclaredWorld, build, build_flat, kb_radices
 
 CONTROLS = ("flexible", "strict", "flat")

@@ -24,7 +24,7 @@ from gymnasium import spaces
 
 from ..engine.hierarchy import CONTINUE, GOAL
 from ..engine.randomness import RandomStream
-from ..spec.model import Domain
+from ..domain.model import Domain
 
 
 class DialogueEnv(gymnasium.Env):
@@ -36,7 +36,7 @@ class DialogueEnv(gymnasium.Env):
                  overrides: Sequence[str] = (), render_mode: str | None = None) -> None:
         from ..errors import UsageError
         from ..experiment.runs import default_world, ensure_models
-        from ..spec import load_domain
+        from ..domain import load_domain
         from ..world.world import build_flat
 
         if not isinstance(domain, Domain):

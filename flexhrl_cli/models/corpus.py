@@ -38,7 +38,7 @@ from ..readers import parse_json
 from ..experiment.files import write_text_atomic
 
 if TYPE_CHECKING:  # pragma: no cover - typing only
-    from ..spec.model import Domain
+    from ..domain.model import Domain
 
 __all__ = ["CORPUS_FORMAT", "CORPUS_VERSION", "NO_ACT", "Corpus", "CorpusHeader", "Turn",
            "corpus_summary", "corpus_variables", "dump_corpus", "load_corpus", "parse_corpus", "write_corpus"]

@@ -41,7 +41,7 @@ from ..errors import SpecError
 from ..experiment.files import replace_folder, staging_folder, write_atomic, write_json_atomic
 from ..readers import read_json
 from ..experiment.recording import NO_ACT, user_acts
-from ..spec.model import Domain
+from ..domain.model import Domain
 from ..world.change import ChangeModel
 from ..world.usersim import ContextUser, Recognition
 from .corpus import Corpus, Turn, load_corpus

@@ -5,7 +5,7 @@ from __future__ import annotations
 from rich.table import Table
 from rich.tree import Tree
 
-from ..spec.model import Domain
+from ..domain.model import Domain
 from ..world.world import flat_space, subtask_space
 from .console import escape, out
 

@@ -6,7 +6,7 @@ from pathlib import Path
 
 from rich.table import Table
 
-from ..spec.model import Domain
+from ..domain.model import Domain
 from .console import escape
 
 

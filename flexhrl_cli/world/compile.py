@@ -10,9 +10,9 @@ from __future__ import annotations
 
 from typing import Callable, Sequence
 
-from ..spec.conditions import (And, Compare, Condition, Const, Literal, Lookup, Member, Not, Or,
+from ..domain.conditions import (And, Compare, Condition, Const, Literal, Lookup, Member, Not, Or,
                                VarRef)
-from ..spec.model import (BetaEffect, ChooseEffect, CopyEffect, Domain, Effect, MoveEffect, SetEffect,
+from ..domain.model import (BetaEffect, ChooseEffect, CopyEffect, Domain, Effect, MoveEffect, SetEffect,
                           UniformEffect)
 
 KB = list[int]

@@ -27,8 +27,8 @@ import re
 from typing import Callable, Collection, Mapping, Protocol, Sequence
 
 from ..engine.hierarchy import KB
-from ..spec.conditions import Condition
-from ..spec.model import (BetaEffect, ChooseEffect, CopyEffect, Domain, Effect, PlayReply,
+from ..domain.conditions import Condition
+from ..domain.model import (BetaEffect, ChooseEffect, CopyEffect, Domain, Effect, PlayReply,
                           UniformEffect)
 from .compile import Compiler
 from .compile import run_effects

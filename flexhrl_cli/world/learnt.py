@@ -27,7 +27,7 @@ import numpy as np
 from ..engine.hierarchy import KB
 from ..errors import SpecError
 from ..readers import read_json, read_npz
-from ..spec.model import Domain
+from ..domain.model import Domain
 from .change import ChangeModel, JointSampler, NetworkSampler
 from .compile import Compiler
 from .usersim import Recognition, load_user_model

@@ -11,8 +11,8 @@ from dataclasses import dataclass
 from typing import Callable, Sequence
 
 from ..engine.hierarchy import KB, Hierarchy, Task
-from ..spec.conditions import Condition
-from ..spec.model import Domain, QSpec, Subtask
+from ..domain.conditions import Condition
+from ..domain.model import Domain, QSpec, Subtask
 from .compile import CompiledEffect, Compiler, fill_template, run_effects
 
 Uniform = Callable[[], float]

@@ -16,7 +16,7 @@ from flexhrl_cli.dialogue.nlg import PLACEHOLDERS, Templates, fill, placeholders
 from flexhrl_cli.engine.randomness import RandomStream
 from flexhrl_cli.errors import SpecError, UsageError
 from flexhrl_cli.experiment.files import write_text_atomic
-from flexhrl_cli.spec import Domain, load_domain
+from flexhrl_cli.domain import Domain, load_domain
 
 ROOT = Path(__file__).resolve().parents[2]
 QUIZ = ROOT / "domains" / "quiz.yaml"

@@ -22,7 +22,7 @@ from flexhrl_cli.dialogue.nlu import (
 )
 from flexhrl_cli.experiment.recording import user_acts
 from flexhrl_cli.models.bayesnet import inference_engine
-from flexhrl_cli.spec import load_domain
+from flexhrl_cli.domain import load_domain
 
 ROOT = Path(__file__).resolve().parents[2]
 DOMAIN = ROOT / "domains" / "quiz.yaml"

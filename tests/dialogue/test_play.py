@@ -16,7 +16,7 @@ pytest.importorskip("pgmpy")
 from flexhrl_cli.dialogue.play import play, recogniser_for  # noqa: E402
 from flexhrl_cli.dialogue.profile import load_profile  # noqa: E402
 from flexhrl_cli.experiment.runs import train_and_save  # noqa: E402
-from flexhrl_cli.spec import load_domain  # noqa: E402
+from flexhrl_cli.domain import load_domain  # noqa: E402
 
 QUIZ = Path(__file__).resolve().parents[2] / "domains" / "quiz.yaml"
 ASKS = "Retrieve(Question)+Provide(Question)+Provide(Answers)+Request(Answer)"

@@ -26,7 +26,7 @@ from flexhrl_cli.dialogue.play import play, play_rules, recogniser_for  # noqa: 
 from flexhrl_cli.dialogue.profile import Profile, load_profile, merge_profile  # noqa: E402
 from flexhrl_cli.dialogue.questions import load_questions  # noqa: E402
 from flexhrl_cli.experiment.runs import train_and_save  # noqa: E402
-from flexhrl_cli.spec import load_domain  # noqa: E402
+from flexhrl_cli.domain import load_domain  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[2]
 QUIZ = ROOT / "domains" / "quiz.yaml"

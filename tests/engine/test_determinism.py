@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 from flexhrl_cli.engine import FlexHSMQ
-from flexhrl_cli.spec.loader import load_domain
+from flexhrl_cli.domain.loader import load_domain
 from flexhrl_cli.world.world import build, kb_radices
 
 TAXI = Path(__file__).resolve().parents[2] / "domains" / "taxi.yaml"

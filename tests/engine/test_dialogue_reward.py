@@ -16,7 +16,7 @@ import pytest
 from flexhrl_cli.experiment import compare as cmp
 from flexhrl_cli.experiment.simulate import run_dialogues
 from flexhrl_cli.experiment.train import TrainConfig, make_learner, train
-from flexhrl_cli.spec import load_domain
+from flexhrl_cli.domain import load_domain
 
 ERRANDS = Path(__file__).resolve().parents[1] / "data" / "errands.yaml"
 NO_SWITCH = ("events.0.probability=0",)

@@ -7,7 +7,7 @@ from pathlib import Path
 import numpy as np
 
 from flexhrl_cli.experiment.train import TrainConfig, make_learner, train
-from flexhrl_cli.spec import load_domain
+from flexhrl_cli.domain import load_domain
 from flexhrl_cli.world.world import build_flat, flat_space
 
 TAXI = Path(__file__).resolve().parents[2] / "domains" / "taxi.yaml"

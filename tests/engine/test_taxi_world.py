@@ -14,7 +14,7 @@ import numpy as np
 import pytest
 
 from flexhrl_cli.engine import RandomStream
-from flexhrl_cli.spec.loader import load_domain
+from flexhrl_cli.domain.loader import load_domain
 from flexhrl_cli.world.compile import Compiler, run_effects
 from flexhrl_cli.world.world import build
 

@@ -12,7 +12,7 @@ from typer.testing import CliRunner
 from flexhrl_cli.cli.main import app
 from flexhrl_cli.experiment import compare as cmp
 from flexhrl_cli.experiment.train import CURVE_COLUMNS, TrainConfig, train
-from flexhrl_cli.spec import load_domain
+from flexhrl_cli.domain import load_domain
 
 TAXI = Path(__file__).resolve().parents[2] / "domains" / "taxi.yaml"
 RUNS, EPISODES = 2, 30

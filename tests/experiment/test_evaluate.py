@@ -16,7 +16,7 @@ from flexhrl_cli.experiment.compare import moving_average
 from flexhrl_cli.experiment.policy import load_policy, policy_bytes
 from flexhrl_cli.experiment.runs import train_and_save
 from flexhrl_cli.experiment.train import make_learner
-from flexhrl_cli.spec import load_domain
+from flexhrl_cli.domain import load_domain
 
 TAXI = Path(__file__).resolve().parents[2] / "domains" / "taxi.yaml"
 runner = CliRunner()

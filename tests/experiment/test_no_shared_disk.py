@@ -34,7 +34,7 @@ def make_copy(where: Path) -> Path:
     module = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(module)
     from flexhrl_cli.models.corpus import write_corpus
-    from flexhrl_cli.spec import load_domain
+    from flexhrl_cli.domain import load_domain
 
     (where / "domains" / "quiz").mkdir()
     header, turns = module.generate(8, 3, 0.2, 0.3)

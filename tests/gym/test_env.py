@@ -15,7 +15,7 @@ import flexhrl_cli.gym  # noqa: F401  (registers flexhrl/Dialogue-v0)
 from flexhrl_cli.errors import FlexHRLError
 from flexhrl_cli.experiment.train import make_learner
 from flexhrl_cli.gym import ENV_ID
-from flexhrl_cli.spec import load_domain
+from flexhrl_cli.domain import load_domain
 
 ROOT = Path(__file__).resolve().parents[2]
 TAXI, QUIZ = ROOT / "domains" / "taxi.yaml", ROOT / "domains" / "quiz.yaml"

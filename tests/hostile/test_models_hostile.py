@@ -20,7 +20,7 @@ from flexhrl_cli.experiment.train import TrainConfig, train
 from flexhrl_cli.models import fit as fit_module
 from flexhrl_cli.models.corpus import write_corpus
 from flexhrl_cli.models.fit import fit_models, models_status
-from flexhrl_cli.spec import load_domain
+from flexhrl_cli.domain import load_domain
 
 from . import make
 

@@ -7,7 +7,7 @@ import shlex
 from pathlib import Path
 
 from flexhrl_cli.models.corpus import corpus_summary, load_corpus
-from flexhrl_cli.spec import load_domain
+from flexhrl_cli.domain import load_domain
 
 ROOT = Path(__file__).resolve().parents[2]
 CORPUS = ROOT / "domains" / "quiz" / "corpus.jsonl"

@@ -24,7 +24,7 @@ from flexhrl_cli.models.corpus import (
     parse_corpus,
     write_corpus,
 )
-from flexhrl_cli.spec import load_domain
+from flexhrl_cli.domain import load_domain
 
 ROOT = Path(__file__).resolve().parents[2]
 TAXI = ROOT / "domains" / "taxi.yaml"

@@ -29,7 +29,7 @@ from flexhrl_cli.models.bayesnet import inference_engine, load_network  # noqa: 
 from flexhrl_cli.models.corpus import load_corpus, write_corpus  # noqa: E402
 from flexhrl_cli.models.fit import (fit_models, inputs_hash, models_status,  # noqa: E402
                                     t_inputs, t_targets)
-from flexhrl_cli.spec import load_domain  # noqa: E402
+from flexhrl_cli.domain import load_domain  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[2]
 QUIZ = ROOT / "domains" / "quiz.yaml"

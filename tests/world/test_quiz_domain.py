@@ -20,7 +20,7 @@ import pytest
 from flexhrl_cli.engine.hierarchy import CONTINUE, GOAL, TERMINAL
 from flexhrl_cli.experiment.train import TrainConfig, train
 from flexhrl_cli.grammar import count_symbol, expand_symbol, load_grammar
-from flexhrl_cli.spec import load_domain
+from flexhrl_cli.domain import load_domain
 from flexhrl_cli.world.world import build, flat_space
 
 ROOT = Path(__file__).resolve().parents[2]

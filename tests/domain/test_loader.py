@@ -12,8 +12,8 @@ from pathlib import Path
 import pytest
 
 from flexhrl_cli.errors import FlexHRLError, GrammarError, SpecError
-from flexhrl_cli.spec import load_domain
-from flexhrl_cli.spec.model import ChooseEffect, CopyEffect, MoveEffect, SetEffect, UniformEffect
+from flexhrl_cli.domain import load_domain
+from flexhrl_cli.domain.model import ChooseEffect, CopyEffect, MoveEffect, SetEffect, UniformEffect
 
 ROOT = Path(__file__).resolve().parents[2]
 TAXI = ROOT / "domains" / "taxi.yaml"

@@ -9,8 +9,8 @@ from pathlib import Path
 import pytest
 
 from flexhrl_cli.errors import SpecError
-from flexhrl_cli.spec import load_domain
-from flexhrl_cli.spec.model import BetaEffect, ChooseEffect, SetEffect
+from flexhrl_cli.domain import load_domain
+from flexhrl_cli.domain.model import BetaEffect, ChooseEffect, SetEffect
 
 ROOT = Path(__file__).resolve().parents[2]
 BOOKING = ROOT / "domains" / "booking.yaml"

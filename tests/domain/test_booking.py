@@ -12,7 +12,7 @@ from typer.testing import CliRunner
 from flexhrl_cli.cli.main import app
 from flexhrl_cli.experiment.simulate import run_dialogues
 from flexhrl_cli.experiment.train import TrainConfig, train
-from flexhrl_cli.spec import load_domain
+from flexhrl_cli.domain import load_domain
 
 ROOT = Path(__file__).resolve().parents[2]
 BOOKING = ROOT / "domains" / "booking.yaml"

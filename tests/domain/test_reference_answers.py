@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 from flexhrl_cli.engine.learner import FlexHSMQ
-from flexhrl_cli.spec import load_domain
+from flexhrl_cli.domain import load_domain
 from flexhrl_cli.world.world import build, kb_radices
 
 ROOT = Path(__file__).resolve().parents[2]

@@ -10,7 +10,7 @@ import pytest
 
 from flexhrl_cli.engine.learner import FlexHSMQ
 from flexhrl_cli.errors import SpecError
-from flexhrl_cli.spec import load_domain
+from flexhrl_cli.domain import load_domain
 from flexhrl_cli.world.usersim import (BetaConfidence, confidence_bins,
                                        confidence_value_indices)
 from flexhrl_cli.world.world import build, build_flat, kb_radices

@@ -1,6 +1,6 @@
 """The typed, immutable domain model the rest of flexhrl works with.
 
-``spec.loader`` builds these from YAML and checks everything once; nothing downstream sees a raw
+``domain.loader`` builds these from YAML and checks everything once; nothing downstream sees a raw
 dict.  Names follow the paper: a :class:`Subtask` is one SMDP ``M^(i,j)``, ``discount`` is γ.
 """
 

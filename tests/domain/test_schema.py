@@ -11,8 +11,8 @@ import jsonschema
 import pytest
 
 from flexhrl_cli.errors import SpecError
-from flexhrl_cli.spec import load_domain
-from flexhrl_cli.spec.yamlsource import load_yaml
+from flexhrl_cli.domain import load_domain
+from flexhrl_cli.domain.yamlsource import load_yaml
 
 ROOT = Path(__file__).resolve().parents[2]
 TAXI = ROOT / "domains" / "taxi.yaml"
@@ -49,7 +49,7 @@ subtasks:
 
 @pytest.fixture(scope="module")
 def schema() -> dict:
-    text = resources.files("flexhrl_cli.spec").joinpath("domain.schema.json").read_text("utf-8")
+    text = resources.files("flexhrl_cli.domain").joinpath("domain.schema.json").read_text("utf-8")
     return json.loads(text)
 
 
@@ -95,7 +95,7 @@ def test_every_property_has_a_description(schema):
 
 
 def test_top_level_keys_match_the_loader(schema):
-    from flexhrl_cli.spec.loader import EFFECT_KINDS, TOP_KEYS
+    from flexhrl_cli.domain.loader import EFFECT_KINDS, TOP_KEYS
 
     assert set(schema["properties"]) == set(TOP_KEYS)
     effect = schema["$defs"]["effect"]

@@ -1,4 +1,4 @@
-"""Load a domain YAML file into a validated :class:`~flexhrl_cli.spec.model.Domain`.
+"""Load a domain YAML file into a validated :class:`~flexhrl_cli.domain.model.Domain`.
 
 Everything is checked here, once: names, values, conditions, the hierarchy, the grammar and its
 expansion.  Each failure is a :class:`SpecError` naming ``file:line key.path``.
