@@ -34,6 +34,7 @@ import re
 import time
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Sequence
 
 import numpy as np
 
@@ -49,7 +50,7 @@ from .heldout import HOLD_OUT, held_out_dialogues, t_figures, user_figures
 
 MANIFEST = "manifest.json"
 FORMAT = "flexhrl-models"
-VERSION = 2
+VERSION = 3
 SYSTEM, USER, SUBTASK, NEXT_SUBTASK = "a_sys", "a_usr", "m", "next_m"
 
 
@@ -167,6 +168,11 @@ def _rows(domain: Domain, turns: list[Turn], tokens: dict[str, list[str]], vocab
         g_row[NEXT_SUBTASK] = tok(NEXT_SUBTASK, turn.next_subtask)
         g_rows.append(g_row)
     return t_rows, g_rows
+
+
+def is_counter(values: Sequence[str]) -> bool:
+    """Are ``values`` the integers 0, 1, 2, … in order (a counter, whose changes are steps)?"""
+    return len(values) > 1 and list(values) == [str(i) for i in range(len(values))]
 
 
 def _encoded(domain: Domain, turns: list[Turn], vocab: Vocabulary):
@@ -293,14 +299,17 @@ def fit_models(domain: Domain, *, progress=None) -> dict:
             enc_train = [e for e, t in zip(encoded, corpus.turns) if t.dialogue not in held]
             enc_test = [e for e, t in zip(encoded, corpus.turns) if t.dialogue in held]
             n_system = len(vocab.states[SYSTEM])
+            sizes = [len(vocab.states[v]) for v in targets]
+            counters = [is_counter(vocab.states[v]) for v in targets]
             held_change = ChangeModel.fit(enc_train, n_system=n_system,
-                                          target_inputs=target_inputs, depends=depends(held_net))
+                                          target_inputs=target_inputs, depends=depends(held_net),
+                                          sizes=sizes, counters=counters)
             seen = {tuple(s[i] for i in target_inputs) for e in enc_train for s in (e[2], e[3])}
             manifest.setdefault("fidelity", {})["transitions"] = t_figures(
                 held_change, held_net, enc_test, inputs=inputs, targets=net_targets,
                 network_inputs=inputs + [SYSTEM, USER], seen=seen)
             change = ChangeModel.fit(encoded, n_system=n_system, target_inputs=target_inputs,
-                                     depends=depends(net))
+                                     depends=depends(net), sizes=sizes, counters=counters)
             arrays.update(change.arrays(len(inputs)))
             manifest["parts"]["change"] = {"inputs": inputs, "targets": targets,
                                            "changes": len(change.changes),

@@ -4,16 +4,29 @@ Sampling each f'_i on its own from a Bayesian network gives joint states no dial
 (an answer heard as wrong leading to AnswerState = correct; a question closed in one variable and
 still open in another).  So T draws, after system act a and recognised user act h in state s,
 one *change* (the new values of the variables that changed, all at once) from an interpolated
-Witten-Bell model over three levels of context:
+Witten-Bell model over five levels of context:
 
 1. (a, h, s): the whole state before, observed and logged variables;
 2. (a, h, s restricted to R(a)): R(a) holds the variables a changes anywhere in the corpus and
    the inputs the network found their next values to depend on; a change seen at this level
    only sets variables of R(a), from the values they had when it was seen;
-3. (a, s restricted to R(a)): what the act does in that state, whatever the user said;
-4. (a, h) and 5. (a): what the act does (the values it sets), whatever the state;
+3. (a, h): what the act does after that user act (the values it sets), whatever the state;
+4. (a, s restricted to R(a)): what the act does in that state, whatever the user said;
+5. (a): what the act does, whatever the state and the user;
 6. the Bayesian network (``models/bayesnet.py``), every f'_i drawn in a fixed order given the
    inputs and the earlier draws.
+
+The levels that keep h come first: what the user said decides most of a change (a request to
+switch roles resets the round; an answer moves the question on), so a change seen after one user
+act is passed to turns with another only after every level that tells them apart.
+
+A change sets each variable it touches to a value, except where a value is better told as a
+step from the one before.  For a *counter* (a variable whose values are the integers
+0, 1, 2, … in order) and act a: if the corpus shows fewer distinct steps (new − old) than
+distinct new values, a's changes of it are kept as steps (``SHIFT + step``), and drawing the
+change moves the counter by that step (within its values).  So a counter's "one more" drawn at
+a level that ignores the state (3, 5) is still one more, not the value the counter had where the
+change was seen.
 
 With ``c(x, k)`` the count of change ``k`` in context x, ``c(x)`` their sum and ``T(x)`` the
 number of distinct changes seen in x, level x keeps weight λ(x) = c(x) / (c(x) + T(x)) and
@@ -39,15 +52,42 @@ import numpy as np
 Uniform = Callable[[], float]
 Key = tuple[int, int, tuple[int, ...]]
 # the levels of context, as named in the arrays: (name, keeps h, which state values)
-LEVELS = (("exact", True, "all"), ("relevant", True, "relevant"), ("act_state", False, "relevant"),
-          ("act_heard", True, "none"), ("act", False, "none"))
+LEVELS = (("exact", True, "all"), ("relevant", True, "relevant"), ("act_heard", True, "none"),
+          ("act_state", False, "relevant"), ("act", False, "none"))
 
-__all__ = ["ChangeModel", "JointSampler", "NetworkSampler", "change_of"]
+__all__ = ["ChangeModel", "JointSampler", "NetworkSampler", "change_of", "SHIFT"]
+
+SHIFT = 16384  # a change value >= SHIFT // 2 is a step, SHIFT + (new index − old index)
 
 
-def change_of(before: Sequence[int], after: Sequence[int]) -> tuple[int, ...]:
-    """The change from ``before`` to ``after`` (target values): the new value, or −1 if the same."""
-    return tuple(b2 if b2 != b1 else -1 for b1, b2 in zip(before, after))
+def change_of(before: Sequence[int], after: Sequence[int],
+              steps: Sequence[bool] = ()) -> tuple[int, ...]:
+    """The change from ``before`` to ``after`` (target values): the new value, or −1 if the same;
+    ``SHIFT + (after − before)`` for the targets ``steps`` marks."""
+    return tuple(-1 if b2 == b1 else SHIFT + b2 - b1 if j < len(steps) and steps[j] else b2
+                 for j, (b1, b2) in enumerate(zip(before, after)))
+
+
+def _moved(value: int, code: int, top: int) -> int:
+    """``value`` after change code ``code`` (a step or a value), within 0..top."""
+    if code < SHIFT // 2:
+        return code
+    return min(max(value + code - SHIFT, 0), top)
+
+
+def _step_targets(turns, n_system: int, target_inputs, counters: Sequence[bool]
+                  ) -> list[list[bool]]:
+    """Per act and target: is the target a counter whose changes are better told as steps?"""
+    n_targets = len(target_inputs)
+    values = [[set() for _ in range(n_targets)] for _ in range(n_system)]
+    steps = [[set() for _ in range(n_targets)] for _ in range(n_system)]
+    for a, _, before, after in turns:
+        for j, i in enumerate(target_inputs):
+            if after[i] != before[i]:
+                values[a][j].add(after[i])
+                steps[a][j].add(after[i] - before[i])
+    return [[j < len(counters) and counters[j] and len(steps[a][j]) < len(values[a][j])
+             for j in range(n_targets)] for a in range(n_system)]
 
 
 def _positions(which: str, n_inputs: int, relevant: Sequence[int]) -> Sequence[int]:
@@ -76,9 +116,11 @@ class ChangeModel:
     """
 
     def __init__(self, target_inputs: Sequence[int], relevant: Sequence[Sequence[int]],
-                 changes: Sequence[tuple[int, ...]], levels: Sequence[Mapping[Key, Mapping[int, int]]]
-                 ) -> None:
+                 changes: Sequence[tuple[int, ...]], levels: Sequence[Mapping[Key, Mapping[int, int]]],
+                 tops: Sequence[int] = ()) -> None:
         self.target_inputs = tuple(int(i) for i in target_inputs)
+        # the highest value index of each target (a step stays within 0..top)
+        self.tops = tuple(int(v) for v in tops) or (SHIFT - 1,) * len(self.target_inputs)
         self.relevant = tuple(tuple(int(i) for i in r) for r in relevant)
         self.changes = [tuple(int(v) for v in c) for c in changes]
         self.levels = [{k: dict(v) for k, v in level.items()} for level in levels]
@@ -93,19 +135,24 @@ class ChangeModel:
     @classmethod
     def fit(cls, turns: Iterable[tuple[int, int, Sequence[int], Sequence[int]]], *,
             n_system: int, target_inputs: Sequence[int],
-            depends: Mapping[int, Sequence[int]] | None = None) -> "ChangeModel":
+            depends: Mapping[int, Sequence[int]] | None = None,
+            sizes: Sequence[int] = (), counters: Sequence[bool] = ()) -> "ChangeModel":
         """Count ``(a, h, inputs before, inputs after)`` turns.
 
         ``depends`` maps a target position to the input positions its next value depends on
         (the network's input parents); they join R(a) for every act a that changes the target.
+        ``sizes`` are the targets' numbers of values (steps stay within them); ``counters``
+        marks the targets that are counters (see the module's docstring).
         """
         turns = [(int(a), int(h), tuple(b), tuple(x)) for a, h, b, x in turns]
         target_inputs = list(target_inputs)
         depends = depends or {}
         touched: list[set[int]] = [set() for _ in range(n_system)]
+        stepped = _step_targets(turns, n_system, target_inputs, counters)
         encoded = []
         for a, h, before, after in turns:
-            change = change_of([before[i] for i in target_inputs], [after[i] for i in target_inputs])
+            change = change_of([before[i] for i in target_inputs], [after[i] for i in target_inputs],
+                               stepped[a])
             for j, v in enumerate(change):
                 if v >= 0:
                     touched[a].add(j)
@@ -119,7 +166,8 @@ class ChangeModel:
         index: dict[tuple[int, ...], int] = {}
         changes: list[tuple[int, ...]] = []
         levels: list[dict[Key, dict[int, int]]] = [{} for _ in LEVELS]
-        model = cls(target_inputs, relevant, [], [])
+        tops = [int(n) - 1 for n in sizes]
+        model = cls(target_inputs, relevant, [], [], tops)
         for a, h, before, change in encoded:
             k = index.get(change)
             if k is None:
@@ -128,7 +176,7 @@ class ChangeModel:
             for level, key in zip(levels, model.keys(a, h, before)):
                 row = level.setdefault(key, {})
                 row[k] = row.get(k, 0) + 1
-        return cls(target_inputs, relevant, changes, levels)
+        return cls(target_inputs, relevant, changes, levels, tops)
 
     # -- probabilities -------------------------------------------------------------------------
 
@@ -169,7 +217,8 @@ class ChangeModel:
         after = list(before)
         for j, v in enumerate(self.changes[k]):
             if v >= 0:
-                after[self.target_inputs[j]] = v
+                i = self.target_inputs[j]
+                after[i] = _moved(before[i], v, self.tops[j])
         return tuple(after)
 
     # -- saving --------------------------------------------------------------------------------
@@ -181,6 +230,7 @@ class ChangeModel:
         for a, r in enumerate(self.relevant):
             relevant[a, list(r)] = 1
         out = {prefix + "targets": np.asarray(self.target_inputs, dtype=np.int32),
+               prefix + "tops": np.asarray(self.tops, dtype=np.int32),
                prefix + "relevant": relevant,
                prefix + "changes": np.asarray(self.changes, dtype=np.int16).reshape(
                    len(self.changes), len(self.target_inputs))}
@@ -215,6 +265,13 @@ class ChangeModel:
         n_inputs = relevant_mask.shape[1]
         if any(not 0 <= i < n_inputs for i in target_inputs):
             raise ValueError(f"{prefix}targets: an input index out of range")
+        tops = [int(v) for v in data[prefix + "tops"]]
+        if len(tops) != len(target_inputs) or any(v < 0 for v in tops):
+            raise ValueError(f"{prefix}tops: one highest value index per target expected")
+        for c in changes:
+            for v, top in zip(c, tops):
+                if not (v == -1 or 0 <= v <= top or (v >= SHIFT // 2 and abs(v - SHIFT) <= top)):
+                    raise ValueError(f"{prefix}changes: a value or step out of range ({v})")
         levels = []
         for name, _, which in LEVELS:
             keys = np.asarray(data[f"{prefix}{name}/keys"])
@@ -234,7 +291,7 @@ class ChangeModel:
                 lo, hi = int(offsets[i]), int(offsets[i + 1])
                 level[(a, h, values)] = dict(zip(outcomes[lo:hi].tolist(), counts[lo:hi].tolist()))
             levels.append(level)
-        return cls(target_inputs, relevant, changes, levels)
+        return cls(target_inputs, relevant, changes, levels, tops)
 
 
 class NetworkSampler:
@@ -286,8 +343,10 @@ class JointSampler:
         self._state = _getter(self.input_kb)
         self.network = network
         self._limit = memo
-        # per change: the (KB index, value) pairs it sets
-        self._sets = [tuple((self.target_kb[j], v) for j, v in enumerate(c) if v >= 0)
+        # per change: the (KB index, value) pairs it sets, and the (KB index, step, top) it moves
+        self._sets = [(tuple((self.target_kb[j], v) for j, v in enumerate(c) if 0 <= v < SHIFT // 2),
+                       tuple((self.target_kb[j], v - SHIFT, model.tops[j])
+                             for j, v in enumerate(c) if v >= SHIFT // 2))
                       for c in model.changes]
         self._memo: dict[Key, tuple[list[float], list]] = {}
         self._memo_relevant: dict[Key, tuple[list[float], list]] = {}
@@ -306,7 +365,7 @@ class JointSampler:
             outcomes.append(self._sets[k])
         if left > 0 or not outcomes:
             cumulative.append(1.0)
-            outcomes.append(None if self.network is not None else ())
+            outcomes.append(None if self.network is not None else ((), ()))
         cumulative[-1] = 1.0
         return cumulative, outcomes
 
@@ -326,11 +385,15 @@ class JointSampler:
                         self._memo_relevant[rkey] = entry
         cumulative, outcomes = entry
         k = _bisect(cumulative, u())
-        sets = outcomes[k if k < len(outcomes) else len(outcomes) - 1]
-        if sets is None:
+        change = outcomes[k if k < len(outcomes) else len(outcomes) - 1]
+        if change is None:
             drawn = self.network.draw(kb, a, h, m, u)  # type: ignore[union-attr]
             for i, v in zip(self.network.targets, drawn):  # type: ignore[union-attr]
                 kb[i] = v
             return
+        sets, steps = change
         for i, v in sets:
             kb[i] = v
+        for i, d, top in steps:
+            v = kb[i] + d
+            kb[i] = 0 if v < 0 else top if v > top else v

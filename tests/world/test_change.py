@@ -99,3 +99,73 @@ def test_network_sampler_reads_earlier_draws():
     u = RandomStream(np.random.default_rng(1))
     draws = [tuple(network.draw([0, 0], 0, 0, 0, u)) for _ in range(2000)]
     assert set(draws) == {(0, 0), (1, 1)}
+
+
+# -- the order of the levels: what the user said comes before the state ---------------------
+
+def test_a_change_seen_after_the_same_user_act_comes_before_one_seen_in_the_same_state():
+    # x0 is the target; x1 is only read (R(0) = {x0, x1}).  After act 0, heard 1 once in state
+    # (0, 0): x0 := 1 (change X).  Heard 2 three times in state (0, 1): x0 := 2 (change Y).
+    turns = [(0, 1, (0, 0), (1, 0))] + [(0, 2, (0, 1), (2, 1))] * 3
+    model = ChangeModel.fit(turns, n_system=1, target_inputs=[0], depends={0: [1]})
+    x, y = model.changes.index((1,)), model.changes.index((2,))
+    # heard 1 in state (0, 1): levels 1 and 2 never saw it; level 3 (a, h) = {X: 1}, λ = 1/2;
+    # level 4 (a, R-values (0, 1)) = {Y: 3}, λ = 3/4; level 5 (a) = {X: 1, Y: 3}, λ = 4/6
+    mixture, left = model.mixture(0, 1, (0, 1))
+    assert mixture[x] == pytest.approx(1 / 2 + 1 / 2 * 1 / 4 * (4 / 6) * (1 / 4))
+    assert mixture[y] == pytest.approx(1 / 2 * (3 / 4 + 1 / 4 * (4 / 6) * (3 / 4)))
+    assert left == pytest.approx(1 / 2 * 1 / 4 * 2 / 6)
+
+
+# -- counters move by steps ------------------------------------------------------------------
+
+COUNTER_TURNS = [
+    (0, 0, (0, 0), (1, 0)), (0, 0, (1, 0), (2, 0)),   # act 0: the counter x0 one more
+    (1, 0, (2, 0), (0, 0)), (1, 0, (1, 0), (0, 0)),   # act 1: the counter back to 0
+    (2, 0, (0, 1), (0, 2)), (2, 0, (0, 2), (0, 3)),   # act 2: x1 (not a counter) 1->2, 2->3
+]
+
+
+@pytest.fixture
+def counting():
+    return ChangeModel.fit(COUNTER_TURNS, n_system=3, target_inputs=[0, 1], sizes=[4, 4],
+                           counters=[True, False])
+
+
+def test_a_counter_that_goes_one_up_is_kept_as_a_step_and_a_reset_as_a_value(counting):
+    from flexhrl_cli.world.change import SHIFT
+    assert (SHIFT + 1, -1) in counting.changes          # act 0: one step up, both turns
+    assert (1, -1) not in counting.changes and (2, -1) not in counting.changes
+    assert (0, -1) in counting.changes                  # act 1: back to 0 from anywhere
+    # x1's values are not 0, 1, 2, ... as a counter's: its changes stay values
+    assert (-1, 2) in counting.changes and (-1, 3) in counting.changes
+    up = counting.changes.index((SHIFT + 1, -1))
+    assert counting.apply(up, (2, 1)) == (3, 1)         # from where it is, not where seen
+    assert counting.apply(up, (3, 1)) == (3, 1)         # and never past its last value
+    back = ChangeModel.from_arrays(counting.arrays(2))
+    assert back.changes == counting.changes and back.tops == (3, 3)
+
+
+def test_the_sampler_moves_a_counter_from_its_current_value(counting):
+    sampler = JointSampler(counting, [0, 1], None)
+    kb = [2, 0]                                         # a state act 0 was never seen in
+    sampler.step(kb, 0, 0, 0, lambda: 0.0)              # the first outcome: the step
+    assert kb == [3, 0]
+    sampler.step(kb, 0, 0, 0, lambda: 0.0)
+    assert kb == [3, 0]
+
+
+def test_a_step_or_value_out_of_range_in_the_arrays_is_refused(counting):
+    from flexhrl_cli.world.change import SHIFT
+    arrays = counting.arrays(2)
+    arrays["change/changes"] = arrays["change/changes"].copy()
+    arrays["change/changes"][0, 0] = SHIFT + 9
+    with pytest.raises(ValueError, match="out of range"):
+        ChangeModel.from_arrays(arrays)
+
+
+def test_only_the_integers_in_order_make_a_counter():
+    from flexhrl_cli.models.fit import is_counter
+    assert is_counter(["0", "1", "2", "3"])
+    assert not is_counter(["1", "2", "3"]) and not is_counter(["0", "2"])
+    assert not is_counter(["null", "no", "yes"]) and not is_counter(["0"])
