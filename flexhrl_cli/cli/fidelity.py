@@ -32,8 +32,10 @@ def fidelity(
     from ..experiment.files import write_json_atomic
     from ..experiment.policy import read_policy_info
     from ..experiment.runs import ensure_models
+    from rich.markup import escape
+
     from ..render.console import err, out
-    from ..render.models import fidelity_table
+    from ..render.models import fidelity_table, not_in_corpus_lines
     from ..domain import load_domain
 
     spec = load_domain(domain, overrides=set_ or ())
@@ -50,6 +52,8 @@ def fidelity(
                control=control.value if control else None)
     out.print(fidelity_table(rows, f"{spec.name}: learnt vs declared world, {dialogues} greedy "
                                    f"dialogues each, seed {seed}"))
+    for line in not_in_corpus_lines(rows):
+        err.print(f"[yellow]note:[/] {escape(line)}")
     if json_ is not None:
         write_json_atomic(json_, {"domain": spec.name, "dialogues": dialogues, "seed": seed,
                                   "rows": [r.as_dict() for r in rows]})

@@ -18,6 +18,7 @@ from pathlib import Path
 import numpy as np
 
 from ..domain.model import Domain
+from ..models.corpus import load_corpus
 from .policy import load_policy, read_policy_info
 from .simulate import Summary
 from .train import make_learner
@@ -81,13 +82,19 @@ class FidelityRow:
     trained_in: str
     summaries: dict[str, Summary]
     divergence: float
+    # the system acts of its learnt-world dialogues that the corpus never shows: per dialogue
+    not_in_corpus: dict[str, float] | None = None
+    not_in_corpus_share: float = 0.0
 
     def as_dict(self) -> dict:
         return {"policy": self.label, "control": self.control, "trained_in": self.trained_in,
                 "worlds": {w: s.as_dict() for w, s in self.summaries.items()},
                 "success_gap": round(abs(self.summaries["learnt"].success_rate
                                          - self.summaries["declared"].success_rate), 4),
-                "act_js_divergence": round(self.divergence, 4)}
+                "act_js_divergence": round(self.divergence, 4),
+                "learnt_steps_on_acts_not_in_corpus": round(self.not_in_corpus_share, 4),
+                "acts_not_in_corpus_per_dialogue": {k: round(v, 3) for k, v in
+                                                    (self.not_in_corpus or {}).items()}}
 
 
 def _run(domain: Domain, control: str, world: str, seed: int, count: int, policy: Path | None,
@@ -125,12 +132,30 @@ def fidelity(domain: Domain, policies: list[Path], *, count: int = 300, seed: in
     if wizard_randomness is not None:
         runs.append((f"corpus wizard (randomness {wizard_randomness})", control or "flexible",
                      "-", None))
+    known = set(load_corpus(domain.models.corpus, domain).system_acts) if domain.models else None
     rows = []
     for label, ctrl, trained_in, path in runs:
         summaries, acts = {}, {}
         for world in WORLDS:
             summaries[world], acts[world] = _run(domain, ctrl, world, seed, count, path,
                                                  wizard_randomness or 0.0)
-        rows.append(FidelityRow(label, ctrl, trained_in, summaries,
-                                js_divergence(acts["learnt"], acts["declared"])))
+        row = FidelityRow(label, ctrl, trained_in, summaries,
+                          js_divergence(acts["learnt"], acts["declared"]))
+        if known is not None:
+            row.not_in_corpus, row.not_in_corpus_share = not_in_corpus(acts["learnt"], known,
+                                                                       count)
+        rows.append(row)
     return rows
+
+
+def not_in_corpus(counts: Counter, known: set[str], dialogues: int
+                  ) -> tuple[dict[str, float], float]:
+    """The acts of ``counts`` outside ``known``, per dialogue, and their share of all steps.
+
+    The fitted world has no evidence for what such an act does or what people say to it: its
+    T and user model fall back on what other acts do.
+    """
+    unseen = {k: v for k, v in sorted(counts.items()) if k not in known}
+    total = sum(counts.values())
+    return ({k: v / dialogues for k, v in unseen.items()},
+            sum(unseen.values()) / total if total else 0.0)

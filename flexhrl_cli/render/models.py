@@ -63,7 +63,8 @@ def fidelity_table(rows, title: str) -> Table:
     for name, justify in (("policy", "left"), ("control", "left"), ("trained in", "left"),
                           ("world", "left"), ("success", "right"), ("reward", "right"),
                           ("length", "right"), ("flexible / dialogue", "right"),
-                          ("success gap", "right"), ("act JS divergence", "right")):
+                          ("success gap", "right"), ("act JS divergence", "right"),
+                          ("learnt steps on acts not in corpus", "right")):
         table.add_column(name, justify=justify)
     for row in rows:
         data = row.as_dict()
@@ -73,5 +74,19 @@ def fidelity_table(rows, title: str) -> Table:
                           f"{s.average_reward:.1f}", f"{s.average_length:.1f}",
                           f"{s.flexible_transitions:.2f}",
                           f"{data['success_gap']:.3f}" if i == 0 else "",
-                          f"{data['act_js_divergence']:.3f}" if i == 0 else "")
+                          f"{data['act_js_divergence']:.3f}" if i == 0 else "",
+                          f"{row.not_in_corpus_share:.1%}" if i == 0 else "")
     return table
+
+
+def not_in_corpus_lines(rows) -> list[str]:
+    """One line per policy whose learnt-world dialogues use acts the corpus never shows."""
+    lines = []
+    for row in rows:
+        if row.not_in_corpus:
+            acts = ", ".join(f"{k} {v:.2f}" for k, v in
+                             sorted(row.not_in_corpus.items(), key=lambda kv: -kv[1]))
+            lines.append(f"{row.label}: {row.not_in_corpus_share:.1%} of its learnt-world steps "
+                         f"are acts the corpus never shows (per dialogue: {acts}); the fitted "
+                         f"world has no evidence for what they do")
+    return lines

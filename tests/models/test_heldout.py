@@ -99,3 +99,14 @@ def test_fidelity_refuses_bad_input_in_one_line(args, words):
     assert result.exit_code == 2
     text = (result.stderr if result.stderr_bytes is not None else result.output).strip()
     assert len(text.splitlines()) == 1 and words in text and "Traceback" not in text
+
+
+def test_acts_the_corpus_never_shows_by_hand():
+    from collections import Counter
+
+    from flexhrl_cli.experiment.fidelity import not_in_corpus
+    counts = Counter({"Greet": 4, "Apology(Asker)": 3, "Request(AnswersAgain)": 1})
+    per_dialogue, share = not_in_corpus(counts, {"Greet", "Bye"}, dialogues=2)
+    assert per_dialogue == {"Apology(Asker)": 1.5, "Request(AnswersAgain)": 0.5}
+    assert share == pytest.approx(4 / 8)
+    assert not_in_corpus(Counter(), {"Greet"}, 2) == ({}, 0.0)
