@@ -152,8 +152,8 @@ def not_in_corpus(counts: Counter, known: set[str], dialogues: int
                   ) -> tuple[dict[str, float], float]:
     """The acts of ``counts`` outside ``known``, per dialogue, and their share of all steps.
 
-    The fitted world has no evidence for what such an act does or what people say to it: its
-    T and user model fall back on what other acts do.
+    The fitted world has no evidence for what such an act does or what people say to it, so it
+    runs the act's declared effects (``LearntWorld.declared_only``).
     """
     unseen = {k: v for k, v in sorted(counts.items()) if k not in known}
     total = sum(counts.values())

@@ -88,5 +88,5 @@ def not_in_corpus_lines(rows) -> list[str]:
                              sorted(row.not_in_corpus.items(), key=lambda kv: -kv[1]))
             lines.append(f"{row.label}: {row.not_in_corpus_share:.1%} of its learnt-world steps "
                          f"are acts the corpus never shows (per dialogue: {acts}); the fitted "
-                         f"world has no evidence for what they do")
+                         f"world has no evidence for them and runs their declared effects")
     return lines

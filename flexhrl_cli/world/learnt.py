@@ -157,6 +157,11 @@ class LearntWorld(DeclaredWorld):
         except (KeyError, ValueError) as exc:
             raise SpecError(f"fitted models are unreadable: {exc}", where=str(out / "compiled.npz"),
                             expected=f"run: flexhrl fit {domain.source}") from None
+        # system acts the corpus never shows: the fitted T and user have no evidence for them,
+        # so they run their declared effects (the YAML's model) instead
+        seen = {key[0] for key in self.t.model.levels[-1]} if self.t is not None else None
+        self.declared_only = frozenset(range(len(self.action_names))) - seen \
+            if seen is not None else frozenset()
         self._texts = _act_texts(domain)
         self._last = (0, 0)
         self._fresh = False
@@ -167,7 +172,7 @@ class LearntWorld(DeclaredWorld):
         self._memory = 0
 
     def execute(self, action: int, kb: KB, u: Uniform, said: list | None) -> None:
-        if self.user is None or self.t is None:
+        if self.user is None or self.t is None or action in self.declared_only:
             super().execute(action, kb, u, said)
             return
         if said is not None:

@@ -318,3 +318,33 @@ def test_learnt_world_makes_flexible_transitions_only_under_flexible_control(fit
     flexible = train(domain, TrainConfig(control="flexible", world="learnt", episodes=EPISODES,
                                          seed=1))
     assert sum(r.case1 + r.case2 for r in flexible.curve) > 0
+
+
+def test_an_act_the_corpus_never_shows_runs_its_declared_effects(fitted):
+    """The fitted T and user have no evidence for such an act: the learnt world runs the YAML's
+    effects for it (the same draws as the declared world), and the fitted models for the rest."""
+    from flexhrl_cli.engine.randomness import RandomStream
+    from flexhrl_cli.world.world import build
+
+    domain, directory, _, _, _, _ = fitted
+    _, learnt, compiler = build(domain, learnt=True)
+    _, declared, _ = build(domain)
+    shown = set(load_corpus(directory / "corpus.jsonl", domain).system_acts)
+    names = [a.name for a in domain.actions]
+    assert learnt.declared_only == {i for i, n in enumerate(names) if n not in shown}
+    assert learnt.declared_only and len(learnt.declared_only) < len(names)
+    initial = [0] * len(domain.variables)
+    for name, value in (("ConfScore", "0.2"), ("QuestionState", "askedWithAnswers"),
+                        ("AnswerState", "unanswered")):
+        initial[compiler.index[name]] = compiler.value_index(name, value)
+    for action in sorted(learnt.declared_only):
+        runs = []
+        for world in (learnt, declared):
+            kb, said = list(initial), []
+            world.execute(action, kb, RandomStream(np.random.default_rng(7)), said)
+            runs.append((kb, said))
+        assert runs[0] == runs[1], names[action]
+    fitted_act = min(set(range(len(names))) - learnt.declared_only)
+    u = RandomStream(np.random.default_rng(7))
+    learnt.execute(fitted_act, list(initial), u, [])
+    assert learnt._fresh  # a fitted act: G is drawn next
