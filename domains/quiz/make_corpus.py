@@ -41,6 +41,7 @@ import numpy as np
 
 from flexhrl_cli.errors import FlexHRLError
 from flexhrl_cli.experiment.fidelity import wizard
+from flexhrl_cli.experiment.population import read_population
 from flexhrl_cli.experiment.recording import Recognition, TurnRecorder, user_acts
 from flexhrl_cli.experiment.train import make_learner
 from flexhrl_cli.models.corpus import corpus_summary, corpus_variables, write_corpus
@@ -49,14 +50,9 @@ from flexhrl_cli.domain import load_domain
 HERE = Path(__file__).resolve().parent
 DOMAIN = HERE.parent / "quiz.yaml"
 
-# --set overrides per kind of person (indices of domains/quiz.yaml's events list)
-PERSONAS = {
-    "follower": ["events.0.probability=0.005", "events.1.probability=0.005",
-                 "events.2.probability=0.003", "events.3.probability=0.05"],
-    "average": [],
-    "switcher": ["events.0.probability=0.15", "events.1.probability=0.15"],
-    "quitter": ["events.2.probability=0.06", "events.3.probability=0.7"],
-}
+# the people and the wizard: population.yaml (flexhrl fidelity --population reads it too)
+POPULATION = read_population(HERE / "population.yaml")
+PERSONAS = {name: list(overrides) for name, overrides in POPULATION.people}
 
 
 class LoggingRecorder(TurnRecorder):
@@ -70,17 +66,15 @@ class LoggingRecorder(TurnRecorder):
 
 
 def generate(dialogues: int, seed: int, error_rate: float, randomness: float,
-             follow: float = 0.5) -> tuple[dict, list]:
+             follow: float = POPULATION.follow) -> tuple[dict, list]:
     rng = np.random.default_rng(seed)
-    personas = list(PERSONAS)
     worlds = {}
     turns: list[dict] = []
     base = load_domain(DOMAIN)
     follows = [f"transitions.{i}.probability={follow}" for i in range(len(base.transitions))]
     errors = [f"models.recognition.error_rate={error_rate}"]
     for n in range(dialogues):
-        persona = personas[n % len(personas)]
-        control = "strict" if n % 3 == 2 else "flexible"  # a wizard who never follows
+        persona, control = POPULATION.schedule(n)  # strict: a wizard who never follows
         if (persona, control) not in worlds:
             domain = load_domain(DOMAIN, overrides=PERSONAS[persona] + follows + errors)
             learner, _ = make_learner(domain, control, rng)
@@ -116,7 +110,7 @@ def main(argv: list[str] | None = None) -> int:
                         help="speech recognition errors in the values of user responses")
     parser.add_argument("--wizard-randomness", type=float, default=0.3,
                         help="how often the wizard picks any available action")
-    parser.add_argument("--follow", type=float, default=0.5,
+    parser.add_argument("--follow", type=float, default=POPULATION.follow,
                         help="per turn, how likely a following wizard meets a pending request")
     parser.add_argument("--out", type=Path, default=HERE / "corpus.jsonl", help="output file")
     args = parser.parse_args(argv)

@@ -22,6 +22,10 @@ def fidelity(
     seed: Annotated[int, typer.Option(help="Seed of the simulated users.")] = 1,
     control: Annotated[Optional[Control], typer.Option(help="Control to run under "
                                                        "\\[default: the policy's].")] = None,
+    population: Annotated[Optional[Path], typer.Option(
+        metavar="FILE", help="Also run each policy in the declared world made the way the corpus "
+        "was (its people and wizard: a flexhrl-population file, e.g. "
+        "domains/quiz/population.yaml): the world the fitted one models.")] = None,
     json_: Annotated[Optional[Path], typer.Option("--json", help="Also write the figures to "
                                                   "this JSON file.")] = None,
     set_: SetOption = None,
@@ -31,6 +35,7 @@ def fidelity(
     from ..experiment.fidelity import fidelity as run
     from ..experiment.files import write_json_atomic
     from ..experiment.policy import read_policy_info
+    from ..experiment.population import read_population
     from ..experiment.runs import ensure_models
     from rich.markup import escape
 
@@ -47,9 +52,11 @@ def fidelity(
                          expected="a domain with a 'models:' section")
     for path in policy or []:
         read_policy_info(path)  # a missing or damaged file: one line, before any fitting
+    people = read_population(population) if population is not None else None
     ensure_models(spec, progress=lambda text: err.print(f"[cyan]{text}[/]"))
     rows = run(spec, list(policy or []), count=dialogues, seed=seed, wizard_randomness=wizard,
-               control=control.value if control else None)
+               control=control.value if control else None, population=people,
+               overrides=set_ or ())
     out.print(fidelity_table(rows, f"{spec.name}: learnt vs declared world, {dialogues} greedy "
                                    f"dialogues each, seed {seed}"))
     for line in not_in_corpus_lines(rows):

@@ -14,16 +14,19 @@ import math
 from collections import Counter
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Sequence
 
 import numpy as np
 
 from ..domain.model import Domain
 from ..models.corpus import load_corpus
 from .policy import load_policy, read_policy_info
+from .population import Population
 from .simulate import Summary
 from .train import make_learner
 
 WORLDS = ("learnt", "declared")
+CORPUS_WORLD = "corpus's world"  # the declared world made the way the corpus was
 
 __all__ = ["ActCounter", "FidelityRow", "fidelity", "js_divergence", "wizard"]
 
@@ -85,6 +88,11 @@ class FidelityRow:
     # the system acts of its learnt-world dialogues that the corpus never shows: per dialogue
     not_in_corpus: dict[str, float] | None = None
     not_in_corpus_share: float = 0.0
+    corpus_divergence: float | None = None  # against the corpus's world, when run
+
+    def gap(self, world: str) -> float:
+        """|success in the learnt world − success in ``world``|."""
+        return abs(self.summaries["learnt"].success_rate - self.summaries[world].success_rate)
 
     def as_dict(self) -> dict:
         return {"policy": self.label, "control": self.control, "trained_in": self.trained_in,
@@ -92,6 +100,9 @@ class FidelityRow:
                 "success_gap": round(abs(self.summaries["learnt"].success_rate
                                          - self.summaries["declared"].success_rate), 4),
                 "act_js_divergence": round(self.divergence, 4),
+                **({"success_gap_corpus_world": round(self.gap(CORPUS_WORLD), 4),
+                    "act_js_divergence_corpus_world": round(self.corpus_divergence, 4)}
+                   if self.corpus_divergence is not None else {}),
                 "learnt_steps_on_acts_not_in_corpus": round(self.not_in_corpus_share, 4),
                 "acts_not_in_corpus_per_dialogue": {k: round(v, 3) for k, v in
                                                     (self.not_in_corpus or {}).items()}}
@@ -109,6 +120,40 @@ def _run(domain: Domain, control: str, world: str, seed: int, count: int, policy
     return summary, counter.counts
 
 
+def _run_population(domain: Domain, population: Population, seed: int, count: int,
+                    policy: Path | None, randomness: float, overrides: Sequence[str] = ()):
+    """``count`` declared-world dialogues on the population's schedule of people and wizards."""
+    from ..domain import load_domain
+
+    rng = np.random.default_rng(seed)
+    learners: dict[tuple[str, str], object] = {}
+    counter = None
+    rewards, steps, wins, flex = [], [], [], []
+    for n in range(count):
+        person, control = population.schedule(n)
+        learner = learners.get((person, control))
+        if learner is None:
+            world = load_domain(domain.source, overrides=[*overrides,
+                                                           *population.overrides(person, domain)])
+            learner, _ = make_learner(world, control, rng, world="declared")
+            if policy is not None:
+                load_policy(policy, learner, domain)  # the policy is of the domain as given
+            else:
+                learner.policy = wizard(randomness)
+            learners[person, control] = learner
+        if counter is None:
+            counter = ActCounter([t.actions for t in learner.tasks])
+        learner.reseed(rng)  # one generator for the whole schedule
+        ep = learner.run_episode(0.0, learn=False, trace=counter)
+        rewards.append(ep.reward)
+        steps.append(ep.steps)
+        wins.append(ep.success)
+        flex.append(ep.case1 + ep.case2)
+    summary = Summary(count, float(np.mean(wins)), float(np.mean(rewards)),
+                      float(np.mean(steps)), float(np.mean(flex)))
+    return summary, counter.counts if counter is not None else Counter()
+
+
 def _summarise(learner, domain: Domain, count: int, counter: ActCounter) -> Summary:
     rewards, steps, wins, flex = [], [], [], []
     for _ in range(count):
@@ -122,9 +167,13 @@ def _summarise(learner, domain: Domain, count: int, counter: ActCounter) -> Summ
 
 
 def fidelity(domain: Domain, policies: list[Path], *, count: int = 300, seed: int = 1,
-             wizard_randomness: float | None = None, control: str | None = None
+             wizard_randomness: float | None = None, control: str | None = None,
+             population: Population | None = None, overrides: Sequence[str] = ()
              ) -> list[FidelityRow]:
-    """One row per policy (and one for the wizard when ``wizard_randomness`` is given)."""
+    """One row per policy (and one for the wizard when ``wizard_randomness`` is given).
+
+    With ``population``, each policy also runs in the declared world made the way the corpus
+    was (its people and wizard): the world the fitted one models."""
     runs: list[tuple[str, str, str, Path | None]] = []
     for path in policies:
         info = read_policy_info(path)
@@ -139,8 +188,13 @@ def fidelity(domain: Domain, policies: list[Path], *, count: int = 300, seed: in
         for world in WORLDS:
             summaries[world], acts[world] = _run(domain, ctrl, world, seed, count, path,
                                                  wizard_randomness or 0.0)
+        if population is not None:
+            summaries[CORPUS_WORLD], acts[CORPUS_WORLD] = _run_population(
+                domain, population, seed, count, path, wizard_randomness or 0.0, overrides)
         row = FidelityRow(label, ctrl, trained_in, summaries,
                           js_divergence(acts["learnt"], acts["declared"]))
+        if population is not None:
+            row.corpus_divergence = js_divergence(acts["learnt"], acts[CORPUS_WORLD])
         if known is not None:
             row.not_in_corpus, row.not_in_corpus_share = not_in_corpus(acts["learnt"], known,
                                                                        count)

@@ -63,18 +63,19 @@ def fidelity_table(rows, title: str) -> Table:
     for name, justify in (("policy", "left"), ("control", "left"), ("trained in", "left"),
                           ("world", "left"), ("success", "right"), ("reward", "right"),
                           ("length", "right"), ("flexible / dialogue", "right"),
-                          ("success gap", "right"), ("act JS divergence", "right"),
+                          ("success gap to learnt", "right"),
+                          ("act JS divergence to learnt", "right"),
                           ("learnt steps on acts not in corpus", "right")):
         table.add_column(name, justify=justify)
     for row in rows:
-        data = row.as_dict()
         for i, (world, s) in enumerate(row.summaries.items()):
             table.add_row(escape(row.label) if i == 0 else "", row.control if i == 0 else "",
                           row.trained_in if i == 0 else "", world, f"{s.success_rate:.3f}",
                           f"{s.average_reward:.1f}", f"{s.average_length:.1f}",
                           f"{s.flexible_transitions:.2f}",
-                          f"{data['success_gap']:.3f}" if i == 0 else "",
-                          f"{data['act_js_divergence']:.3f}" if i == 0 else "",
+                          f"{row.gap(world):.3f}" if world != "learnt" else "",
+                          f"{row.divergence if world == 'declared' else row.corpus_divergence:.3f}"
+                          if world != "learnt" else "",
                           f"{row.not_in_corpus_share:.1%}" if i == 0 else "")
     return table
 
