@@ -95,43 +95,8 @@ class _Expander:
             if not (isinstance(spec, dict) and "template" in spec):
                 subtasks[name] = spec
                 continue
-            ipath = ("subtasks", name)
-            template, binding = self._instance(name, spec, ipath)
-            tpath = ("templates", template)
-            body = self.templates[template]
-            note = (f"template '{template}', instance '{name}' at "
-                    f"{self.r.source.where(ipath)}")
-            subtasks[name] = self._copy(body["subtask"], binding, tpath + ("subtask",), ipath,
-                                        note)
-            added: dict[str, list[str]] = {}
-            for key in MERGED_MAPPINGS:
-                for item, value in r.mapping(body.get(key), tpath + (key,)).items():
-                    new = self._key(item, binding, tpath + (key, item), note)
-                    epath = (key, new)
-                    if new in merged[key]:
-                        first = owner.get((key, new))
-                        raise r.fail(tpath + (key, item), f"template {key[:-1]} '{new}' is "
-                                     "declared twice" + (f" (in instance '{first}' too)" if first
-                                                         else " (the domain declares it too)"),
-                                     found=f"{new} in instance '{name}'",
-                                     expected="a template parameter in the name, e.g. ask-{S}")
-                    merged[key][new] = self._copy(value, binding, tpath + (key, item), epath,
-                                                  note)
-                    owner[(key, new)] = name
-                    added.setdefault(key, []).append(new)
-            counts = {}
-            for key in MERGED_LISTS:
-                items = r.sequence(body.get(key), tpath + (key,))
-                for i, item in enumerate(items):
-                    lists[key].append(self._copy(item, binding, tpath + (key, i),
-                                                 (key, len(lists[key])), note))
-                counts[key] = len(items)
-            instances.append(Instance(
-                name=name, template=template,
-                binding=tuple((k, _text(v)) for k, v in binding.items() if k != IMPLICIT),
-                variables=tuple(added.get("variables", ())),
-                actions=tuple(added.get("actions", ())),
-                events=counts["events"], transitions=counts["transitions"]))
+            subtasks[name], instance = self._expand(name, spec, merged, lists, owner)
+            instances.append(instance)
         out["subtasks"] = subtasks
         for key, value in merged.items():
             if value or key in top:
@@ -145,6 +110,45 @@ class _Expander:
                          found=unused[0], expected="a subtask entry {template: "
                          f"{unused[0]}, with: {{...}}}}, or remove the template")
         return out, Reader(ExpandedSource(self.r.source, self.origins)), tuple(instances)
+
+    def _expand(self, name: str, spec: dict, merged: dict[str, dict], lists: dict[str, list],
+                owner: dict[tuple[str, str], str]) -> tuple[Any, Instance]:
+        """One instance: its subtask, with its template's mappings and lists added in place."""
+        r, ipath = self.r, ("subtasks", name)
+        template, binding = self._instance(name, spec, ipath)
+        tpath = ("templates", template)
+        body = self.templates[template]
+        note = (f"template '{template}', instance '{name}' at "
+                f"{self.r.source.where(ipath)}")
+        subtask = self._copy(body["subtask"], binding, tpath + ("subtask",), ipath, note)
+        added: dict[str, list[str]] = {}
+        for key in MERGED_MAPPINGS:
+            for item, value in r.mapping(body.get(key), tpath + (key,)).items():
+                new = self._key(item, binding, tpath + (key, item), note)
+                if new in merged[key]:
+                    first = owner.get((key, new))
+                    raise r.fail(tpath + (key, item), f"template {key[:-1]} '{new}' is "
+                                 "declared twice" + (f" (in instance '{first}' too)" if first
+                                                     else " (the domain declares it too)"),
+                                 found=f"{new} in instance '{name}'",
+                                 expected="a template parameter in the name, e.g. ask-{S}")
+                merged[key][new] = self._copy(value, binding, tpath + (key, item), (key, new),
+                                              note)
+                owner[(key, new)] = name
+                added.setdefault(key, []).append(new)
+        counts = {}
+        for key in MERGED_LISTS:
+            items = r.sequence(body.get(key), tpath + (key,))
+            for i, item in enumerate(items):
+                lists[key].append(self._copy(item, binding, tpath + (key, i),
+                                             (key, len(lists[key])), note))
+            counts[key] = len(items)
+        return subtask, Instance(
+            name=name, template=template,
+            binding=tuple((k, _text(v)) for k, v in binding.items() if k != IMPLICIT),
+            variables=tuple(added.get("variables", ())),
+            actions=tuple(added.get("actions", ())),
+            events=counts["events"], transitions=counts["transitions"])
 
     # -- checks -------------------------------------------------------------------------------
     def _check_template(self, name: Any, spec: Any) -> None:
