@@ -109,24 +109,7 @@ class Templates:
                  expected: str | None = None) -> NoReturn:
             raise SpecError(message, where=where.where(at), found=found, expected=expected)
 
-        if not isinstance(data, dict):
-            fail("an NLG template file must be a mapping", (), found=type(data).__name__,
-                 expected="a mapping with 'format' and 'templates'")
-        for key in data:
-            if key not in _TOP_KEYS:
-                fail("unknown top-level key", (str(key),), found=str(key),
-                     expected="only 'format', 'templates' and 'lines'")
-        if "format" not in data:
-            fail("missing key 'format'", (), expected=f"format: {FORMAT_VERSION}")
-        if data["format"] != FORMAT_VERSION or isinstance(data["format"], bool):
-            fail("unsupported NLG template format", ("format",), found=data["format"],
-                 expected=f"format: {FORMAT_VERSION}")
-        if "templates" not in data:
-            fail("missing key 'templates'", (), expected="a mapping of actions to variations")
-        table = data["templates"]
-        if not isinstance(table, dict):
-            fail("'templates' must be a mapping", ("templates",), found=type(table).__name__,
-                 expected="a mapping of action names to lists of variations")
+        table = _top_level(data, fail)
         _check_duplicate_keys(path, where)
 
         actions = {a.name: a for a in domain.actions}
@@ -222,6 +205,29 @@ class Templates:
             raise UsageError("no text for this dialogue act", where=self.source or None,
                              found=action, expected=f"'{close[0]}'" if close else
                              "a primitive action of the domain") from None
+
+
+def _top_level(data: Any, fail: Callable[..., NoReturn]) -> dict:
+    """The file's top level checked: a mapping with ``format`` and ``templates``; the table."""
+    if not isinstance(data, dict):
+        fail("an NLG template file must be a mapping", (), found=type(data).__name__,
+             expected="a mapping with 'format' and 'templates'")
+    for key in data:
+        if key not in _TOP_KEYS:
+            fail("unknown top-level key", (str(key),), found=str(key),
+                 expected="only 'format', 'templates' and 'lines'")
+    if "format" not in data:
+        fail("missing key 'format'", (), expected=f"format: {FORMAT_VERSION}")
+    if data["format"] != FORMAT_VERSION or isinstance(data["format"], bool):
+        fail("unsupported NLG template format", ("format",), found=data["format"],
+             expected=f"format: {FORMAT_VERSION}")
+    if "templates" not in data:
+        fail("missing key 'templates'", (), expected="a mapping of actions to variations")
+    table = data["templates"]
+    if not isinstance(table, dict):
+        fail("'templates' must be a mapping", ("templates",), found=type(table).__name__,
+             expected="a mapping of action names to lists of variations")
+    return table
 
 
 def _variations(items: Any, at: KeyPath, known: Any, fail: Callable[..., NoReturn]

@@ -428,63 +428,71 @@ def report(sessions: Iterable[Session], overall: str = "answers") -> ReportTable
         per_user = chosen[key]
         return max(per_user.values(), key=lambda s: s.started_at).user
 
-    def ratings(control: str, question: str) -> list[float]:
-        return [float(chosen[k][control].answers[question]) for k in keys
-                if control in chosen[k] and question in chosen[k][control].answers]
-
-    def pairs_for(question: str) -> tuple[list[float], list[float]]:
-        flex, strict = [], []
-        for k in paired:
-            f, s = chosen[k]["flexible"].answers, chosen[k]["strict"].answers
-            if question in f and question in s:
-                flex.append(float(f[question]))
-                strict.append(float(s[question]))
-        return flex, strict
-
     rows = []
     for item in QUESTIONNAIRE:
-        flex, strict = pairs_for(item.id)
+        flex, strict = _paired_ratings(chosen, paired, (item.id,))
         rows.append(ReportRow(item.id, item.text,
-                              summarize(ratings("flexible", item.id)),
-                              summarize(ratings("strict", item.id)),
+                              summarize(_ratings(chosen, keys, "flexible", item.id)),
+                              summarize(_ratings(chosen, keys, "strict", item.id)),
                               wilcoxon_test(flex, strict)))
-
-    if overall == "answers":
-        all_flex = [v for q in QUESTION_IDS for v in ratings("flexible", q)]
-        all_strict = [v for q in QUESTION_IDS for v in ratings("strict", q)]
-        pooled_flex: list[float] = []
-        pooled_strict: list[float] = []
-        for k in paired:  # pair by pair, question by question
-            f, s = chosen[k]["flexible"].answers, chosen[k]["strict"].answers
-            for q in QUESTION_IDS:
-                if q in f and q in s:
-                    pooled_flex.append(float(f[q]))
-                    pooled_strict.append(float(s[q]))
-        test = wilcoxon_test(pooled_flex, pooled_strict)
-        if len(paired) < 2 and test.p is not None:  # one person's answers are no comparison
-            test = WilcoxonResult(None, None, test.n_pairs, test.n_nonzero, test.mean_difference,
-                                  reason=f"fewer than 2 paired users ({len(paired)})")
-        overall_row = ReportRow("All", "All answers pooled", summarize(all_flex),
-                                summarize(all_strict), test)
-    else:
-        def user_mean(session: Session, only: Iterable[str] | None = None) -> float | None:
-            values = [session.answers[q] for q in (only or QUESTION_IDS) if q in session.answers]
-            return statistics.fmean(values) if values else None
-
-        means = {c: [m for k in keys if c in chosen[k]
-                     for m in [user_mean(chosen[k][c])] if m is not None] for c in CONTROLS}
-        mean_flex: list[float] = []
-        mean_strict: list[float] = []
-        for k in paired:
-            f, s = chosen[k]["flexible"], chosen[k]["strict"]
-            both = [q for q in QUESTION_IDS if q in f.answers and q in s.answers]
-            if both:
-                mean_flex.append(user_mean(f, both))  # type: ignore[arg-type]
-                mean_strict.append(user_mean(s, both))  # type: ignore[arg-type]
-        overall_row = ReportRow("All", "Mean answer per user", summarize(means["flexible"]),
-                                summarize(means["strict"]), wilcoxon_test(mean_flex, mean_strict))
-
+    overall_row = (_pooled_answers(chosen, keys, paired) if overall == "answers"
+                   else _user_means(chosen, keys, paired))
     return ReportTable(rows=tuple(rows), overall=overall_row, sessions=len(sessions),
                        used=sum(len(v) for v in chosen.values()), users=len(keys),
                        pairs=tuple(name(k) for k in paired),
                        unpaired=tuple(name(k) for k in unpaired), overall_unit=overall)
+
+
+_Chosen = dict[str, dict[str, Session]]
+
+
+def _ratings(chosen: _Chosen, keys: list[str], control: str, question: str) -> list[float]:
+    """Every chosen session's rating of ``question`` under ``control``, paired or not."""
+    return [float(chosen[k][control].answers[question]) for k in keys
+            if control in chosen[k] and question in chosen[k][control].answers]
+
+
+def _paired_ratings(chosen: _Chosen, paired: list[str],
+                    questions: Iterable[str]) -> tuple[list[float], list[float]]:
+    """(flexible, strict) ratings, pair by pair, question by question, where both answered."""
+    flex, strict = [], []
+    for k in paired:
+        f, s = chosen[k]["flexible"].answers, chosen[k]["strict"].answers
+        for q in questions:
+            if q in f and q in s:
+                flex.append(float(f[q]))
+                strict.append(float(s[q]))
+    return flex, strict
+
+
+def _pooled_answers(chosen: _Chosen, keys: list[str], paired: list[str]) -> ReportRow:
+    """The overall row over all answers pooled (``overall="answers"``)."""
+    all_flex = [v for q in QUESTION_IDS for v in _ratings(chosen, keys, "flexible", q)]
+    all_strict = [v for q in QUESTION_IDS for v in _ratings(chosen, keys, "strict", q)]
+    test = wilcoxon_test(*_paired_ratings(chosen, paired, QUESTION_IDS))
+    if len(paired) < 2 and test.p is not None:  # one person's answers are no comparison
+        test = WilcoxonResult(None, None, test.n_pairs, test.n_nonzero, test.mean_difference,
+                              reason=f"fewer than 2 paired users ({len(paired)})")
+    return ReportRow("All", "All answers pooled", summarize(all_flex), summarize(all_strict),
+                     test)
+
+
+def _user_mean(session: Session, only: Iterable[str] | None = None) -> float | None:
+    values = [session.answers[q] for q in (only or QUESTION_IDS) if q in session.answers]
+    return statistics.fmean(values) if values else None
+
+
+def _user_means(chosen: _Chosen, keys: list[str], paired: list[str]) -> ReportRow:
+    """The overall row over each user's mean answer (``overall="users"``)."""
+    means = {c: [m for k in keys if c in chosen[k]
+                 for m in [_user_mean(chosen[k][c])] if m is not None] for c in CONTROLS}
+    mean_flex: list[float] = []
+    mean_strict: list[float] = []
+    for k in paired:
+        f, s = chosen[k]["flexible"], chosen[k]["strict"]
+        both = [q for q in QUESTION_IDS if q in f.answers and q in s.answers]
+        if both:
+            mean_flex.append(_user_mean(f, both))  # type: ignore[arg-type]
+            mean_strict.append(_user_mean(s, both))  # type: ignore[arg-type]
+    return ReportRow("All", "Mean answer per user", summarize(means["flexible"]),
+                     summarize(means["strict"]), wilcoxon_test(mean_flex, mean_strict))

@@ -22,7 +22,7 @@ import re
 import unicodedata
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, NoReturn
+from typing import Any, Callable, NoReturn
 
 import yaml
 
@@ -67,6 +67,19 @@ def load_questions(path: str | Path) -> tuple[Question, ...]:
              expected: str | None = None) -> NoReturn:
         raise SpecError(message, where=source.where(at), found=found, expected=expected)
 
+    topics, items = _bank(data, fail)
+    first_line: dict[str, int] = {}
+    questions: list[Question] = []
+    for i, item in enumerate(items):
+        at: KeyPath = ("questions", i)
+        qid = _question_id(item, at, first_line, fail)
+        first_line[qid] = source.lines.get(at + ("id",), 0)
+        questions.append(_question(qid, item, at, topics, fail))
+    return tuple(questions)
+
+
+def _bank(data: Any, fail: Callable[..., NoReturn]) -> tuple[list[str] | None, list]:
+    """The bank's top level: its optional ``topics`` and its ``questions`` list."""
     if not isinstance(data, dict):
         fail("a question bank must be a mapping", (), found=type(data).__name__,
              expected="a mapping with a 'questions' list")
@@ -86,74 +99,77 @@ def load_questions(path: str | Path) -> tuple[Question, ...]:
         fail("'questions' must be a non-empty list", ("questions",),
              found=items if not isinstance(items, (dict, list)) else type(items).__name__,
              expected="a list of questions")
+    return topics, items
 
-    questions: list[Question] = []
-    first_line: dict[str, int] = {}
-    for i, item in enumerate(items):
-        at: KeyPath = ("questions", i)
-        if not isinstance(item, dict):
-            fail("a question must be a mapping", at, found=item if not isinstance(item, list)
-                 else "list", expected=f"a mapping with {', '.join(FIELDS)}")
-        for key in item:
-            if key not in FIELDS:
-                fail("unknown key", at + (str(key),), found=str(key),
-                     expected=f"one of {', '.join(FIELDS)}")
-        for key in FIELDS:
-            if key not in item:
-                fail(f"missing key '{key}'", at + (key,), expected=f"a value for '{key}'")
 
-        qid = item["id"]
-        if not isinstance(qid, str) or not _ID.match(qid):
-            fail("bad question id", at + ("id",), found=qid,
-                 expected="a name of letters, digits and '-', e.g. sci-001")
-        if qid in first_line:
-            fail("duplicate question id", at + ("id",), found=qid,
-                 expected=f"a unique id (already used at line {first_line[qid]})")
-        first_line[qid] = source.lines.get(at + ("id",), 0)
+def _question_id(item: Any, at: KeyPath, first_line: dict[str, int],
+                 fail: Callable[..., NoReturn]) -> str:
+    """A question's keys checked, and its id (new, well formed)."""
+    if not isinstance(item, dict):
+        fail("a question must be a mapping", at, found=item if not isinstance(item, list)
+             else "list", expected=f"a mapping with {', '.join(FIELDS)}")
+    for key in item:
+        if key not in FIELDS:
+            fail("unknown key", at + (str(key),), found=str(key),
+                 expected=f"one of {', '.join(FIELDS)}")
+    for key in FIELDS:
+        if key not in item:
+            fail(f"missing key '{key}'", at + (key,), expected=f"a value for '{key}'")
+    qid = item["id"]
+    if not isinstance(qid, str) or not _ID.match(qid):
+        fail("bad question id", at + ("id",), found=qid,
+             expected="a name of letters, digits and '-', e.g. sci-001")
+    if qid in first_line:
+        fail("duplicate question id", at + ("id",), found=qid,
+             expected=f"a unique id (already used at line {first_line[qid]})")
+    return qid
 
-        topic = item["topic"]
-        if not isinstance(topic, str) or not topic.strip():
-            fail("the topic must be a name", at + ("topic",), found=topic, expected="a name")
-        if topics is not None and topic not in topics:
-            fail("unknown topic", at + ("topic",), found=topic,
-                 expected=f"one of the bank's topics: {', '.join(topics)}")
 
-        text = item["question"]
-        if not isinstance(text, str) or not text.strip():
-            fail("the question must be a non-empty string", at + ("question",), found=text,
-                 expected="a sentence ending in '?'")
-        text = text.strip()
-        if not text.endswith("?"):
-            fail("the question must end with '?'", at + ("question",), found=text,
-                 expected="a sentence ending in '?'")
+def _question(qid: str, item: dict, at: KeyPath, topics: list[str] | None,
+              fail: Callable[..., NoReturn]) -> Question:
+    """One question's topic, text, choices and answer, checked."""
+    topic = item["topic"]
+    if not isinstance(topic, str) or not topic.strip():
+        fail("the topic must be a name", at + ("topic",), found=topic, expected="a name")
+    if topics is not None and topic not in topics:
+        fail("unknown topic", at + ("topic",), found=topic,
+             expected=f"one of the bank's topics: {', '.join(topics)}")
+    text = item["question"]
+    if not isinstance(text, str) or not text.strip():
+        fail("the question must be a non-empty string", at + ("question",), found=text,
+             expected="a sentence ending in '?'")
+    text = text.strip()
+    if not text.endswith("?"):
+        fail("the question must end with '?'", at + ("question",), found=text,
+             expected="a sentence ending in '?'")
+    choices = _choices(item["choices"], at + ("choices",), fail)
+    answer = item["answer"]
+    if isinstance(answer, bool) or not isinstance(answer, int):
+        fail("the answer must be an integer", at + ("answer",), found=answer,
+             expected="the 0-based index of the correct choice")
+    if not 0 <= answer < len(choices):
+        fail("the answer is not the index of a choice", at + ("answer",), found=answer,
+             expected=f"0 to {len(choices) - 1}")
+    return Question(qid, topic, text, tuple(c.strip() for c in choices), answer)
 
-        choices = item["choices"]
-        if not isinstance(choices, list) or not MIN_CHOICES <= len(choices) <= MAX_CHOICES:
-            fail(f"a question needs {MIN_CHOICES} to {MAX_CHOICES} choices", at + ("choices",),
-                 found=f"{len(choices)} choices" if isinstance(choices, list) else choices,
-                 expected=f"a list of {MIN_CHOICES} or {MAX_CHOICES} strings")
-        seen: dict[str, int] = {}
-        for j, choice in enumerate(choices):
-            if not isinstance(choice, str) or not choice.strip():
-                fail("a choice must be a non-empty string", at + ("choices", j), found=choice,
-                     expected="a quoted string (yes/no/on/off and numbers must be quoted)")
-            key = _normalize(choice)
-            if not key or key in seen:
-                fail("choices must be distinct", at + ("choices", j), found=choice,
-                     expected=f"a choice different from choices[{seen.get(key, 0)}]"
-                     if key else "a choice with letters or digits")
-            seen[key] = j
 
-        answer = item["answer"]
-        if isinstance(answer, bool) or not isinstance(answer, int):
-            fail("the answer must be an integer", at + ("answer",), found=answer,
-                 expected="the 0-based index of the correct choice")
-        if not 0 <= answer < len(choices):
-            fail("the answer is not the index of a choice", at + ("answer",), found=answer,
-                 expected=f"0 to {len(choices) - 1}")
-
-        questions.append(Question(qid, topic, text, tuple(c.strip() for c in choices), answer))
-    return tuple(questions)
+def _choices(choices: Any, at: KeyPath, fail: Callable[..., NoReturn]) -> list[str]:
+    if not isinstance(choices, list) or not MIN_CHOICES <= len(choices) <= MAX_CHOICES:
+        fail(f"a question needs {MIN_CHOICES} to {MAX_CHOICES} choices", at,
+             found=f"{len(choices)} choices" if isinstance(choices, list) else choices,
+             expected=f"a list of {MIN_CHOICES} or {MAX_CHOICES} strings")
+    seen: dict[str, int] = {}
+    for j, choice in enumerate(choices):
+        if not isinstance(choice, str) or not choice.strip():
+            fail("a choice must be a non-empty string", at + (j,), found=choice,
+                 expected="a quoted string (yes/no/on/off and numbers must be quoted)")
+        key = _normalize(choice)
+        if not key or key in seen:
+            fail("choices must be distinct", at + (j,), found=choice,
+                 expected=f"a choice different from choices[{seen.get(key, 0)}]"
+                 if key else "a choice with letters or digits")
+        seen[key] = j
+    return choices
 
 
 # ------------------------------------------------------------------------ understanding answers

@@ -103,6 +103,19 @@ class StateSpace:
         return self.size0 + len(self.added)
 
 
+def _end_reason(interrupted: bool, outcome: int, out_of_steps: bool, choices: tuple) -> str:
+    """Why a subtask's loop (line 4) stopped, the first of these that holds."""
+    if interrupted:  # losing control comes first, whatever else holds
+        return INTERRUPTED
+    if outcome != CONTINUE:
+        return GOAL_STATE if outcome == GOAL else TERMINAL_STATE
+    if out_of_steps:
+        return STEP_LIMIT
+    if not choices:
+        return NO_ACTION
+    return DECISION_LIMIT  # the only condition of line 4 left
+
+
 class FlexHSMQ:
     """A hierarchy of linear Q-functions learnt with (Flex)HSMQ-Learning."""
 
@@ -220,36 +233,32 @@ class FlexHSMQ:
         Returns (discounted total of R^m and the children's rewards, without pseudo-rewards;
         primitive steps τ; why the loop ended).
         """
-        task, env, kb, stack, u = self.tasks[m], self.env, self.kb, self.stack, self.u
-        gamma, trace, qf, episode = self.gamma, self.trace, self.q[m], self._episode
-        epsilon, composite = self.epsilon, self._composite[m]
-        children, primitives = task.children, task.primitives
-        goal_bonus, terminal_bonus = task.pseudo
-        unseen = self.spaces[m].unseen
+        stack, trace = self.stack, self.trace
         depth = stack.push(m)
         if trace is not None:
-            trace.push(m, depth, list(kb), reason)
+            trace.push(m, depth, list(self.kb), reason)
         self._announce(m)
+        total, with_pseudo, tau_total, outcome, choices = self._loop(m, depth)
+        why = _end_reason(stack.focus < depth, outcome, self.steps >= self.max_steps, choices)
+        if trace is not None:
+            trace.pop(m, depth, list(self.kb), why)
+        stack.pop()  # line 30; whoever gets control next is announced when it does
+        if depth == 0:
+            self._end_episode(why, with_pseudo, outcome, self.tasks[m].pseudo)
+        return total, tau_total, why
+
+    def _loop(self, m: int, depth: int) -> tuple[float, float, int, int, tuple[int, ...]]:
+        """Lines 4-29 for ``m`` at stack ``depth``; (total, total with pseudo-rewards, τ, the
+        last outcome, the last choices).  The training loop: everything it reads is a local."""
+        task, env, kb, stack, u = self.tasks[m], self.env, self.kb, self.stack, self.u
+        gamma, trace, qf, episode = self.gamma, self.trace, self.q[m], self._episode
+        epsilon, composite, unseen = self.epsilon, self._composite[m], self.spaces[m].unseen
+        # pseudo-rewards by outcome (CONTINUE, TERMINAL, GOAL); task.pseudo is (goal, terminal)
+        children, primitives, pseudo_of = task.children, task.primitives, (0.0,) + task.pseudo[::-1]
         total, with_pseudo, discount, tau_total = 0.0, 0.0, 1.0, 0
-        available, offsets, state, outside = self._observe(m, kb)
-        outcome = task.outcome(kb)
-        choices = (() if outcome != CONTINUE else
-                   self._choices(m, available) if composite else available)
-        while True:  # line 4, each reason to stop named
-            if stack.focus < depth:  # losing control comes first, whatever else holds
-                why = INTERRUPTED
-            elif outcome != CONTINUE:
-                why = GOAL_STATE if outcome == GOAL else TERMINAL_STATE
-            elif self.steps >= self.max_steps:
-                why = STEP_LIMIT
-            elif not choices:
-                why = NO_ACTION
-            elif self._decisions_left <= 0:
-                why = DECISION_LIMIT
-            else:
-                why = ""
-            if why:
-                break
+        _, offsets, state, outside, outcome, choices = self._look(m)
+        while (stack.focus >= depth and outcome == CONTINUE  # line 4 (_end_reason names why not)
+               and self.steps < self.max_steps and choices and self._decisions_left > 0):
             self._decisions_left -= 1
             self.decisions += 1
             self.options += len(choices)
@@ -263,24 +272,17 @@ class FlexHSMQ:
                 a = choices[int(u() * len(choices))]
             else:
                 a = qf.greedy(offsets, choices)
-            child = children[a]
-            if child < 0:  # line 7 (primitive)
-                said: list[str] | None = None
-                if trace is not None:
-                    before, said = list(kb), []
-                env.execute(primitives[a], kb, u, said)
-                self.steps += 1
-                if trace is not None:
-                    trace.step(m, before, a, True, said)
-                    said = []
-                env.react(m, kb, u, said)
-                if trace is not None and said:
-                    trace.step(m, list(kb), -1, False, said)
-                r, tau = 0.0, 1
-            else:  # lines 18-20 (composite): the child's discounted total
+            child, r, tau = children[a], 0.0, 1
+            if child >= 0:  # lines 18-20 (composite): the child's discounted total
                 r, tau, _ = self._run(child, "invoke")
                 if stack.focus == depth and self._holder != m:
                     self._announce(m)  # control came back to m
+            elif trace is None:  # line 7 (primitive)
+                env.execute(primitives[a], kb, u, None)
+                self.steps += 1
+                env.react(m, kb, u, None)
+            else:
+                self._traced_step(m, a)
             nxt_available, nxt_offsets, nxt_state, nxt_outside = self._observe(m, kb)
             nxt_outcome = task.outcome(kb)
             own = task.reward(a, nxt_state == state, nxt_outcome, kb)  # line 16: R^m
@@ -289,13 +291,10 @@ class FlexHSMQ:
             if self.flexible and stack.focus == depth:  # line 8: only m holds control asks G
                 target = env.focus(m, kb, u)
                 if target != m:  # lines 9-14: the transition is part of the action a
-                    r_flex, tau_flex = self._flexible_transition(m, target)
-                    r += r_flex
-                    tau += tau_flex
+                    r, tau = self._flexible_transition(m, target, r, tau)
                     nxt_available, nxt_offsets, nxt_state, nxt_outside = self._observe(m, kb)
                     nxt_outcome = task.outcome(kb)
-            pseudo = (goal_bonus if nxt_outcome == GOAL else
-                      terminal_bonus if nxt_outcome == TERMINAL else 0.0)
+            pseudo = pseudo_of[nxt_outcome]
             total += discount * r  # line 22
             with_pseudo += discount * (r + pseudo)
             discount *= gamma  # line 23
@@ -305,23 +304,46 @@ class FlexHSMQ:
             if self.learn:  # line 25, equation (7), from where m was left
                 future = qf.best(nxt_offsets, nxt_choices) if nxt_choices else 0.0
                 qf.update(offsets, a, self.alpha, smdp_target(r + pseudo, gamma, tau, future))
-            available, offsets, state, outside = nxt_available, nxt_offsets, nxt_state, nxt_outside
+            offsets, state, outside = nxt_offsets, nxt_state, nxt_outside
             outcome, choices = nxt_outcome, nxt_choices
-        if trace is not None:
-            trace.pop(m, depth, list(kb), why)
-        stack.pop()  # line 30; whoever gets control next is announced when it does
-        if depth == 0:
-            episode.end = why
-            episode.discounted_return = with_pseudo
-            if outcome == GOAL:  # the root's own goal and terminal rewards are real rewards
-                episode.reward += goal_bonus
-            elif outcome == TERMINAL:
-                episode.reward += terminal_bonus
-        return total, tau_total, why
+        return total, with_pseudo, tau_total, outcome, choices
 
-    def _flexible_transition(self, m: int, target: int) -> tuple[float, int]:
+    def _look(self, m: int) -> tuple:
+        """``_observe`` of ``m`` with its outcome and its choices (none once it has ended)."""
+        available, offsets, state, outside = self._observe(m, self.kb)
+        outcome = self.tasks[m].outcome(self.kb)
+        choices = (() if outcome != CONTINUE else
+                   self._choices(m, available) if self._composite[m] else available)
+        return available, offsets, state, outside, outcome, choices
+
+    def _traced_step(self, m: int, a: int) -> None:
+        """Line 7 with a trace (``simulate``): the primitive step, and what was said in it."""
+        kb, env, u, trace = self.kb, self.env, self.u, self.trace
+        before, said = list(kb), []
+        env.execute(self.tasks[m].primitives[a], kb, u, said)
+        self.steps += 1
+        trace.step(m, before, a, True, said)
+        said = []
+        env.react(m, kb, u, said)
+        if said:
+            trace.step(m, list(kb), -1, False, said)
+
+    def _end_episode(self, why: str, with_pseudo: float, outcome: int,
+                     pseudo: tuple[float, float]) -> None:
+        """The root's loop ended: so did the episode."""
+        episode = self._episode
+        episode.end = why
+        episode.discounted_return = with_pseudo
+        if outcome == GOAL:  # the root's own goal and terminal rewards are real rewards
+            episode.reward += pseudo[0]
+        elif outcome == TERMINAL:
+            episode.reward += pseudo[1]
+
+    def _flexible_transition(self, m: int, target: int, r: float, tau: int) -> tuple[float, int]:
         """Lines 9–14 of Algorithm 1: interrupt down to ``target``, or push it and then give
-        control to the root.  Returns (reward, primitive steps) of the pushed subtask (case 2).
+        control to the root.  The transition is part of the action that triggered it: returns
+        that action's reward ``r`` and primitive steps ``tau`` with the pushed subtask's (case 2)
+        added.
         """
         stack, trace = self.stack, self.trace
         depth = stack.depth_of(target)
@@ -331,11 +353,13 @@ class FlexHSMQ:
             if trace is not None:
                 trace.flexible(1, m, target, interrupted)
             self._announce(target)
-            return 0.0, 0
+            return r, tau
         self._episode.case2 += 1  # case 2: push it, run it, then control goes to the root
         if trace is not None:
             trace.flexible(2, m, target, [])
-        r, tau, why = self._run(target, "flexible")
+        r_flex, tau_flex, why = self._run(target, "flexible")
+        r += r_flex  # line 13's r
+        tau += tau_flex
         if why != INTERRUPTED:  # a case-1 jump out of the pushed subtask keeps its target
             interrupted = stack.interrupt_to(0)
             if trace is not None and interrupted:

@@ -28,9 +28,7 @@ LEARNER = "flexhrl_cli/engine/learner.py"
 QFUNCTION = "flexhrl_cli/engine/qfunction.py"
 
 _FLEX_BLOCK = """\
-                    r_flex, tau_flex = self._flexible_transition(m, target)
-                    r += r_flex
-                    tau += tau_flex
+                    r, tau = self._flexible_transition(m, target, r, tau)
 """
 
 # name: (what the mistake is, [(file, exact old text, new text), ...])
@@ -42,17 +40,15 @@ MUTATIONS: dict[str, tuple[str, list[tuple[str, str, str]]]] = {
                     with_pseudo += discount * r
                     discount *= gamma
                     tau_total += tau
-                    available, offsets, state, outside = self._observe(m, kb)
-                    outcome = task.outcome(kb)
-                    choices = self._choices(m, available) if outcome == CONTINUE else ()
+                    _, offsets, state, outside, outcome, choices = self._look(m)
                     continue
 """)]),
     "case2-steps-not-in-tau": (
         "the primitive steps of a case-2 subtask are left out of τ",
-        [(LEARNER, "                    tau += tau_flex\n", "")]),
+        [(LEARNER, "        tau += tau_flex\n", "")]),
     "case2-return-dropped": (
         "a case-2 subtask's return (line 13's r) is thrown away",
-        [(LEARNER, "                    r += r_flex\n", "")]),
+        [(LEARNER, "        r += r_flex  # line 13's r\n", "")]),
     "interrupted-not-updated": (
         "subtasks interrupted while their child ran skip the update of that composite action",
         [(LEARNER, "            if self.learn:  # line 25",
@@ -69,7 +65,7 @@ MUTATIONS: dict[str, tuple[str, list[tuple[str, str, str]]]] = {
     "epsilon-unfiltered": (
         "ε-greedy and the greedy choice range over every available action",
         [(LEARNER, "            if len(choices) == 1:  # line 5",
-          "            choices = available\n            if len(choices) == 1:  # line 5")]),
+          "            choices = task.available(kb)\n            if len(choices) == 1:  # line 5")]),
     "stale-focus": (
         "the focus is announced on pop to the subtask below (as before), not at the transitions",
         [(LEARNER, "            self._announce(target)\n", ""),
@@ -89,15 +85,15 @@ MUTATIONS: dict[str, tuple[str, list[tuple[str, str, str]]]] = {
     "own-end-before-interruption": (
         "a subtask's own end is checked before the loss of control",
         [(LEARNER, """\
-            if stack.focus < depth:  # losing control comes first, whatever else holds
-                why = INTERRUPTED
-            elif outcome != CONTINUE:
-                why = GOAL_STATE if outcome == GOAL else TERMINAL_STATE
+    if interrupted:  # losing control comes first, whatever else holds
+        return INTERRUPTED
+    if outcome != CONTINUE:
+        return GOAL_STATE if outcome == GOAL else TERMINAL_STATE
 """, """\
-            if outcome != CONTINUE:
-                why = GOAL_STATE if outcome == GOAL else TERMINAL_STATE
-            elif stack.focus < depth:
-                why = INTERRUPTED
+    if outcome != CONTINUE:
+        return GOAL_STATE if outcome == GOAL else TERMINAL_STATE
+    if interrupted:
+        return INTERRUPTED
 """)]),
     "growth-on-observation": (
         "a state counts for growth when it is looked at, not when the subtask acts in it",
@@ -109,7 +105,7 @@ MUTATIONS: dict[str, tuple[str, list[tuple[str, str, str]]]] = {
         [(LEARNER, _FLEX_BLOCK, _FLEX_BLOCK + "                    episode.reward -= own\n")]),
     "root-goal-not-counted": (
         "the dialogue reward leaves out the root's own goal reward",
-        [(LEARNER, "                episode.reward += goal_bonus\n", "                pass\n")]),
+        [(LEARNER, "            episode.reward += pseudo[0]\n", "            pass\n")]),
     "pseudo-passed-up": (
         "a child's pseudo-rewards are passed up to its parent",
         [(LEARNER, "            total += discount * r  # line 22",
