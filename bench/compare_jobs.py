@@ -23,12 +23,13 @@ REPO_ROOT = Path(__file__).resolve().parent.parent
 TAXI_YAML = REPO_ROOT / "domains" / "taxi.yaml"
 sys.path.insert(0, str(REPO_ROOT))
 
-from flexhrl_cli.experiment.compare import compare, make_config  # noqa: E402
+from flexhrl_cli.experiment.compare import compare  # noqa: E402
+from flexhrl_cli.experiment.comparison import make_config  # noqa: E402
 
 
 def timed(config, folder: Path, jobs: int) -> float:
     start = time.perf_counter()
-    compare(config, folder, jobs=jobs, figures=False)
+    compare(config, folder, jobs=jobs)
     return time.perf_counter() - start
 
 

@@ -154,7 +154,7 @@ def bench_sampling(domain, args, say) -> dict:
     from flexhrl_cli.engine.randomness import RandomStream
     from flexhrl_cli.models.bayesnet import inference_engine, load_network
     from flexhrl_cli.models.corpus import NO_ACT, load_corpus
-    from flexhrl_cli.models.fit import read_manifest
+    from flexhrl_cli.models.fit import read_fitted, read_manifest
     from flexhrl_cli.world.world import build
 
     models = Path(domain.models.output)
@@ -227,7 +227,7 @@ def bench_sampling(domain, args, say) -> dict:
                   file=sys.stderr)
 
     # one whole learnt-world turn, from the same state, with the same system act
-    _, world, compiler = build(domain, learnt=True)
+    _, world, compiler = build(domain, learnt=True, fitted=read_fitted(domain))
     base = [0] * len(domain.variables)
     for v, x in before.items():
         base[compiler.index[v]] = compiler.values[compiler.index[v]].index(x)

@@ -41,7 +41,7 @@ import numpy as np
 
 from flexhrl_cli.errors import FlexHRLError
 from flexhrl_cli.experiment.fidelity import wizard
-from flexhrl_cli.experiment.recording import Recognition, TurnRecorder, user_acts
+from flexhrl_cli.models.recording import Recognition, TurnRecorder, user_acts
 from flexhrl_cli.experiment.train import make_learner
 from flexhrl_cli.models.corpus import corpus_summary, corpus_variables, write_corpus
 from flexhrl_cli.domain import load_domain

@@ -55,7 +55,7 @@ def guarded(command: F) -> F:
             error_line(exc.line())
             raise typer.Exit(2) from None
         except KeyboardInterrupt:
-            from ..experiment.files import WRITTEN
+            from ..writers.files import WRITTEN
 
             done = ", ".join(dict.fromkeys(WRITTEN))  # what this command put in place
             err.print(f"[yellow]interrupted[/]: already written before that: {escape(done)}"

@@ -29,7 +29,7 @@ def fidelity(
     """Run the same policies in the fitted (learnt) and the declared world, side by side."""
     from ..errors import UsageError
     from ..experiment.fidelity import fidelity as run
-    from ..experiment.files import write_json_atomic
+    from ..writers.files import write_json_atomic
     from ..experiment.policy import read_policy_info
     from ..experiment.runs import ensure_models
     from ..render.console import err, out

@@ -11,34 +11,36 @@ import typer
 from .common import Control, SetOption, guarded
 
 
+DomainArgument = Annotated[Path, typer.Argument(
+    help="Domain YAML file with a 'play:' section, e.g. domains/quiz.yaml.")]
+PolicyOption = Annotated[Optional[Path], typer.Option(
+    help="A policy.npz written by 'flexhrl train' \\[default: train one now].")]
+ControlOption = Annotated[Control, typer.Option(
+    help="Follow the person's requests (flexible) or keep the dialogue's structure (strict).")]
+UserOption = Annotated[Optional[str], typer.Option(
+    help="Your name: your profile is kept and you are re-greeted next time.")]
+SeedOption = Annotated[int, typer.Option(
+    help="Seed of the robot's choices of words and questions.")]
+DataDirOption = Annotated[Optional[Path], typer.Option(
+    help="Where profiles and sessions are kept \\[default: $FLEXHRL_DATA_DIR, else "
+         "~/.local/share/flexhrl].")]
+ReportOption = Annotated[bool, typer.Option(
+    "--recogniser-report", help="Print the dialogue-act recogniser's accuracy and per-act "
+    "confusion table on a held-out fifth of the domain's utterances (split by --seed), "
+    "then exit.")]
+
+
 @guarded
-def play(
-    domain: Annotated[Path, typer.Argument(help="Domain YAML file with a 'play:' section, e.g. "
-                                                "domains/quiz.yaml.")],
-    policy: Annotated[Optional[Path], typer.Option(help="A policy.npz written by 'flexhrl "
-                                                   "train' \\[default: train one now].")] = None,
-    control: Annotated[Control, typer.Option(help="Follow the person's requests (flexible) or "
-                                             "keep the dialogue's structure (strict).")
-                       ] = Control.flexible,
-    user: Annotated[Optional[str], typer.Option(help="Your name: your profile is kept and you "
-                                                "are re-greeted next time.")] = None,
-    seed: Annotated[int, typer.Option(help="Seed of the robot's choices of words and "
-                                      "questions.")] = 0,
-    data_dir: Annotated[Optional[Path], typer.Option(help="Where profiles and sessions are "
-                                                     "kept \\[default: $FLEXHRL_DATA_DIR, else "
-                                                     "~/.local/share/flexhrl].")] = None,
-    recogniser_report: Annotated[bool, typer.Option(
-        "--recogniser-report", help="Print the dialogue-act recogniser's accuracy and per-act "
-        "confusion table on a held-out fifth of the domain's utterances (split by --seed), "
-        "then exit.")] = False,
-    set_: SetOption = None,
-) -> None:
+def play(domain: DomainArgument, policy: PolicyOption = None,
+         control: ControlOption = Control.flexible, user: UserOption = None,
+         seed: SeedOption = 0, data_dir: DataDirOption = None,
+         recogniser_report: ReportOption = False, set_: SetOption = None) -> None:
     """Talk with the robot in the terminal or through a pipe (no learning while playing).
 
     Type 'bye' (or goodbye, quit, exit, stop) to end: a closing line, then a short
     questionnaire you may 'skip'. Your session is filed under the name you give.
     """
-    from ..dialogue.play import check_playable
+    from ..dialogue.play import check_playable, check_writable
     from ..dialogue.play import play as run
     from ..render.console import err, escape, out
     from ..domain import load_domain
@@ -51,12 +53,29 @@ def play(
 
         out.print(recogniser_table(held_out(spec, seed)))
         return
-    from ..dialogue.profile import check_writable
-
     check_writable(data_dir)  # before anything is said
+    read, write = _terminal(escape(spec.play.speaker if spec.play else "robot"))
+    if policy is None:
+        err.print(f"[yellow]no --policy given:[/] training a {control.value} policy first "
+                  f"({spec.learning.episodes} episodes, declared world)")
+    err.print("[dim]Speak freely, and change your mind at any time; 'bye', Ctrl-C or Ctrl-D "
+              "ends and saves. Where the robot goes on by itself, press Enter to let it, or "
+              "speak.[/]")
+    result = run(spec, policy=policy, control=control.value, user=user, seed=seed,
+                 data_dir=data_dir, read=read, write=write)
+    why = {"asked": "you said goodbye", "goodbye": "the robot said goodbye"}.get(
+        result.ended, result.ended)
+    err.print(f"[dim]session ended ({why}); filed under {escape(result.session.user)}: saved "
+              f"{escape(str(result.session_file))} and {escape(str(result.profile_file))}[/]")
+
+
+def _terminal(robot: str):
+    """The person's side on this terminal or pipe: ``read()`` a line (None at the end) and
+    ``write(speaker, text, act)`` the robot's line; piped input is echoed."""
+    from ..render.console import escape, out
+
     stdin = sys.stdin
     piped = stdin is None or not stdin.isatty()
-    robot = escape(spec.play.speaker if spec.play else "robot")
 
     def read() -> str | None:
         if stdin is None or stdin.closed:  # started with standard input closed (<&-)
@@ -74,16 +93,4 @@ def play(
     def write(speaker: str, text: str, act: str = "") -> None:
         out.print(f"[bold cyan]{robot}:[/] {escape(text)}")
 
-    if policy is None:
-        err.print(f"[yellow]no --policy given:[/] training a {control.value} policy first "
-                  f"({spec.learning.episodes} episodes, declared world)")
-    err.print("[dim]Speak freely, and change your mind at any time; 'bye', Ctrl-C or Ctrl-D "
-              "ends and saves. Where the robot goes on by itself, press Enter to let it, or "
-              "speak.[/]")
-    result = run(spec, policy=policy, control=control.value, user=user, seed=seed,
-                 data_dir=data_dir, read=read, write=write)
-    why = {"asked": "you said goodbye", "goodbye": "the robot said goodbye"}.get(
-        result.ended, result.ended)
-    err.print(f"[dim]session ended ({why}); filed under {escape(result.session.user)}: saved "
-              f"{escape(str(result.session_file))} and {escape(str(result.profile_file))}[/]")
-
+    return read, write

@@ -22,9 +22,9 @@ def plot(
 ) -> None:
     """Draw the learning curves of single training runs side by side."""
     from ..errors import UsageError
-    from ..experiment.compare import smoothing_window
+    from ..experiment.summary import smoothing_window
     from ..experiment.curves import plotted_rows, read_run
-    from ..experiment.files import write_csv_atomic
+    from ..writers.files import write_csv_atomic
     from ..render.console import escape
     from ..render.console import out as console
     from ..render.figures import runs_figure

@@ -217,16 +217,23 @@ class TerminalPerson:
         reply = Reply(act, p, slots=self._slots(text))
         if any(s not in reply.slots for s in needs.get(act, ())):
             return None
+        if not self._robot_side(act, text, reply) or not self._person_side(act, text):
+            return None
+        return reply
+
+    def _robot_side(self, act: str, text: str, reply: Reply) -> bool:
+        """The person's name, answer or "don't know" to the robot's question; False when the
+        name or the answer cannot be placed (the act is then not understood)."""
         if act in self.roles.get("name", ()):
             name = extract_name(text)
             if not name:
-                return None
+                return False
             self.name = name
         if act in self.roles.get("answer", ()) and self.question is not None and \
                 self.answer_variable and not self.closed:
             chosen = _match(self.question, text)
             if chosen is None:  # an answer the robot cannot place: it is not judged
-                return None
+                return False
             right = chosen == self.question.answer
             self.choice = self.question.choices[chosen]
             self.named.append(chosen)
@@ -238,6 +245,11 @@ class TerminalPerson:
             self.closed = right
         if act in self.roles.get("dont_know", ()):
             self.tries += 1
+        return True
+
+    def _person_side(self, act: str, text: str) -> bool:
+        """The person's own question, its choices, their answer to it, a ruled-out choice, a
+        role switch; False when which of their choices is right is not clear."""
         if act in self.roles.get("question", ()):
             self.their_question, self.their_choices = _their_question(text), _choices(text)
             self.ruled_out, self.choice, self.closed, self.their_answer = set(), "", True, ""
@@ -247,13 +259,13 @@ class TerminalPerson:
             named = [c for c in self.their_choices if normalise(c) and
                      f" {normalise(c)} " in f" {normalise(text)} "]
             if len(named) != 1 and self.their_choices:
-                return None  # which of their choices is right is not clear: ask again
+                return False  # which of their choices is right is not clear: ask again
             self.their_answer = named[0] if named else text
         if act in self.roles.get("wrong", ()) and self.choice:
             self.ruled_out.add(self.choice)
         if act in self.roles.get("switch", ()):
             self.profile.record_role_switch()
-        return reply
+        return True
 
     _repeat_asked = False
     _hinted = False

@@ -24,13 +24,14 @@ probability 1 without consulting the network; anything else gets the network's b
 (which is often "None" too: the training utterances include unintelligible ones).
 Text is cut to ``MAX_CHARS`` characters first, so very long input costs no more than short.
 
-pgmpy is imported lazily (inside ``fit``, ``save``, ``load`` and ``query_pgmpy``).
+The network is fitted, saved and loaded by ``models/`` (``models/classifier.py``,
+``models/bayesnet.py``), which import pgmpy lazily; this module never imports it. The
+detectors are in ``detectors.py``.
 """
 
 from __future__ import annotations
 
 import re
-import unicodedata
 from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -39,7 +40,12 @@ from typing import Any
 import numpy as np
 
 from ..errors import SpecError
+from ..models.bayesnet import inference_engine, load_network, save_network
+from ..models.classifier import class_prior, class_query, fit_naive_bayes, state_tokens
 from ..readers import SafeLoader, read_json, read_yaml
+from ..writers.files import write_json_atomic
+from .detectors import (BINARY_FEATURES, COMMON_WORDS, MAX_CHARS, detect_features, extract_name,
+                        looks_like_gibberish, normalise, words_of)
 
 __all__ = ["ACT", "BINARY_FEATURES", "CONTEXT_FEATURES", "FEATURES", "NO_ACT",
            "ActRecogniser", "Utterance", "detect_features", "extract_name", "load_utterances"]
@@ -47,267 +53,11 @@ __all__ = ["ACT", "BINARY_FEATURES", "CONTEXT_FEATURES", "FEATURES", "NO_ACT",
 NO_ACT = "None"
 ACT = "userDialogueAct"
 CONTEXT_FEATURES = ("lastSystemDialogueAct", "subtask")
-BINARY_FEATURES = ("hasName", "hasYes", "hasNo", "hasCorrect", "hasIncorrect", "hasRepeat",
-                   "hasStop", "hasContinue", "hasAskMe", "hasAskYou", "hasAnswer", "hasAnswers",
-                   "hasIDontKnow", "hasQuestion")
 FEATURES = CONTEXT_FEATURES + BINARY_FEATURES
-#: Longer input is cut to this many characters before anything else.
-MAX_CHARS = 1000
 #: BDeu equivalent sample size of the context features' tables (see ``ActRecogniser.fit``).
 CONTEXT_SAMPLE_SIZE = 5.0
 SIDECAR_FORMAT = "flexhrl-nlu"
 SIDECAR_VERSION = 1
-
-# --------------------------------------------------------------------------------------------
-# normalisation
-
-_APOSTROPHES = str.maketrans({"\u2019": "'", "\u2018": "'", "`": "'", "\u00b4": "'"})
-
-
-def _fold(text: str) -> str:
-    """Accents off (é -> e), curly apostrophes straightened."""
-    text = unicodedata.normalize("NFKD", text.translate(_APOSTROPHES))
-    return "".join(c for c in text if not unicodedata.combining(c))
-
-
-def normalise(text: str) -> str:
-    """Lower case, ASCII-folded, punctuation (but apostrophes) as blanks, blanks collapsed.
-
-    Common contractions typed without the apostrophe (``dont``, ``im``, ``its``, ``thats``, ...)
-    get it back, and ``all right`` becomes ``alright``.
-    """
-    text = _fold(str(text)[:MAX_CHARS]).lower()
-    text = re.sub(r"[^a-z0-9']+", " ", text)
-    text = re.sub(r"(?<![a-z])'|'(?![a-z])", " ", text)
-    text = " ".join(text.split())
-    text = _CONTRACTIONS.sub(lambda m: _CONTRACTION_MAP[m.group(0)], text)
-    return text.replace("all right", "alright")
-
-
-_CONTRACTION_MAP = {"dont": "don't", "didnt": "didn't", "doesnt": "doesn't", "cant": "can't",
-                    "im": "i'm", "ive": "i've", "ill": "i'll", "id": "i'd", "its": "it's",
-                    "thats": "that's", "whats": "what's", "isnt": "isn't", "wasnt": "wasn't",
-                    "lets": "let's", "youre": "you're", "wanna": "want to", "u": "you",
-                    "pls": "please", "plz": "please"}
-_CONTRACTIONS = re.compile(r"\b(" + "|".join(_CONTRACTION_MAP) + r")\b")
-
-# --------------------------------------------------------------------------------------------
-# detectors (each a regular expression over the normalised text)
-
-
-def _rx(*alternatives: str) -> re.Pattern[str]:
-    return re.compile(r"\b(?:" + "|".join(alternatives) + r")\b")
-
-
-_IDK = _rx(r"(?:i )?(?:don't|do not|dont) know", "dunno", "idk", r"no (?:idea|clue)",
-           r"not a clue", r"(?:haven't|have not) (?:got )?a clue", "beats me", r"not sure",
-           "unsure", "pass", "skip", r"(?:don't|do not) mind", r"(?:doesn't|does not) matter",
-           r"you (?:choose|decide|pick)", r"whatever you (?:want|prefer|like|say)",
-           r"(?:can't|cannot) remember", r"give up", r"so so", "no preference", "either way",
-           r"i have no (?:idea|clue)")
-_YES = _rx("yes+", "yeah", "yea", "ya", "yep", "yup", "sure", "ok+", "okay", "k", "alright",
-           "of course", "definitely", "absolutely", "certainly", "affirmative", "uh huh",
-           "why not", "sounds good", "let's go", r"let's (?:do it|play)", "i do", "i did",
-           "i'd love to", "fine", "go ahead", "as you wish", "mhm", "i see", "got it",
-           "gotcha", "understood", "makes sense", "cool", "noted", "great")
-_NO = _rx("no+", "nope", "nah", "naw", "not", "never", "negative", r"(?:don't|do not) want",
-          "no way", "rather not", "didn't", "did not", "meh", "not really", "wrong")
-_CORRECT = _rx("correct", "right", "exactly", "spot on", "well done", "good job", "you got it",
-               "that's it", "that's the one", "bingo", "you're right")
-_INCORRECT = _rx("wrong", "incorrect", r"not (?:quite )?(?:right|correct|it)",
-                 r"(?:isn't|is not|that's not) (?:right|correct|it)", "not the right")
-_REPEAT = _rx("repeat", "again", "pardon", "come again", r"what did you say",
-              r"(?:didn't|did not|couldn't) (?:catch|hear|get|understand)", "one more time",
-              r"what (?:was|were) (?:that|the)", "i said", "already", r"told you", "as i said",
-              r"like i said", r"you heard me", "huh", r"^(?:what|sorry|eh|hm what)$")
-_STOP = _rx("stop", "quit", "enough", r"end(?: the game)?", "finish", r"(?<!well )done",
-            "no more", r"(?:have|got|need) to go", "gotta go", "exit", "tired", "that's all",
-            r"(?:don't|do not) want to (?:play|continue|go on)")
-_CONTINUE = _rx("continue", r"keep (?:going|playing|on)", "go on", "carry on", "one more",
-                "another", r"(?<!no )more", r"play again", "next round", r"(?:don't|not) stop",
-                r"^again$", "still playing")
-_ASK_ME = _rx("ask me", r"you (?:\w+ )?ask(?:ing)?", "quiz me", "test me", r"i(?:'ll| will)? answer",
-              r"i (?:want|would like) to answer", r"i'd like to answer",
-              r"your turn", r"you (?:go|start)(?: first)?", r"^you(?: first)?$",
-              r"out of questions")
-_ASK_YOU = _rx("let me ask", r"i(?:'ll| will| want to| would like to|'d like to|'d)? ask",
-               "ask you", "my turn", "quiz you", r"i have (?:a|some|one|another) questions?",
-               "can i ask", "me first", "quizmaster", r"one asking", r"^me\b", r"i go first",
-               r"i'll go first")
-# "one" is a number only where a choice is named ("number one", "maybe one", a lone "one"):
-# "ask me one", "one more", "the one asking" are not answers.
-_NUMBER = (r"two|three|four|five|six|too|[1-9]|first|second|third|fourth|fifth|last|"
-           r"1st|2nd|3rd|4th|^one\b(?! more)|(?:is|was|say|maybe|with|for|guess) one\b")
-_NOT_AN_ANSWER = (r"my|your|not|ok|okay|fine|fun|great|boring|nice|time|alright|over|enough|"
-                  r"done|me|you|a|that|this|true|wrong|correct|right|incorrect")
-_ANSWER = _rx(r"number (?:\w+)", r"option (?:\w+)", r"answer (?:is |was )?(?:\w+)",
-              r"choice (?:\w+)", _NUMBER, rf"it(?:'s| is| was) (?!(?:{_NOT_AN_ANSWER})\b)\w+",
-              r"i (?:think|guess|choose|pick)",
-              r"i'd (?:say|go|pick|choose)", r"go (?:with|for)", r"let's say", "maybe",
-              r"^[a-d]$")
-_ENUMERATOR = re.compile(r"(?:^|\s)(?:[1-9]|[a-d])(?:\s|$)|\b(?:one|two|three|four)\b(?! more)")
-_ANSWERS = _rx("choices", "options", "alternatives", r"choices? (?:are|is)")
-# "X, Y or Z" (on text that keeps its commas), "either X or Y"
-_LIST = re.compile(r"\w[\w ]*,[\w ]+\bor\b ?\w|\beither\b .+\bor\b")
-_WH = re.compile(r"\b(?:what|which|who|whom|whose|where|when|why|how)\b")
-_QUESTION_CUE = _rx(r"(?:the|next|my|a|first) question is", r"here (?:is|'s) one", "my question",
-                    r"next one", "question for you")
-_YESNO_START = re.compile(r"^(?:is|are|does|do|did|was|were|has|have)\b")
-
-# A word in this set is not taken for a name (nor, lone, for an answer).
-_COMMON = frozenset(["a", "about", "actually", "again", "ah", "ahh", "alright", "already", "also", "am", "an", "and", "another", "answer", "answers", "any", "anyway", "are", "as", "ask", "asking", "at", "aw", "awesome", "be", "because", "been", "before", "being", "best", "bit", "boring", "bored", "bye", "busy", "but", "by", "can", "can't", "cool", "come", "could", "cya", "dear", "did", "didn't", "do", "does", "doesn't", "don't", "done", "down", "eh", "else", "enough", "er", "err", "every", "everyone", "excellent", "fine", "first", "for", "from", "fun", "game", "get", "go", "going", "good", "goodbye", "got", "great", "guess", "ha", "had", "haha", "happy", "has", "have", "having", "he", "hello", "help", "her", "here", "hey", "hi", "hiya", "him", "his", "hm", "hmm", "hmmm", "how", "huh", "i", "i'd", "i'll", "i'm", "i've", "if", "in", "is", "isn't", "it", "it's", "just", "k", "keep", "kind", "know", "later", "let", "let's", "like", "lol", "love", "me", "meet", "meh", "mhm", "mine", "more", "morning", "my", "nah", "name", "nao", "nice", "no", "nope", "not", "now", "of", "off", "oh", "ok", "okay", "on", "one", "only", "oops", "or", "other", "our", "out", "play", "playing", "please", "pretty", "quiz", "quite", "really", "ready", "right", "robot", "said", "same", "say", "see", "she", "should", "so", "sorry", "start", "stop", "sure", "than", "thank", "thanks", "that", "that's", "the", "their", "them", "then", "there", "they", "thing", "think", "this", "though", "tired", "to", "today", "too", "try", "uh", "uhh", "um", "umm", "up", "us", "very", "wait", "want", "was", "we", "well", "were", "what", "what's", "when", "where", "which", "who", "why", "will", "with", "wow", "yeah", "yep", "yes", "yet", "yo", "you", "you're", "your", "yup", "sure", "fine", "correct", "wrong", "here", "good", "evening", "afternoon", "night", "hallo", "heya", "hey", "ciao", "cheers", "hmm", "hum", "uh", "yo", "not", "quite", "wanna", "gonna", "okey", "alrighty", "thx", "ty", "bored", "happy", "sad", "done", "ready", "tired", "fine", "busy", "sorry", "back", "whatever", "prefer", "understood", "sense", "same", "cool", "great", "noted", "gotcha", "mean", "maybe", "something", "idea", "clue", "pass", "skip", "nothing", "nobody", "anything", "yours", "mine", "ours", "think", "guess", "exactly", "absolutely", "definitely", "certainly", "sounds", "lets", "wanna", "okey-dokey", "again", "also", "either", "neither", "both", "all", "none"])
-_KEYBOARD = ("qwertyuiop", "asdfghjkl", "zxcvbnm", "1234567890")
-
-
-def _gibberish(word: str) -> bool:
-    """A word no one would type meaning something: no vowel, a keyboard run, a letter x3..."""
-    if word.isdigit():
-        return False
-    return (not re.search(r"[aeiouy]", word) or re.search(r"(.)\1\1", word) is not None
-            or re.search(r"[bcdfghjklmnpqrstvwxz]{5}", word) is not None
-            or (len(word) >= 4 and any(word in row for row in _KEYBOARD))
-            or re.fullmatch(r"(..?)\1{2,}.?", word) is not None)
-_NAME_CUE = re.compile(r"\b(?:i am|i'm|my name is|my names|my name's|name's|name is|the name is|"
-                       r"call me|they call me|it's|it is|this is|mi name is|i said)\s+([a-z][a-z\-]*)")
-_STRONG_NAME_CUE = re.compile(r"\b(?:my name is|my names|my name's|name's|name is|call me|"
-                              r"they call me|mi name is)\s+([a-z][a-z\-]*)")
-_GREETING = frozenset({"hi", "hello", "hey", "heya", "hiya", "hallo", "yo", "oh", "well", "no",
-                       "nope", "nah", "not", "quite", "wrong", "sorry"})
-
-
-def _name_candidate(norm: str, expecting_name: bool, names: Iterable[str]) -> str | None:
-    """The word of ``norm`` that names the speaker, or ``None``."""
-    known = {normalise(n) for n in names if str(n).strip()}
-    words = norm.split()
-    for w in words:
-        if w in known:
-            return w
-    cue = (_NAME_CUE if expecting_name else _STRONG_NAME_CUE).search(norm)
-    if cue is not None and cue.group(1) not in _COMMON:
-        return cue.group(1)
-    if not expecting_name:
-        # "I am X" / "I'm X" outside a name request: only an uncommon word after it
-        cue = re.search(r"\b(?:i am|i'm)\s+([a-z][a-z\-]*)$", norm)
-        if cue is not None and cue.group(1) not in _COMMON and len(words) <= 4:
-            return cue.group(1)
-        return None
-    rest = [w for w in words if w not in _GREETING]
-    if (rest and len(rest) <= 4 and rest[0] not in _COMMON and rest[0].isalpha()
-            and not _gibberish(rest[0])):
-        return rest[0]
-    return None
-
-
-def extract_name(text: str, names: Sequence[str] = (), *, expecting_name: bool = True
-                 ) -> str | None:
-    """The person's name in ``text`` ("I'm maria" -> "Maria"), or ``None``.
-
-    Looks for ``names`` first (known names, as whole words), then for a word after "my name
-    is", "call me", "I am", "it's" ..., then (when ``expecting_name``, i.e. the robot just
-    asked for a name) for a lone word that is not a common English word.  The name is returned
-    as typed if it was capitalised, else capitalised; accents are kept.
-    """
-    try:
-        norm = normalise(text)
-        word = _name_candidate(norm, expecting_name, names)
-        if word is None:
-            return None
-        for token in re.findall(r"[^\W\d_][\w\-']*", str(text)[:MAX_CHARS]):
-            if normalise(token) == word:
-                return token if token[:1].isupper() else token[:1].upper() + token[1:]
-        return word[:1].upper() + word[1:]
-    except Exception:  # noqa: BLE001 - never raise on odd input
-        return None
-
-
-def detect_features(text: str, names: Sequence[str] = (), *, expecting_name: bool = False,
-                    choices: Sequence[str] = ()) -> dict[str, int]:
-    """The fourteen binary features of footnote 11 (``BINARY_FEATURES``) for typed ``text``.
-
-    Case, accents and punctuation are ignored (``normalise``).  What fires each feature:
-
-    - ``hasName``: a word of ``names`` (known names); a word after "my name is", "call me",
-      "name's", "they call me"; after "I am"/"I'm" at the end of a short utterance; and, when
-      ``expecting_name`` (the robot asked for a name), after "it's"/"it is"/"this is" or a lone
-      uncommon word ("Maria", "hi, sofia").
-    - ``hasYes``: yes, yeah, yep, yup, sure, ok(ay), alright, of course, definitely, why not,
-      sounds good, let's go, I do/did, fine ...
-    - ``hasNo``: no, nope, nah, not, never, don't want, no way, rather not, didn't, meh, wrong
-      (not in "don't know", "no idea", "not sure" ..., which are ``hasIDontKnow``).
-    - ``hasCorrect``: correct, right, exactly, spot on, well done, you got it, that's it ...,
-      unless negated ("not right" is ``hasIncorrect``).
-    - ``hasIncorrect``: wrong, incorrect, not (quite) right/correct, that's not it ...
-    - ``hasRepeat``: repeat, again, pardon, come again, didn't catch/hear, what was the ...,
-      a lone "what?"/"sorry?"/"huh?", and the person repeating themselves: I said, already,
-      told you, as I said.
-    - ``hasStop``: stop, quit, enough, end, finish, (I'm) done, no more, have to go, exit,
-      tired, don't want to play/continue.
-    - ``hasContinue``: continue, keep going/playing, go on, carry on, one more, another, more,
-      play again, don't stop.
-    - ``hasAskMe`` (the robot should ask): ask me, you ask, quiz me, test me, I'll answer, your
-      turn, you go first, a lone "you".
-    - ``hasAskYou`` (the person wants to ask): let me ask, I('ll) ask, ask you, my turn, I
-      have a question, can I ask, me first, a lone "me".
-    - ``hasAnswer``: numbers and ordinals (2, two, number two, the second one, last),
-      option/choice X, a lone letter a-d, "it's X", "I think/guess/choose", "I'd say", "go
-      with", "maybe", or one of ``choices`` (the current question's choices) in the text.
-    - ``hasAnswers``: a list of choices: "choices"/"options", two or more enumerators
-      ("1 ... 2 ...", "a) ... b) ..."), or "X, Y or Z".
-    - ``hasIDontKnow``: don't know, dunno, idk, no idea/clue, not sure, pass, skip, don't
-      mind, doesn't matter, you choose, can't remember, give up, so-so.
-    - ``hasQuestion``: a wh-word (what, which, who, where, when, how ...) in an utterance of three
-      words or more, "the question is", "here is one", "my question", or a yes/no question
-      ("is/does/did ... ?") of four words or more.
-
-    Never raises: anything that is not text counts as empty text (every feature 0).
-    """
-    out = dict.fromkeys(BINARY_FEATURES, 0)
-    try:
-        raw = str(text)[:MAX_CHARS]
-        s = normalise(raw)
-    except Exception:  # noqa: BLE001
-        return out
-    if not s:
-        return out
-    words = s.split()
-    idk = bool(_IDK.search(s))
-    rest = _IDK.sub(" ", s) if idk else s
-    out["hasIDontKnow"] = int(idk)
-    out["hasName"] = int(_name_candidate(s, expecting_name, names) is not None)
-    incorrect = bool(_INCORRECT.search(s))
-    out["hasIncorrect"] = int(incorrect)
-    correct = _CORRECT.sub(" ", _INCORRECT.sub(" ", s)) != _INCORRECT.sub(" ", s)
-    out["hasCorrect"] = int(correct)
-    stop_less = re.sub(r"\b(?:don't|do not|not) stop\b", " ", rest)
-    out["hasStop"] = int(bool(_STOP.search(stop_less)))
-    out["hasContinue"] = int(bool(_CONTINUE.search(rest)))
-    no_text = re.sub(r"\bno more\b", " ", rest)
-    out["hasNo"] = int(bool(_NO.search(no_text)))
-    out["hasYes"] = int(bool(_YES.search(rest)))
-    out["hasRepeat"] = int(bool(_REPEAT.search(s)))
-    out["hasAskMe"] = int(bool(_ASK_ME.search(s)))
-    out["hasAskYou"] = int(bool(_ASK_YOU.search(s)))
-    answer = bool(_ANSWER.search(rest))
-    if not answer and choices:
-        for choice in choices:
-            c = normalise(choice)
-            if c and re.search(r"\b" + re.escape(c) + r"\b", s):
-                answer = True
-                break
-    out["hasAnswer"] = int(answer)
-    enumerators = len(_ENUMERATOR.findall(s))
-    commas = " ".join(re.sub(r"[^a-z0-9',]+", " ", _fold(raw).lower()).split())
-    out["hasAnswers"] = int(bool(_ANSWERS.search(s)) or enumerators >= 2
-                            or (bool(_LIST.search(commas)) and len(words) >= 4))
-    question = ((bool(_WH.search(s)) and len(words) >= 3 and not _REPEAT.search(s))
-                or bool(_QUESTION_CUE.search(s))
-                or (bool(_YESNO_START.search(s)) and len(words) >= 4))
-    out["hasQuestion"] = int(question)
-    return out
-
-
-def _words(text: str) -> list[str]:
-    return normalise(text).split()
 
 # --------------------------------------------------------------------------------------------
 # the labelled utterances
@@ -350,12 +100,6 @@ def load_utterances(path: str | Path) -> list[Utterance]:
 
 # --------------------------------------------------------------------------------------------
 # the recogniser
-
-
-def _token(text: str, taken: set[str]) -> str:
-    from ..models.fit import _token as token
-
-    return token(text, taken)
 
 
 @dataclass(eq=False)
@@ -415,8 +159,8 @@ class ActRecogniser:
         name_requests = frozenset(name_requests)
         system_acts = tuple(dict.fromkeys(system_acts))
         subtasks = tuple(dict.fromkeys(subtasks))
-        tokens = {ACT: _tokens(acts), "lastSystemDialogueAct": _tokens(system_acts),
-                  "subtask": _tokens(subtasks)}
+        tokens = {ACT: state_tokens(acts), "lastSystemDialogueAct": state_tokens(system_acts),
+                  "subtask": state_tokens(subtasks)}
         rows = []
         lexicon: set[str] = set()
         for i, ex in enumerate(examples):
@@ -438,7 +182,7 @@ class ActRecogniser:
             row.update({f: str(v) for f, v in feats.items()})
             rows.append(row)
             if u.act != NO_ACT:
-                lexicon.update(_words(u.text))
+                lexicon.update(words_of(u.text))
         if not rows:
             raise ValueError("no examples")
         states = {ACT: tokens[ACT], "lastSystemDialogueAct": tokens["lastSystemDialogueAct"],
@@ -447,7 +191,7 @@ class ActRecogniser:
         ess = {ACT: equivalent_sample_size, **dict.fromkeys(BINARY_FEATURES,
                                                             equivalent_sample_size),
                **dict.fromkeys(CONTEXT_FEATURES, context_sample_size)}
-        network = _fit_naive_bayes(rows, states, ess)
+        network = fit_naive_bayes(rows, states, ACT, FEATURES, ess)
         return cls._compile(network, acts, system_acts, subtasks, lexicon=frozenset(lexicon),
                             names=tuple(names), ess=equivalent_sample_size,
                             context_ess=context_sample_size, name_requests=name_requests)
@@ -461,11 +205,7 @@ class ActRecogniser:
         act_states = network.states[ACT]
         if len(act_states) != len(acts):
             raise ValueError("the network's acts do not match the vocabulary")
-        prior_cpd = network.model.get_cpds(ACT)
-        if prior_cpd.variables[1:]:
-            raise ValueError(f"{ACT} must be the network's root")
-        order = [list(prior_cpd.state_names[ACT]).index(t) for t in act_states]
-        prior = np.asarray(prior_cpd.values, dtype=float).reshape(-1)[order]
+        prior = class_prior(network, ACT)
 
         def table(feature: str, expected: int) -> np.ndarray:
             cond = network[feature]
@@ -539,7 +279,7 @@ class ActRecogniser:
             evidence = self.features(text, last_system_act, subtask, names=names,
                                      choices=choices)
             if not any(evidence[f] for f in BINARY_FEATURES) and all(
-                    w not in self.lexicon and w not in _COMMON and _gibberish(w)
+                    w not in self.lexicon and w not in COMMON_WORDS and looks_like_gibberish(w)
                     for w in s.split()):
                 return NO_ACT, 1.0
             p = self.posterior(evidence)
@@ -576,14 +316,9 @@ class ActRecogniser:
 
         Same ``evidence`` as ``posterior``; the answer is keyed by act name.
         """
-        from ..models.bayesnet import inference_engine
-
         if self._inference is None:
             self._inference = inference_engine(self.network.model, "ve")
-        factor = self._inference.query([ACT], evidence=self.token_evidence(evidence),
-                                       show_progress=False)
-        by_token = dict(zip((str(s) for s in factor.state_names[ACT]),
-                            np.asarray(factor.values, dtype=float).tolist()))
+        by_token = class_query(self._inference, ACT, self.token_evidence(evidence))
         return {a: by_token[t] for a, t in zip(self.acts, self.network.states[ACT])}
 
     # ------------------------------------------------------------------------- files
@@ -595,9 +330,6 @@ class ActRecogniser:
         the JSON sidecar maps them back and keeps the lexicon and known names.  Both files are
         written atomically.
         """
-        from ..experiment.files import write_json_atomic
-        from ..models.bayesnet import save_network
-
         if self.network is None:
             raise ValueError("this recogniser has no network to save")
         path = Path(path)
@@ -617,8 +349,6 @@ class ActRecogniser:
     @classmethod
     def load(cls, path: str | Path) -> ActRecogniser:
         """Read what ``save`` wrote; ``SpecError`` (``where`` = the file) if it is unusable."""
-        from ..models.bayesnet import load_network
-
         path = Path(path)
         side = _sidecar(path)
         meta = read_json(side, what="recogniser's vocabularies")
@@ -640,41 +370,6 @@ class ActRecogniser:
                                 name_requests=frozenset(meta.get("name_requests", ())))
         except (KeyError, TypeError, ValueError) as exc:
             raise SpecError(f"unusable recogniser: {exc}", where=str(side)) from None
-
-
-def _fit_naive_bayes(rows: list[dict[str, str]], states: dict[str, list[str]],
-                     ess: dict[str, float]) -> Any:
-    """The network act -> every feature with BDeu parameters, as a ``FittedNetwork``.
-
-    The features are its leaves (its "targets", each compiled to P(feature | act)); the act's
-    own table is read from the pgmpy model.
-    """
-    import pandas as pd
-    from pgmpy.models import DiscreteBayesianNetwork
-    from pgmpy.parameter_estimator import DiscreteBayesianEstimator
-
-    from ..models.bayesnet import ROLE_PROPERTY, ROLE_TARGET, FittedNetwork, compile_network
-
-    frame = pd.DataFrame({v: pd.Categorical([r[v] for r in rows], categories=states[v])
-                          for v in states})
-    model = DiscreteBayesianNetwork()
-    model.add_nodes_from(list(states))
-    model.add_edges_from((ACT, f) for f in FEATURES)
-    estimator = DiscreteBayesianEstimator(state_names=states, prior_type="BDeu",
-                                          equivalent_sample_size=ess)
-    estimator.fit(model, frame)
-    model.add_cpds(*estimator.parameters_)
-    model.check_model()
-    for f in FEATURES:
-        model.nodes[f][ROLE_PROPERTY] = ROLE_TARGET
-    return FittedNetwork(model=model, targets=FEATURES,
-                         conditionals=compile_network(model, FEATURES),
-                         states={v: tuple(states[v]) for v in states})
-
-
-def _tokens(values: Sequence[str]) -> list[str]:
-    taken: set[str] = set()
-    return [_token(v, taken) for v in values]
 
 
 def _sidecar(path: Path) -> Path:

@@ -14,9 +14,9 @@ from typing import Callable
 import numpy as np
 
 from ..engine import CONTINUE, FlexHSMQ
-from ..errors import SpecError
+from ..errors import SpecError, UsageError
 from ..experiment.policy import load_policy
-from ..experiment.recording import user_acts
+from ..models.recording import user_acts
 from ..experiment.train import TrainConfig, train
 from ..domain.model import Domain
 from ..world.human import HumanWorld
@@ -25,8 +25,9 @@ from .conversation import EndOfConversation, TerminalPerson, is_end
 from .nlg import Templates
 from .nlu import (ActRecogniser, normalise, RecogniserReport, Utterance, evaluate, load_utterances,
                   split_held_out)
-from .profile import Profile, check_writable, load_profile, merge_profile
-from .questionnaire import QUESTIONNAIRE, Session, parse_rating, save_session, sessions_dir
+from .profile import ENV_VAR, PROFILES, Profile, load_profile, merge_profile, resolve_data_dir
+from .questionnaire import (QUESTIONNAIRE, SESSIONS, Session, parse_rating, save_session,
+                            sessions_dir)
 from .questions import load_questions
 
 Read = Callable[[], "str | None"]
@@ -48,6 +49,24 @@ def check_playable(domain: Domain) -> None:
     if play is None or not (play.templates and play.utterances):
         raise SpecError("the domain cannot be played", where=domain.source,
                         expected="a 'play:' section with templates and utterances")
+
+
+def check_writable(data_dir: str | Path | None = None) -> Path:
+    """Make sure profiles and sessions can be written under the data folder, before anything
+    is said; ``UsageError`` naming the folder otherwise."""
+    import tempfile
+
+    root = resolve_data_dir(data_dir)
+    for folder in (root / PROFILES, root / SESSIONS):
+        try:
+            folder.mkdir(parents=True, exist_ok=True)
+            with tempfile.NamedTemporaryFile(dir=folder, prefix=".write-check-"):
+                pass
+        except OSError as exc:
+            raise UsageError(f"cannot write in the data folder: {exc.strerror or exc}",
+                             where=str(folder), expected="a writable folder (--data-dir or "
+                             f"${ENV_VAR})") from None
+    return root
 
 
 def recogniser_for(domain: Domain, examples: list[Utterance] | None = None) -> ActRecogniser:

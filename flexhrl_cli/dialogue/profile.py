@@ -42,7 +42,7 @@ from pathlib import Path
 from typing import Any, Iterable, TypeVar
 
 from ..errors import SpecError, UsageError
-from ..experiment.files import write_json_atomic
+from ..writers.files import write_json_atomic
 from .records import failer, read_record
 
 FORMAT = "flexhrl-profile"
@@ -290,23 +290,3 @@ def merge_profile(before: Profile, after: Profile, name: str,
         finally:
             fcntl.flock(lock, fcntl.LOCK_UN)
     return path
-
-
-def check_writable(data_dir: str | Path | None = None) -> Path:
-    """Make sure profiles and sessions can be written under the data folder, before anything
-    is said; ``UsageError`` naming the folder otherwise."""
-    import tempfile
-
-    from .questionnaire import SESSIONS
-
-    root = resolve_data_dir(data_dir)
-    for folder in (root / PROFILES, root / SESSIONS):
-        try:
-            folder.mkdir(parents=True, exist_ok=True)
-            with tempfile.NamedTemporaryFile(dir=folder, prefix=".write-check-"):
-                pass
-        except OSError as exc:
-            raise UsageError(f"cannot write in the data folder: {exc.strerror or exc}",
-                             where=str(folder), expected="a writable folder (--data-dir or "
-                             f"${ENV_VAR})") from None
-    return root

@@ -40,7 +40,7 @@ from pathlib import Path
 from typing import Any, Iterable, Mapping, Sequence
 
 from ..errors import SpecError, UsageError
-from ..experiment.files import write_json_atomic
+from ..writers.files import write_json_atomic
 from .profile import resolve_data_dir, safe_file_name, user_key
 from .records import failer, read_record
 

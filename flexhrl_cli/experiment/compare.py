@@ -4,124 +4,31 @@ Each (control, run k) trains with the seed of ``SeedSequence(seed).spawn(runs)[k
 for every control (paired runs), so a run is a pure function of (domain, control, seed): results
 do not depend on the number of workers or on the order in which runs finish. The parent writes
 each run's curve atomically as soon as it arrives, so an interrupted comparison keeps every
-finished run and ``resume`` computes only the missing ones. Nothing here prints.
+finished run and ``resume`` computes only the missing ones. Nothing here prints or draws: the
+command draws the figures from the result's curves (``render/figures.py``).
 
-scipy and ray are imported inside the functions that need them.
+ray is imported inside the functions that need it. What a comparison is and its files are in
+``comparison.py``, its summary in ``summary.py``.
 """
 
 from __future__ import annotations
 
-import csv
-import math
 import os
 import signal
-from dataclasses import asdict, dataclass, field
-from itertools import combinations
+from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Callable, Iterable, Sequence
+from typing import Callable
 
 import numpy as np
 
-from .. import __version__
-from ..engine.learner import REWARD_DEFINITION
 from ..errors import UsageError
 from ..domain.model import Domain
 from ..world.learnt import FittedModels
-from ..readers import read_json
-from .files import write_csv_atomic, write_json_atomic
-from .train import CURVE_COLUMNS, TrainConfig, make_learner, train
-
-CONFIG_FILE = "compare.json"
-SUMMARY_FILE = "summary.json"
-FIGURE_FILES = ("reward.png", "state_actions.png")
-RUNS_FOLDER = "runs"
-FINAL_FRACTION = 0.10  # the final average reward is the mean over the last 10 % of episodes
-SMOOTHING_FRACTION = 0.01  # figures and time-to-95 %: moving average over 1 % of the episodes
-REACH_FRACTION = 0.95
-
-
-# --------------------------------------------------------------------------- configuration
-
-
-@dataclass(frozen=True)
-class CompareConfig:
-    """What a comparison computes; written to ``compare.json`` so that it can be resumed."""
-
-    domain: str  # absolute path of the domain YAML
-    controls: tuple[str, ...]
-    runs: int
-    episodes: int
-    seed: int = 0
-    world: str = "declared"
-    overrides: tuple[str, ...] = ()
-    spec_hash: str = ""
-
-    def as_dict(self) -> dict:
-        data = asdict(self)
-        data["controls"] = list(self.controls)
-        data["overrides"] = list(self.overrides)
-        return {"flexhrl": __version__, **data,
-                "seed_sequence": "run k of every control trains with "
-                                 "int(SeedSequence(seed).spawn(runs)[k].generate_state(1)[0])"}
-
-    @classmethod
-    def from_dict(cls, data: dict, where: str) -> "CompareConfig":
-        try:
-            return cls(domain=str(data["domain"]), controls=tuple(str(c) for c in data["controls"]),
-                       runs=int(data["runs"]), episodes=int(data["episodes"]),
-                       seed=int(data["seed"]), world=str(data["world"]),
-                       overrides=tuple(str(o) for o in data.get("overrides", ())),
-                       spec_hash=str(data.get("spec_hash", "")))
-        except (KeyError, TypeError, ValueError) as exc:
-            raise UsageError(f"not a comparison file ({exc.__class__.__name__}: {exc})",
-                             where=where, expected="the compare.json that flexhrl compare wrote"
-                             ) from None
-
-
-@dataclass(frozen=True)
-class RunSpec:
-    """One run: a control and its index; ``seed`` is the training seed it derives from."""
-
-    control: str
-    index: int
-    seed: int
-
-    @property
-    def name(self) -> str:
-        return f"{self.control}-{self.index}"
-
-
-def default_controls() -> tuple[str, ...]:
-    """strict, flexible and flat: those of them that the learner accepts."""
-    from . import train as _train
-
-    return tuple(c for c in ("strict", "flexible", "flat") if c in _train.CONTROLS)
-
-
-def run_seeds(seed: int, runs: int) -> list[int]:
-    """The training seed of each run index, shared by every control (paired comparison)."""
-    return [int(ss.generate_state(1)[0]) for ss in np.random.SeedSequence(seed).spawn(runs)]
-
-
-def run_specs(config: CompareConfig) -> list[RunSpec]:
-    seeds = run_seeds(config.seed, config.runs)
-    return [RunSpec(control, k, seeds[k]) for k in range(config.runs)
-            for control in config.controls]
-
-
-def curve_path(folder: Path, spec: RunSpec) -> Path:
-    return Path(folder) / RUNS_FOLDER / f"{spec.name}.csv"
-
-
-def read_config(folder: Path) -> CompareConfig:
-    path = Path(folder) / CONFIG_FILE
-    if not path.exists():
-        raise UsageError("no comparison to resume here", where=str(path),
-                         expected=f"a folder with the {CONFIG_FILE} that flexhrl compare wrote")
-    data = read_json(path, what="comparison file", error=UsageError)
-    if not isinstance(data, dict):
-        raise UsageError("not a comparison file", where=str(path), expected="a JSON object")
-    return CompareConfig.from_dict(data, str(path))
+from ..writers.files import write_json_atomic
+from .comparison import (CONFIG_FILE, FIGURE_FILES, RUNS_FOLDER, SUMMARY_FILE, CompareConfig,
+                         RunSpec, curve_path, read_curve, run_specs, write_curve)
+from .summary import Curves, load_curves, summarise
+from .train import TrainConfig, make_learner, train
 
 
 # --------------------------------------------------------------------------- one run (workers)
@@ -146,7 +53,7 @@ class Shipment:
 def make_shipment(domain: Domain, config: CompareConfig) -> Shipment:
     fitted = None
     if config.world == "learnt":
-        from ..world.learnt import read_fitted
+        from ..models.fit import read_fitted
 
         fitted = read_fitted(domain)
     return Shipment(domain, config.world, config.episodes, fitted)
@@ -225,33 +132,6 @@ def _die_with_parent(parent: int | None) -> None:
         return  # not Linux: workers end when their task queue closes, as before
     if parent is not None and os.getppid() != parent:  # the parent died before prctl
         os._exit(1)
-
-
-# --------------------------------------------------------------------------- curves on disk
-
-
-def write_curve(folder: Path, spec: RunSpec, rows: Iterable[dict]) -> Path:
-    path = curve_path(folder, spec)
-    write_csv_atomic(path, CURVE_COLUMNS, rows)
-    return path
-
-
-def read_curve(path: Path, episodes: int) -> dict[str, np.ndarray] | None:
-    """A run's curve as one array per column, or None when missing, partial or unreadable."""
-    try:
-        with open(path, newline="", encoding="utf-8") as handle:
-            reader = csv.DictReader(handle)
-            if tuple(reader.fieldnames or ()) != CURVE_COLUMNS:
-                return None
-            rows = list(reader)
-        if len(rows) != episodes:
-            return None
-        columns = {name: np.array([float(r[name]) for r in rows]) for name in CURVE_COLUMNS}
-    except (OSError, ValueError, TypeError, csv.Error):
-        return None
-    if not np.array_equal(columns["episode"], np.arange(1, episodes + 1)):
-        return None
-    return columns
 
 
 # --------------------------------------------------------------------------- backends
@@ -387,50 +267,14 @@ class CompareResult:
     computed: list[RunSpec] = field(default_factory=list)  # runs trained by this call
     kept: list[RunSpec] = field(default_factory=list)  # runs read back from an earlier call
     files: list[Path] = field(default_factory=list)
+    curves: Curves | None = None  # every run's curve, for the figures
+    domain_name: str = ""
 
 
-def make_config(domain_path: str | Path, *, controls: Sequence[str], runs: int,
-                episodes: int | None, seed: int = 0, world: str | None = None,
-                overrides: Sequence[str] = ()) -> CompareConfig:
-    """Resolve a comparison's parameters (the domain's defaults filled in) and check them."""
+def _prepare(config: CompareConfig, folder: Path, backend: str, resume: bool) -> Domain:
+    """Check the folder, the domain and the backend; clear what an earlier start left there."""
     from ..domain import load_domain
-    from .runs import default_world
 
-    domain = load_domain(domain_path, overrides=tuple(overrides))
-    controls = tuple(dict.fromkeys(c.strip() for c in controls if c.strip()))
-    if not controls:
-        raise UsageError("no control to compare", where="--controls",
-                         expected="e.g. strict,flexible,flat")
-    for control in controls:
-        try:
-            make_learner(domain, control, np.random.default_rng(0))
-        except ValueError as exc:
-            raise UsageError(str(exc), where="--controls", found=control) from None
-    if runs < 1:
-        raise UsageError("at least one run per control", where="--runs", found=runs)
-    return CompareConfig(domain=str(Path(domain_path).resolve()), controls=controls, runs=runs,
-                         episodes=episodes or domain.learning.episodes, seed=seed,
-                         world=world or default_world(domain), overrides=tuple(overrides),
-                         spec_hash=domain.spec_hash)
-
-
-def compare(config: CompareConfig, folder: Path, *, jobs: int | None = None,
-            backend: str = "local", address: str | None = None, resume: bool = False,
-            on_start: Callable[[int, int], None] | None = None,
-            on_run: RunDone | None = None, progress: Callable[[str], None] | None = None,
-            on_progress: Progress | None = None, figures: bool = True) -> CompareResult:
-    """Run every (control, run) of ``config`` not yet on disk in ``folder``; summarise; draw.
-
-    ``on_start(total, kept)`` is called once the runs to do are known and the domain has been
-    read (workers get it in memory), ``on_run(spec)`` as each run is written, and
-    ``on_progress({run name: dialogues done})`` every so often for the runs in progress. On
-    Ctrl-C the runs in progress are stopped and ``CompareInterrupted`` says how many are kept.
-    With ``resume=False`` an earlier comparison in ``folder`` is replaced.
-    """
-    from ..domain import load_domain
-    from .runs import ensure_models
-
-    folder = Path(folder)
     if folder.exists() and not folder.is_dir():
         raise UsageError("not a folder", where=str(folder), expected="a folder for the results")
     domain = load_domain(config.domain, overrides=config.overrides)
@@ -441,13 +285,33 @@ def compare(config: CompareConfig, folder: Path, *, jobs: int | None = None,
     if backend not in ("local", "ray"):
         raise UsageError("unknown backend", where="--backend", found=backend,
                          expected="local or ray")
-    specs = run_specs(config)
     for stale in (SUMMARY_FILE, *FIGURE_FILES):  # results of an earlier start never look current
         (folder / stale).unlink(missing_ok=True)
     if not resume:
-        for spec in specs:  # a fresh comparison never mixes in the curves of an earlier one
+        for spec in run_specs(config):  # a fresh comparison never mixes in an earlier one's curves
             curve_path(folder, spec).unlink(missing_ok=True)
         write_json_atomic(folder / CONFIG_FILE, config.as_dict())
+    return domain
+
+
+def compare(config: CompareConfig, folder: Path, *, jobs: int | None = None,
+            backend: str = "local", address: str | None = None, resume: bool = False,
+            on_start: Callable[[int, int], None] | None = None,
+            on_run: RunDone | None = None, progress: Callable[[str], None] | None = None,
+            on_progress: Progress | None = None) -> CompareResult:
+    """Run every (control, run) of ``config`` not yet on disk in ``folder``; summarise.
+
+    ``on_start(total, kept)`` is called once the runs to do are known and the domain has been
+    read (workers get it in memory), ``on_run(spec)`` as each run is written, and
+    ``on_progress({run name: dialogues done})`` every so often for the runs in progress. On
+    Ctrl-C the runs in progress are stopped and ``CompareInterrupted`` says how many are kept.
+    With ``resume=False`` an earlier comparison in ``folder`` is replaced.
+    """
+    from .runs import ensure_models
+
+    folder = Path(folder)
+    domain = _prepare(config, folder, backend, resume)
+    specs = run_specs(config)
     kept = [s for s in specs if read_curve(curve_path(folder, s), config.episodes) is not None]
     todo = [s for s in specs if s not in kept]
     if todo and config.world == "learnt":
@@ -475,197 +339,12 @@ def compare(config: CompareConfig, folder: Path, *, jobs: int | None = None,
                                      folder) from None
     initial = {c: make_learner(domain, c, np.random.default_rng(0))[0].state_action_size()
                for c in config.controls}  # as train_and_save counts it
-    curves = load_curves(config, folder)
+    result.curves = curves = load_curves(config, folder)
+    result.domain_name = domain.name
     result.summary = summarise(config, curves, initial, domain_name=domain.name)
     summary_path = folder / SUMMARY_FILE
     write_json_atomic(summary_path, result.summary)
     result.files = [folder / CONFIG_FILE, folder / RUNS_FOLDER, summary_path]
-    if figures:
-        from ..render.figures import reward_figure, state_actions_figure
-
-        reward_png, space_png = (folder / name for name in FIGURE_FILES)
-        title = f"{domain.name} ({config.world} world)"
-        reward_figure(curves, reward_png, title=title)
-        state_actions_figure(curves, space_png, title=title)
-        result.files += [reward_png, space_png]
     return result
 
 
-# --------------------------------------------------------------------------- summary
-
-
-@dataclass
-class Curves:
-    """Every run's curve, per control: arrays of shape (runs, episodes)."""
-
-    episodes: np.ndarray
-    reward: dict[str, np.ndarray]
-    state_actions: dict[str, np.ndarray]
-    steps: dict[str, np.ndarray]
-
-
-def load_curves(config: CompareConfig, folder: Path) -> Curves:
-    reward: dict[str, list] = {c: [] for c in config.controls}
-    space: dict[str, list] = {c: [] for c in config.controls}
-    steps: dict[str, list] = {c: [] for c in config.controls}
-    for spec in sorted(run_specs(config), key=lambda s: (s.control, s.index)):
-        path = curve_path(folder, spec)
-        columns = read_curve(path, config.episodes)
-        if columns is None:
-            raise UsageError("a run's curve is missing or incomplete", where=str(path),
-                             expected=f"{config.episodes} rows with the columns "
-                                      f"{','.join(CURVE_COLUMNS)}")
-        reward[spec.control].append(columns["reward"])
-        space[spec.control].append(columns["state_actions"])
-        steps[spec.control].append(columns["steps"])
-    stack = lambda d: {c: np.vstack(v) for c, v in d.items()}  # noqa: E731
-    return Curves(np.arange(1, config.episodes + 1), stack(reward), stack(space), stack(steps))
-
-
-def moving_average(values: np.ndarray, window: int) -> np.ndarray:
-    """Trailing moving average along the last axis; the first points average what there is."""
-    values = np.asarray(values, dtype=float)
-    window = max(1, int(window))
-    cumsum = np.cumsum(values, axis=-1)
-    out = cumsum.copy()
-    out[..., window:] = cumsum[..., window:] - cumsum[..., :-window]
-    counts = np.minimum(np.arange(1, values.shape[-1] + 1), window)
-    return out / counts
-
-
-def smoothing_window(episodes: int) -> int:
-    """1 % of the episodes, but at least 10 (short runs are noisy), and at most all of them."""
-    return max(1, min(episodes, max(10, round(SMOOTHING_FRACTION * episodes))))
-
-
-def final_window(episodes: int) -> int:
-    return max(1, math.ceil(FINAL_FRACTION * episodes))
-
-
-def _number(x) -> float | None:
-    x = float(x)
-    return None if math.isnan(x) or math.isinf(x) else x
-
-
-def _std(values: np.ndarray) -> float:
-    return float(np.std(values, ddof=1)) if len(values) > 1 else 0.0
-
-
-def _tests(a: np.ndarray, b: np.ndarray) -> dict:
-    import warnings
-
-    from scipy import stats
-
-    out: dict = {}
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore")  # tiny samples: scipy warns; the numbers say enough
-        try:
-            r = stats.mannwhitneyu(a, b, alternative="two-sided")
-            out["mann_whitney_u"] = {"statistic": _number(r.statistic), "p": _number(r.pvalue),
-                                     "alternative": "two-sided", "paired": False}
-        except ValueError as exc:
-            out["mann_whitney_u"] = {"statistic": None, "p": None, "error": str(exc)}
-        try:
-            r = stats.wilcoxon(a, b, zero_method="wilcox")
-            out["wilcoxon"] = {"statistic": _number(r.statistic), "p": _number(r.pvalue),
-                               "alternative": "two-sided", "paired": True,
-                               "zero_method": "wilcox", "method": "auto (scipy default)"}
-        except ValueError as exc:  # e.g. every paired difference is zero
-            out["wilcoxon"] = {"statistic": None, "p": None, "zero_method": "wilcox",
-                               "paired": True, "error": str(exc)}
-    return out
-
-
-def reach_point(mean_reward: np.ndarray, mean_steps: np.ndarray, episodes: int) -> dict:
-    """First episode at which the smoothed mean curve reaches 95 % of its final return."""
-    window = smoothing_window(episodes)
-    smooth = moving_average(mean_reward, window)
-    final = float(np.mean(mean_reward[-final_window(episodes):]))
-    threshold = final - (1.0 - REACH_FRACTION) * abs(final)  # = 0.95 × final when final > 0
-    hits = np.nonzero(smooth >= threshold)[0]
-    hits = hits[hits >= window - 1]  # full windows only: not one lucky first dialogue
-    start = float(smooth[window - 1]) if len(smooth) >= window else final
-    if len(hits) == 0 or final <= start:  # a curve that never rose was not learnt
-        return {"final_return": final, "threshold": threshold, "episode": None,
-                "primitive_steps": None}
-    at = int(hits[0])
-    return {"final_return": round(final, 6), "threshold": round(threshold, 6),
-            "episode": at + 1, "primitive_steps": int(round(float(np.sum(mean_steps[:at + 1]))))}
-
-
-def wilcoxon_min_p(pairs: int) -> float:
-    """The smallest two-sided p the exact signed-rank test can give with ``pairs`` pairs:
-    every difference of one sign, 2 of the 2^n equally likely sign patterns."""
-    return min(1.0, 2.0 / 2 ** pairs)
-
-
-def too_few_runs(runs: int, controls: int, alpha: float = 0.05) -> str | None:
-    if controls < 2 or wilcoxon_min_p(runs) < alpha:
-        return None
-    need = next(n for n in range(1, 64) if wilcoxon_min_p(n) < alpha)
-    return (f"{runs} runs per control: the paired Wilcoxon test cannot reach p < {alpha:g} "
-            f"(its smallest p is {wilcoxon_min_p(runs):.3g}); use --runs {need} or more")
-
-
-def summarise(config: CompareConfig, curves: Curves, initial: dict[str, int],
-              domain_name: str = "") -> dict:
-    """Final rewards, |S×A| growth, pairwise tests and time to 95 %, as a JSON-ready dict."""
-    import scipy
-
-    n = config.episodes
-    tail = final_window(n)
-    controls: dict[str, dict] = {}
-    finals: dict[str, np.ndarray] = {}
-    for c in config.controls:
-        reward = curves.reward[c]
-        final = reward[:, -tail:].mean(axis=1)
-        finals[c] = final
-        space = curves.state_actions[c][:, -1].astype(int)
-        mean_steps = curves.steps[c].mean(axis=0)
-        controls[c] = {
-            "final_reward": {"per_run": [round(float(x), 6) for x in final],
-                             "mean": round(float(final.mean()), 6),
-                             "std": round(_std(final), 6)},
-            "state_actions": {"initial": int(initial[c]), "final_per_run": space.tolist(),
-                              "final_mean": round(float(space.mean()), 3),
-                              "growth_mean": round(float(space.mean()) - initial[c], 3)},
-            "primitive_steps_per_run": [int(x) for x in curves.steps[c].sum(axis=1)],
-            "reach_95": reach_point(reward.mean(axis=0), mean_steps, n),
-        }
-    growth = None
-    if "flexible" in controls and "strict" in controls:
-        f, s = controls["flexible"]["state_actions"], controls["strict"]["state_actions"]
-        growth = {
-            "growth": _number(f["growth_mean"] / s["growth_mean"]) if s["growth_mean"] else None,
-            "final": _number(f["final_mean"] / s["final_mean"]) if s["final_mean"] else None,
-            "definition": "flexible/strict of the mean over runs of (final - initial) |S×A| "
-                          "('growth') and of the final |S×A| ('final'); null when strict's is 0",
-        }
-    tests = []
-    for a, b in combinations(config.controls, 2):
-        tests.append({"a": a, "b": b, "mean_difference": round(float(np.mean(finals[a] -
-                                                                              finals[b])), 6),
-                      **_tests(finals[a], finals[b])})
-    return {
-        "flexhrl": __version__, "domain": domain_name, "spec_hash": config.spec_hash,
-        "config": config.as_dict(),
-        "reward_definition": REWARD_DEFINITION,
-        "final_reward_definition": f"per run, the mean reward of the last {tail} episodes "
-                                   f"({FINAL_FRACTION:.0%} of {n}); mean and std (ddof=1) over "
-                                   f"the {config.runs} runs",
-        "controls": controls,
-        "growth_ratio": growth,
-        "tests": tests,
-        "tests_definition": "on the per-run final rewards: scipy.stats.mannwhitneyu "
-                            "(two-sided, unpaired) and scipy.stats.wilcoxon (paired by run "
-                            "seed, two-sided, zero_method='wilcox', default method)",
-        "scipy": scipy.__version__,
-        "reach_95_definition": f"first episode at which the mean curve over runs, smoothed by a "
-                               f"{smoothing_window(n)}-episode moving average (full windows "
-                               "only), reaches "
-                               f"final - {1 - REACH_FRACTION:.2f}·|final| (final = mean of the "
-                               "last 10 % of the mean curve); primitive_steps = mean over runs "
-                               "of the primitive steps taken up to that episode",
-        "smoothing_window": smoothing_window(n),
-        "warnings": [w for w in (too_few_runs(config.runs, len(config.controls)),) if w],
-    }

@@ -89,7 +89,7 @@ def read_run(folder: Path) -> RunCurve:
 
 def plotted_rows(runs: list[RunCurve], window: int) -> list[dict]:
     """The numbers the figure shows, one row per (run, episode): for the CSV beside it."""
-    from .compare import moving_average
+    from .summary import moving_average
 
     out = []
     for run in runs:

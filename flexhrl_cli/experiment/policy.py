@@ -28,7 +28,7 @@ from ..engine import FlexHSMQ
 from ..errors import OutputError, PolicyFileError
 from ..domain.model import Domain
 from ..readers import parse_json, read_npz
-from .files import Writer, write_atomic
+from ..writers.files import Writer, write_atomic
 
 FORMAT = "flexhrl-policy"
 VERSION = 1

@@ -13,7 +13,7 @@ from ..errors import UsageError
 from ..readers import read_bytes
 from ..readers.limits import MAX_NPZ_BYTES
 from ..domain.model import Domain
-from .files import csv_writer, json_writer, write_set
+from ..writers.files import csv_writer, json_writer, write_set
 from .policy import check_domain, load_policy, policy_writer, read_policy_info
 from .simulate import Dialogue, Summary, run_dialogues
 from .train import CURVE_COLUMNS, TrainCallback, TrainConfig, TrainResult, make_learner, train

@@ -10,7 +10,9 @@ import numpy as np
 
 from ..engine import FlexHSMQ
 from ..domain.model import Domain
-from ..world.world import DeclaredWorld, build, build_flat, kb_radices
+from ..models.fit import read_fitted
+from ..world.declared import DeclaredWorld
+from ..world.world import build, build_flat, kb_radices
 
 CONTROLS = ("flexible", "strict", "flat")
 
@@ -88,10 +90,13 @@ def make_learner(domain: Domain, control: str, rng: np.random.Generator,
                  ) -> tuple[FlexHSMQ, DeclaredWorld]:
     """The learner for ``control`` ('flexible' or 'strict') over ``domain``'s hierarchy.
 
-    ``fitted``: the learnt world's models already in memory (``world.learnt.FittedModels``).
+    ``fitted``: the learnt world's models already in memory (``world.learnt.FittedModels``);
+    read now when not given.
     """
     if control not in CONTROLS:
         raise ValueError(f"control must be one of {CONTROLS}, not {control!r}")
+    if world == "learnt" and fitted is None:
+        fitted = read_fitted(domain)
     maker = build_flat if control == "flat" else build
     hierarchy, env, _ = maker(domain, learnt=world == "learnt", fitted=fitted)
     learner = FlexHSMQ(hierarchy, env, flexible=control == "flexible",

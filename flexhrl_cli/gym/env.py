@@ -37,6 +37,7 @@ class DialogueEnv(gymnasium.Env):
         from ..errors import UsageError
         from ..experiment.runs import default_world, ensure_models
         from ..domain import load_domain
+        from ..models.fit import read_fitted
         from ..world.world import build_flat
 
         if not isinstance(domain, Domain):
@@ -53,7 +54,9 @@ class DialogueEnv(gymnasium.Env):
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
             raise UsageError("unknown render mode", where="render_mode", found=render_mode,
                              expected="ansi or None")
-        hierarchy, self._world, _ = build_flat(domain, learnt=world == "learnt")
+        hierarchy, self._world, _ = build_flat(
+            domain, learnt=world == "learnt",
+            fitted=read_fitted(domain) if world == "learnt" else None)
         self.domain, self.world_name, self.render_mode = domain, world, render_mode
         self._task = hierarchy.tasks[0]
         self._vars = list(self._task.state_vars)

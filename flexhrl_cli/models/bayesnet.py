@@ -710,7 +710,7 @@ def save_network(network: FittedNetwork, path: str | Path, *, verify: bool = Tru
     would not read back (commas, blanks, quotes, parentheses, ...), a failed verification or an
     OS error.
     """
-    from ..experiment.files import write_text_atomic
+    from ..writers.files import write_text_atomic
 
     path = Path(path)
     model = network.model

@@ -35,7 +35,7 @@ from typing import TYPE_CHECKING, Any, Iterable, Iterator, Mapping, NoReturn
 
 from ..errors import SpecError
 from ..readers import parse_json
-from ..experiment.files import write_text_atomic
+from ..writers.files import write_text_atomic
 
 if TYPE_CHECKING:  # pragma: no cover - typing only
     from ..domain.model import Domain

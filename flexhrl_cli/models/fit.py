@@ -34,15 +34,17 @@ import re
 import time
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Callable
 
 import numpy as np
 
 from ..errors import SpecError
-from ..experiment.files import replace_folder, staging_folder, write_atomic, write_json_atomic
-from ..readers import read_json
-from ..experiment.recording import NO_ACT, user_acts
+from ..writers.files import replace_folder, staging_folder, write_atomic, write_json_atomic
+from ..readers import read_json, read_npz
+from .recording import NO_ACT, user_acts
 from ..domain.model import Domain
 from ..world.change import ChangeModel
+from ..world.learnt import FittedModels
 from ..world.usersim import ContextUser, Recognition
 from .corpus import Corpus, Turn, load_corpus
 from .heldout import HOLD_OUT, held_out_dialogues, t_figures, user_figures
@@ -209,13 +211,10 @@ def check_families(domain: Domain, acts: list[str]) -> None:
 
 def fit_models(domain: Domain, *, progress=None) -> dict:
     """Fit every part ``domain.models`` asks for; write them and a manifest; return it."""
-    from .bayesnet import fit_network, save_network  # pgmpy is imported here, lazily
-
     spec = domain.models
     if spec is None:
         raise SpecError("the domain declares no learnt models", where=domain.source,
                         expected="a 'models:' section naming a corpus")
-    say = progress or (lambda text: None)
     corpus_path, final = Path(spec.corpus), Path(spec.output)
     corpus = load_corpus(corpus_path, domain)
     out = staging_folder(final)  # the new set is built aside and swapped in whole at the end
@@ -227,48 +226,107 @@ def fit_models(domain: Domain, *, progress=None) -> dict:
                 "corpus": os.path.relpath(corpus_path, final),
                 "corpus_hash": file_hash(corpus_path), "states": vocab.states, "tokens": tokens,
                 "parts": {}, "seconds": {}}
-    arrays: dict[str, np.ndarray] = {}
     started = time.perf_counter()
     held = held_out_dialogues(corpus.dialogue_ids)
-    train = [t for t in corpus.turns if t.dialogue not in held]
-    test = [t for t in corpus.turns if t.dialogue in held]
+    fitting = _Fitting(domain, corpus, held, vocab, tokens, manifest, {}, out,
+                       progress or (lambda text: None))
     manifest["held_out"] = {"every": HOLD_OUT, "dialogues": sorted(held),
-                            "turns": len(test)}
+                            "turns": len(fitting.test)}
     check_families(domain, vocab.states[USER])
     if spec.user:
-        say(f"user simulation: Witten-Bell, {spec.user_model} "
-            f"({'P(a_usr | a_sys, previous user act) backing off to ' if spec.user_model == 'context' else ''}"
-            f"P(a_usr | a_sys))")
-        systems, acts = vocab.states[SYSTEM], vocab.states[USER]
-        held_model = ContextUser.fit(user_triples(train), systems, acts)
+        fitting.user()
+    for network in fitting.networks():
+        fitting.network(*network)
+    if fitting.arrays:
+        arrays = fitting.arrays
+        write_atomic(out / "compiled.npz", lambda h: np.savez_compressed(h, **arrays))
+        manifest["parts"]["compiled"] = "compiled.npz"
+    manifest["seconds"]["total"] = round(time.perf_counter() - started, 3)
+    manifest["corpus_summary"] = {"dialogues": corpus.dialogues, "turns": len(corpus.turns),
+                                  "user_turns": len(corpus.user_turns)}
+    manifest["files"] = {p.name: file_hash(p) for p in sorted(out.iterdir()) if p.is_file()}
+    write_json_atomic(out / MANIFEST, manifest)
+    replace_folder(out, final)
+    return manifest
+
+
+@dataclass
+class _Fitting:
+    """One ``fit_models`` call: the corpus, its held-out dialogues, and what is written."""
+
+    domain: Domain
+    corpus: Corpus
+    held: set
+    vocab: Vocabulary
+    tokens: dict[str, list[str]]
+    manifest: dict
+    arrays: dict[str, np.ndarray]
+    out: Path
+    say: Callable[[str], None]
+
+    @property
+    def train(self) -> list[Turn]:
+        return [t for t in self.corpus.turns if t.dialogue not in self.held]
+
+    @property
+    def test(self) -> list[Turn]:
+        return [t for t in self.corpus.turns if t.dialogue in self.held]
+
+    def user(self) -> None:
+        """user.json, fitted to the whole corpus; held-out figures from a fit without them."""
+        spec = self.domain.models
+        assert spec is not None
+        self.say(f"user simulation: Witten-Bell, {spec.user_model} "
+                 f"({'P(a_usr | a_sys, previous user act) backing off to ' if spec.user_model == 'context' else ''}"
+                 f"P(a_usr | a_sys))")
+        systems, acts = self.vocab.states[SYSTEM], self.vocab.states[USER]
+        held_model = ContextUser.fit(user_triples(self.train), systems, acts)
         test_triples = [(systems.index(a), acts.index(m), acts.index(w))
-                        for a, m, w in user_triples(test)]
+                        for a, m, w in user_triples(self.test)]
         figures = user_figures(held_model if spec.user_model == "context" else held_model.bigram,
                                held_model.bigram, test_triples)
-        manifest.setdefault("fidelity", {})["user"] = {"model": spec.user_model, **figures}
-        model = ContextUser.fit(user_triples(list(corpus.turns)), systems, acts)
-        write_json_atomic(out / "user.json", model.to_dict() if spec.user_model == "context"
-                          else model.bigram.to_dict())
-        manifest["parts"]["user"] = "user.json"
-    t_rows, g_rows = _rows(domain, list(corpus.turns), tokens, vocab)
-    train_rows = [r for r, t in zip(t_rows, corpus.turns) if t.dialogue not in held]
-    networks = []
-    # prior knowledge kept whatever the score: a variable's next value depends on its value and
-    # on the system act; the next subtask on the current one and on what the user said
-    inputs, targets = t_inputs(domain), t_targets(domain)
-    if spec.transitions:
-        networks.append(("transitions", t_rows, train_rows, inputs + [SYSTEM, USER],
-                         [next_name(v) for v in targets],
-                         [(e, next_name(v)) for v in targets for e in (v, SYSTEM)],
-                         {next_name(v): v for v in targets}))
-    if spec.subtask_transitions:
-        networks.append(("subtasks", g_rows, None,
-                         [SUBTASK] + [v.name for v in domain.observed_variables] + [SYSTEM, USER],
-                         [NEXT_SUBTASK], [(SUBTASK, NEXT_SUBTASK), (USER, NEXT_SUBTASK)],
-                         {NEXT_SUBTASK: SUBTASK}))
-    for name, rows, search_rows, net_inputs, net_targets, required, persistence in networks:
-        say(f"{name}: structure (hill climbing, BDeu) and parameters with pgmpy")
-        states = {v: tokens[v] for v in net_inputs + net_targets}
+        self.manifest.setdefault("fidelity", {})["user"] = {"model": spec.user_model, **figures}
+        model = ContextUser.fit(user_triples(list(self.corpus.turns)), systems, acts)
+        write_json_atomic(self.out / "user.json", model.to_dict()
+                          if spec.user_model == "context" else model.bigram.to_dict())
+        self.manifest["parts"]["user"] = "user.json"
+
+    def networks(self) -> list[tuple]:
+        """(name, rows, rows for the structure search or None, inputs, targets, required edges,
+        persistence) of T's and G's networks, as the spec asks for them.
+
+        Prior knowledge kept whatever the score: a variable's next value depends on its value
+        and on the system act; the next subtask on the current one and on what the user said.
+        """
+        domain, spec = self.domain, self.domain.models
+        assert spec is not None
+        t_rows, g_rows = _rows(domain, list(self.corpus.turns), self.tokens, self.vocab)
+        train_rows = [r for r, t in zip(t_rows, self.corpus.turns) if t.dialogue not in self.held]
+        inputs, targets = t_inputs(domain), t_targets(domain)
+        networks = []
+        if spec.transitions:
+            networks.append(("transitions", t_rows, train_rows, inputs + [SYSTEM, USER],
+                             [next_name(v) for v in targets],
+                             [(e, next_name(v)) for v in targets for e in (v, SYSTEM)],
+                             {next_name(v): v for v in targets}))
+        if spec.subtask_transitions:
+            networks.append(("subtasks", g_rows, None,
+                             [SUBTASK] + [v.name for v in domain.observed_variables]
+                             + [SYSTEM, USER],
+                             [NEXT_SUBTASK], [(SUBTASK, NEXT_SUBTASK), (USER, NEXT_SUBTASK)],
+                             {NEXT_SUBTASK: SUBTASK}))
+        return networks
+
+    def network(self, name: str, rows, search_rows, net_inputs: list[str],
+                net_targets: list[str], required, persistence: dict[str, str]) -> None:
+        """Fit one network (with T's joint changes, for the transitions), save it as BIF and
+        keep its compiled tables."""
+        from .bayesnet import fit_network, save_network  # pgmpy is imported here, lazily
+
+        spec = self.domain.models
+        assert spec is not None
+        self.say(f"{name}: structure (hill climbing, BDeu) and parameters with pgmpy")
+        states = {v: self.tokens[v] for v in net_inputs + net_targets}
         tick = time.perf_counter()
         options = dict(max_indegree=spec.max_indegree, persistence=persistence,
                        equivalent_sample_size=spec.equivalent_sample_size)
@@ -281,48 +339,46 @@ def fit_models(domain: Domain, *, progress=None) -> dict:
             net = fit_network(rows, states, net_targets, structure="fixed", parents=parents,
                               **options)
             net.forced_parents.update(held_net.forced_parents)
-            say("transitions: joint changes with Witten-Bell backoff; held-out figures")
-            index = {v: i for i, v in enumerate(inputs)}
-            target_inputs = [index[v] for v in targets]
-
-            def depends(network):
-                return {j: [index[p] for p in network.parents(next_name(v)) if p in index]
-                        for j, v in enumerate(targets)}
-
-            encoded = _encoded(domain, list(corpus.turns), vocab)
-            enc_train = [e for e, t in zip(encoded, corpus.turns) if t.dialogue not in held]
-            enc_test = [e for e, t in zip(encoded, corpus.turns) if t.dialogue in held]
-            n_system = len(vocab.states[SYSTEM])
-            held_change = ChangeModel.fit(enc_train, n_system=n_system,
-                                          target_inputs=target_inputs, depends=depends(held_net))
-            seen = {tuple(s[i] for i in target_inputs) for e in enc_train for s in (e[2], e[3])}
-            manifest.setdefault("fidelity", {})["transitions"] = t_figures(
-                held_change, held_net, enc_test, inputs=inputs, targets=net_targets,
-                network_inputs=inputs + [SYSTEM, USER], seen=seen)
-            change = ChangeModel.fit(encoded, n_system=n_system, target_inputs=target_inputs,
-                                     depends=depends(net))
-            arrays.update(change.arrays(len(inputs)))
-            manifest["parts"]["change"] = {"inputs": inputs, "targets": targets,
-                                           "changes": len(change.changes),
-                                           "contexts": [len(level) for level in change.levels]}
-        manifest["parts"].setdefault("required_edges", {})[name] = [list(e) for e in required]
-        manifest["seconds"][name] = round(time.perf_counter() - tick, 3)
-        save_network(net, out / f"{name}.bif", verify=False)  # round trip: tests/models
-        manifest["parts"][name] = {"bif": f"{name}.bif", "targets": net_targets,
-                                   "parents": {t: list(net.parents(t)) for t in net_targets},
-                                   "forced_parents": dict(net.forced_parents)}
+            self.change(held_net, net, net_targets)
+        parts = self.manifest["parts"]
+        parts.setdefault("required_edges", {})[name] = [list(e) for e in required]
+        self.manifest["seconds"][name] = round(time.perf_counter() - tick, 3)
+        save_network(net, self.out / f"{name}.bif", verify=False)  # round trip: tests/models
+        parts[name] = {"bif": f"{name}.bif", "targets": net_targets,
+                       "parents": {t: list(net.parents(t)) for t in net_targets},
+                       "forced_parents": dict(net.forced_parents)}
         for target in net_targets:
-            arrays[f"{name}/{target}"] = np.asarray(net[target].table, dtype=np.float64)
-    if arrays:
-        write_atomic(out / "compiled.npz", lambda h: np.savez_compressed(h, **arrays))
-        manifest["parts"]["compiled"] = "compiled.npz"
-    manifest["seconds"]["total"] = round(time.perf_counter() - started, 3)
-    manifest["corpus_summary"] = {"dialogues": corpus.dialogues, "turns": len(corpus.turns),
-                                  "user_turns": len(corpus.user_turns)}
-    manifest["files"] = {p.name: file_hash(p) for p in sorted(out.iterdir()) if p.is_file()}
-    write_json_atomic(out / MANIFEST, manifest)
-    replace_folder(out, final)
-    return manifest
+            self.arrays[f"{name}/{target}"] = np.asarray(net[target].table, dtype=np.float64)
+
+    def change(self, held_net, net, net_targets: list[str]) -> None:
+        """T's joint changes with Witten-Bell backoff to ``net``, and T's held-out figures
+        (changes and network fitted without the held-out dialogues)."""
+        self.say("transitions: joint changes with Witten-Bell backoff; held-out figures")
+        domain, vocab, turns = self.domain, self.vocab, self.corpus.turns
+        inputs, targets = t_inputs(domain), t_targets(domain)
+        index = {v: i for i, v in enumerate(inputs)}
+        target_inputs = [index[v] for v in targets]
+
+        def depends(network):
+            return {j: [index[p] for p in network.parents(next_name(v)) if p in index]
+                    for j, v in enumerate(targets)}
+
+        encoded = _encoded(domain, list(turns), vocab)
+        enc_train = [e for e, t in zip(encoded, turns) if t.dialogue not in self.held]
+        enc_test = [e for e, t in zip(encoded, turns) if t.dialogue in self.held]
+        n_system = len(vocab.states[SYSTEM])
+        held_change = ChangeModel.fit(enc_train, n_system=n_system,
+                                      target_inputs=target_inputs, depends=depends(held_net))
+        seen = {tuple(s[i] for i in target_inputs) for e in enc_train for s in (e[2], e[3])}
+        self.manifest.setdefault("fidelity", {})["transitions"] = t_figures(
+            held_change, held_net, enc_test, inputs=inputs, targets=net_targets,
+            network_inputs=inputs + [SYSTEM, USER], seen=seen)
+        change = ChangeModel.fit(encoded, n_system=n_system, target_inputs=target_inputs,
+                                 depends=depends(net))
+        self.arrays.update(change.arrays(len(inputs)))
+        self.manifest["parts"]["change"] = {"inputs": inputs, "targets": targets,
+                                            "changes": len(change.changes),
+                                            "contexts": [len(level) for level in change.levels]}
 
 
 def models_status(domain: Domain) -> str | None:
@@ -377,8 +433,23 @@ def read_manifest(domain: Domain) -> dict:
     return manifest
 
 
+def read_fitted(domain: Domain) -> FittedModels:
+    """Read manifest.json, user.json and compiled.npz of ``domain``'s models into memory, for
+    ``world.build(..., fitted=)``: the world itself opens no model file."""
+    spec = domain.models
+    assert spec is not None
+    out = Path(spec.output)
+    manifest = read_manifest(domain)
+    user = None
+    if spec.user:  # the readers turn any problem into one SpecError naming the file
+        user = read_json(out / "user.json", what="fitted user model")
+    arrays = read_npz(out / "compiled.npz", what="fitted models", error=SpecError,
+                      expected=f"run: flexhrl fit {domain.source}")
+    return FittedModels(manifest, user, arrays)
+
+
 def user_act_names(manifest: dict) -> list[str]:
     return list(manifest["states"][USER])
 
 
-__all__ = ["fit_models", "models_status", "read_manifest", "NO_ACT"]
+__all__ = ["fit_models", "models_status", "read_fitted", "read_manifest", "NO_ACT"]

@@ -7,7 +7,8 @@ from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, T
 from rich.progress import TimeRemainingColumn
 from rich.table import Table
 
-from ..experiment.compare import CompareResult, RunSpec
+from ..experiment.compare import CompareResult
+from ..experiment.comparison import RunSpec
 from .console import err, escape
 
 

@@ -10,8 +10,10 @@ from pathlib import Path
 
 import numpy as np
 
-from ..experiment.compare import Curves, moving_average, smoothing_window
-from ..experiment.files import write_atomic
+from ..experiment.compare import CompareResult
+from ..experiment.comparison import FIGURE_FILES
+from ..experiment.summary import Curves, moving_average, smoothing_window
+from ..writers.files import write_atomic
 
 # Okabe & Ito's colour-blind-safe palette, and a line style and marker per control, so that a
 # line lying on another one is still seen (and the figure survives grey-scale printing).
@@ -165,6 +167,15 @@ def state_actions_figure(curves: Curves, path: Path, title: str = "") -> Path:
     _save(fig, path)
     plt.close(fig)
     return Path(path)
+
+
+def comparison_figures(result: CompareResult) -> list[Path]:
+    """Both Fig. 5 figures of a finished comparison, in its folder (``FIGURE_FILES``)."""
+    assert result.curves is not None
+    title = f"{result.domain_name} ({result.config.world} world)"
+    reward_png, space_png = (result.folder / name for name in FIGURE_FILES)
+    return [reward_figure(result.curves, reward_png, title=title),
+            state_actions_figure(result.curves, space_png, title=title)]
 
 
 def runs_figure(runs: list[tuple[str, dict[str, np.ndarray]]], path: Path, window: int,

@@ -32,7 +32,7 @@ from ..domain.model import (BetaEffect, ChooseEffect, CopyEffect, Domain, Effect
                           UniformEffect)
 from .compile import Compiler
 from .compile import run_effects
-from .world import DeclaredWorld
+from .declared import DeclaredWorld
 
 Uniform = Callable[[], float]
 _PARAM = re.compile(r"([A-Za-z_][\w\-]*)=([^,()]+)")

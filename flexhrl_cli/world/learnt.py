@@ -26,12 +26,11 @@ import numpy as np
 
 from ..engine.hierarchy import KB
 from ..errors import SpecError
-from ..readers import read_json, read_npz
 from ..domain.model import Domain
 from .change import ChangeModel, JointSampler, NetworkSampler
 from .compile import Compiler
 from .usersim import Recognition, load_user_model
-from .world import DeclaredWorld
+from .declared import DeclaredWorld
 
 Uniform = Callable[[], float]
 SYSTEM, USER, SUBTASK = "a_sys", "a_usr", "m"
@@ -49,22 +48,6 @@ class FittedModels:
     manifest: dict
     user: dict | None  # the Witten-Bell bigrams of user.json, when the user is fitted
     arrays: dict[str, np.ndarray]  # compiled.npz: "part/target" -> conditional table
-
-
-def read_fitted(domain: Domain) -> FittedModels:
-    """Read manifest.json, user.json and compiled.npz of ``domain``'s models into memory."""
-    from ..models.fit import read_manifest
-
-    spec = domain.models
-    assert spec is not None
-    out = Path(spec.output)
-    manifest = read_manifest(domain)
-    user = None
-    if spec.user:  # the readers turn any problem into one SpecError naming the file
-        user = read_json(out / "user.json", what="fitted user model")
-    arrays = read_npz(out / "compiled.npz", what="fitted models", error=SpecError,
-                      expected=f"run: flexhrl fit {domain.source}")
-    return FittedModels(manifest, user, arrays)
 
 
 def _network(data, manifest: dict, name: str, index: dict[str, int],

@@ -7,117 +7,22 @@ effects, lets the simulated user take the initiative (events) and answers G from
 
 from __future__ import annotations
 
-from dataclasses import dataclass
 from typing import Callable, Sequence
 
 from ..engine.hierarchy import KB, Hierarchy, Task
 from ..domain.conditions import Condition
 from ..domain.model import Domain, QSpec, Subtask
-from .compile import CompiledEffect, Compiler, fill_template, run_effects
-
-Uniform = Callable[[], float]
-
-
-@dataclass(frozen=True)
-class _Event:
-    name: str
-    probability: float
-    when: Callable[[KB], bool] | None
-    effects: tuple[CompiledEffect, ...]
+from .compile import Compiler
+from .declared import DeclaredWorld
+from .learnt import FittedModels, LearntWorld
 
 
-@dataclass(frozen=True)
-class _Rule:
-    when: Callable[[KB], bool] | None
-    target: int
-    probability: float
-
-
-class DeclaredWorld:
-    """Environment whose dynamics, user initiative and G are all declared in the YAML."""
-
-    def __init__(self, domain: Domain, compiler: Compiler, task_index: dict[str, int],
-                 flat: bool = False) -> None:
-        self.domain = domain
-        self.n_vars = len(domain.variables)
-        self.names = [v.values for v in domain.variables]
-        self.index = dict(compiler.index)
-        self._start = compiler.effects(domain.start)
-        self._actions = [compiler.effects(a.effects) for a in domain.actions]
-        self.says = [a.say for a in domain.actions]
-        self._success = compiler.predicate(domain.success)
-        self._unresponsive = compiler.predicate(domain.unresponsive)
-        self._unresponsive_user = domain.unresponsive_user
-        self._unresponsive_act = domain.unresponsive_act
-        self.action_names = [a.name for a in domain.actions]
-        self._focus_var = -1
-        self._focus_value: list[int] = [-1] * len(task_index)
-        if domain.focus_variable is not None:
-            self._focus_var = compiler.index[domain.focus_variable]
-            values = compiler.values[self._focus_var]
-            for name, m in task_index.items():
-                value = domain.focus_value(name)  # its name, or its focus_values entry
-                self._focus_value[m] = values.index(value) if value in values else -1
-        n = len(task_index)
-        self._events: list[list[_Event]] = [[] for _ in range(n)]
-        for event in domain.events:
-            compiled = _Event(event.name, event.probability, compiler.predicate(event.when),
-                              compiler.effects(event.effects))
-            for name, m in task_index.items():
-                # a flat learner has no subtasks: the person may act whenever `when` holds
-                if flat or event.subtasks is None or name in event.subtasks:
-                    self._events[m].append(compiled)
-        self._rules: list[list[_Rule]] = [[] for _ in range(n)]
-        for rule in () if flat else domain.transitions:
-            compiled_rule = _Rule(compiler.predicate(rule.when), task_index[rule.target],
-                                  rule.probability)
-            for name, m in task_index.items():
-                if rule.sources is None or name in rule.sources:
-                    self._rules[m].append(compiled_rule)
-
-    def reset(self, kb: KB, u: Uniform) -> None:
-        run_effects(self._start, kb, u)
-
-    def execute(self, action: int, kb: KB, u: Uniform, said: list[str] | None) -> None:
-        if said is not None:
-            said.append(("system", self.fill(self.says[action], kb) if self.says[action] else "",
-                         self.action_names[action]))
-        if self._unresponsive is not None and self._unresponsive(kb):
-            if said is not None and (self._unresponsive_user or self._unresponsive_act):
-                said.append(("user", self.fill(self._unresponsive_user or "", kb),
-                             self._unresponsive_act))
-            return
-        run_effects(self._actions[action], kb, u, said, self.names, self.index)
-
-    def react(self, task: int, kb: KB, u: Uniform, said: list[str] | None) -> None:
-        for event in self._events[task]:
-            if (event.when is None or event.when(kb)) and u() < event.probability:
-                run_effects(event.effects, kb, u, said, self.names, self.index)
-
-    def focus(self, task: int, kb: KB, u: Uniform) -> int:
-        for rule in self._rules[task]:
-            if rule.target != task and (rule.when is None or rule.when(kb)) and (
-                    rule.probability >= 1.0 or u() < rule.probability):
-                return rule.target
-        return task
-
-    def on_focus(self, task: int, kb: KB) -> None:
-        if self._focus_var >= 0 and self._focus_value[task] >= 0:
-            kb[self._focus_var] = self._focus_value[task]
-
-    def success(self, kb: KB) -> bool:
-        return self._success(kb) if self._success is not None else False
-
-    def fill(self, template: str, kb: KB) -> str:
-        return fill_template(template, kb, self.names, self.index)
-
-
-def build(domain: Domain, *, learnt: bool = False, fitted=None
+def build(domain: Domain, *, learnt: bool = False, fitted: FittedModels | None = None
           ) -> tuple[Hierarchy, DeclaredWorld, Compiler]:
     """Compile a domain into the engine's hierarchy and its simulated world.
 
-    ``learnt``: the user, T and G come from the models `flexhrl fit` wrote (world/learnt.py);
-    ``fitted`` (a ``FittedModels``) gives their contents read earlier, else they are read now.
+    ``learnt``: the user, T and G come from the models `flexhrl fit` wrote (world/learnt.py),
+    whose contents ``fitted`` holds (``models.fit.read_fitted``): the world opens no file.
     """
     compiler = Compiler(domain)
     task_index = {s.name: i for i, s in enumerate(domain.subtasks)}
@@ -125,16 +30,13 @@ def build(domain: Domain, *, learnt: bool = False, fitted=None
     tasks = [_task(i, s, domain, compiler, task_index, action_index)
              for i, s in enumerate(domain.subtasks)]
     if learnt:
-        from .learnt import LearntWorld, read_fitted
-
-        world: DeclaredWorld = LearntWorld(domain, compiler, task_index,
-                                           fitted or read_fitted(domain))
+        world: DeclaredWorld = LearntWorld(domain, compiler, task_index, _needed(fitted))
     else:
         world = DeclaredWorld(domain, compiler, task_index)
     return Hierarchy(tasks, domain.discount), world, compiler
 
 
-def build_flat(domain: Domain, *, learnt: bool = False, fitted=None
+def build_flat(domain: Domain, *, learnt: bool = False, fitted: FittedModels | None = None
                ) -> tuple[Hierarchy, DeclaredWorld, Compiler]:
     """One flat MDP derived from any hierarchy: all observed variables, all primitive actions.
 
@@ -151,13 +53,17 @@ def build_flat(domain: Domain, *, learnt: bool = False, fitted=None
     task = _task(0, flat, domain, compiler, {"flat": 0},
                  {a.name: i for i, a in enumerate(domain.actions)})
     if learnt:
-        from .learnt import LearntWorld, read_fitted
-
-        world: DeclaredWorld = LearntWorld(domain, compiler, {"flat": 0},
-                                           fitted or read_fitted(domain), flat=True)
+        world: DeclaredWorld = LearntWorld(domain, compiler, {"flat": 0}, _needed(fitted),
+                                           flat=True)
     else:
         world = DeclaredWorld(domain, compiler, {"flat": 0}, flat=True)
     return Hierarchy([task], domain.discount), world, compiler
+
+
+def _needed(fitted: FittedModels | None) -> FittedModels:
+    if fitted is None:  # a programming error: the caller reads the models (models.fit)
+        raise ValueError("the learnt world needs its fitted models: models.fit.read_fitted")
+    return fitted
 
 
 def kb_radices(domain: Domain) -> list[int]:

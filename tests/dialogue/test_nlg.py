@@ -15,7 +15,7 @@ import pytest
 from flexhrl_cli.dialogue.nlg import PLACEHOLDERS, Templates, fill, placeholders
 from flexhrl_cli.engine.randomness import RandomStream
 from flexhrl_cli.errors import SpecError, UsageError
-from flexhrl_cli.experiment.files import write_text_atomic
+from flexhrl_cli.writers.files import write_text_atomic
 from flexhrl_cli.domain import Domain, load_domain
 
 ROOT = Path(__file__).resolve().parents[2]

@@ -20,7 +20,7 @@ from flexhrl_cli.dialogue.nlu import (
     extract_name,
     load_utterances,
 )
-from flexhrl_cli.experiment.recording import user_acts
+from flexhrl_cli.models.recording import user_acts
 from flexhrl_cli.models.bayesnet import inference_engine
 from flexhrl_cli.domain import load_domain
 

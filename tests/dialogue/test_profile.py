@@ -14,7 +14,7 @@ from flexhrl_cli.dialogue.profile import (
     safe_file_name, save_profile, user_key)
 from flexhrl_cli.dialogue.questions import Question
 from flexhrl_cli.errors import OutputError, SpecError, UsageError
-from flexhrl_cli.experiment.files import write_text_atomic
+from flexhrl_cli.writers.files import write_text_atomic
 
 
 @pytest.fixture(autouse=True)

@@ -16,7 +16,7 @@ from flexhrl_cli.dialogue.questionnaire import (
     QUESTION_IDS, QUESTIONNAIRE, Session, load_session, load_sessions, parse_rating, report,
     save_session, sessions_dir)
 from flexhrl_cli.errors import SpecError, UsageError
-from flexhrl_cli.experiment.files import write_text_atomic
+from flexhrl_cli.writers.files import write_text_atomic
 
 T0 = datetime(2024, 5, 1, 10, 0, tzinfo=timezone.utc)
 

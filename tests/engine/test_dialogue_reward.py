@@ -13,7 +13,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from flexhrl_cli.experiment import compare as cmp
+from flexhrl_cli.experiment import compare as cmp, comparison
 from flexhrl_cli.experiment.simulate import run_dialogues
 from flexhrl_cli.experiment.train import TrainConfig, make_learner, train
 from flexhrl_cli.domain import load_domain
@@ -102,9 +102,9 @@ def test_trained_policies_score_the_same_for_the_same_length(trained):
 
 
 def test_compare_finds_no_difference(tmp_path):
-    config = cmp.make_config(ERRANDS, controls=("strict", "flexible"), runs=6, episodes=300,
+    config = comparison.make_config(ERRANDS, controls=("strict", "flexible"), runs=6, episodes=300,
                              seed=2, world="declared")
-    summary = cmp.compare(config, tmp_path, jobs=1, figures=False).summary
+    summary = cmp.compare(config, tmp_path, jobs=1).summary
     strict, flexible = (summary["controls"][c]["final_reward"] for c in ("strict", "flexible"))
     test = summary["tests"][0]
     assert abs(test["mean_difference"]) <= max(strict["std"], flexible["std"], 1e-9)

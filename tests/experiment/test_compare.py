@@ -10,7 +10,8 @@ import pytest
 from typer.testing import CliRunner
 
 from flexhrl_cli.cli.main import app
-from flexhrl_cli.experiment import compare as cmp
+from flexhrl_cli.experiment import compare as cmp, comparison, summary as csummary
+from flexhrl_cli.render.figures import comparison_figures
 from flexhrl_cli.experiment.train import CURVE_COLUMNS, TrainConfig, train
 from flexhrl_cli.domain import load_domain
 
@@ -19,8 +20,8 @@ RUNS, EPISODES = 2, 30
 CONTROLS = ("strict", "flexible")
 
 
-def config(controls=CONTROLS, runs=RUNS, episodes=EPISODES, seed=5) -> cmp.CompareConfig:
-    return cmp.make_config(TAXI, controls=controls, runs=runs, episodes=episodes, seed=seed,
+def config(controls=CONTROLS, runs=RUNS, episodes=EPISODES, seed=5) -> comparison.CompareConfig:
+    return comparison.make_config(TAXI, controls=controls, runs=runs, episodes=episodes, seed=seed,
                            world="declared")
 
 
@@ -32,12 +33,12 @@ def curves_of(folder: Path) -> dict[str, bytes]:
 def reference(tmp_path_factory) -> Path:
     """The uninterrupted comparison, in this process (--jobs 1)."""
     folder = tmp_path_factory.mktemp("reference")
-    cmp.compare(config(), folder, jobs=1)
+    comparison_figures(cmp.compare(config(), folder, jobs=1))
     return folder
 
 
 def test_seeds_are_paired_and_spawned() -> None:
-    specs = cmp.run_specs(config())
+    specs = comparison.run_specs(config())
     assert len(specs) == RUNS * len(CONTROLS)
     expected = [int(s.generate_state(1)[0]) for s in np.random.SeedSequence(5).spawn(RUNS)]
     for control in CONTROLS:
@@ -52,10 +53,10 @@ def test_jobs_do_not_change_results(reference: Path, tmp_path: Path) -> None:
 
 
 def test_a_run_is_a_pure_function_of_its_seed(reference: Path) -> None:
-    spec = cmp.run_specs(config())[1]
+    spec = comparison.run_specs(config())[1]
     rows = train(load_domain(TAXI), TrainConfig(control=spec.control, episodes=EPISODES,
                                                 seed=spec.seed)).curve_dicts()
-    read = cmp.read_curve(cmp.curve_path(reference, spec), EPISODES)
+    read = comparison.read_curve(comparison.curve_path(reference, spec), EPISODES)
     assert read is not None
     assert np.allclose(read["reward"], [r["reward"] for r in rows])
 
@@ -79,7 +80,7 @@ def test_resume_after_interruption(reference: Path, tmp_path: Path, monkeypatch)
         return real(*args)
 
     monkeypatch.setattr(cmp, "run_one", counting)
-    saved = cmp.read_config(tmp_path)
+    saved = comparison.read_config(tmp_path)
     result = cmp.compare(saved, tmp_path, jobs=1, resume=True)
     assert len(calls) == RUNS * len(CONTROLS) - 1 and len(result.kept) == 1
     assert curves_of(tmp_path) == curves_of(reference)
@@ -95,7 +96,7 @@ def test_resume_after_interruption(reference: Path, tmp_path: Path, monkeypatch)
     calls.clear()
     cmp.compare(saved, tmp_path, jobs=1, resume=True)
     assert sorted((c[1], c[2]) for c in calls) == sorted(
-        (s.control, s.seed) for s in cmp.run_specs(saved) if s.name in ("flexible-1", "strict-0"))
+        (s.control, s.seed) for s in comparison.run_specs(saved) if s.name in ("flexible-1", "strict-0"))
     assert all(p.stat().st_mtime_ns == t for p, t in others.items())
     assert curves_of(tmp_path) == curves_of(reference)
 
@@ -130,7 +131,7 @@ def test_summary_fields(reference: Path) -> None:
         assert c["state_actions"]["initial"] > 0
         assert {"episode", "primitive_steps", "final_return"} <= set(c["reach_95"])
         # final reward = mean of the last 10 % of episodes, read back from the CSV
-        curve = cmp.read_curve(reference / "runs" / f"{control}-0.csv", EPISODES)
+        curve = comparison.read_curve(reference / "runs" / f"{control}-0.csv", EPISODES)
         assert per_run[0] == pytest.approx(curve["reward"][-3:].mean(), abs=1e-5)
     assert {"growth", "final", "definition"} <= set(s["growth_ratio"])
     (test,) = s["tests"]
@@ -141,13 +142,13 @@ def test_summary_fields(reference: Path) -> None:
 
 def test_moving_average() -> None:
     x = np.array([[1.0, 3.0, 5.0, 7.0]])
-    assert np.allclose(cmp.moving_average(x, 2), [[1.0, 2.0, 4.0, 6.0]])
-    assert np.allclose(cmp.moving_average(x, 1), x)
+    assert np.allclose(csummary.moving_average(x, 2), [[1.0, 2.0, 4.0, 6.0]])
+    assert np.allclose(csummary.moving_average(x, 1), x)
 
 
 def test_flat_control(tmp_path: Path) -> None:
     result = cmp.compare(config(controls=("strict", "flat"), runs=1, episodes=10), tmp_path,
-                         jobs=1, figures=False)
+                         jobs=1)
     assert set(result.summary["controls"]) == {"strict", "flat"}
     assert (tmp_path / "runs" / "flat-0.csv").exists()
 
@@ -217,7 +218,7 @@ def test_progress_moves_during_runs_and_changes_nothing(reference: Path, tmp_pat
     seen: list[dict] = []
     cmp.compare(config(), tmp_path / "one", jobs=1, on_progress=seen.append)
     every = cmp.PROGRESS_EVERY["local"]
-    for spec in cmp.run_specs(config()):  # in-process: every 10 dialogues, then the last one
+    for spec in comparison.run_specs(config()):  # in-process: every 10 dialogues, then the last one
         counts = [u[spec.name] for u in seen if spec.name in u]
         assert counts == list(range(every, EPISODES + 1, every)), spec.name
     assert curves_of(tmp_path / "one") == curves_of(reference)
@@ -225,7 +226,7 @@ def test_progress_moves_during_runs_and_changes_nothing(reference: Path, tmp_pat
             == (reference / "summary.json").read_bytes())
     seen.clear()
     cmp.compare(config(), tmp_path / "two", jobs=2, on_progress=seen.append)
-    names = {s.name for s in cmp.run_specs(config())}
+    names = {s.name for s in comparison.run_specs(config())}
     assert all(set(u) <= names and all(0 <= n <= EPISODES for n in u.values()) for u in seen)
     assert curves_of(tmp_path / "two") == curves_of(reference)
 
@@ -240,7 +241,7 @@ def test_the_progress_bar_counts_dialogues_of_all_runs() -> None:
     bar.on_progress({"strict-1": 30, "flexible-1": 50, "strict-2": 0})
     assert task.completed == 180 and len(bar.progress.tasks) == 3  # the bar + a line per run
     # in progress; a queued run gets no line
-    bar.on_run(cmp.RunSpec("strict", 1, 0))
+    bar.on_run(comparison.RunSpec("strict", 1, 0))
     assert task.completed == 250 and len(bar.progress.tasks) == 2
     assert "runs 2/4" in task.fields["unit"]
     bar.stop()
@@ -250,9 +251,9 @@ def test_too_few_runs_for_the_wilcoxon_test_are_warned(reference: Path) -> None:
     from scipy import stats
 
     for n in range(1, 9):  # the exact test's smallest p, every difference positive
-        assert cmp.wilcoxon_min_p(n) == pytest.approx(
+        assert csummary.wilcoxon_min_p(n) == pytest.approx(
             stats.wilcoxon(np.arange(1, n + 1), np.zeros(n), method="exact").pvalue)
-    assert cmp.too_few_runs(5, 2) is not None and "--runs 6" in cmp.too_few_runs(5, 2)
-    assert cmp.too_few_runs(6, 2) is None and cmp.too_few_runs(2, 1) is None
+    assert csummary.too_few_runs(5, 2) is not None and "--runs 6" in csummary.too_few_runs(5, 2)
+    assert csummary.too_few_runs(6, 2) is None and csummary.too_few_runs(2, 1) is None
     summary = json.loads((reference / "summary.json").read_text())
     assert len(summary["warnings"]) == 1 and "p < 0.05" in summary["warnings"][0]

@@ -12,7 +12,7 @@ from typer.testing import CliRunner
 
 from flexhrl_cli.cli.main import app
 from flexhrl_cli.experiment import evaluate as ev
-from flexhrl_cli.experiment.compare import moving_average
+from flexhrl_cli.experiment.summary import moving_average
 from flexhrl_cli.experiment.policy import load_policy, policy_bytes
 from flexhrl_cli.experiment.runs import train_and_save
 from flexhrl_cli.experiment.train import make_learner

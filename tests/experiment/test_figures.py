@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from flexhrl_cli.experiment.compare import Curves, smoothing_window
+from flexhrl_cli.experiment.summary import Curves, smoothing_window
 from flexhrl_cli.render import figures
 
 
@@ -105,12 +105,12 @@ def test_single_runs_side_by_side(drawn, tmp_path) -> None:
 def test_compare_titles_name_the_domain_and_the_world(monkeypatch, tmp_path) -> None:
     from pathlib import Path
 
-    from flexhrl_cli.experiment import compare as cmp
+    from flexhrl_cli.experiment import compare as cmp, comparison
 
     titles: list[str] = []
     for name in ("reward_figure", "state_actions_figure"):
         monkeypatch.setattr(figures, name, lambda c, path, title="": titles.append(title))
     taxi = Path(__file__).resolve().parents[2] / "domains" / "taxi.yaml"
-    config = cmp.make_config(taxi, controls=("strict",), runs=1, episodes=3, world="declared")
-    cmp.compare(config, tmp_path, jobs=1)
+    config = comparison.make_config(taxi, controls=("strict",), runs=1, episodes=3, world="declared")
+    figures.comparison_figures(cmp.compare(config, tmp_path, jobs=1))
     assert titles == ["taxi (declared world)"] * 2

@@ -13,7 +13,7 @@ from pathlib import Path
 
 import pytest
 
-from flexhrl_cli.experiment import compare as cmp
+from flexhrl_cli.experiment import compare as cmp, comparison
 
 ROOT = Path(__file__).resolve().parents[2]
 TAXI_EPISODES, QUIZ_EPISODES = 30, 4
@@ -46,10 +46,10 @@ def make_copy(where: Path) -> Path:
 QUIZ_SET = ("models.structure.max_indegree=2",)  # a small T: fitted in a few seconds
 
 
-def configs(where: Path) -> tuple[cmp.CompareConfig, cmp.CompareConfig]:
-    taxi = cmp.make_config(where / "domains" / "taxi.yaml", controls=("strict", "flexible"),
+def configs(where: Path) -> tuple[comparison.CompareConfig, comparison.CompareConfig]:
+    taxi = comparison.make_config(where / "domains" / "taxi.yaml", controls=("strict", "flexible"),
                            runs=2, episodes=TAXI_EPISODES, seed=5, world="declared")
-    quiz = cmp.make_config(where / "domains" / "quiz.yaml", controls=("flexible",), runs=1,
+    quiz = comparison.make_config(where / "domains" / "quiz.yaml", controls=("flexible",), runs=1,
                            episodes=QUIZ_EPISODES, seed=3, world="learnt", overrides=QUIZ_SET)
     return taxi, quiz
 
@@ -60,8 +60,8 @@ def references(tmp_path_factory):
     where = make_copy(tmp_path_factory.mktemp("readable"))
     out = tmp_path_factory.mktemp("reference")
     taxi, quiz = configs(where)
-    cmp.compare(taxi, out / "taxi", jobs=1, figures=False)
-    cmp.compare(quiz, out / "quiz", jobs=1, figures=False)
+    cmp.compare(taxi, out / "taxi", jobs=1)
+    cmp.compare(quiz, out / "quiz", jobs=1)
     return out
 
 
@@ -72,7 +72,7 @@ def removed_after_reading(where: Path):
     return on_start
 
 
-def copied_config(where: Path, name: str) -> cmp.CompareConfig:
+def copied_config(where: Path, name: str) -> comparison.CompareConfig:
     return dict(zip(("taxi", "quiz"), configs(make_copy(where))))[name]
 
 
@@ -80,7 +80,7 @@ def copied_config(where: Path, name: str) -> cmp.CompareConfig:
 def test_local_workers_need_no_domain_files(references: Path, tmp_path: Path, name) -> None:
     where = tmp_path / "dom"
     config = copied_config(where, name)
-    cmp.compare(config, tmp_path / name, jobs=2, figures=False,
+    cmp.compare(config, tmp_path / name, jobs=2,
                 on_start=removed_after_reading(where))
     assert not where.exists()
     assert curves_of(tmp_path / name) == curves_of(references / name)

@@ -12,8 +12,8 @@ import pytest
 from typer.testing import CliRunner
 
 from flexhrl_cli.cli.main import app
-from flexhrl_cli.experiment import files
-from flexhrl_cli.experiment.files import (STAGING, replace_folder, staging_folder, text_writer,
+from flexhrl_cli.writers import files
+from flexhrl_cli.writers.files import (STAGING, replace_folder, staging_folder, text_writer,
                                           tidy, write_set)
 
 from . import make
@@ -185,13 +185,13 @@ def _wait_for(probe, tries: int = 600):
 
 
 def test_a_new_compare_removes_the_old_summary_and_figures_first(tmp_path):
-    from flexhrl_cli.experiment import compare as cmp
+    from flexhrl_cli.experiment import compare as cmp, comparison
 
     for name in ("summary.json", "reward.png", "state_actions.png"):
         (tmp_path / name).write_text("from an earlier comparison")
-    config = cmp.make_config(make.small_taxi(tmp_path), controls=("strict",), runs=1,
+    config = comparison.make_config(make.small_taxi(tmp_path), controls=("strict",), runs=1,
                              episodes=3, seed=0)
-    cmp.compare(config, tmp_path, jobs=1, figures=False)
+    cmp.compare(config, tmp_path, jobs=1)
     assert not (tmp_path / "reward.png").exists() and not (tmp_path / "state_actions.png").exists()
     assert "earlier" not in (tmp_path / "summary.json").read_text()
 

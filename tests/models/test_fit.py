@@ -249,10 +249,11 @@ def test_unseen_parent_configurations_predict_no_change(fitted):
 def test_learnt_world_reads_the_rows_variable_elimination_checked(fitted):
     """LearntWorld's own indexing of compiled.npz (KB, a_sys, a_usr, m, earlier draws) picks
     the same rows as the manifest's parents do."""
+    from flexhrl_cli.models.fit import read_fitted
     from flexhrl_cli.world.world import build
 
     domain, directory, manifest, _, _, _ = fitted
-    _, world, compiler = build(domain, learnt=True)
+    _, world, compiler = build(domain, learnt=True, fitted=read_fitted(domain))
     corpus = load_corpus(directory / "corpus.jsonl", domain)
     states = manifest["states"]
     targets = manifest["parts"]["transitions"]["targets"]
