@@ -1,1 +1,2 @@
-"""Runs: seeds, training with callbacks, learning curves, policy files, simulated dialogues."""
+"""Runs: seeds, training with callbacks, learning curves, policy files, simulated dialogues,
+and multi-run comparisons (``comparison``, ``compare``, ``summary``). Nothing here draws."""
