@@ -35,7 +35,7 @@ from collections import Counter
 from pathlib import Path
 from typing import TYPE_CHECKING, Any, Iterable, Mapping
 
-from ..experiment.files import write_text_atomic
+from ..writers.files import write_text_atomic
 from .corpus_check import (_Checker, _choices, _DuplicateKey, _kind, _no_duplicates, _read_lines,
                            _show, load_corpus, parse_corpus)
 from .corpus_format import (_NAME_FIELDS, CORPUS_FORMAT, CORPUS_VERSION, HEADER_FIELDS, NO_ACT,
