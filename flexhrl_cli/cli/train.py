@@ -30,8 +30,10 @@ def train(
                                           "learnt policy on.")] = 200,
     quiet: Annotated[bool, typer.Option("--quiet", "-q", help="No progress bar.")] = False,
     init: Annotated[Optional[Path], typer.Option(
-        "--init", metavar="POLICY", help="Continue from this saved policy.npz (same domain, "
-                                         "--set overrides and control).")] = None,
+        "--init", metavar="POLICY", help="Continue from this saved policy.npz (policy reuse): "
+        "same domain, control and --set overrides; only learning.* may differ (ε schedule, α, "
+        "dialogues), e.g. --set learning.epsilon.start=0.2. The rest is refused in one line.")
+        ] = None,
     world: WorldOption = None,
     set_: SetOption = None,
 ) -> None:

@@ -121,6 +121,7 @@ class _Builder:
             description=r.text(top.get("description"), ("description",)) or "",
             source=str(self.path),
             spec_hash=self._hash(grammar_path),
+            identity_hash=self._hash(grammar_path, leave_out=("play", "learning")),
             discount=r.number(top.get("discount", 0.95), ("discount",), low=0.0, high=1.0),
             variables=tuple(self.variables.values()),
             maps=tuple((k, tuple(v.items())) for k, v in self.maps.items()),
@@ -395,9 +396,10 @@ class _Builder:
                 out[name] = self._val(var, value, path + (key,))
         return tuple(out.items())
 
-    def _hash(self, grammar_path: Path | None) -> str:
-        # `play:` changes no simulation, so editing it does not make policies stale
-        learnt = {k: v for k, v in self.top.items() if k != "play"}
+    def _hash(self, grammar_path: Path | None, leave_out: tuple[str, ...] = ("play",)) -> str:
+        # `play:` changes no simulation, so editing it does not make policies stale; without
+        # `learning:` too it is what a policy is, whatever ε, α and budget learnt it (--init)
+        learnt = {k: v for k, v in self.top.items() if k not in leave_out}
         digest = hashlib.sha256(json.dumps(learnt, sort_keys=True, default=str).encode())
         if grammar_path is not None:
             digest.update(grammar_path.read_bytes())

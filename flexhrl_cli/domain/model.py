@@ -298,6 +298,7 @@ class Domain:
     unresponsive: Condition | None = None  # while it holds, primitive actions have no effect
     unresponsive_user: str | None = None  # what the user says instead
     unresponsive_act: str | None = None  # and the dialogue act it counts as
+    identity_hash: str = ""  # spec_hash without `learning:`: what a policy is (train --init)
     initial_states: tuple[tuple[str, tuple[tuple[str, ...], ...] | None], ...] = ()
     focus_values: tuple[tuple[str, str], ...] = ()  # subtask -> focus value other than its name
     instances: tuple[Instance, ...] = ()  # the template instances the subtasks came from

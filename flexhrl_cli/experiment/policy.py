@@ -74,8 +74,8 @@ def policy_writer(learner: FlexHSMQ, domain: Domain, *, control: str, seed: int 
             arrays[f"theta/{i}/index"] = np.asarray([k for k, _ in items], dtype=np.int64)
             arrays[f"theta/{i}/value"] = np.asarray([v for _, v in items], dtype=np.float64)
     meta = {"format": FORMAT, "version": VERSION, "flexhrl": __version__,
-            "domain": domain.name, "spec_hash": domain.spec_hash, "control": control,
-            "world": world,
+            "domain": domain.name, "spec_hash": domain.spec_hash,
+            "identity_hash": domain.identity_hash, "control": control, "world": world,
             "seed": seed, "episodes": episodes, "subtasks": subtasks}
     arrays["meta"] = np.frombuffer(json.dumps(meta).encode("utf-8"), dtype=np.uint8)
     for name, array in arrays.items():
@@ -86,13 +86,18 @@ def policy_writer(learner: FlexHSMQ, domain: Domain, *, control: str, seed: int 
     return lambda handle: np.savez_compressed(handle, **arrays)
 
 
-def load_policy(path: Path, learner: FlexHSMQ, domain: Domain) -> PolicyInfo:
-    """Read ``path`` into ``learner`` (same domain) after checking the whole file."""
+def load_policy(path: Path, learner: FlexHSMQ, domain: Domain, reuse: bool = False) -> PolicyInfo:
+    """Read ``path`` into ``learner`` (same domain) after checking the whole file.
+
+    ``reuse`` (``train --init``): the domain may differ in its ``learning:`` settings only.
+    """
     where = str(path)
     arrays = _read_arrays(Path(path))
     meta = _meta(arrays, where)
     check_domain(meta, domain, where)
-    if meta["spec_hash"] != domain.spec_hash:
+    if reuse and same_identity(meta, domain):
+        pass
+    elif meta["spec_hash"] != domain.spec_hash:
         raise PolicyFileError(
             f"policy was trained on another version of domain '{meta.get('domain')}'",
             where=where, found=f"spec hash {meta['spec_hash']}",
@@ -122,6 +127,14 @@ def check_domain(meta: dict, domain: Domain, where: str) -> None:
     if meta["domain"] != domain.name:
         raise PolicyFileError("policy belongs to another domain", where=where,
                               found=meta["domain"], expected=f"a policy of '{domain.name}'")
+
+
+def same_identity(meta: dict, domain: Domain) -> bool:
+    """The policy is of this domain as it is now, whatever ``learning:`` settings trained it
+    (a policy file from before ``identity_hash`` was recorded: the whole spec hash)."""
+    if isinstance(meta.get("identity_hash"), str):
+        return meta["identity_hash"] == domain.identity_hash
+    return meta["spec_hash"] == domain.spec_hash
 
 
 def read_policy_info(path: Path) -> PolicyInfo:

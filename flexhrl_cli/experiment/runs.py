@@ -14,7 +14,7 @@ from ..readers import read_bytes
 from ..readers.limits import MAX_NPZ_BYTES
 from ..domain.model import Domain
 from .files import csv_writer, json_writer, write_set
-from .policy import check_domain, load_policy, policy_writer, read_policy_info
+from .policy import check_domain, load_policy, policy_writer, read_policy_info, same_identity
 from .simulate import Dialogue, Summary, run_dialogues
 from .train import CURVE_COLUMNS, TrainCallback, TrainConfig, TrainResult, make_learner, train
 
@@ -65,10 +65,10 @@ def check_init(domain: Domain, control: str, policy: Path) -> dict:
         raise PolicyFileError("the policy to continue from belongs to another domain",
                               where=where, found=info.domain,
                               expected=f"a policy of '{domain.name}'")
-    if info.spec_hash != domain.spec_hash:
+    if not same_identity(info.meta, domain):  # learning: settings may differ (policy reuse)
         raise PolicyFileError("the policy to continue from was trained on another version of "
-                              "the domain (or other --set overrides)", where=where,
-                              found=f"spec hash {info.spec_hash}",
+                              "the domain (or other --set overrides outside learning.*)",
+                              where=where, found=f"spec hash {info.spec_hash}",
                               expected=f"{domain.spec_hash}")
     if info.control != control:
         raise PolicyFileError("the policy to continue from was trained under another control",

@@ -115,7 +115,7 @@ def train(domain: Domain, config: TrainConfig, callback: TrainCallback | None = 
     if init is not None:
         from .policy import load_policy
 
-        load_policy(init, learner, domain)
+        load_policy(init, learner, domain, reuse=True)
     result = TrainResult(learner, world, config)
     if callback is not None:
         callback.on_start(config.episodes)

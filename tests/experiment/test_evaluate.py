@@ -13,6 +13,7 @@ from typer.testing import CliRunner
 from flexhrl_cli.cli.main import app
 from flexhrl_cli.experiment import evaluate as ev
 from flexhrl_cli.experiment.compare import moving_average
+from flexhrl_cli.errors import PolicyFileError
 from flexhrl_cli.experiment.policy import load_policy, policy_bytes
 from flexhrl_cli.experiment.runs import train_and_save
 from flexhrl_cli.experiment.train import make_learner
@@ -192,14 +193,35 @@ def test_a_continued_run_starts_where_the_policy_was(policies, tmp_path) -> None
     assert runs["continued"] >= runs["fresh"] + 0.3 and runs["fresh"] <= 0.2, runs
 
 
+def test_init_accepts_a_policy_learnt_with_other_learning_settings(policies, tmp_path) -> None:
+    """Policy reuse continues with a new ε schedule (α, budget): learning.* is how a policy
+    was learnt, not what it is, so the saved policy's weights are the starting point."""
+    source = policies["good"] / "policy.npz"
+    other = load_domain(TAXI, overrides=["learning.epsilon.start=0.2", "learning.epsilon.end=0.0",
+                                         "learning.episodes=50"])
+    assert other.spec_hash != load_domain(TAXI).spec_hash
+    report = train_and_save(other, "flexible", tmp_path / "api", episodes=5, seed=9, alpha=0.0,
+                            evaluate=0, world="declared", init=source)
+    loaded, _ = make_learner(other, "flexible", np.random.default_rng(0))
+    load_policy(source, loaded, other, reuse=True)
+    assert policy_bytes(report.result.learner) == policy_bytes(loaded)
+    with pytest.raises(PolicyFileError, match="another version"):  # not for simulate/evaluate
+        load_policy(source, make_learner(other, "flexible", np.random.default_rng(0))[0], other)
+    result = invoke("train", TAXI, "--episodes", 3, "--out", tmp_path / "cli", "-q", "--world",
+                    "declared", "--init", source, "--set", "learning.epsilon.start=0.1")
+    assert result.exit_code == 0, result.output
+    summary = json.loads((tmp_path / "cli" / "summary.json").read_text())
+    assert summary["init_policy"]["path"] == str(source)
+
+
 @pytest.mark.parametrize("case", ["control", "overrides", "domain", "not-a-policy"])
 def test_init_refuses_another_control_or_domain_version(policies, tmp_path, case) -> None:
     args = ["train", TAXI, "--episodes", 3, "--out", tmp_path / "out", "-q",
             "--world", "declared"]
     if case == "control":
         args += ["--init", policies["strict"] / "policy.npz"]
-    elif case == "overrides":
-        args += ["--init", policies["good"] / "policy.npz", "--set", "learning.alpha=0.3"]
+    elif case == "overrides":  # outside learning.*: another world, so another domain version
+        args += ["--init", policies["good"] / "policy.npz", "--set", "events.0.probability=0.3"]
     elif case == "domain":
         quiz = load_domain(TAXI.parent / "quiz.yaml")
         train_and_save(quiz, "flexible", tmp_path / "quiz", episodes=1, evaluate=0,
