@@ -178,10 +178,26 @@ def test_the_cli_never_imports_gymnasium() -> None:
 def test_the_documented_q_learning_example_runs(tmp_path) -> None:
     script = ROOT / "docs" / "examples" / "gym_q_learning.py"
     out = subprocess.run([sys.executable, str(script), "--episodes", "30", "--test", "3",
-                          "--figure", str(tmp_path / "q.png")], capture_output=True, text=True,
-                         cwd=ROOT, check=True)
+                          "--figure", str(tmp_path / "q.png"), "--csv", str(tmp_path / "q.csv")],
+                         capture_output=True, text=True, cwd=ROOT, check=True)
     assert "greedy policy on 3 new episodes" in out.stdout
     assert (tmp_path / "q.png").read_bytes()[:4] == b"\x89PNG"
+    rows = (tmp_path / "q.csv").read_text().splitlines()
+    assert rows[0] == "episode,success" and len(rows) == 31
+    assert [r.split(",")[0] for r in rows[1:]] == [str(k) for k in range(1, 31)]
+    assert {r.split(",")[1] for r in rows[1:]} <= {"0", "1"}
+
+
+def test_the_committed_q_learning_figure_is_the_documented_run() -> None:
+    """docs/gymnasium.md shows the figure and links its CSV; the CSV is of the default run."""
+    doc = (ROOT / "docs" / "gymnasium.md").read_text(encoding="utf-8")
+    assert "(figures/gym-taxi-q-learning.png)" in doc and "(figures/gym-taxi-q-learning.csv)" in doc
+    png = ROOT / "docs" / "figures" / "gym-taxi-q-learning.png"
+    assert png.read_bytes()[:4] == b"\x89PNG" and png.stat().st_size < 150_000
+    rows = (ROOT / "docs" / "figures" / "gym-taxi-q-learning.csv").read_text().splitlines()
+    assert len(rows) == 20_001  # the script's default --episodes
+    last = [int(r.split(",")[1]) for r in rows[-2000:]]
+    assert f"| 20,000 | {round(100 * sum(last) / 2000)} % |" in doc  # the table is this CSV's
 
 
 def test_ansi_render_names_the_observed_values() -> None:
