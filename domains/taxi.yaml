@@ -42,6 +42,25 @@ success: "passengerLoc == wantedDest and payment == acknowledged and salutation 
 
 episode: {max_steps: 400}
 
+# The world fitted to example dialogues (`flexhrl fit domains/taxi.yaml`, `--world learnt`): the
+# user's acts, T and G from domains/taxi/corpus.jsonl, a SYNTHETIC corpus made in the declared
+# world by domains/taxi/make_corpus.py (docs/corpus-format.md, "The bundled taxi corpus").
+# The declared world stays the default (`world: declared`): the taxi is the paper's declared MDP.
+models:
+  corpus: taxi/corpus.jsonl
+  output: taxi/models
+  world: declared               # train, simulate, evaluate, compare, gym: --world declared unless asked
+  user: context                 # user acts: Witten-Bell over (a_sys, the passenger's last act)
+  transitions: corpus           # T: joint changes, backing off to a Bayesian network
+  subtask_transitions: corpus   # G: a Bayesian network over {m, f_i, a_sys, a_usr, m'}
+  # the taxi's recognition is declared in its effects (heardDest right at 80 %, confScore), so the
+  # recognised act is the act; an annotated log holds the hidden state: where the passenger
+  # really wants to go, what the recogniser heard, whether the fare was understood, and whether
+  # they changed their mind (docs/corpus-format.md says why)
+  logged: [wantedDest, heardDest, fareHeard, changedMind]
+  recognition: {error_rate: 0.0}
+  structure: {max_indegree: 3}
+
 learning:
   episodes: 4000
   alpha: 0.2
@@ -77,6 +96,7 @@ actions:
         p: 0.8
         otherwise: other
         user: "To location '{wantedDest}' please."
+        act: Provide(Destination)
       - {set: {destination: requested}}
       - {choose: {confScore: {high: 0.3, medium: 0.6, low: 0.1}}, when: "heardDest == wantedDest"}
       - {choose: {confScore: {high: 0.1, medium: 0.3, low: 0.6}}, when: "heardDest != wantedDest"}
@@ -88,8 +108,10 @@ actions:
     say: "Location '{heardDest}'?"
     precondition: "destination == requested"
     effects:
-      - {set: {destination: confirmed, confScore: high}, when: "heardDest == wantedDest", user: "Yes."}
-      - {set: {destination: rejected, confScore: low}, when: "heardDest != wantedDest", user: "No, '{wantedDest}'."}
+      - {set: {destination: confirmed, confScore: high}, when: "heardDest == wantedDest", user: "Yes.",
+         act: Confirm(yes)}
+      - {set: {destination: rejected, confScore: low}, when: "heardDest != wantedDest", user: "No, '{wantedDest}'.",
+         act: Confirm(no)+Provide(Destination)}
   acknowledgeDestination:
     say: "Okay, to location '{heardDest}'."
     precondition: "destination in [requested, confirmed]"
@@ -98,7 +120,7 @@ actions:
     say: "The fare is £7.50."
     precondition: "payment == unrequested"
     effects: &fare
-      - {choose: {fareHeard: {right: 0.8, wrong: 0.2}}, user: "Seven fifty?"}
+      - {choose: {fareHeard: {right: 0.8, wrong: 0.2}}, user: "Seven fifty?", act: Provide(Payment)}
       - {set: {payment: requested}}
       - {choose: {confScore: {high: 0.3, medium: 0.6, low: 0.1}}, when: "fareHeard == right"}
       - {choose: {confScore: {high: 0.1, medium: 0.3, low: 0.6}}, when: "fareHeard == wrong"}
@@ -110,8 +132,10 @@ actions:
     say: "That's right, seven fifty."
     precondition: "payment == requested"
     effects:
-      - {set: {payment: confirmed, confScore: high}, when: "fareHeard == right", user: "There you go."}
-      - {set: {payment: rejected, confScore: low}, when: "fareHeard == wrong", user: "Sorry, what?"}
+      - {set: {payment: confirmed, confScore: high}, when: "fareHeard == right", user: "There you go.",
+         act: Confirm(yes)}
+      - {set: {payment: rejected, confScore: low}, when: "fareHeard == wrong", user: "Sorry, what?",
+         act: Request(Repeat)}
   acknowledgePayment:
     say: "Thank you!"
     precondition: "payment in [requested, confirmed]"
@@ -191,6 +215,7 @@ events:
         p: 0.8
         otherwise: other
         user: "Take me to '{wantedDest}' instead."
+        act: ChangeDestination
       - {set: {destination: requested, changedMind: "yes"}}
       - {choose: {confScore: {low: 0.6, medium: 0.3, high: 0.1}}}
 

@@ -39,11 +39,11 @@ from pathlib import Path
 
 import numpy as np
 
-from flexhrl_cli.errors import FlexHRLError
 from flexhrl_cli.experiment.fidelity import wizard
-from flexhrl_cli.experiment.recording import Recognition, TurnRecorder, user_acts
+from flexhrl_cli.experiment.recording import (Recognition, record_dialogue, user_acts,
+                                              write_generated)
 from flexhrl_cli.experiment.train import make_learner
-from flexhrl_cli.models.corpus import corpus_summary, corpus_variables, write_corpus
+from flexhrl_cli.models.corpus import corpus_variables
 from flexhrl_cli.domain import load_domain
 
 HERE = Path(__file__).resolve().parent
@@ -57,16 +57,6 @@ PERSONAS = {
     "switcher": ["events.0.probability=0.15", "events.1.probability=0.15"],
     "quitter": ["events.2.probability=0.06", "events.3.probability=0.7"],
 }
-
-
-class LoggingRecorder(TurnRecorder):
-    """A TurnRecorder that also logs the system's own counters (``models.logged``)."""
-
-    def __init__(self, domain, *args, **kwargs) -> None:
-        super().__init__(domain, *args, **kwargs)
-        names = corpus_variables(domain)
-        self.observed = [(i, v) for i, v in enumerate(domain.variables) if v.name in names]
-        self.observed.sort(key=lambda pair: names.index(pair[1].name))
 
 
 def generate(dialogues: int, seed: int, error_rate: float, randomness: float,
@@ -93,10 +83,7 @@ def generate(dialogues: int, seed: int, error_rate: float, randomness: float,
         domain, learner, recognition = worlds[persona, control]
         learner.reseed(rng)  # one generator for the whole corpus
         name = f"d{n + 1:03d}-{persona}" + ("-strict" if control == "strict" else "")
-        recorder = LoggingRecorder(domain, [t.name for t in learner.tasks], name, recognition,
-                                   learner.u)
-        learner.run_episode(0.0, learn=False, trace=recorder)
-        turns.extend(recorder.finish(learner.kb))
+        turns.extend(record_dialogue(learner, domain, name, recognition))
     header = {"format": "flexhrl-corpus", "version": 1, "domain": base.name, "synthetic": True,
               "description": "Synthetic Wizard-of-Oz-style quiz dialogues: a scripted wizard "
                              "and simulated people of varied initiative on the declared quiz "
@@ -120,17 +107,9 @@ def main(argv: list[str] | None = None) -> int:
                         help="per turn, how likely a following wizard meets a pending request")
     parser.add_argument("--out", type=Path, default=HERE / "corpus.jsonl", help="output file")
     args = parser.parse_args(argv)
-    try:
-        header, turns = generate(args.dialogues, args.seed, args.error_rate,
-                                 args.wizard_randomness, args.follow)
-        corpus = write_corpus(args.out, header, turns, domain=load_domain(DOMAIN))
-        summary = corpus_summary(corpus)
-    except FlexHRLError as exc:
-        print(f"error: {exc.line()}", file=sys.stderr)
-        return 2
-    print(f"wrote {args.out}: {summary['dialogues']} dialogues, {summary['turns']} turns, "
-          f"{summary['user_turns']} user turns")
-    return 0
+    return write_generated(args.out, lambda: generate(args.dialogues, args.seed, args.error_rate,
+                                                      args.wizard_randomness, args.follow),
+                           load_domain(DOMAIN))
 
 
 if __name__ == "__main__":

@@ -155,8 +155,12 @@ class _Builder:
         r, path = self.r, ("models",)
         spec = r.mapping(raw, path, required=("corpus", "output"), allowed=(
             "corpus", "output", "user", "transitions", "subtask_transitions", "recognition",
-            "structure", "logged"))
+            "structure", "logged", "world"))
         parts = {}
+        world = spec.get("world", "learnt")
+        if world not in ("learnt", "declared"):
+            raise r.fail(path + ("world",), "unknown default world", found=world,
+                         expected="learnt (the fitted models) or declared (the YAML's own)")
         user = spec.get("user", "context")
         if user not in ("context", "bigram", "corpus", "declared"):
             raise r.fail(path + ("user",), "unknown user model", found=user,
@@ -229,7 +233,7 @@ class _Builder:
             corpus=str((base / r.name(spec["corpus"], path + ("corpus",))).resolve()),
             output=str((base / r.name(spec["output"], path + ("output",))).resolve()),
             error_rate=error_rate, user_model=user_model, logged=tuple(logged),
-            families=tuple(families),
+            families=tuple(families), world=world,
             confidence=confidence, good=beta["good"], bad=beta["bad"],
             max_indegree=r.integer(st.get("max_indegree", 3), path + ("structure", "max_indegree"),
                                    low=1),

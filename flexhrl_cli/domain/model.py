@@ -224,6 +224,7 @@ class ModelsSpec:
     #                                  backing off to "bigram": the paper's P(a_usr | a_sys)
     logged: tuple[str, ...] = ()     # hidden variables the system keeps and the corpus logs
     families: tuple[tuple[tuple[str, ...], float], ...] = ()  # (acts, value error rate)
+    world: str = "learnt"            # the default --world: learnt, or declared (models.world)
 
 
 @dataclass(frozen=True)

@@ -11,10 +11,12 @@ from __future__ import annotations
 
 from typing import Callable, Sequence
 
-__all__ = ["NO_ACT", "Recognition", "TurnRecorder", "user_acts"]
+__all__ = ["NO_ACT", "Recognition", "TurnRecorder", "record_dialogue", "user_acts",
+           "write_generated"]
 
 from ..engine.hierarchy import KB
 from ..domain.model import Domain
+from ..models.corpus import corpus_variables
 from ..world.usersim import Recognition
 
 NO_ACT = "None"
@@ -46,7 +48,10 @@ class TurnRecorder:
         self.dialogue = dialogue
         self.recognition = recognition
         self.u = u
-        self.observed = [(i, v) for i, v in enumerate(domain.variables) if not v.hidden]
+        # the corpus's variables: the observed ones, then those the domain logs (models.logged)
+        names = corpus_variables(domain)
+        self.observed = sorted(((i, v) for i, v in enumerate(domain.variables) if v.name in names),
+                               key=lambda pair: names.index(pair[1].name))
         self.act_index = {a: i for i, a in enumerate(recognition.acts)}
         self.turns: list[dict] = []
         self._open: dict | None = None
@@ -98,3 +103,29 @@ class TurnRecorder:
     def finish(self, kb: KB) -> list[dict]:
         self._close(kb)
         return self.turns
+
+
+def record_dialogue(learner, domain: Domain, name: str, recognition: Recognition) -> list[dict]:
+    """One dialogue of ``learner``'s policy, learning off, as corpus turns (a corpus script's)."""
+    recorder = TurnRecorder(domain, [t.name for t in learner.tasks], name, recognition, learner.u)
+    learner.run_episode(0.0, learn=False, trace=recorder)
+    return recorder.finish(learner.kb)
+
+
+def write_generated(out, generate: Callable[[], tuple[dict, list]], domain: Domain) -> int:
+    """Write what ``generate`` makes as a corpus of ``domain`` at ``out`` (atomically) and say
+    so; a problem is one line on stderr and exit status 2 (the corpus scripts' ``main``)."""
+    import sys
+
+    from ..errors import FlexHRLError
+    from ..models.corpus import corpus_summary, write_corpus
+
+    try:
+        header, turns = generate()
+        summary = corpus_summary(write_corpus(out, header, turns, domain=domain))
+    except FlexHRLError as exc:
+        print(f"error: {exc.line()}", file=sys.stderr)
+        return 2
+    print(f"wrote {out}: {summary['dialogues']} dialogues, {summary['turns']} turns, "
+          f"{summary['user_turns']} user turns")
+    return 0

@@ -89,7 +89,7 @@ def check_world(domain: Domain, world: str | None) -> None:
 
 
 def default_world(domain: Domain) -> str:
-    return "learnt" if domain.models is not None else "declared"
+    return domain.models.world if domain.models is not None else "declared"
 
 
 def train_and_save(domain: Domain, control: str, folder: Path, *, episodes: int | None = None,

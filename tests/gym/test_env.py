@@ -39,16 +39,32 @@ def small_quiz(tmp_path_factory) -> tuple[str, ...]:
     return overrides
 
 
+@pytest.fixture(scope="module")
+def small_taxi(tmp_path_factory) -> tuple[str, ...]:
+    """Overrides fitting the taxi's models from its bundled corpus into a temp dir (once)."""
+    from flexhrl_cli.experiment.runs import ensure_models
+
+    directory = tmp_path_factory.mktemp("taxi-gym")
+    overrides = (f"models.output={directory / 'models'}", "models.structure.max_indegree=2")
+    assert ensure_models(load_domain(TAXI, overrides=overrides)) is not None  # fitted here
+    return overrides
+
+
 def make(domain, world, overrides=()):
     return gymnasium.make(ENV_ID, domain=str(domain), world=world, overrides=overrides)
 
 
-@pytest.mark.parametrize("case", ["taxi-declared", "quiz-declared", "quiz-learnt"])
-def test_the_gymnasium_checker_passes(case, small_quiz) -> None:
+WORLDS = ["taxi-declared", "taxi-learnt", "quiz-declared", "quiz-learnt"]
+
+
+@pytest.mark.parametrize("case", WORLDS)
+def test_the_gymnasium_checker_passes(case, small_quiz, small_taxi) -> None:
     from gymnasium.utils.env_checker import check_env
 
     name, world = case.split("-")
-    env = make(TAXI if name == "taxi" else QUIZ, world, small_quiz if name == "quiz" else ())
+    overrides = small_quiz if name == "quiz" else small_taxi
+    env = make(TAXI if name == "taxi" else QUIZ, world, overrides)
+    assert env.unwrapped.world_name == world
     check_env(env.unwrapped, skip_render_check=False)
     assert isinstance(env.observation_space, gymnasium.spaces.MultiDiscrete)
     assert isinstance(env.action_space, gymnasium.spaces.Discrete)
@@ -65,10 +81,17 @@ def test_spaces_are_the_flat_view() -> None:
     assert flat_size == learner.state_action_size()
 
 
-def test_the_taxi_has_no_learnt_world() -> None:
+def test_a_domain_without_models_has_no_learnt_world() -> None:
     with pytest.raises(FlexHRLError) as error:
-        make(TAXI, "learnt")
+        make(ROOT / "domains" / "booking.yaml", "learnt")
     assert "models" in error.value.line() and "\n" not in error.value.line()
+
+
+def test_the_taxi_is_declared_by_default_and_learnt_when_asked(small_taxi) -> None:
+    """models.world: declared keeps the taxi's default world; world='learnt' is the fitted one."""
+    assert make(TAXI, None, small_taxi).unwrapped.world_name == "declared"
+    learnt = make(TAXI, "learnt", small_taxi).unwrapped
+    assert learnt._world.t is not None and learnt._world.user is not None
 
 
 class _Recorder:
@@ -102,11 +125,11 @@ def play(env, seed: int, chooser_seed: int):
             return seen, actions, rewards, info, terminated, truncated
 
 
-@pytest.mark.parametrize("case", ["taxi-declared", "quiz-declared", "quiz-learnt"])
-def test_episodes_are_the_flat_learners_own(case, small_quiz) -> None:
+@pytest.mark.parametrize("case", WORLDS)
+def test_episodes_are_the_flat_learners_own(case, small_quiz, small_taxi) -> None:
     """The engine's flat learner, given the same choices and seed, lives the same episode."""
     name, world = case.split("-")
-    path, overrides = (TAXI, ()) if name == "taxi" else (QUIZ, small_quiz)
+    path, overrides = (TAXI, small_taxi) if name == "taxi" else (QUIZ, small_quiz)
     env = make(path, world, overrides).unwrapped
     domain = env.domain
     won = 0

@@ -20,6 +20,7 @@ def taxi_text(**top: object) -> str:
     data = yaml.safe_load(TAXI.read_text(encoding="utf-8"))
     data["grammar"] = str((TAXI.parent / data["grammar"]).resolve())
     data["learning"]["episodes"] = 20
+    data.pop("models", None)  # a copy elsewhere has no corpus: the taxi of the declared world
     data.update(top)
     return yaml.safe_dump(data, sort_keys=False)
 

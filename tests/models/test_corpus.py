@@ -399,7 +399,8 @@ def test_error_line_is_one_readable_line(tmp_path: Path) -> None:
 
 @pytest.fixture(scope="module")
 def taxi():
-    return load_domain(str(TAXI))
+    """The taxi with its observed variables only (its bundled corpus logs the hidden ones too)."""
+    return load_domain(str(TAXI), overrides=["models.logged=[]"])
 
 
 TAXI_VARS = ["taxiLoc", "passengerLoc", "passengerDest", "destination", "payment", "salutation",
