@@ -29,7 +29,11 @@ class SectionsPart(HierarchyPart):
         r, path = self.r, ("models",)
         spec = r.mapping(raw, path, required=("corpus", "output"), allowed=(
             "corpus", "output", "user", "transitions", "subtask_transitions", "recognition",
-            "structure", "logged"))
+            "structure", "logged", "world"))
+        world = spec.get("world", "learnt")
+        if world not in ("learnt", "declared"):
+            raise r.fail(path + ("world",), "unknown default world", found=world,
+                         expected="learnt (the fitted models) or declared (the YAML's own)")
         parts, user_model = self._model_parts(spec, path)
         logged = self._logged(spec.get("logged", []), path + ("logged",))
         base = self.path.parent
@@ -51,7 +55,7 @@ class SectionsPart(HierarchyPart):
             corpus=str((base / r.name(spec["corpus"], path + ("corpus",))).resolve()),
             output=str((base / r.name(spec["output"], path + ("output",))).resolve()),
             error_rate=error_rate, user_model=user_model, logged=logged,
-            families=families,
+            families=families, world=world,
             confidence=confidence, good=beta["good"], bad=beta["bad"],
             max_indegree=r.integer(st.get("max_indegree", 3), path + ("structure", "max_indegree"),
                                    low=1),

@@ -224,6 +224,7 @@ class ModelsSpec:
     #                                  backing off to "bigram": the paper's P(a_usr | a_sys)
     logged: tuple[str, ...] = ()     # hidden variables the system keeps and the corpus logs
     families: tuple[tuple[tuple[str, ...], float], ...] = ()  # (acts, value error rate)
+    world: str = "learnt"            # the default --world: learnt, or declared (models.world)
 
 
 @dataclass(frozen=True)
@@ -298,6 +299,7 @@ class Domain:
     unresponsive: Condition | None = None  # while it holds, primitive actions have no effect
     unresponsive_user: str | None = None  # what the user says instead
     unresponsive_act: str | None = None  # and the dialogue act it counts as
+    identity_hash: str = ""  # spec_hash without `learning:`: what a policy is (train --init)
     initial_states: tuple[tuple[str, tuple[tuple[str, ...], ...] | None], ...] = ()
     focus_values: tuple[tuple[str, str], ...] = ()  # subtask -> focus value other than its name
     instances: tuple[Instance, ...] = ()  # the template instances the subtasks came from
