@@ -207,8 +207,8 @@ def save_session(session: Session, folder: str | Path | None = None) -> Path:
     path = Path(session.source) if session.source else folder / session.file_name()
     k = 1
     while not session.source and path.exists():  # another session began in the same second
-        k += 1
-        path = folder / session.file_name().replace(".json", f"-{k}.json")
+        k += 1  # "_002" sorts after the bare name (and before "_010"): names sort by start
+        path = folder / session.file_name().replace(".json", f"_{k:03d}.json")
     write_json_atomic(path, session.to_json())
     session.source = str(path)
     return path

@@ -266,6 +266,16 @@ def test_saving_again_replaces_the_file_and_leaves_no_temporaries(tmp_path: Path
     assert back.source == str(path)
 
 
+def test_sessions_begun_in_the_same_second_sort_in_the_order_they_began(tmp_path: Path) -> None:
+    """A second (and an eleventh) session of one person in one second gets its own file, and
+    the folder's names, sorted, list the sessions in the order they began."""
+    paths = [save_session(session("Harry", "flexible", {}, turns=k + 1), tmp_path)
+             for k in range(11)]
+    assert len(set(paths)) == 11
+    assert sorted(paths) == paths
+    assert [len(load_session(p).log) for p in sorted(tmp_path.iterdir())] == list(range(1, 12))
+
+
 def test_default_sessions_folder(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
     monkeypatch.setenv("FLEXHRL_DATA_DIR", str(tmp_path))
     assert sessions_dir() == tmp_path / "sessions"
