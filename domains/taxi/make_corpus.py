@@ -43,8 +43,8 @@ from pathlib import Path
 import numpy as np
 
 from flexhrl_cli.domain import load_domain
-from flexhrl_cli.experiment.recording import (Recognition, record_dialogue, user_acts,
-                                              write_generated)
+from flexhrl_cli.models.recording import (Recognition, record_dialogue, user_acts,
+                                          write_generated)
 from flexhrl_cli.experiment.train import make_learner
 from flexhrl_cli.models.corpus import corpus_variables
 

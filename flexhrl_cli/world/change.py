@@ -256,43 +256,53 @@ class ChangeModel:
     @classmethod
     def from_arrays(cls, data: Mapping[str, np.ndarray], prefix: str = "change/") -> "ChangeModel":
         """Inverse of :meth:`arrays`; ``ValueError`` or ``KeyError`` when they do not fit."""
-        target_inputs = [int(i) for i in data[prefix + "targets"]]
-        relevant_mask = np.asarray(data[prefix + "relevant"])
-        relevant = [tuple(int(i) for i in np.flatnonzero(row)) for row in relevant_mask]
-        changes = [tuple(int(v) for v in row) for row in np.asarray(data[prefix + "changes"])]
-        if relevant_mask.ndim != 2 or any(len(c) != len(target_inputs) for c in changes):
-            raise ValueError(f"{prefix}changes: tables of inconsistent shapes")
-        n_inputs = relevant_mask.shape[1]
-        if any(not 0 <= i < n_inputs for i in target_inputs):
-            raise ValueError(f"{prefix}targets: an input index out of range")
-        tops = [int(v) for v in data[prefix + "tops"]]
-        if len(tops) != len(target_inputs) or any(v < 0 for v in tops):
-            raise ValueError(f"{prefix}tops: one highest value index per target expected")
-        for c in changes:
-            for v, top in zip(c, tops):
-                if not (v == -1 or 0 <= v <= top or (v >= SHIFT // 2 and abs(v - SHIFT) <= top)):
-                    raise ValueError(f"{prefix}changes: a value or step out of range ({v})")
-        levels = []
-        for name, _, which in LEVELS:
-            keys = np.asarray(data[f"{prefix}{name}/keys"])
-            offsets = np.asarray(data[f"{prefix}{name}/offsets"])
-            outcomes = np.asarray(data[f"{prefix}{name}/outcomes"])
-            counts = np.asarray(data[f"{prefix}{name}/counts"])
-            if keys.shape[1] != 2 + n_inputs or len(offsets) != len(keys) + 1:
-                raise ValueError(f"{prefix}{name}: tables of inconsistent shapes")
-            if len(outcomes) and (outcomes.max() >= len(changes) or outcomes.min() < 0):
-                raise ValueError(f"{prefix}{name}: a change index out of range")
-            level: dict[Key, dict[int, int]] = {}
-            for i, row in enumerate(keys.tolist()):
-                a, h = row[0], row[1]
-                if not 0 <= a < len(relevant):
-                    raise ValueError(f"{prefix}{name}: a system act index out of range")
-                values = tuple(row[2 + p] for p in _positions(which, n_inputs, relevant[a]))
-                lo, hi = int(offsets[i]), int(offsets[i + 1])
-                level[(a, h, values)] = dict(zip(outcomes[lo:hi].tolist(), counts[lo:hi].tolist()))
-            levels.append(level)
+        target_inputs, relevant, changes, tops, n_inputs = _read_header(data, prefix)
+        levels = [_read_level(data, f"{prefix}{name}", which, n_inputs, relevant, len(changes))
+                  for name, _, which in LEVELS]
         return cls(target_inputs, relevant, changes, levels, tops)
 
+
+def _read_header(data: Mapping[str, np.ndarray], prefix: str):
+    """The targets, R(a), the changes and the tops of ``ChangeModel.arrays``, checked."""
+    target_inputs = [int(i) for i in data[prefix + "targets"]]
+    relevant_mask = np.asarray(data[prefix + "relevant"])
+    relevant = [tuple(int(i) for i in np.flatnonzero(row)) for row in relevant_mask]
+    changes = [tuple(int(v) for v in row) for row in np.asarray(data[prefix + "changes"])]
+    if relevant_mask.ndim != 2 or any(len(c) != len(target_inputs) for c in changes):
+        raise ValueError(f"{prefix}changes: tables of inconsistent shapes")
+    n_inputs = relevant_mask.shape[1]
+    if any(not 0 <= i < n_inputs for i in target_inputs):
+        raise ValueError(f"{prefix}targets: an input index out of range")
+    tops = [int(v) for v in data[prefix + "tops"]]
+    if len(tops) != len(target_inputs) or any(v < 0 for v in tops):
+        raise ValueError(f"{prefix}tops: one highest value index per target expected")
+    for c in changes:
+        for v, top in zip(c, tops):
+            if not (v == -1 or 0 <= v <= top or (v >= SHIFT // 2 and abs(v - SHIFT) <= top)):
+                raise ValueError(f"{prefix}changes: a value or step out of range ({v})")
+    return target_inputs, relevant, changes, tops, n_inputs
+
+
+def _read_level(data: Mapping[str, np.ndarray], name: str, which: str, n_inputs: int,
+                relevant: list[tuple[int, ...]], n_changes: int) -> dict[Key, dict[int, int]]:
+    """One backoff level of ``ChangeModel.arrays`` (``name``: its key prefix), checked."""
+    keys = np.asarray(data[f"{name}/keys"])
+    offsets = np.asarray(data[f"{name}/offsets"])
+    outcomes = np.asarray(data[f"{name}/outcomes"])
+    counts = np.asarray(data[f"{name}/counts"])
+    if keys.shape[1] != 2 + n_inputs or len(offsets) != len(keys) + 1:
+        raise ValueError(f"{name}: tables of inconsistent shapes")
+    if len(outcomes) and (outcomes.max() >= n_changes or outcomes.min() < 0):
+        raise ValueError(f"{name}: a change index out of range")
+    level: dict[Key, dict[int, int]] = {}
+    for i, row in enumerate(keys.tolist()):
+        a, h = row[0], row[1]
+        if not 0 <= a < len(relevant):
+            raise ValueError(f"{name}: a system act index out of range")
+        values = tuple(row[2 + p] for p in _positions(which, n_inputs, relevant[a]))
+        lo, hi = int(offsets[i]), int(offsets[i + 1])
+        level[(a, h, values)] = dict(zip(outcomes[lo:hi].tolist(), counts[lo:hi].tolist()))
+    return level
 
 class NetworkSampler:
     """Ancestral sampling from compiled conditionals (one table per target, in order).
