@@ -51,7 +51,7 @@ from .heldout import HOLD_OUT, held_out_dialogues, t_figures, user_figures
 
 MANIFEST = "manifest.json"
 FORMAT = "flexhrl-models"
-VERSION = 3
+VERSION = 4
 SYSTEM, USER, SUBTASK, NEXT_SUBTASK = "a_sys", "a_usr", "m", "next_m"
 
 
@@ -163,7 +163,11 @@ def _rows(domain: Domain, turns: list[Turn], tokens: dict[str, list[str]], vocab
         for v in targets:
             t_row[next_name(v)] = tok(next_name(v), after[v])
         t_rows.append(t_row)
-        g_row = {v: tok(v, after[v]) for v in observed}  # G sees the most recent state
+        # G sees the most recent state, as the world has it when G is drawn: after T, but
+        # with the focus variable still naming the subtask the turn was in (the corpus's
+        # "after" already names the subtask G moved to, which would give G's answer away)
+        g_row = {v: tok(v, before[v] if v == domain.focus_variable else after[v])
+                 for v in observed}
         g_row[SYSTEM], g_row[USER] = common[SYSTEM], common[USER]
         g_row[SUBTASK] = tok(SUBTASK, turn.subtask)
         g_row[NEXT_SUBTASK] = tok(NEXT_SUBTASK, turn.next_subtask)

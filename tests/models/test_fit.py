@@ -350,3 +350,24 @@ def test_an_act_the_corpus_never_shows_runs_its_declared_effects(fitted):
     u = RandomStream(np.random.default_rng(7))
     learnt.execute(fitted_act, list(initial), u, [])
     assert learnt._fresh  # a fitted act: G is drawn next
+
+
+def test_g_sees_the_focus_variable_as_the_world_has_it_when_g_is_drawn(fitted):
+    """On a turn where the corpus's wizard moved to another subtask, the turn's "after" state
+    already names the new subtask in the focus variable; G's row must hold the subtask the turn
+    was in (the world draws G before the focus changes), or G would read its answer off it."""
+    from flexhrl_cli.models.fit import _rows, vocabulary
+
+    domain, directory, _, _, _, _ = fitted
+    corpus = load_corpus(directory / "corpus.jsonl", domain)
+    vocab = vocabulary(domain, corpus)
+    tokens = vocab.tokens()
+    focus = domain.focus_variable
+    _, g_rows = _rows(domain, list(corpus.turns), tokens, vocab)
+    moved = [(turn, row) for turn, row in zip(corpus.turns, g_rows)
+             if turn.subtask != turn.next_subtask and turn.before_dict()[focus] != dict(turn.after)[focus]]
+    assert moved  # the fixture's corpus has switches
+    for turn, row in moved:
+        assert row[focus] == tokens[focus][vocab.states[focus].index(turn.before_dict()[focus])]
+        other = [v.name for v in domain.observed_variables if v.name != focus][0]
+        assert row[other] == tokens[other][vocab.states[other].index(dict(turn.after)[other])]
