@@ -21,7 +21,11 @@ switch roles resets the round; an answer moves the question on), so a change see
 act is passed to turns with another only after every level that tells them apart.
 
 A change sets each variable it touches to a value, except where a value is better told as a
-step from the one before.  For a *counter* (a variable whose values are the integers
+step from the one before.  On a turn where the act did something, the change sets every target
+the corpus shows the act changing after that user act, to its value on this turn, even where
+the value stayed the same: a score given when the game was already over says "game over", and
+drawn at a level blind to the state it must still end the game, not leave it running.  A turn
+where nothing changed (the user did not let the act happen) stays "no change".  For a *counter* (a variable whose values are the integers
 0, 1, 2, … in order) and act a: if the corpus shows fewer distinct steps (new − old) than
 distinct new values, a's changes of it are kept as steps (``SHIFT + step``), and drawing the
 change moves the counter by that step (within its values).  So a counter's "one more" drawn at
@@ -150,13 +154,23 @@ class ChangeModel:
         touched: list[set[int]] = [set() for _ in range(n_system)]
         stepped = _step_targets(turns, n_system, target_inputs, counters)
         encoded = []
+        heard: dict[tuple[int, int], set[int]] = {}  # the targets act a changes after h
         for a, h, before, after in turns:
             change = change_of([before[i] for i in target_inputs], [after[i] for i in target_inputs],
                                stepped[a])
             for j, v in enumerate(change):
                 if v >= 0:
                     touched[a].add(j)
-            encoded.append((a, h, before, change))
+                    heard.setdefault((a, h), set()).add(j)
+            encoded.append((a, h, before, after, change))
+        # a turn where the act did something sets every target it sets after that user act
+        # elsewhere, to its value (the same one, if so): a score given while the game was
+        # already over says "game over", which drawn in another state must set it
+        for n, (a, h, before, after, change) in enumerate(encoded):
+            if any(v >= 0 for v in change):
+                change = tuple(after[target_inputs[j]] if v == -1 and j in heard[(a, h)]
+                               and not stepped[a][j] else v for j, v in enumerate(change))
+            encoded[n] = (a, h, before, change)
         relevant = []
         for a in range(n_system):
             positions = {target_inputs[j] for j in touched[a]}

@@ -169,3 +169,20 @@ def test_only_the_integers_in_order_make_a_counter():
     assert is_counter(["0", "1", "2", "3"])
     assert not is_counter(["1", "2", "3"]) and not is_counter(["0", "2"])
     assert not is_counter(["null", "no", "yes"]) and not is_counter(["0"])
+
+
+# -- a turn where the act did something sets what the act sets --------------------------------
+
+def test_an_act_that_did_something_sets_its_targets_even_where_they_kept_their_value():
+    # targets x0 (a score given), x1 (the game over) and x2 (only user act 2 changes it).
+    # Act 0 after user act 1: in state (0, 0, 0) it sets x0 and x1; in (0, 1, 0), where the game
+    # was already over, only x0 changes, but the act set x1 := 1 all the same.  Once after user
+    # act 1 the act did nothing (the user was not listening): that turn is no change at all.
+    turns = [(0, 1, (0, 0, 0), (1, 1, 0)), (0, 1, (0, 1, 0), (1, 1, 0)),
+             (0, 1, (0, 0, 0), (0, 0, 0)), (0, 2, (0, 0, 0), (0, 0, 1))]
+    model = ChangeModel.fit(turns, n_system=1, target_inputs=[0, 1, 2])
+    assert (1, 1, -1) in model.changes          # x1 set, though it kept its value there
+    assert (1, -1, -1) not in model.changes     # never "x1 left as it was" after user act 1
+    assert (-1, -1, -1) in model.changes        # the act that did nothing changes nothing
+    assert (-1, -1, 1) in model.changes         # x2 only where user act 2 changed it
+    assert len(model.changes) == 3
