@@ -68,9 +68,10 @@ class SectionsPart(HierarchyPart):
         """Which parts the corpus fits (``user``, ``transitions``, ...), and the user model."""
         r, parts = self.r, {}
         user = spec.get("user", "context")
-        if user not in ("context", "bigram", "corpus", "declared"):
+        if user not in ("state", "context", "bigram", "corpus", "declared"):
             raise r.fail(path + ("user",), "unknown user model", found=user,
-                         expected="context (with memory), bigram (the paper's) or declared")
+                         expected="context (with memory), state (sees the state), bigram (the "
+                                  "paper's) or declared")
         parts["user"] = user != "declared"
         for key in ("transitions", "subtask_transitions"):
             value = spec.get(key, "corpus")
@@ -78,7 +79,7 @@ class SectionsPart(HierarchyPart):
                 raise r.fail(path + (key,), "unknown source", found=value,
                              expected="corpus (fitted) or declared (the YAML's own)")
             parts[key] = value == "corpus"
-        return parts, "bigram" if user == "bigram" else "context"
+        return parts, {"bigram": "bigram", "state": "state"}.get(user, "context")
 
     def _logged(self, raw: Any, path: KeyPath) -> tuple[str, ...]:
         logged = []

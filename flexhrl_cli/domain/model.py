@@ -220,8 +220,9 @@ class ModelsSpec:
     bad: tuple[int, int] = (2, 6)    # ... and of bad recognition
     max_indegree: int = 3
     equivalent_sample_size: float = 5.0
-    user_model: str = "context"      # "context": Witten-Bell over (a_sys, previous user act)
-    #                                  backing off to "bigram": the paper's P(a_usr | a_sys)
+    user_model: str = "context"      # "context": Witten-Bell over (a_sys, previous user act);
+    #                                  "state": over (a_sys, a state variable chosen per a_sys),
+    #                                  else context; both back off to "bigram": P(a_usr | a_sys)
     logged: tuple[str, ...] = ()     # hidden variables the system keeps and the corpus logs
     families: tuple[tuple[tuple[str, ...], float], ...] = ()  # (acts, value error rate)
     world: str = "learnt"            # the default --world: learnt, or declared (models.world)

@@ -1,8 +1,10 @@
 """Fit a domain's learnt models to its corpus, and save them in formats other tools read.
 
 * the user simulation (``user.json``): Witten-Bell over (a_sys, the user's previous act) that
-  backs off to the paper's bigram P(a_usr | a_sys) (``models.user: context``), or the bigram
-  alone (``models.user: bigram``);
+  backs off to the paper's bigram P(a_usr | a_sys) (``models.user: context``); per system act,
+  over (a_sys, the one state variable BIC picks for it on the training dialogues), and the
+  previous-act model for acts without one (``models.user: state``, ``world/stateuser.py``);
+  or the bigram alone (``models.user: bigram``);
 * T, the state transition function: joint changes per (a_sys, a_usr, state) with Witten-Bell
   backoff (``world/change.py``; counts in ``compiled.npz``) to a Bayesian network over
   {f_i, a_sys, a_usr, f'_i} (``transitions.bif``): each f'_i has f_i and a_sys as required
@@ -34,7 +36,7 @@ import re
 import time
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Callable, Sequence
+from typing import Any, Callable, Sequence
 
 import numpy as np
 
@@ -45,6 +47,7 @@ from .recording import NO_ACT, user_acts
 from ..domain.model import Domain
 from ..world.change import ChangeModel
 from ..world.learnt import FittedModels
+from ..world.stateuser import StateUser, choose_variables
 from ..world.usersim import ContextUser, Recognition
 from .corpus import Corpus, Turn, load_corpus
 from .heldout import HOLD_OUT, held_out_dialogues, t_figures, user_figures
@@ -206,6 +209,11 @@ def user_triples(turns: list[Turn]) -> list[tuple[str, str, str]]:
     return out
 
 
+def user_quads(turns: list[Turn]) -> list[tuple[str, str, str, dict[str, str]]]:
+    """:func:`user_triples` with the state before each turn (variable name -> value)."""
+    return [(a, m, w, t.before_dict()) for (a, m, w), t in zip(user_triples(turns), turns)]
+
+
 def check_families(domain: Domain, acts: list[str]) -> None:
     """A recognition family naming an act the domain's user never says is a spec error."""
     spec = domain.models
@@ -285,19 +293,33 @@ class _Fitting:
         """user.json, fitted to the whole corpus; held-out figures from a fit without them."""
         spec = self.domain.models
         assert spec is not None
-        self.say(f"user simulation: Witten-Bell, {spec.user_model} "
-                 f"({'P(a_usr | a_sys, previous user act) backing off to ' if spec.user_model == 'context' else ''}"
-                 f"P(a_usr | a_sys))")
+        kind = spec.user_model
+        self.say(f"user simulation: Witten-Bell, {kind} (P(a_usr | a_sys"
+                 + {"state": ", a state variable per a_sys or the previous user act",
+                    "context": ", previous user act"}.get(kind, "")
+                 + (") backing off to P(a_usr | a_sys))" if kind != "bigram" else "))"))
         systems, acts = self.vocab.states[SYSTEM], self.vocab.states[USER]
-        held_model = ContextUser.fit(user_triples(self.train), systems, acts)
         test_triples = [(systems.index(a), acts.index(m), acts.index(w))
                         for a, m, w in user_triples(self.test)]
-        figures = user_figures(held_model if spec.user_model == "context" else held_model.bigram,
-                               held_model.bigram, test_triples)
-        self.manifest.setdefault("fidelity", {})["user"] = {"model": spec.user_model, **figures}
-        model = ContextUser.fit(user_triples(list(self.corpus.turns)), systems, acts)
-        write_json_atomic(self.out / "user.json", model.to_dict()
-                          if spec.user_model == "context" else model.bigram.to_dict())
+        states = None
+        if kind == "state":  # the variables are chosen without the held-out dialogues
+            chosen = choose_variables(user_quads(self.train), t_inputs(self.domain))
+            held_model: Any = StateUser.fit(user_quads(self.train), systems, acts, chosen)
+            states = [t.before_dict() for t in self.test]
+        else:
+            held_model = ContextUser.fit(user_triples(self.train), systems, acts)
+        bigram = held_model.bigram
+        figures = user_figures(bigram if kind == "bigram" else held_model, bigram, test_triples,
+                               states)
+        self.manifest.setdefault("fidelity", {})["user"] = {"model": kind, **figures}
+        turns = list(self.corpus.turns)
+        if kind == "state":
+            model: Any = StateUser.fit(user_quads(turns), systems, acts, chosen)
+            self.manifest["fidelity"]["user"]["state_variables"] = dict(sorted(chosen.items()))
+        else:
+            model = ContextUser.fit(user_triples(turns), systems, acts)
+        write_json_atomic(self.out / "user.json", model.bigram.to_dict() if kind == "bigram"
+                          else model.to_dict())
         self.manifest["parts"]["user"] = "user.json"
 
     def networks(self) -> list[tuple]:

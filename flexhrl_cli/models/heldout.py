@@ -96,14 +96,18 @@ def t_figures(change: ChangeModel | None, network, turns, *, inputs: Sequence[st
             "data_never_seen_rate": mean(data_unseen)}
 
 
-def user_figures(model, bigram, triples) -> dict:
-    """Mean log P(user act) per turn of ``model`` (a ContextUser) and of ``bigram``.
+def user_figures(model, bigram, triples, states=None) -> dict:
+    """Mean log P(user act) per turn of ``model`` (a ContextUser, or with ``states`` a
+    StateUser) and of ``bigram``.
 
-    ``triples`` are ``(system act index, memory index, user act index)``.
+    ``triples`` are ``(system act index, memory index, user act index)``; ``states`` the
+    states before those turns (variable name -> value), for a model that sees them.
     """
     ll, ll_bigram = [], []
-    for a, m, w in triples:
-        ll.append(math.log(model.probabilities(a, m)[w]))
+    for n, (a, m, w) in enumerate(triples):
+        p = model.probabilities(a, m, states[n]) if states is not None else \
+            model.probabilities(a, m)
+        ll.append(math.log(p[w]))
         ll_bigram.append(math.log(bigram.probabilities(a, m)[w]))
     return {"turns": len(ll), "log_likelihood": round(float(np.mean(ll)), 4) if ll else None,
             "bigram_log_likelihood": round(float(np.mean(ll_bigram)), 4) if ll else None}

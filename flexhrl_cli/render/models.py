@@ -22,8 +22,11 @@ def fit_summary(domain: Domain, manifest: dict) -> Table:
                   f" turns, {summary.get('user_turns', '?')} user turns")
     parts = manifest["parts"]
     if "user" in parts:
-        kind = ("Witten-Bell over (a_sys, previous user act), backing off to bigrams"
-                if spec.user_model == "context" else "Witten-Bell bigrams")
+        chosen = manifest.get("fidelity", {}).get("user", {}).get("state_variables", {})
+        kind = {"context": "Witten-Bell over (a_sys, previous user act), backing off to bigrams",
+                "state": f"Witten-Bell over (a_sys, a state variable) for {len(chosen)} system "
+                         f"acts, (a_sys, previous user act) for the rest, backing off to bigrams"
+                }.get(spec.user_model, "Witten-Bell bigrams")
         table.add_row("user", f"{kind} over {len(manifest['states']['a_usr'])} user "
                       f"acts × {len(manifest['states']['a_sys'])} system acts → {parts['user']}")
     for name, label in (("transitions", "T"), ("subtasks", "G")):

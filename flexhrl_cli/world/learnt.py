@@ -29,7 +29,8 @@ from ..errors import SpecError
 from ..domain.model import Domain
 from .change import ChangeModel, JointSampler, NetworkSampler
 from .compile import Compiler
-from .usersim import Recognition, load_user_model
+from .stateuser import StateUser, load_user_model
+from .usersim import Recognition
 from .declared import DeclaredWorld
 
 Uniform = Callable[[], float]
@@ -115,6 +116,8 @@ class LearntWorld(DeclaredWorld):
         if spec.user and fitted.user is not None:
             try:
                 self.user = load_user_model(fitted.user)
+                if isinstance(self.user, StateUser):
+                    self.user.bind(compiler.index, compiler.values)
             except (ValueError, KeyError, TypeError) as exc:
                 raise SpecError(f"fitted user model is unreadable: {exc}",
                                 where=str(Path(spec.output) / "user.json"),
@@ -149,6 +152,7 @@ class LearntWorld(DeclaredWorld):
         self._last = (0, 0)
         self._fresh = False
         self._memory = 0  # the user's last spoken act (0: nothing yet)
+        self._sees_state = isinstance(self.user, StateUser)
 
     def reset(self, kb: KB, u: Uniform) -> None:
         super().reset(kb, u)
@@ -161,7 +165,8 @@ class LearntWorld(DeclaredWorld):
         if said is not None:
             said.append(("system", self.fill(self.says[action], kb) if self.says[action] else "",
                          self.action_names[action]))
-        act = self.user.draw(action, self._memory, u)
+        act = (self.user.draw(action, self._memory, u, kb) if self._sees_state else
+               self.user.draw(action, self._memory, u))
         if act:
             self._memory = act
         heard, _ = self.recognition.hear(act, u)

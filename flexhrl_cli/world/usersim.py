@@ -11,7 +11,8 @@ returns a float in [0, 1)), so that a run stays a pure function of its seed and 
 in the training loop.
 
 * :class:`WittenBellBigram` — interpolated Witten-Bell bigram ``P(event | context)``.
-* :class:`ContextUser` — the user model with memory; :func:`load_user_model` reads either.
+* :class:`ContextUser` — the user model with memory (``world/stateuser.py`` adds the user
+  model that sees the state, and ``load_user_model``, which reads any of the three).
 
 Speech recognition (noise, Beta confidences, :class:`Recognition`) lives in :mod:`.recognition`
 and the one-draw tables in :mod:`.draw`; both are re-exported here.
@@ -42,7 +43,6 @@ __all__ = [
     "confidence_value_indices",
     "Recognition",
     "ContextUser",
-    "load_user_model",
 ]
 
 
@@ -348,10 +348,3 @@ class ContextUser:
         except KeyError as exc:
             raise ValueError(f"unknown name in counts: {exc.args[0]}") from None
         return cls(bigram, counts)
-
-
-def load_user_model(data: Mapping[str, Any]) -> WittenBellBigram | ContextUser:
-    """The user model saved in ``data`` (``user.json``), whichever of the two kinds it is."""
-    if data.get("format") == ContextUser.FORMAT:
-        return ContextUser.from_dict(data)
-    return WittenBellBigram.from_dict(data)

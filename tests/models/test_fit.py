@@ -371,3 +371,32 @@ def test_g_sees_the_focus_variable_as_the_world_has_it_when_g_is_drawn(fitted):
         assert row[focus] == tokens[focus][vocab.states[focus].index(turn.before_dict()[focus])]
         other = [v.name for v in domain.observed_variables if v.name != focus][0]
         assert row[other] == tokens[other][vocab.states[other].index(dict(turn.after)[other])]
+
+
+def test_the_user_model_that_sees_the_state_is_fitted_saved_and_drawn(fitted, tmp_path):
+    """models.user: state: BIC's variables in the manifest, a StateUser in user.json, and the
+    learnt world drawing the user's acts from the state (a few greedy dialogues run)."""
+    from flexhrl_cli.models.fit import read_fitted
+    from flexhrl_cli.world.stateuser import StateUser
+    from flexhrl_cli.world.world import build
+
+    _, directory, _, _, _, _ = fitted
+    shutil.copy(directory / "corpus.jsonl", tmp_path / "corpus.jsonl")
+    domain = load_quiz(tmp_path, **{"models.user": "state"})
+    manifest = fit_models(domain)
+    figures = manifest["fidelity"]["user"]
+    assert figures["model"] == "state" and figures["state_variables"]
+    names = {v.name for v in domain.variables}
+    assert set(figures["state_variables"].values()) <= names
+    _, world, _ = build(domain, learnt=True, fitted=read_fitted(domain))
+    assert isinstance(world.user, StateUser) and world._sees_state
+    seen, draw = [], world.user.draw
+    world.user.draw = lambda a, m, u, kb=(): (seen.append(list(kb)), draw(a, m, u, kb))[1]
+    kb = [len(v.values) - 1 for v in domain.variables]  # a state the user's draw must see
+    act = next(a for a in world.user.variables)
+    from flexhrl_cli.engine.randomness import RandomStream
+    world.execute(act, list(kb), RandomStream(np.random.default_rng(0)), None)
+    assert seen == [kb]
+    result = train(domain, TrainConfig(world="learnt", episodes=20, seed=0))
+    assert len(result.curve) == 20 and result.primitive_steps > 0
+    assert isinstance(result.world.user, StateUser)  # trained in the learnt world
