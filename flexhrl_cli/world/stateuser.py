@@ -15,7 +15,7 @@ from numbers import Integral
 from typing import Any, Iterable, Mapping, Sequence
 
 from .draw import Uniform, _cumulative
-from .usersim import ContextUser, WittenBellBigram
+from .usersim import ContextUser, WittenBellBigram, check_header
 
 __all__ = ["StateUser", "choose_variables", "load_user_model"]
 
@@ -111,11 +111,7 @@ class StateUser:
 
     @classmethod
     def from_dict(cls, data: Mapping[str, Any]) -> "StateUser":
-        if data.get("format") != cls.FORMAT:
-            raise ValueError(f"not a {cls.FORMAT} document: format={data.get('format')!r}")
-        if data.get("version") != cls.VERSION:
-            raise ValueError(f"unsupported version {data.get('version')!r} "
-                             f"(expected {cls.VERSION})")
+        check_header(data, cls.FORMAT, cls.VERSION)
         context = ContextUser.from_dict(data["context"])
         bigram = context.bigram
         variables, counts = {}, {}

@@ -61,6 +61,16 @@ def _vocabulary(names: Sequence[str], what: str) -> tuple[str, ...]:
 # ---------------------------------------------------------------------------------------------
 
 
+def check_header(data: Mapping[str, Any], format_: str, version: int,
+                 missing_format_ok: bool = False) -> None:
+    """A user model file's ``format`` and ``version``, or one ``ValueError`` naming them."""
+    found = data.get("format", format_ if missing_format_ok else None)
+    if found != format_:
+        raise ValueError(f"not a {format_} document: format={data.get('format')!r}")
+    if data.get("version") != version:
+        raise ValueError(f"unsupported version {data.get('version')!r} (expected {version})")
+
+
 class WittenBellBigram:
     """Bigram ``P(event | context)`` with interpolated Witten-Bell discounting.
 
@@ -227,11 +237,7 @@ class WittenBellBigram:
     @classmethod
     def from_dict(cls, data: Mapping[str, Any]) -> "WittenBellBigram":
         """Inverse of :meth:`to_dict`; ``ValueError`` on a wrong format/version or bad names."""
-        if data.get("format", cls.FORMAT) != cls.FORMAT:
-            raise ValueError(f"not a {cls.FORMAT} document: format={data.get('format')!r}")
-        if data.get("version") != cls.VERSION:
-            raise ValueError(f"unsupported version {data.get('version')!r} "
-                             f"(expected {cls.VERSION})")
+        check_header(data, cls.FORMAT, cls.VERSION, missing_format_ok=True)
         contexts = _vocabulary(data["contexts"], "contexts")
         events = _vocabulary(data["events"], "events")
         ci = {name: i for i, name in enumerate(contexts)}
@@ -330,11 +336,7 @@ class ContextUser:
 
     @classmethod
     def from_dict(cls, data: Mapping[str, Any]) -> "ContextUser":
-        if data.get("format") != cls.FORMAT:
-            raise ValueError(f"not a {cls.FORMAT} document: format={data.get('format')!r}")
-        if data.get("version") != cls.VERSION:
-            raise ValueError(f"unsupported version {data.get('version')!r} "
-                             f"(expected {cls.VERSION})")
+        check_header(data, cls.FORMAT, cls.VERSION)
         bigram = WittenBellBigram.from_dict(data["bigram"])
         counts: dict[tuple[int, int], dict[int, int]] = {}
         try:
