@@ -29,7 +29,12 @@ class SectionsPart(HierarchyPart):
         r, path = self.r, ("models",)
         spec = r.mapping(raw, path, required=("corpus", "output"), allowed=(
             "corpus", "output", "user", "transitions", "subtask_transitions", "recognition",
-            "structure", "logged", "world"))
+            "structure", "logged", "world", "memory"))
+        memory = spec.get("memory", "last")
+        if memory not in ("last", "pending"):
+            raise r.fail(path + ("memory",), "unknown user memory", found=memory,
+                         expected="last (the user's last act) or pending (kept through acts "
+                                  "that change nothing, such as insisting)")
         world = spec.get("world", "learnt")
         if world not in ("learnt", "declared"):
             raise r.fail(path + ("world",), "unknown default world", found=world,
@@ -54,7 +59,7 @@ class SectionsPart(HierarchyPart):
         return ModelsSpec(
             corpus=str((base / r.name(spec["corpus"], path + ("corpus",))).resolve()),
             output=str((base / r.name(spec["output"], path + ("output",))).resolve()),
-            error_rate=error_rate, user_model=user_model, logged=logged,
+            error_rate=error_rate, user_model=user_model, logged=logged, memory=memory,
             families=families, world=world,
             confidence=confidence, good=beta["good"], bad=beta["bad"],
             max_indegree=r.integer(st.get("max_indegree", 3), path + ("structure", "max_indegree"),

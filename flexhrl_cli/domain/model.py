@@ -224,6 +224,8 @@ class ModelsSpec:
     #                                  "state": over (a_sys, a state variable chosen per a_sys),
     #                                  else context; both back off to "bigram": P(a_usr | a_sys)
     logged: tuple[str, ...] = ()     # hidden variables the system keeps and the corpus logs
+    memory: str = "last"             # the context user's memory: "last" act, or "pending":
+    #                                  kept through the acts that change nothing (insisting)
     families: tuple[tuple[tuple[str, ...], float], ...] = ()  # (acts, value error rate)
     world: str = "learnt"            # the default --world: learnt, or declared (models.world)
 

@@ -36,7 +36,7 @@ import re
 import time
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, Callable, Sequence
+from typing import Any, Callable, Collection, Sequence
 
 import numpy as np
 
@@ -54,7 +54,7 @@ from .heldout import HOLD_OUT, held_out_dialogues, t_figures, user_figures
 
 MANIFEST = "manifest.json"
 FORMAT = "flexhrl-models"
-VERSION = 4
+VERSION = 5
 SYSTEM, USER, SUBTASK, NEXT_SUBTASK = "a_sys", "a_usr", "m", "next_m"
 
 
@@ -76,7 +76,8 @@ def inputs_hash(domain: Domain) -> str:
             "models": None if spec is None else [spec.user, spec.transitions,
                                                  spec.subtask_transitions, spec.confidence,
                                                  spec.max_indegree, spec.equivalent_sample_size,
-                                                 spec.user_model, list(spec.logged)]}
+                                                 spec.user_model, list(spec.logged),
+                                                 spec.memory]}
     return hashlib.sha256(json.dumps(data, sort_keys=True).encode()).hexdigest()[:16]
 
 
@@ -196,22 +197,42 @@ def _encoded(domain: Domain, turns: list[Turn], vocab: Vocabulary):
     return out
 
 
-def user_triples(turns: list[Turn]) -> list[tuple[str, str, str]]:
-    """(system act, the user's previous spoken act, user act) per turn; silent turns keep the
-    memory, and each dialogue starts with none (``NO_ACT``)."""
+def user_triples(turns: list[Turn], repeats: Collection[str] = ()) -> list[tuple[str, str, str]]:
+    """(system act, the user's previous spoken act, user act) per turn; silent turns and the
+    ``repeats`` keep the memory, and each dialogue starts with none (``NO_ACT``)."""
     out, memory, dialogue = [], NO_ACT, None
     for turn in turns:
         if turn.dialogue != dialogue:
             memory, dialogue = NO_ACT, turn.dialogue
         out.append((turn.system_act, memory, turn.user_act))
-        if turn.user_act != NO_ACT:
+        if turn.user_act != NO_ACT and turn.user_act not in repeats:
             memory = turn.user_act
     return out
 
 
-def user_quads(turns: list[Turn]) -> list[tuple[str, str, str, dict[str, str]]]:
+def repeat_acts(turns: list[Turn], confidence: str | None) -> list[str]:
+    """The user acts after which nothing changes in more than half of their turns: the system's
+    act had no effect, because the user said again what they had said (insisted on a request).
+    The memory of the context user model skips them.  The confidence variable does not count
+    as a change (recognition sets it whenever the user speaks)."""
+    total: dict[str, int] = {}
+    same: dict[str, int] = {}
+    for turn in turns:
+        w = turn.user_act
+        if w == NO_ACT:
+            continue
+        total[w] = total.get(w, 0) + 1
+        before, after = turn.before_dict(), dict(turn.after)
+        if all(after[v] == before[v] for v in before if v != confidence):
+            same[w] = same.get(w, 0) + 1
+    return sorted(w for w, n in total.items() if same.get(w, 0) * 2 > n)
+
+
+def user_quads(turns: list[Turn], repeats: Collection[str] = ()
+               ) -> list[tuple[str, str, str, dict[str, str]]]:
     """:func:`user_triples` with the state before each turn (variable name -> value)."""
-    return [(a, m, w, t.before_dict()) for (a, m, w), t in zip(user_triples(turns), turns)]
+    return [(a, m, w, t.before_dict())
+            for (a, m, w), t in zip(user_triples(turns, repeats), turns)]
 
 
 def check_families(domain: Domain, acts: list[str]) -> None:
@@ -299,25 +320,31 @@ class _Fitting:
                     "context": ", previous user act"}.get(kind, "")
                  + (") backing off to P(a_usr | a_sys))" if kind != "bigram" else "))"))
         systems, acts = self.vocab.states[SYSTEM], self.vocab.states[USER]
+        # the repeats and the state variables are chosen without the held-out dialogues
+        repeats = repeat_acts(self.train, spec.confidence) \
+            if kind != "bigram" and spec.memory == "pending" else []
         test_triples = [(systems.index(a), acts.index(m), acts.index(w))
-                        for a, m, w in user_triples(self.test)]
+                        for a, m, w in user_triples(self.test, repeats)]
         states = None
-        if kind == "state":  # the variables are chosen without the held-out dialogues
-            chosen = choose_variables(user_quads(self.train), t_inputs(self.domain))
-            held_model: Any = StateUser.fit(user_quads(self.train), systems, acts, chosen)
+        if kind == "state":
+            chosen = choose_variables(user_quads(self.train, repeats), t_inputs(self.domain))
+            held_model: Any = StateUser.fit(user_quads(self.train, repeats), systems, acts,
+                                            chosen, repeats)
             states = [t.before_dict() for t in self.test]
         else:
-            held_model = ContextUser.fit(user_triples(self.train), systems, acts)
+            held_model = ContextUser.fit(user_triples(self.train, repeats), systems, acts,
+                                         repeats)
         bigram = held_model.bigram
         figures = user_figures(bigram if kind == "bigram" else held_model, bigram, test_triples,
                                states)
-        self.manifest.setdefault("fidelity", {})["user"] = {"model": kind, **figures}
+        self.manifest.setdefault("fidelity", {})["user"] = {"model": kind, **figures,
+                                                            "repeats": repeats}
         turns = list(self.corpus.turns)
         if kind == "state":
-            model: Any = StateUser.fit(user_quads(turns), systems, acts, chosen)
+            model: Any = StateUser.fit(user_quads(turns, repeats), systems, acts, chosen, repeats)
             self.manifest["fidelity"]["user"]["state_variables"] = dict(sorted(chosen.items()))
         else:
-            model = ContextUser.fit(user_triples(turns), systems, acts)
+            model = ContextUser.fit(user_triples(turns, repeats), systems, acts, repeats)
         write_json_atomic(self.out / "user.json", model.bigram.to_dict() if kind == "bigram"
                           else model.to_dict())
         self.manifest["parts"]["user"] = "user.json"

@@ -153,6 +153,7 @@ class LearntWorld(DeclaredWorld):
         self._fresh = False
         self._memory = 0  # the user's last spoken act (0: nothing yet)
         self._sees_state = isinstance(self.user, StateUser)
+        self._repeats = getattr(self.user, "repeats", frozenset())  # acts the memory skips
 
     def reset(self, kb: KB, u: Uniform) -> None:
         super().reset(kb, u)
@@ -167,7 +168,7 @@ class LearntWorld(DeclaredWorld):
                          self.action_names[action]))
         act = (self.user.draw(action, self._memory, u, kb) if self._sees_state else
                self.user.draw(action, self._memory, u))
-        if act:
+        if act and act not in self._repeats:
             self._memory = act
         heard, _ = self.recognition.hear(act, u)
         # T draws the confidence variable too: in the corpus's world the effects set it

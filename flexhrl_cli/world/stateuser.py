@@ -40,6 +40,7 @@ class StateUser:
         self.context = context
         self.bigram = context.bigram
         self.events = context.events
+        self.repeats = context.repeats
         self.variables = dict(variables)  # system act index -> variable name
         self.counts = {k: {w: int(c) for w, c in row.items() if c}
                        for k, row in counts.items() if any(row.values())}
@@ -54,11 +55,13 @@ class StateUser:
 
     @classmethod
     def fit(cls, quads: Iterable[tuple[str, str, str, Mapping[str, str]]], contexts: Sequence[str],
-            events: Sequence[str], variables: Mapping[str, str]) -> "StateUser":
+            events: Sequence[str], variables: Mapping[str, str],
+            repeats: Iterable[str] = ()) -> "StateUser":
         """From (system act, previous user act, user act, the state before) turns; ``variables``
-        maps a system act to its state variable (:func:`choose_variables`)."""
+        maps a system act to its state variable (:func:`choose_variables`); ``repeats`` as for
+        :meth:`ContextUser.fit`."""
         quads = list(quads)
-        context = ContextUser.fit(((a, m, w) for a, m, w, _ in quads), contexts, events)
+        context = ContextUser.fit(((a, m, w) for a, m, w, _ in quads), contexts, events, repeats)
         bigram = context.bigram
         counts: dict[tuple[int, str], dict[int, int]] = {}
         for a, _, w, state in quads:

@@ -268,7 +268,8 @@ class ContextUser:
     """User acts with memory: P(a_usr | a_sys, the user's previous act), Witten-Bell backoff.
 
     With ``c(a, m, w)`` the count of user act ``w`` after system act ``a`` when the user's last
-    spoken act was ``m`` (``None`` before they said anything; silent turns do not change it),
+    spoken act was ``m`` (``None`` before they said anything; silent turns do not change it, nor
+    do the ``repeats``: acts that say again what was said, such as insisting on a request),
     ``c(a, m) = Σ_w c(a, m, w)`` and ``T(a, m)`` the number of distinct acts seen there::
 
         P(w | a, m) = (c(a, m, w) + T(a, m) · P_bigram(w | a)) / (c(a, m) + T(a, m))
@@ -281,9 +282,11 @@ class ContextUser:
     VERSION = 1
 
     def __init__(self, bigram: WittenBellBigram,
-                 counts: Mapping[tuple[int, int], Mapping[int, int]]) -> None:
+                 counts: Mapping[tuple[int, int], Mapping[int, int]],
+                 repeats: Iterable[int] = ()) -> None:
         self.bigram = bigram
         self.events = bigram.events
+        self.repeats = frozenset(int(j) for j in repeats)  # event indices kept out of memory
         n = len(self.events)
         self.counts = {k: {w: int(c) for w, c in row.items() if c}
                        for k, row in counts.items() if any(row.values())}
@@ -300,8 +303,9 @@ class ContextUser:
 
     @classmethod
     def fit(cls, triples: Iterable[tuple[str, str, str]], contexts: Sequence[str],
-            events: Sequence[str]) -> "ContextUser":
-        """From (system act, previous user act, user act) triples."""
+            events: Sequence[str], repeats: Iterable[str] = ()) -> "ContextUser":
+        """From (system act, previous user act, user act) triples; ``repeats`` are the acts
+        the memory (the triples' middle) skips."""
         triples = list(triples)
         bigram = WittenBellBigram.fit(((a, w) for a, _, w in triples), contexts, events)
         counts: dict[tuple[int, int], dict[int, int]] = {}
@@ -310,7 +314,7 @@ class ContextUser:
             row = counts.setdefault(key, {})
             j = bigram.event_index(w)
             row[j] = row.get(j, 0) + 1
-        return cls(bigram, counts)
+        return cls(bigram, counts, [bigram.event_index(w) for w in repeats])
 
     def probabilities(self, a: int, m: int) -> tuple[float, ...]:
         """P(· | contexts[a], events[m]) as a tuple over the events."""
@@ -332,7 +336,7 @@ class ContextUser:
             counts.setdefault(contexts[a], {})[events[m]] = {events[w]: c
                                                             for w, c in sorted(row.items())}
         return {"format": self.FORMAT, "version": self.VERSION, "bigram": self.bigram.to_dict(),
-                "counts": counts}
+                "counts": counts, "repeats": [events[j] for j in sorted(self.repeats)]}
 
     @classmethod
     def from_dict(cls, data: Mapping[str, Any]) -> "ContextUser":
@@ -349,4 +353,10 @@ class ContextUser:
                         counts.setdefault(key, {})[bigram.event_index(w)] = int(c)
         except KeyError as exc:
             raise ValueError(f"unknown name in counts: {exc.args[0]}") from None
-        return cls(bigram, counts)
+        raw = data.get("repeats", [])
+        if not isinstance(raw, list) or not all(isinstance(w, str) for w in raw):
+            raise ValueError(f"repeats: a list of user act names expected, found {raw!r}")
+        unknown = [w for w in raw if w not in bigram.events]
+        if unknown:
+            raise ValueError(f"repeats: unknown user act {unknown[0]!r}")
+        return cls(bigram, counts, [bigram.event_index(w) for w in raw])

@@ -400,3 +400,34 @@ def test_the_user_model_that_sees_the_state_is_fitted_saved_and_drawn(fitted, tm
     result = train(domain, TrainConfig(world="learnt", episodes=20, seed=0))
     assert len(result.curve) == 20 and result.primitive_steps > 0
     assert isinstance(result.world.user, StateUser)  # trained in the learnt world
+
+
+def test_the_learnt_worlds_user_memory_skips_the_repeats(fitted, tmp_path):
+    """models.memory: pending: an act the fit found to change nothing in most of its turns
+    (insisting) leaves the user's memory at what they said before, in the world as in the fit;
+    with the default (last) there are no repeats."""
+    from flexhrl_cli.engine.randomness import RandomStream
+    from flexhrl_cli.models.fit import read_fitted
+    from flexhrl_cli.world.world import build
+
+    _, directory, default, _, _, _ = fitted
+    assert default["fidelity"]["user"]["repeats"] == []
+    shutil.copy(directory / "corpus.jsonl", tmp_path / "corpus.jsonl")
+    domain = load_quiz(tmp_path, **{"models.memory": "pending"})
+    manifest = fit_models(domain)
+    repeats = manifest["fidelity"]["user"]["repeats"]
+    assert repeats  # the fixture's corpus has people who insist
+    _, world, _ = build(domain, learnt=True, fitted=read_fitted(domain))
+    acts = world.acts
+    assert world._repeats == {acts.index(w) for w in repeats}
+    said = iter([acts.index("SwitchRole(Asker=user)"), acts.index(repeats[0]),
+                 acts.index("Provide(Answer)")])
+    world.user.draw = lambda a, m, u, *rest: next(said)
+    u = RandomStream(np.random.default_rng(0))
+    kb = [0] * len(domain.variables)
+    act = min(set(range(len(domain.actions))) - world.declared_only)
+    memories = []
+    for _ in range(3):
+        world.execute(act, list(kb), u, None)
+        memories.append(acts[world._memory])
+    assert memories == ["SwitchRole(Asker=user)", "SwitchRole(Asker=user)", "Provide(Answer)"]

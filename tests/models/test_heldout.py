@@ -85,6 +85,28 @@ def test_the_users_memory_survives_silent_turns_and_not_dialogues():
                                    ("ask", "yes", "no"), ("ask", "None", "yes")]
 
 
+def test_an_act_that_changes_nothing_in_most_of_its_turns_is_a_repeat_the_memory_skips():
+    from flexhrl_cli.models.corpus import Turn
+    from flexhrl_cli.models.fit import repeat_acts, user_triples
+
+    def turn(n, system, user, before, after, conf="0.9"):
+        return Turn("d1", n, "root", system, "", user, "", user, conf,
+                    (("x", before), ("c", "0.1")), (("x", after), ("c", conf)), "root")
+
+    # "switch" changes x; "insist" changes nothing in 2 of 3 turns (the confidence does not
+    # count); "yes" changes nothing in 1 of 2: not more than half
+    turns = [turn(1, "ask", "switch", "a", "b"), turn(2, "ask", "insist", "b", "b"),
+             turn(3, "ask", "insist", "b", "b"), turn(4, "ask", "insist", "b", "a"),
+             turn(5, "ask", "yes", "a", "a"), turn(6, "ask", "yes", "a", "b"),
+             turn(7, "ask", "None", "b", "b", conf=None)]
+    assert repeat_acts(turns, "c") == ["insist"]
+    assert repeat_acts(turns, None) == []  # counted as a change, c hides every repeat
+    triples = user_triples(turns, ["insist"])
+    # after "switch", insisting keeps "switch" in memory
+    assert [m for _, m, _ in triples] == ["None", "switch", "switch", "switch", "switch", "yes",
+                                          "yes"]
+
+
 @pytest.mark.parametrize("args, words", [((), "nothing to run"),
                                          (("--policy", "/nonexistent/policy.npz"), "policy")])
 def test_fidelity_refuses_bad_input_in_one_line(args, words):

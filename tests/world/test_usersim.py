@@ -324,3 +324,17 @@ def test_context_user_backs_off_to_the_bigram_by_hand():
     back = ContextUser.from_dict(json.loads(json.dumps(model.to_dict())))
     assert back.probabilities(ask, no) == model.probabilities(ask, no)
     assert back.counts == model.counts
+
+
+def test_the_context_users_repeats_round_trip_and_a_bad_list_is_refused():
+    user = ContextUser.fit([("ask", "None", "Yes"), ("ask", "Yes", "Okay")], ["ask"], ACTS,
+                           repeats=["Okay"])
+    assert user.repeats == {ACTS.index("Okay")}
+    data = user.to_dict()
+    assert data["repeats"] == ["Okay"]
+    assert ContextUser.from_dict(data).repeats == user.repeats
+    old = {k: v for k, v in data.items() if k != "repeats"}  # written before repeats existed
+    assert ContextUser.from_dict(old).repeats == frozenset()
+    for bad, words in ((["Shout"], "unknown user act"), ("Okay", "a list")):
+        with pytest.raises(ValueError, match=words):
+            ContextUser.from_dict(dict(data, repeats=bad))
