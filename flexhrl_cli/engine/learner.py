@@ -256,7 +256,7 @@ class FlexHSMQ:
         # pseudo-rewards by outcome (CONTINUE, TERMINAL, GOAL); task.pseudo is (goal, terminal)
         children, primitives, pseudo_of = task.children, task.primitives, (0.0,) + task.pseudo[::-1]
         total, with_pseudo, discount, tau_total = 0.0, 0.0, 1.0, 0
-        _, offsets, state, outside, outcome, choices = self._look(m)
+        offsets, state, outside, outcome, choices = self._look(m)
         while (stack.focus >= depth and outcome == CONTINUE  # line 4 (_end_reason names why not)
                and self.steps < self.max_steps and choices and self._decisions_left > 0):
             self._decisions_left -= 1
@@ -314,7 +314,7 @@ class FlexHSMQ:
         outcome = self.tasks[m].outcome(self.kb)
         choices = (() if outcome != CONTINUE else
                    self._choices(m, available) if self._composite[m] else available)
-        return available, offsets, state, outside, outcome, choices
+        return offsets, state, outside, outcome, choices
 
     def _traced_step(self, m: int, a: int) -> None:
         """Line 7 with a trace (``simulate``): the primitive step, and what was said in it."""

@@ -327,9 +327,9 @@ class _Fitting:
                         for a, m, w in user_triples(self.test, repeats)]
         states = None
         if kind == "state":
-            chosen = choose_variables(user_quads(self.train, repeats), t_inputs(self.domain))
-            held_model: Any = StateUser.fit(user_quads(self.train, repeats), systems, acts,
-                                            chosen, repeats)
+            quads = user_quads(self.train, repeats)
+            chosen = choose_variables(quads, t_inputs(self.domain))
+            held_model: Any = StateUser.fit(quads, systems, acts, chosen, repeats)
             states = [t.before_dict() for t in self.test]
         else:
             held_model = ContextUser.fit(user_triples(self.train, repeats), systems, acts,

@@ -25,8 +25,8 @@ step from the one before.  On a turn where the act did something, the change set
 the corpus shows the act changing after that user act, to its value on this turn, even where
 the value stayed the same: a score given when the game was already over says "game over", and
 drawn at a level blind to the state it must still end the game, not leave it running.  A turn
-where nothing changed (the user did not let the act happen) stays "no change".  For a *counter* (a variable whose values are the integers
-0, 1, 2, … in order) and act a: if the corpus shows fewer distinct steps (new − old) than
+where nothing changed (the user did not let the act happen) stays "no change".  For a
+*counter* (a variable whose values are the integers 0, 1, 2, … in order) and act a: if the corpus shows fewer distinct steps (new − old) than
 distinct new values, a's changes of it are kept as steps (``SHIFT + step``), and drawing the
 change moves the counter by that step (within its values).  So a counter's "one more" drawn at
 a level that ignores the state (3, 5) is still one more, not the value the counter had where the
@@ -151,7 +151,6 @@ class ChangeModel:
         turns = [(int(a), int(h), tuple(b), tuple(x)) for a, h, b, x in turns]
         target_inputs = list(target_inputs)
         depends = depends or {}
-        touched: list[set[int]] = [set() for _ in range(n_system)]
         stepped = _step_targets(turns, n_system, target_inputs, counters)
         encoded = []
         heard: dict[tuple[int, int], set[int]] = {}  # the targets act a changes after h
@@ -160,7 +159,6 @@ class ChangeModel:
                                stepped[a])
             for j, v in enumerate(change):
                 if v >= 0:
-                    touched[a].add(j)
                     heard.setdefault((a, h), set()).add(j)
             encoded.append((a, h, before, after, change))
         # a turn where the act did something sets every target it sets after that user act
@@ -171,6 +169,9 @@ class ChangeModel:
                 change = tuple(after[target_inputs[j]] if v == -1 and j in heard[(a, h)]
                                and not stepped[a][j] else v for j, v in enumerate(change))
             encoded[n] = (a, h, before, change)
+        touched: list[set[int]] = [set() for _ in range(n_system)]  # what a changes, after any h
+        for (a, _), js in heard.items():
+            touched[a] |= js
         relevant = []
         for a in range(n_system):
             positions = {target_inputs[j] for j in touched[a]}
@@ -317,6 +318,7 @@ def _read_level(data: Mapping[str, np.ndarray], name: str, which: str, n_inputs:
         lo, hi = int(offsets[i]), int(offsets[i + 1])
         level[(a, h, values)] = dict(zip(outcomes[lo:hi].tolist(), counts[lo:hi].tolist()))
     return level
+
 
 class NetworkSampler:
     """Ancestral sampling from compiled conditionals (one table per target, in order).

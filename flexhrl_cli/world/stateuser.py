@@ -15,7 +15,7 @@ from numbers import Integral
 from typing import Any, Iterable, Mapping, Sequence
 
 from .draw import Uniform, _cumulative
-from .usersim import ContextUser, WittenBellBigram, check_header
+from .usersim import ContextUser, WittenBellBigram, check_header, interpolate
 
 __all__ = ["StateUser", "choose_variables", "load_user_model"]
 
@@ -44,14 +44,10 @@ class StateUser:
         self.variables = dict(variables)  # system act index -> variable name
         self.counts = {k: {w: int(c) for w, c in row.items() if c}
                        for k, row in counts.items() if any(row.values())}
-        self._probabilities: dict[tuple[int, str], tuple[float, ...]] = {}
-        for (a, x), row in self.counts.items():
-            total, types = sum(row.values()), len(row)
-            base = self.bigram._table[a]
-            self._probabilities[a, x] = tuple((row.get(w, 0) + types * base[w]) / (total + types)
-                                              for w in range(len(self.events)))
-        self._rows: list[dict[int, tuple[float, ...]]] = []
-        self._where: list[int] = []
+        self._probabilities = {key: interpolate(row, self.bigram._table[key[0]])
+                               for key, row in self.counts.items()}
+        self._rows: list[dict[int, tuple[float, ...]]] = []  # per act, value -> cumulative row
+        self._where: list[int] = []  # per act, the KB index of its variable (-1: none); bind()
 
     @classmethod
     def fit(cls, quads: Iterable[tuple[str, str, str, Mapping[str, str]]], contexts: Sequence[str],
@@ -86,17 +82,15 @@ class StateUser:
         for a, v in self.variables.items():
             if v not in index:
                 raise ValueError(f"the state user model's variable {v!r} is not in the domain")
-            i = index[v]
-            self._where[a] = i
-            for k, x in enumerate(values[i]):
-                self._rows[a][k] = self._probabilities.get((a, x), self.bigram._table[a])
-            self._rows[a] = {k: _cumulative(p) for k, p in self._rows[a].items()}
+            i = self._where[a] = index[v]
+            self._rows[a] = {k: _cumulative(self._probabilities.get((a, x), self.bigram._table[a]))
+                             for k, x in enumerate(values[i])}
 
     def draw(self, a: int, m: int, u: Uniform, kb: Sequence[int] = (),
              _bisect=bisect_right) -> int:
         """One user act index after system act ``a`` with memory ``m`` in state ``kb`` (after
         :meth:`bind`), one draw of ``u``."""
-        i = self._where[a] if self._where else -1
+        i = self._where[a]
         if i < 0:
             return self.context.draw(a, m, u)
         row = self._rows[a][kb[i]]

@@ -61,6 +61,13 @@ def _vocabulary(names: Sequence[str], what: str) -> tuple[str, ...]:
 # ---------------------------------------------------------------------------------------------
 
 
+def interpolate(row: Mapping[int, int], base: Sequence[float]) -> tuple[float, ...]:
+    """Witten-Bell: (c(w) + T · base(w)) / (c + T) over the events, from one context's counts
+    ``row`` (event index -> count) and the distribution ``base`` it backs off to."""
+    total, types = sum(row.values()), len(row)
+    return tuple((row.get(w, 0) + types * b) / (total + types) for w, b in enumerate(base))
+
+
 def check_header(data: Mapping[str, Any], format_: str, version: int,
                  missing_format_ok: bool = False) -> None:
     """A user model file's ``format`` and ``version``, or one ``ValueError`` naming them."""
@@ -293,9 +300,7 @@ class ContextUser:
         self._rows: dict[int, tuple[float, ...]] = {}
         self._probabilities: dict[int, tuple[float, ...]] = {}
         for (a, m), row in self.counts.items():
-            total, types = sum(row.values()), len(row)
-            base = self.bigram._table[a]
-            p = tuple((row.get(w, 0) + types * base[w]) / (total + types) for w in range(n))
+            p = interpolate(row, self.bigram._table[a])
             self._probabilities[a * n + m] = p
             self._rows[a * n + m] = _cumulative(p)
         self._n = n
