@@ -138,6 +138,9 @@ class FlexHSMQ:
         self._composite = [any(c >= 0 for c in t.children) for t in self.tasks]
         self._cache: list[dict[int, tuple]] = [{} for _ in self.tasks]
         self._decision_strides = [self._strides(t.decision_vars, kb_radices) for t in self.tasks]
+        slot = getattr(env, "focus_slot", None)  # optional (Environment): no focus variable
+        self._focus_slots = [slot(m) if slot is not None else (-1, -1)
+                             for m in range(len(self.tasks))]
         self.epsilon = 0.0
         self.learn = True
         self.trace: Trace | None = None
@@ -200,8 +203,21 @@ class FlexHSMQ:
         take a single action.  ε-greedy and the bootstrap max both range over these.  (A subtask
         without composite actions chooses among its available actions; ``_run`` skips the call.)
         """
-        children, kb = self.tasks[m].children, self.kb
-        return tuple(a for a in available if children[a] < 0 or self._observe(children[a], kb)[0])
+        children = self.tasks[m].children
+        return tuple(a for a in available if children[a] < 0 or self._can_act(children[a]))
+
+    def _can_act(self, c: int) -> bool:
+        """Could child ``c`` take an action, seeing the knowledge base as it will once it holds
+        control (its focus value written, as ``_announce`` will)?"""
+        kb = self.kb
+        var, value = self._focus_slots[c]
+        if var < 0 or kb[var] == value:
+            return bool(self._observe(c, kb)[0])
+        held, kb[var] = kb[var], value
+        try:
+            return bool(self._observe(c, kb)[0])
+        finally:
+            kb[var] = held
 
     def _announce(self, m: int) -> None:
         """Tell the environment that ``m`` holds control now (the focus variable)."""

@@ -104,6 +104,11 @@ class DeclaredWorld:
         if self._focus_var >= 0 and self._focus_value[task] >= 0:
             kb[self._focus_var] = self._focus_value[task]
 
+    def focus_slot(self, task: int) -> tuple[int, int]:
+        """(kb index, value) ``on_focus(task)`` writes, or (-1, -1)."""
+        value = self._focus_value[task] if self._focus_var >= 0 else -1
+        return (self._focus_var, value) if value >= 0 else (-1, -1)
+
     def success(self, kb: KB) -> bool:
         return self._success(kb) if self._success is not None else False
 
