@@ -477,7 +477,7 @@ events:
   - name: resume
     probability: 0.3
     subtasks: [root]
-    when: "wants == none and resumed == no and QuizGame == stopPlaying and GlobalGameScore in [unprovided, provided] and GameFun == null and rounds in [\"0\", \"1\"]"
+    when: "wants == none and resumed == no and GameOver != yes and QuizGame == stopPlaying and GlobalGameScore in [unprovided, provided] and GameFun == null and rounds in [\"0\", \"1\"]"
     effects:
       - set: {resumed: "yes", QuizGame: playing, GlobalGameScore: "null", QuestionState: unasked,
               AnswerState: "null", MaxQuestions: "no", GameScore: "null", ExpressedScore: "null",
@@ -502,7 +502,10 @@ events:
     probability: 0.25
     when: "wants == stop and Quiz != root"
     effects:
-      - {set: {wants: none, insist: "-", QuizGame: playing, GlobalGameScore: "null"}, user: "Fine, one more then.", act: "Accept"}
+      - {set: {wants: none, insist: "-", GlobalGameScore: "null"}, user: "Fine, one more then.", act: "Accept"}
+      # back to the round; or, when the round is already over, on to another one (root)
+      - {set: {QuizGame: playing}, when: "ExpressedScore != yes"}
+      - {set: {QuizGame: keepPlaying}, when: "ExpressedScore == yes"}
 
 # G, declared: honoured under flexible control only.
 transitions:

@@ -313,9 +313,9 @@ def test_the_answer_is_revealed_after_the_declared_wrong_tries(quiz, tmp_path):
     result = run(quiz, "strict", tmp_path, person)
     acts = [t.act for t in result.session.log]
     assert "Provide(CorrectAnswer)" in acts
-    first = acts.index(ASKS)
-    tries = [t for t in result.session.log[first:acts.index("Provide(CorrectAnswer)")]
-             if t.speaker == "user"]
+    reveal = acts.index("Provide(CorrectAnswer)")
+    first = max(i for i, a in enumerate(acts[:reveal]) if a == ASKS)  # the revealed question
+    tries = [t for t in result.session.log[first:reveal] if t.speaker == "user"]
     assert len(tries) <= quiz[0].play.reveal[1] + 2  # clarifications of "no idea" aside
 
 

@@ -328,3 +328,52 @@ def test_same_seed_same_curve(quiz, runs):
     other = train(quiz, TrainConfig(control="flexible", world="declared",
                                     episodes=EPISODES, seed=2))
     assert other.curve_dicts() != runs["flexible"].curve_dicts()
+
+
+# ------------------------------------------------------------------------------ events' ends
+def _react(quiz, compiled, subtask, **values):
+    hierarchy, world, _ = compiled
+    kb = kb_of(quiz, **values)
+    world.react(task_named(hierarchy, subtask).index, kb, lambda: 0.0, None)  # every event fires
+    return kb
+
+
+ROUND_OVER = dict(Quiz="RobotAsks", Salutation="regreeting", PlayGame="ready",
+                  Instructions="provided", Asker="robot", QuizGame="played",
+                  GameInstructions="provided", QuestionState="confirmed", MaxQuestions="yes",
+                  GameScore="good", ExpressedScore="yes", GlobalGameScore="unprovided",
+                  rounds="2", wants="stop", insist="I want to stop playing.")
+
+
+def test_giving_up_stopping_after_the_round_leads_to_another_round_from_the_root(quiz, compiled):
+    kb = _react(quiz, compiled, "RobotAsks", **ROUND_OVER)
+    assert value_of(quiz, kb, "wants") == "none"
+    assert value_of(quiz, kb, "QuizGame") == "keepPlaying"
+    hierarchy = compiled[0]
+    assert task_named(hierarchy, "RobotAsks").outcome(kb) != CONTINUE  # the round is over
+    kb[[v.name for v in quiz.variables].index("Quiz")] = 0  # back at the root
+    root = task_named(hierarchy, "root")
+    assert {root.actions[a] for a in root.available(kb)} >= {"Provide(NewRound)"}
+
+
+def test_giving_up_stopping_during_the_round_goes_on_with_it(quiz, compiled):
+    kb = _react(quiz, compiled, "RobotAsks", **{**ROUND_OVER, "QuizGame": "stopPlaying",
+                                                "MaxQuestions": "no", "GameScore": "null",
+                                                "ExpressedScore": "null", "rounds": "1"})
+    assert value_of(quiz, kb, "QuizGame") == "playing"
+    assert value_of(quiz, kb, "GlobalGameScore") == "null"
+
+
+STOPPED = dict(Quiz="root", Salutation="regreeting", PlayGame="ready", Instructions="provided",
+               Asker="robot", QuizGame="stopPlaying", GlobalGameScore="provided", rounds="1",
+               wants="none", resumed="no")
+
+
+def test_a_person_may_resume_before_goodbye(quiz, compiled):
+    kb = _react(quiz, compiled, "root", **STOPPED)
+    assert value_of(quiz, kb, "QuizGame") == "playing" and value_of(quiz, kb, "resumed") == "yes"
+
+
+def test_nobody_resumes_after_goodbye(quiz, compiled):
+    kb = _react(quiz, compiled, "root", **{**STOPPED, "Salutation": "closing", "GameOver": "yes"})
+    assert value_of(quiz, kb, "QuizGame") == "stopPlaying" and value_of(quiz, kb, "resumed") == "no"
