@@ -141,6 +141,7 @@ class FlexHSMQ:
         slot = getattr(env, "focus_slot", None)  # optional (Environment): no focus variable
         self._focus_slots = [slot(m) if slot is not None else (-1, -1)
                              for m in range(len(self.tasks))]
+        self._focus_free = all(var < 0 for var, _ in self._focus_slots)
         self.epsilon = 0.0
         self.learn = True
         self.trace: Trace | None = None
@@ -204,6 +205,10 @@ class FlexHSMQ:
         without composite actions chooses among its available actions; ``_run`` skips the call.)
         """
         children = self.tasks[m].children
+        if self._focus_free:  # no focus variable: the child sees the knowledge base as it is
+            kb = self.kb
+            return tuple(a for a in available
+                         if children[a] < 0 or self._observe(children[a], kb)[0])
         return tuple(a for a in available if children[a] < 0 or self._can_act(children[a]))
 
     def _can_act(self, c: int) -> bool:
