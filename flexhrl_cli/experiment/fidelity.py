@@ -121,8 +121,15 @@ def _run(domain: Domain, control: str, world: str, seed: int, count: int, policy
 
 
 def _run_population(domain: Domain, population: Population, seed: int, count: int,
-                    policy: Path | None, randomness: float, overrides: Sequence[str] = ()):
-    """``count`` declared-world dialogues on the population's schedule of people and wizards."""
+                    policy: Path | None, randomness: float, overrides: Sequence[str] = (),
+                    control: str = "flexible"):
+    """``count`` declared-world dialogues on the population's schedule of people and wizards.
+
+    Under flexible ``control`` the schedule's wizards decide whether a request is met (its
+    strict dialogues never meet one, the others at ``follow``): the learnt world's G, fitted to
+    those dialogues, does the same for a flexible policy.  Any other control is the policy's
+    own in every dialogue: a strict robot never meets a request, whoever made the corpus.
+    """
     from ..domain import load_domain
 
     rng = np.random.default_rng(seed)
@@ -130,17 +137,18 @@ def _run_population(domain: Domain, population: Population, seed: int, count: in
     counter = None
     rewards, steps, wins, flex = [], [], [], []
     for n in range(count):
-        person, control = population.schedule(n)
-        learner = learners.get((person, control))
+        person, scheduled = population.schedule(n)
+        control_n = scheduled if control == "flexible" else control
+        learner = learners.get((person, control_n))
         if learner is None:
             world = load_domain(domain.source, overrides=[*overrides,
                                                            *population.overrides(person, domain)])
-            learner, _ = make_learner(world, control, rng, world="declared")
+            learner, _ = make_learner(world, control_n, rng, world="declared")
             if policy is not None:
                 load_policy(policy, learner, domain)  # the policy is of the domain as given
             else:
                 learner.policy = wizard(randomness)
-            learners[person, control] = learner
+            learners[person, control_n] = learner
         if counter is None:
             counter = ActCounter([t.actions for t in learner.tasks])
         learner.reseed(rng)  # one generator for the whole schedule
@@ -190,7 +198,8 @@ def fidelity(domain: Domain, policies: list[Path], *, count: int = 300, seed: in
                                                  wizard_randomness or 0.0)
         if population is not None:
             summaries[CORPUS_WORLD], acts[CORPUS_WORLD] = _run_population(
-                domain, population, seed, count, path, wizard_randomness or 0.0, overrides)
+                domain, population, seed, count, path, wizard_randomness or 0.0, overrides,
+                control=ctrl)
         row = FidelityRow(label, ctrl, trained_in, summaries,
                           js_divergence(acts["learnt"], acts["declared"]))
         if population is not None:

@@ -50,6 +50,19 @@ def test_a_strict_wizard_makes_no_flexible_transition_and_a_following_one_does(t
     assert _run_population(domain, following, 3, 20, None, 0.3)[0].flexible_transitions > 0
 
 
+def test_a_strict_policy_stays_strict_whatever_the_corpus_s_wizards_did(tmp_path):
+    """The schedule's wizards stand in for a flexible robot's G; a strict robot never meets a
+    request, so its dialogues make no flexible transition even where the wizard followed."""
+    domain = load_domain(QUIZ)
+    people = 'people: {switcher: ["events.0.probability=0.3", "events.1.probability=0.3"]}\n'
+    following = read_population(write(tmp_path,
+                                      people + "wizard: {follow: 1.0, strict_every: 0}\n"))
+    strict = _run_population(domain, following, 3, 20, None, 0.3, control="strict")[0]
+    assert strict.dialogues == 20 and strict.flexible_transitions == 0
+    assert _run_population(domain, following, 3, 20, None, 0.3,
+                           control="flexible")[0].flexible_transitions > 0
+
+
 def test_the_people_s_overrides_are_applied(tmp_path):
     domain = load_domain(QUIZ)
     quiet = [f'"events.{i}.probability=0"' for i in range(len(domain.events))]
