@@ -521,6 +521,7 @@ models:
   output: quiz/models
   user: context                 # user acts: Witten-Bell over (a_sys, the user's last act),
   #                               backing off to the paper's bigram P(a_usr | a_sys) (user: bigram)
+  memory: pending               # ... the last act kept through insisting: the request still pending
   transitions: corpus           # T: one joint change per (a_sys, a_usr, state), Witten-Bell
   #                               backoff to a Bayesian network over {f_i, a_sys, a_usr, f'_i}
   subtask_transitions: corpus   # G: a Bayesian network over {m, f_i, a_sys, a_usr, m'}

@@ -403,16 +403,17 @@ def test_the_user_model_that_sees_the_state_is_fitted_saved_and_drawn(fitted, tm
 
 
 def test_the_learnt_worlds_user_memory_skips_the_repeats(fitted, tmp_path):
-    """models.memory: pending: an act the fit found to change nothing in most of its turns
-    (insisting) leaves the user's memory at what they said before, in the world as in the fit;
-    with the default (last) there are no repeats."""
+    """models.memory: pending (the quiz's): an act the fit found to change nothing in most of
+    its turns (insisting) leaves the user's memory at what they said before, in the world as in
+    the fit; with memory last there are no repeats."""
     from flexhrl_cli.engine.randomness import RandomStream
     from flexhrl_cli.models.fit import read_fitted
     from flexhrl_cli.world.world import build
 
-    _, directory, default, _, _, _ = fitted
-    assert default["fidelity"]["user"]["repeats"] == []
+    _, directory, _, _, _, _ = fitted
     shutil.copy(directory / "corpus.jsonl", tmp_path / "corpus.jsonl")
+    last = fit_models(load_quiz(tmp_path, **{"models.memory": "last"}))
+    assert last["fidelity"]["user"]["repeats"] == []
     domain = load_quiz(tmp_path, **{"models.memory": "pending"})
     manifest = fit_models(domain)
     repeats = manifest["fidelity"]["user"]["repeats"]
