@@ -84,7 +84,7 @@ class Environment(Protocol):
         """The subtask in focus changed to ``task`` (e.g. to record it in the knowledge base)."""
 
     # Optional: ``focus_slot(task) -> (kb index, value)``, what ``on_focus(task)`` writes
-    # ((-1, -1): nothing), without side effects.  The learner sets it while it looks whether a
+    # ((-1, -1): nothing), without side effects.  The learner writes it while it looks at whether a
     # child could act, so that the child's preconditions see the knowledge base as the child
     # will once it holds control (a precondition may name the subtask in focus).
 
