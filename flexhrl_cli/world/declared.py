@@ -49,14 +49,15 @@ class DeclaredWorld:
         self._unresponsive_user = domain.unresponsive_user
         self._unresponsive_act = domain.unresponsive_act
         self.action_names = [a.name for a in domain.actions]
-        self._focus_var = -1
-        self._focus_value: list[int] = [-1] * len(task_index)
+        # per task: (kb index, value) that its getting control writes, or (-1, -1)
+        self._focus_slots: list[tuple[int, int]] = [(-1, -1)] * len(task_index)
         if domain.focus_variable is not None:
-            self._focus_var = compiler.index[domain.focus_variable]
-            values = compiler.values[self._focus_var]
+            var = compiler.index[domain.focus_variable]
+            values = compiler.values[var]
             for name, m in task_index.items():
                 value = domain.focus_value(name)  # its name, or its focus_values entry
-                self._focus_value[m] = values.index(value) if value in values else -1
+                if value in values:
+                    self._focus_slots[m] = (var, values.index(value))
         n = len(task_index)
         self._events: list[list[_Event]] = [[] for _ in range(n)]
         for event in domain.events:
@@ -101,13 +102,13 @@ class DeclaredWorld:
         return task
 
     def on_focus(self, task: int, kb: KB) -> None:
-        if self._focus_var >= 0 and self._focus_value[task] >= 0:
-            kb[self._focus_var] = self._focus_value[task]
+        var, value = self._focus_slots[task]
+        if var >= 0:
+            kb[var] = value
 
     def focus_slot(self, task: int) -> tuple[int, int]:
         """(kb index, value) ``on_focus(task)`` writes, or (-1, -1)."""
-        value = self._focus_value[task] if self._focus_var >= 0 else -1
-        return (self._focus_var, value) if value >= 0 else (-1, -1)
+        return self._focus_slots[task]
 
     def success(self, kb: KB) -> bool:
         return self._success(kb) if self._success is not None else False
