@@ -5,10 +5,12 @@
 * :func:`read_json` / :func:`parse_json`: JSON, bounded nesting, finite and sane numbers;
 * :func:`read_npz`: ``.npz`` arrays, every header checked before any array is allocated;
 * :func:`read_text` / :func:`read_bytes`: a file refused before reading when too large;
-* :func:`safe_name`: a name that becomes part of a path cannot leave its folder.
+* :func:`safe_name`: a name that becomes part of a path cannot leave its folder;
+* :func:`shown`: text from outside made safe to print (control characters escaped, one line).
 """
 
 from .json import parse_json, read_json
+from .display import shown
 from .names import safe_name
 from .npz import read_npz
 from .source import KeyPath, SourceMap, format_path
@@ -17,4 +19,4 @@ from .yaml import SafeLoader, SpecLoader, parse_yaml, read_yaml
 
 __all__ = ["KeyPath", "SafeLoader", "SourceMap", "SpecLoader", "format_path", "parse_json",
            "parse_yaml", "read_bytes", "read_json", "read_npz", "read_text", "read_yaml",
-           "safe_name"]
+           "safe_name", "shown"]
