@@ -13,6 +13,12 @@ here"); in short:
   the subtask was left in, over the actions that may actually be chosen there;
 * a case-2 subtask's return (line 13's r) and its primitive steps belong to the triggering
   action's reward and τ;
+* one clock for γ, the primitive step (eq. 3): a subtask's return discounts each action's
+  reward by γ^(primitive steps before it), as the target discounts the bootstrap by γ^τ; so
+  the return passed up and the case-2 return added to r (by γ^τ of the triggering action);
+* greedy ties go to the first of the choices in the subtask's action order;
+* a greedy run with learning off (``learn=False``) changes nothing that is kept: no update,
+  no growth, no branching count;
 * a subtask that loses control ends, whatever else happened in the same step; the target of a
   case-1 jump keeps control (a pending case 2 does not send it to the root);
 * the focus is announced (``Environment.on_focus``) to the subtask that gets control, at the
@@ -93,6 +99,9 @@ class StateSpace:
     size0: int
     dynamic: bool
     unseen: set[int] = field(default_factory=set)
+    # switch states: the unseen states whose first visit in the run was a landing, the first
+    # decision of the subtask that a flexible transition gave control to (a subset of unseen)
+    switch: set[int] = field(default_factory=set)
 
     @property
     def added(self) -> set[int]:
@@ -153,6 +162,7 @@ class FlexHSMQ:
         self._decisions_left = 0
         self._episode = Episode(0.0, 0, False)
         self._holder = -1  # the subtask last announced to the environment as holding control
+        self._landing = -1  # the subtask a flexible transition just gave control to, until it acts
         self.decisions = 0  # choices made, and the actions available at them (branching)
         self.options = 0
 
@@ -178,8 +188,20 @@ class FlexHSMQ:
         return self.options / self.decisions if self.decisions else 0.0
 
     def unseen_states(self) -> int:
-        """Distinct states acted in outside the initial state spaces (added to them if dynamic)."""
+        """Distinct states acted in outside the initial state spaces (added to them if dynamic).
+
+        Counted the same way under both controls: a static space counts them without adding."""
         return sum(len(s.unseen) for s in self.spaces)
+
+    def outside_state_actions(self) -> int:
+        """Σ_m |unseen states of m| × |A^m|, under either control (``unseen_states``)."""
+        return sum(len(s.unseen) * len(t.actions) for s, t in zip(self.spaces, self.tasks))
+
+    def switch_state_actions(self) -> int:
+        """Σ_m |switch states of m| × |A^m|: what flexible transitions added (``StateSpace``).
+
+        Zero under strict control and whenever no flexible transition took place."""
+        return sum(len(s.switch) * len(t.actions) for s, t in zip(self.spaces, self.tasks))
 
     def _observe(self, m: int, kb: KB) -> tuple:
         """(available actions, feature offsets, state key, outside S^m_0?) of ``m`` in ``kb``."""
@@ -242,6 +264,7 @@ class FlexHSMQ:
         self.steps = 0
         self._decisions_left = self.max_decisions
         self._holder = -1
+        self._landing = -1
         episode = self._episode = Episode(0.0, 0, False)
         self._run(0, "start")
         episode.steps = self.steps
@@ -264,6 +287,8 @@ class FlexHSMQ:
         if trace is not None:
             trace.pop(m, depth, list(self.kb), why)
         stack.pop()  # line 30; whoever gets control next is announced when it does
+        if self._landing == m:  # it got control by a transition and ended before acting
+            self._landing = -1
         if depth == 0:
             self._end_episode(why, with_pseudo, outcome, self.tasks[m].pseudo)
         return total, tau_total, why
@@ -276,15 +301,21 @@ class FlexHSMQ:
         epsilon, composite, unseen = self.epsilon, self._composite[m], self.spaces[m].unseen
         # pseudo-rewards by outcome (CONTINUE, TERMINAL, GOAL); task.pseudo is (goal, terminal)
         children, primitives, pseudo_of = task.children, task.primitives, (0.0,) + task.pseudo[::-1]
+        learn, switch = self.learn, self.spaces[m].switch
         total, with_pseudo, discount, tau_total = 0.0, 0.0, 1.0, 0
         offsets, state, outside, outcome, choices = self._look(m)
         while (stack.focus >= depth and outcome == CONTINUE  # line 4 (_end_reason names why not)
                and self.steps < self.max_steps and choices and self._decisions_left > 0):
             self._decisions_left -= 1
-            self.decisions += 1
-            self.options += len(choices)
-            if outside:
-                unseen.add(state)  # a dynamic space grows by it; a static one counts it
+            if learn:  # a greedy run with learning off changes nothing that is kept
+                self.decisions += 1
+                self.options += len(choices)
+                if outside and state not in unseen:
+                    unseen.add(state)  # a dynamic space grows by it; a static one counts it
+                    if self._landing == m:
+                        switch.add(state)
+            if self._landing == m:
+                self._landing = -1
             if len(choices) == 1:  # line 5: ε-greedy over the choices (or a scripted policy)
                 a = choices[0]
             elif self.policy is not None:
@@ -318,7 +349,7 @@ class FlexHSMQ:
             pseudo = pseudo_of[nxt_outcome]
             total += discount * r  # line 22
             with_pseudo += discount * (r + pseudo)
-            discount *= gamma  # line 23
+            discount *= gamma if tau == 1 else gamma ** tau  # line 23, by primitive steps (eq. 3)
             tau_total += tau
             nxt_choices = (() if nxt_outcome != CONTINUE else
                            self._choices(m, nxt_available) if composite else nxt_available)
@@ -374,16 +405,19 @@ class FlexHSMQ:
             if trace is not None:
                 trace.flexible(1, m, target, interrupted)
             self._announce(target)
+            self._landing = target
             return r, tau
         self._episode.case2 += 1  # case 2: push it, run it, then control goes to the root
         if trace is not None:
             trace.flexible(2, m, target, [])
+        self._landing = target
         r_flex, tau_flex, why = self._run(target, "flexible")
-        r += r_flex  # line 13's r
+        r += self.gamma ** tau * r_flex  # line 13's r; it began τ primitive steps after a did
         tau += tau_flex
         if why != INTERRUPTED:  # a case-1 jump out of the pushed subtask keeps its target
             interrupted = stack.interrupt_to(0)
             if trace is not None and interrupted:
                 trace.flexible(0, target, self.tasks[0].index, interrupted)
             self._announce(0)
+            self._landing = 0
         return r, tau

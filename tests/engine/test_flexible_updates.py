@@ -199,12 +199,13 @@ CASE1_ANNOUNCED = [ROOT, A, B, A, ROOT, C, ROOT]
 # -- case 2: B's user asks for C (not on the stack): C runs, then the root gets control --------
 CASE2 = [
     (C, kb(b_count=1, signal=2, focus=C), 0, C_R + C_GOAL, 1, None, ()),
-    # the triggering b_step: its own reward plus C's return (line 13's r), τ = 1 + 1, from
+    # the triggering b_step: its own reward plus C's return (line 13's r) one step later, so
+    # discounted by γ; τ = 1 + 1, from
     # where B was left; FOCUS already names the root, which holds control
-    (B, kb(focus=B), 0, B_R + C_R, 2, kb(b_count=1, c_done=1, focus=ROOT), (0,)),
+    (B, kb(focus=B), 0, B_R + GAMMA * C_R, 2, kb(b_count=1, c_done=1, focus=ROOT), (0,)),
     # A, interrupted in between, still updates its composite B, with τ = 2
-    (A, kb(focus=A), A_B, B_R + C_R + A_R[A_B], 2, kb(b_count=1, c_done=1, focus=ROOT), (A_B,)),
-    (ROOT, kb(), R_A, B_R + C_R + A_R[A_B] + ROOT_R[R_A], 2, kb(b_count=1, c_done=1), (R_A,)),
+    (A, kb(focus=A), A_B, B_R + GAMMA * C_R + A_R[A_B], 2, kb(b_count=1, c_done=1, focus=ROOT), (A_B,)),
+    (ROOT, kb(), R_A, B_R + GAMMA * C_R + A_R[A_B] + ROOT_R[R_A], 2, kb(b_count=1, c_done=1), (R_A,)),
     # the root invokes A again; A resumes B where it was left
     (B, kb(b_count=1, c_done=1, focus=B), 0, B_R + B_GOAL, 1, None, ()),
     (A, kb(b_count=1, c_done=1, focus=A), A_B, B_R + A_R[A_B], 1,
@@ -223,14 +224,16 @@ CASE2_ANNOUNCED = [ROOT, A, B, C, ROOT, A, B, A, ROOT]
 CASE2_THEN_1 = [
     # C reached its goal in the same step, but it lost control: its update still sees the goal
     (C, kb(b_count=1, signal=2, focus=C), 0, C_R + C_GOAL, 1, None, ()),
-    (B, kb(focus=B), 0, B_R + C_R, 2, kb(b_count=1, c_done=1, signal=1, focus=A), (0,)),
+    (B, kb(focus=B), 0, B_R + GAMMA * C_R, 2, kb(b_count=1, c_done=1, signal=1, focus=A), (0,)),
     # A keeps control (the pending case 2 does not send it to the root)
-    (A, kb(focus=A), A_B, B_R + C_R + A_R[A_B], 2, kb(b_count=1, c_done=1, signal=1, focus=A),
+    (A, kb(focus=A), A_B, B_R + GAMMA * C_R + A_R[A_B], 2, kb(b_count=1, c_done=1, signal=1, focus=A),
      (A_ASTEP,)),
     (A, kb(b_count=1, c_done=1, signal=1, focus=A), A_ASTEP, A_R[A_ASTEP] + A_TERMINAL, 1, None,
      ()),
+    # A's composite B took τ = 2 steps: a_step's reward is γ² later (one clock, eq. 3)
     (ROOT, kb(), R_A,
-     B_R + C_R + A_R[A_B] + GAMMA * A_R[A_ASTEP] + ROOT_R[R_A] + ROOT_GOAL, 3, None, ()),
+     B_R + GAMMA * C_R + A_R[A_B] + GAMMA ** 2 * A_R[A_ASTEP] + ROOT_R[R_A] + ROOT_GOAL, 3, None,
+     ()),
 ]
 CASE2_THEN_1_REWARD = B_R + C_R + A_R[A_B] + A_R[A_ASTEP] + ROOT_R[R_A] + ROOT_GOAL
 CASE2_THEN_1_ANNOUNCED = [ROOT, A, B, C, A, ROOT]
@@ -254,7 +257,8 @@ STRICT = [
     (A, kb(focus=A), A_B, B_R + GAMMA * B_R + A_R[A_B], 2, kb(b_count=2, signal=2, focus=A),
      (A_ASTEP,)),
     (A, kb(b_count=2, signal=2, focus=A), A_ASTEP, A_R[A_ASTEP] + A_TERMINAL, 1, None, ()),
-    (ROOT, kb(), R_A, B_R + GAMMA * B_R + A_R[A_B] + GAMMA * A_R[A_ASTEP] + ROOT_R[R_A], 3,
+    # B took τ = 2 steps, so A's a_step comes γ² later in A's return (one clock, eq. 3)
+    (ROOT, kb(), R_A, B_R + GAMMA * B_R + A_R[A_B] + GAMMA ** 2 * A_R[A_ASTEP] + ROOT_R[R_A], 3,
      kb(a_done=1), (R_C,)),
     (C, kb(a_done=1, b_count=2, focus=C), 0, C_R + C_GOAL, 1, None, ()),
     (ROOT, kb(a_done=1), R_C, C_R + ROOT_R[R_C] + ROOT_GOAL, 1, None, ()),
@@ -286,8 +290,8 @@ def test_dialogue_rewards_by_hand():
 def test_learner_return_is_discounted_root_total():
     learner, _ = make_learner("case2", flexible=False)
     ep = learner.run_episode(0.0, learn=False)
-    r_a = B_R + GAMMA * B_R + A_R[A_B] + GAMMA * A_R[A_ASTEP] + ROOT_R[R_A]
-    assert ep.discounted_return == pytest.approx(r_a + GAMMA * (C_R + ROOT_R[R_C] + ROOT_GOAL),
+    r_a = B_R + GAMMA * B_R + A_R[A_B] + GAMMA ** 2 * A_R[A_ASTEP] + ROOT_R[R_A]
+    assert ep.discounted_return == pytest.approx(r_a + GAMMA ** 3 * (C_R + ROOT_R[R_C] + ROOT_GOAL),
                                                  abs=1e-12)
 
 
@@ -380,7 +384,7 @@ def test_bootstrap_and_greedy_range_over_the_actions_that_may_be_chosen():
 def test_exploration_never_picks_a_child_that_cannot_act():
     learner, env = filter_learner()
     for _ in range(30):
-        ep = learner.run_episode(1.0, learn=False)
+        ep = learner.run_episode(1.0)
         assert ep.success and ep.steps == 2
     assert set(env.pushed) == {0}
     assert learner.branching_factor() == 1.0

@@ -155,8 +155,9 @@ def test_one_episode_by_hand(flexible):
     assert learner.q[0].weights == pytest.approx(ROOT_AFTER, abs=1e-12)
     # the dialogue reward: X's three -1, the root's 0.5 for X and its goal 7, undiscounted
     assert ep.reward == pytest.approx(-3.0 + 0.5 + 7.0, abs=1e-12)
-    # the learner's return, Algorithm 1 lines 22-23 in the root: r_X + γ (0 + goal 7)
-    assert ep.discounted_return == pytest.approx(-2.21 + 0.9 * 7.0, abs=1e-12)
+    # the learner's return, Algorithm 1 lines 22-23 in the root: r_X + γ^3 (0 + goal 7), X
+    # having taken three primitive steps (one clock for γ, eq. 3)
+    assert ep.discounted_return == pytest.approx(-2.21 + 0.9 ** 3 * 7.0, abs=1e-12)
     assert ep.end == "goal"
 
 
@@ -220,7 +221,7 @@ def test_no_learning_leaves_weights():
     assert learner.q[0].weights == [0.2, 0.3, 0.0, 0.0, 1.5]
     assert learner.q[1].weights == [0.0] * 5
     assert ep.reward == pytest.approx(4.5, abs=1e-12)
-    assert ep.discounted_return == pytest.approx(-2.21 + 0.9 * 7.0, abs=1e-12)
+    assert ep.discounted_return == pytest.approx(-2.21 + 0.9 ** 3 * 7.0, abs=1e-12)
 
 
 def test_child_pseudo_rewards_are_not_in_the_dialogue_reward():
