@@ -437,3 +437,20 @@ def test_case1_to_the_root_interrupts_both_and_the_root_acts():
         ("flexible", 1, B, ROOT, (B, A)), ("pop", B, "interrupted"), ("pop", A, "interrupted")]
     assert rec.events[7] == ("step", ROOT, R_RACK)
     assert env.announced[:4] == [ROOT, A, B, ROOT]
+
+
+# -- switch states: first acted in at a landing (the first decision after a transition) --------
+def test_a_case1_target_lands_once():
+    # "root": B's user asks for the root (case 1); the root acts in SIGNAL 3 once it has control
+    # (a landing), then, later, in A_DONE 1 (an ordinary decision); both lie outside its S_0
+    tasks = make_tasks()
+    tasks[ROOT].initial_states = frozenset({tasks[ROOT].state_key(kb())})
+    learner = FlexHSMQ(Hierarchy(tasks, GAMMA), ScriptedEnv("root"), flexible=True, alpha=ALPHA,
+                       rng=np.random.default_rng(0), max_steps=100, kb_radices=RADICES)
+    ep = learner.run_episode(0.0)
+    assert (ep.case1, ep.success) == (1, True)
+    landing, later = tasks[ROOT].state_key(kb(signal=3)), tasks[ROOT].state_key(kb(a_done=1))
+    assert learner.spaces[ROOT].unseen == {landing, later}
+    assert learner.spaces[ROOT].switch == {landing}
+    assert learner.switch_state_actions() == len(tasks[ROOT].actions)
+    assert learner.outside_state_actions() == 2 * len(tasks[ROOT].actions)

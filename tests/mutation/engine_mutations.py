@@ -48,7 +48,8 @@ MUTATIONS: dict[str, tuple[str, list[tuple[str, str, str]]]] = {
         [(LEARNER, "        tau += tau_flex\n", "")]),
     "case2-return-dropped": (
         "a case-2 subtask's return (line 13's r) is thrown away",
-        [(LEARNER, "        r += r_flex  # line 13's r\n", "")]),
+        [(LEARNER, "        r += self.gamma ** tau * r_flex  # line 13's r; it began τ primitive "
+                   "steps after a did\n", "")]),
     "interrupted-not-updated": (
         "subtasks interrupted while their child ran skip the update of that composite action",
         [(LEARNER, "            if self.learn:  # line 25",
@@ -124,6 +125,70 @@ MUTATIONS: dict[str, tuple[str, list[tuple[str, str, str]]]] = {
     "update-theta0-fixed": (
         "the in-place update does not move θ0",
         [(QFUNCTION, "        if self.bias:\n            w[0] += step\n", "")]),
+    # -- the issue-20 mistakes: each passed every test before tests/engine caught it --------
+    "ties-to-last": (
+        "greedy ties go to the last of the tied actions instead of the first",
+        [(QFUNCTION, "            if q > best_q:\n", "            if q >= best_q:\n")]),
+    "reward-after-transition": (
+        "R^m of the triggering action is computed after G and the case-2 subtask ran",
+        [(LEARNER, """\
+            own = task.reward(a, nxt_state == state, nxt_outcome, kb)  # line 16: R^m
+            episode.reward += own
+            r += own
+""", ""),
+         (LEARNER, "            pseudo = pseudo_of[nxt_outcome]\n", """\
+            own = task.reward(a, nxt_state == state, nxt_outcome, kb)
+            episode.reward += own
+            r += own
+            pseudo = pseudo_of[nxt_outcome]
+""")]),
+    "root-terminal-not-counted": (
+        "the dialogue reward leaves out the root's own terminal reward",
+        [(LEARNER, "            episode.reward += pseudo[1]\n", "            pass\n")]),
+    "initial-by-decision-key": (
+        "S_0 membership is tested with the decision (cache) key instead of the state key",
+        [(LEARNER, "initial is not None and state not in initial)",
+          "initial is not None and key not in initial)")]),
+    "end-not-rechecked": (
+        "the subtask's end is not looked at again after a flexible transition",
+        [(LEARNER, "self._observe(m, kb)\n                    nxt_outcome = task.outcome(kb)\n",
+          "self._observe(m, kb)\n")]),
+    "time-limit-terminal": (
+        "no bootstrap at the step limit (a time limit treated as a terminal state)",
+        [(LEARNER, "future = qf.best(nxt_offsets, nxt_choices) if nxt_choices else 0.0",
+          "future = (qf.best(nxt_offsets, nxt_choices)\n"
+          "                          if nxt_choices and self.steps < self.max_steps else 0.0)")]),
+    "case2-root-only-after-goal": (
+        "after a case-2 subtask, control goes to the root only when it reached its goal",
+        [(LEARNER, "        if why != INTERRUPTED:", "        if why == GOAL_STATE:")]),
+    "cache-key-state-only": (
+        "the decision cache is keyed by the subtask's state variables only",
+        [(LEARNER, "self._strides(t.decision_vars, kb_radices)",
+          "self._strides(t.state_vars, kb_radices)")]),
+    "return-per-decision": (
+        "the return passed up is discounted once per decision, not per primitive step",
+        [(LEARNER, "discount *= gamma if tau == 1 else gamma ** tau",
+          "discount *= gamma")]),
+    "case2-return-undiscounted": (
+        "the case-2 subtask's return is added to r without γ^τ of the triggering action",
+        [(LEARNER, "r += self.gamma ** tau * r_flex", "r += r_flex")]),
+    "evaluation-grows": (
+        "a greedy run with learning off still grows S^m and counts its choices",
+        [(LEARNER, "            if learn:  # a greedy run", "            if True:  # a greedy run")]),
+    "switch-any-new-state": (
+        "every state first acted in outside S_0 counts as a switch state",
+        [(LEARNER, "                    if self._landing == m:\n                        switch",
+          "                    if True:\n                        switch")]),
+    "landing-never-cleared": (
+        "a landing stays pending after the subtask's first decision",
+        [(LEARNER, """\
+            if self._landing == m:
+                self._landing = -1
+""", "")]),
+    "case1-no-landing": (
+        "the target of a case-1 jump is not marked as landing",
+        [(LEARNER, "            self._announce(target)\n            self._landing = target\n",
+          "            self._announce(target)\n")]),
 }
 
 
