@@ -340,6 +340,7 @@ def compare(config: CompareConfig, folder: Path, *, jobs: int | None = None,
     initial = {c: make_learner(domain, c, np.random.default_rng(0))[0].state_action_size()
                for c in config.controls}  # as train_and_save counts it
     result.curves = curves = load_curves(config, folder)
+    curves.initial = initial  # the figure draws |S_0×A| + the switch state-actions
     result.domain_name = domain.name
     result.summary = summarise(config, curves, initial, domain_name=domain.name)
     summary_path = folder / SUMMARY_FILE

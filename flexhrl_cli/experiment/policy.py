@@ -5,7 +5,8 @@ Layout (format ``flexhrl-policy``, version 1; see docs/policy-format.md):
 * ``meta``: a uint8 array holding UTF-8 JSON: format, version, flexhrl version, domain name,
   ``spec_hash`` (of the YAML and its grammar), control, seed, episodes, and per subtask its name,
   actions, feature templates (variable names), whether it has θ0, the number of weights and the
-  state keys outside its initial state space that it acted in (``states_unseen``);
+  state keys outside its initial state space that it acted in (``states_unseen``) and those
+  of them first acted in at a landing after a flexible transition (``states_switch``);
 * ``theta/<i>``: float64 weights of subtask ``i`` (dense), or ``theta/<i>/index`` (int64) and
   ``theta/<i>/value`` (float64) for a sparse one.
 
@@ -66,6 +67,7 @@ def policy_writer(learner: FlexHSMQ, domain: Domain, *, control: str, seed: int 
             "templates": [[names[v] for v in t] for t in task.templates],
             "bias": qf.bias, "size": qf.size, "dense": qf.dense,
             "states_unseen": sorted(int(k) for k in space.unseen),
+            "states_switch": sorted(int(k) for k in space.switch),
         })
         if qf.dense:
             arrays[f"theta/{i}"] = np.asarray(qf.weights, dtype=np.float64)
@@ -118,6 +120,7 @@ def load_policy(path: Path, learner: FlexHSMQ, domain: Domain, reuse: bool = Fal
                           {i: v for i, v in enumerate(weights.tolist()) if v})
             qf.weights = sparse
         space.unseen = set(int(k) for k in sub.get("states_unseen", []))
+        space.switch = set(int(k) for k in sub.get("states_switch", [])) & space.unseen
     return PolicyInfo(meta["domain"], meta["spec_hash"], meta.get("control", "flexible"),
                       meta.get("seed"), meta.get("episodes"), meta)
 
@@ -183,11 +186,12 @@ def _meta(arrays: dict[str, np.ndarray], where: str) -> dict[str, Any]:
         if not isinstance(sub, dict) or not _is_int(sub.get("size")) or sub["size"] < 0:
             raise PolicyFileError("policy metadata has a malformed subtask entry",
                                   where=f"{where} subtasks[{i}]", found=sub)
-        unseen = sub.get("states_unseen", [])
-        if not isinstance(unseen, list) or not all(_is_int(k) and k >= 0 for k in unseen):
-            raise PolicyFileError("policy metadata has malformed unseen states",
-                                  where=f"{where} subtasks[{i}].states_unseen",
-                                  found=unseen, expected="a list of state keys (whole numbers)")
+        for key in ("states_unseen", "states_switch"):
+            states = sub.get(key, [])
+            if not isinstance(states, list) or not all(_is_int(k) and k >= 0 for k in states):
+                raise PolicyFileError(f"policy metadata has malformed {key.replace('_', ' ')}",
+                                      where=f"{where} subtasks[{i}].{key}", found=states,
+                                      expected="a list of state keys (whole numbers)")
     return meta
 
 

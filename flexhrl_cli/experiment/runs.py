@@ -147,7 +147,10 @@ def summary_dict(report: TrainReport) -> dict:
         "state_actions": {"initial": report.initial_state_actions,
                           "final": learner.state_action_size(),
                           "unseen_states": learner.unseen_states(),
+                          "outside_state_actions": learner.outside_state_actions(),
+                          "switch_state_actions": learner.switch_state_actions(),
                           "per_subtask": {t.name: {"states": s.size, "unseen": len(s.unseen),
+                                                   "switch": len(s.switch),
                                                    "actions": len(t.actions)}
                                           for t, s in zip(learner.tasks, learner.spaces)}},
         "evaluation": report.evaluation.as_dict() if report.evaluation else None,

@@ -1,5 +1,11 @@
 """The summary of a comparison: final rewards, |S×A| growth, paired tests, time to 95 %.
 
+Growth is reported three ways (docs/architecture.md, "Growth: what Fig. 5's right panel
+measures here"): ``switch_state_actions``, what flexible transitions added (the Fig. 5 figure
+and the printed ratio); ``outside_state_actions``, every state acted in outside S_0, counted
+alike under both controls; and the old ``state_actions`` of the dynamic space with its
+``all_states_growth_ratio``, which counts the states the grammar leaves out, not switching.
+
 Pure arithmetic on the runs' curves (:class:`Curves`, read back by :func:`load_curves`); the
 figures drawn from the same curves are in ``render/figures.py``. scipy is imported inside the
 functions that need it.
@@ -8,7 +14,7 @@ functions that need it.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from itertools import combinations
 from pathlib import Path
 
@@ -27,18 +33,30 @@ REACH_FRACTION = 0.95
 
 @dataclass
 class Curves:
-    """Every run's curve, per control: arrays of shape (runs, episodes)."""
+    """Every run's curve, per control: arrays of shape (runs, episodes).
+
+    ``switch``: the switch state-actions (``CurveRow.switch_state_actions``); ``initial``:
+    |S_0×A| per control.  The figure draws ``initial + switch`` when both are there."""
 
     episodes: np.ndarray
     reward: dict[str, np.ndarray]
     state_actions: dict[str, np.ndarray]
     steps: dict[str, np.ndarray]
+    outside: dict[str, np.ndarray] = field(default_factory=dict)
+    switch: dict[str, np.ndarray] = field(default_factory=dict)
+    initial: dict[str, int] = field(default_factory=dict)
+
+    def switch_space(self, control: str) -> np.ndarray:
+        """|S_0×A| + the switch state-actions: the space grown by switching alone."""
+        return self.initial[control] + self.switch[control]
 
 
 def load_curves(config: CompareConfig, folder: Path) -> Curves:
     reward: dict[str, list] = {c: [] for c in config.controls}
     space: dict[str, list] = {c: [] for c in config.controls}
     steps: dict[str, list] = {c: [] for c in config.controls}
+    outside: dict[str, list] = {c: [] for c in config.controls}
+    switch: dict[str, list] = {c: [] for c in config.controls}
     for spec in sorted(run_specs(config), key=lambda s: (s.control, s.index)):
         path = curve_path(folder, spec)
         columns = read_curve(path, config.episodes)
@@ -49,8 +67,11 @@ def load_curves(config: CompareConfig, folder: Path) -> Curves:
         reward[spec.control].append(columns["reward"])
         space[spec.control].append(columns["state_actions"])
         steps[spec.control].append(columns["steps"])
+        outside[spec.control].append(columns["outside_state_actions"])
+        switch[spec.control].append(columns["switch_state_actions"])
     stack = lambda d: {c: np.vstack(v) for c, v in d.items()}  # noqa: E731
-    return Curves(np.arange(1, config.episodes + 1), stack(reward), stack(space), stack(steps))
+    return Curves(np.arange(1, config.episodes + 1), stack(reward), stack(space), stack(steps),
+                  stack(outside), stack(switch))
 
 
 def moving_average(values: np.ndarray, window: int) -> np.ndarray:
@@ -144,6 +165,8 @@ def _control_summary(curves: Curves, c: str, initial: int, tail: int, n: int) ->
     final = reward[:, -tail:].mean(axis=1)
     space = curves.state_actions[c][:, -1].astype(int)
     mean_steps = curves.steps[c].mean(axis=0)
+    outside = curves.outside[c][:, -1].astype(int)
+    switch = curves.switch[c][:, -1].astype(int)
     return {
         "final_reward": {"per_run": [round(float(x), 6) for x in final],
                          "mean": round(float(final.mean()), 6),
@@ -151,22 +174,60 @@ def _control_summary(curves: Curves, c: str, initial: int, tail: int, n: int) ->
         "state_actions": {"initial": int(initial), "final_per_run": space.tolist(),
                           "final_mean": round(float(space.mean()), 3),
                           "growth_mean": round(float(space.mean()) - initial, 3)},
+        "outside_state_actions": {"final_per_run": outside.tolist(),
+                                  "final_mean": round(float(outside.mean()), 3)},
+        "switch_state_actions": {"final_per_run": switch.tolist(),
+                                 "final_mean": round(float(switch.mean()), 3),
+                                 "growth": round((initial + float(switch.mean())) / initial, 4)
+                                 if initial else None},
         "primitive_steps_per_run": [int(x) for x in curves.steps[c].sum(axis=1)],
         "reach_95": reach_point(reward.mean(axis=0), mean_steps, n),
     }
 
 
+SWITCH_DEFINITION = (
+    "switch state-actions: sum over subtasks m of |switch states of m| x |A^m|, a switch state "
+    "being a state outside S^m_0 that m first acted in (in the run, while learning) at a "
+    "landing, the first decision of the subtask that a flexible transition gave control to "
+    "(the target of a case 1, the subtask pushed by a case 2, the root after a case 2); 0 "
+    "under strict control and whenever nobody switches. growth = (|S_0 x A| + switch "
+    "state-actions) / |S_0 x A|, the mean over runs")
+OUTSIDE_DEFINITION = (
+    "outside state-actions: sum over subtasks m of |states outside S^m_0 that m acted in while "
+    "learning| x |A^m|, counted alike under every control (a static space counts them without "
+    "adding them); the states the grammar leaves out are among them, so it is not a measure of "
+    "switching")
+
+
 def _growth_ratio(controls: dict[str, dict]) -> dict | None:
-    """flexible/strict of the |S×A| growth and final size, when both controls were run."""
+    """Old counting: flexible/strict of the dynamic |S×A|, when both controls were run."""
     if "flexible" not in controls or "strict" not in controls:
         return None
     f, s = controls["flexible"]["state_actions"], controls["strict"]["state_actions"]
     return {
         "growth": _number(f["growth_mean"] / s["growth_mean"]) if s["growth_mean"] else None,
         "final": _number(f["final_mean"] / s["final_mean"]) if s["final_mean"] else None,
-        "definition": "flexible/strict of the mean over runs of (final - initial) |S×A| "
-                      "('growth') and of the final |S×A| ('final'); null when strict's is 0",
+        "definition": "old counting, not a measure of switching: flexible/strict of the mean "
+                      "over runs of (final - initial) |S×A| ('growth') and of the final |S×A| "
+                      "('final') of the dynamic space, which takes in every state outside S_0 "
+                      "the flexible learner acted in, those the grammar leaves out included, "
+                      "while the strict one's cannot grow; null when strict's is 0",
     }
+
+
+def _switch_growth(controls: dict[str, dict]) -> dict:
+    """What flexible control added, per control, and the ratio of the outside counts."""
+    out: dict = {c: {"switch_state_actions": v["switch_state_actions"]["final_mean"],
+                     "growth": v["switch_state_actions"]["growth"],
+                     "outside_state_actions": v["outside_state_actions"]["final_mean"]}
+                 for c, v in controls.items()}
+    if "flexible" in controls and "strict" in controls:
+        f = controls["flexible"]["outside_state_actions"]["final_mean"]
+        s = controls["strict"]["outside_state_actions"]["final_mean"]
+        out["outside_ratio"] = _number(f / s) if s else None
+    out["definition"] = SWITCH_DEFINITION
+    out["outside_definition"] = OUTSIDE_DEFINITION
+    return out
 
 
 def summarise(config: CompareConfig, curves: Curves, initial: dict[str, int],
@@ -192,7 +253,8 @@ def summarise(config: CompareConfig, curves: Curves, initial: dict[str, int],
                                    f"({FINAL_FRACTION:.0%} of {n}); mean and std (ddof=1) over "
                                    f"the {config.runs} runs",
         "controls": controls,
-        "growth_ratio": growth,
+        "switch_growth": _switch_growth(controls),
+        "all_states_growth_ratio": growth,
         "tests": tests,
         "tests_definition": "on the per-run final rewards: scipy.stats.mannwhitneyu "
                             "(two-sided, unpaired) and scipy.stats.wilcoxon (paired by run "

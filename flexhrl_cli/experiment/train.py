@@ -61,6 +61,11 @@ class CurveRow:
     case1: int
     case2: int
     discounted_return: float  # what the learner optimises: the root's discounted return
+    # growth counted alike under every control (engine.learner.StateSpace): Σ_m |states acted in
+    # outside S^m_0| × |A^m|, and the part of it first reached at a switch (a landing after a
+    # flexible transition; 0 under strict control).  ``state_actions`` is the dynamic |S×A|.
+    outside_state_actions: int = 0
+    switch_state_actions: int = 0
 
 
 CURVE_COLUMNS = tuple(CurveRow.__dataclass_fields__)
@@ -132,7 +137,8 @@ def train(domain: Domain, config: TrainConfig, callback: TrainCallback | None = 
             result.primitive_steps += ep.steps
             row = CurveRow(episode + 1, round(ep.reward, 6), ep.steps, int(ep.success),
                            round(eps, 6), learner.state_action_size(), learner.unseen_states(),
-                           ep.case1, ep.case2, round(ep.discounted_return, 6))
+                           ep.case1, ep.case2, round(ep.discounted_return, 6),
+                           learner.outside_state_actions(), learner.switch_state_actions())
             if episode % record_every == 0 or episode == config.episodes - 1:
                 result.curve.append(row)
             if callback is not None and callback.on_episode(row) is False:

@@ -72,6 +72,33 @@ def _p(test: dict) -> str:
         else f"W={test['statistic']:g}, p={test['p']:.3g}"
 
 
+def growth_lines(s: dict) -> list[str]:
+    """Growth, three ways (summary.SWITCH_DEFINITION and OUTSIDE_DEFINITION): what switching
+    added (Fig. 5's right panel here), the states outside S_0 counted alike, the old ratio."""
+    lines = []
+    switch = s.get("switch_growth")
+    if switch is not None:
+        per = [f"{escape(c)} +{v['switch_state_actions']:,.0f}"
+               + ("" if v["growth"] is None else f" ({v['growth']:.3f}×)")
+               for c, v in switch.items() if isinstance(v, dict)]
+        lines.append("[bold]growth by switching[/] (|S₀×A| + state–actions first reached at a "
+                     "landing after a flexible transition): " + ", ".join(per)
+                     + "  (paper, Fig. 5: 29×; docs/architecture.md says what it compares with)")
+        outside = [f"{escape(c)} {v['outside_state_actions']:,.0f}"
+                   for c, v in switch.items() if isinstance(v, dict)]
+        ratio = switch.get("outside_ratio")
+        lines.append("state–actions outside S₀, counted alike under every control: "
+                     + ", ".join(outside)
+                     + ("" if ratio is None else f"  (flexible/strict {ratio:.3f}×)"))
+    old = s.get("all_states_growth_ratio")
+    if old is not None:
+        g = "n/a (strict did not grow)" if old["growth"] is None else f"{old['growth']:.2f}×"
+        f = "n/a" if old["final"] is None else f"{old['final']:.3f}×"
+        lines.append(f"old counting, dynamic |S×A| flexible/strict (every state outside S₀, "
+                     f"not switching): {g} of (final − initial), {f} of final")
+    return lines
+
+
 def compare_summary(result: CompareResult) -> Group:
     s = result.summary
     config = result.config
@@ -91,12 +118,7 @@ def compare_summary(result: CompareResult) -> Group:
                       "-" if reach["primitive_steps"] is None
                       else f"{reach['primitive_steps']:,}")
     parts: list = [table]
-    growth = s.get("growth_ratio")
-    if growth is not None:
-        g = "n/a (strict did not grow)" if growth["growth"] is None else f"{growth['growth']:.2f}×"
-        f = "n/a" if growth["final"] is None else f"{growth['final']:.3f}×"
-        parts.append(f"[bold]growth ratio flexible/strict[/]: {g} of (final − initial) |S×A|, "
-                     f"{f} of final |S×A|  (paper, Fig. 5: 29× growth)")
+    parts.extend(growth_lines(s))
     if s["tests"]:
         tests = Table(title="final reward, pairwise tests over runs (two-sided)",
                       title_justify="left")

@@ -124,31 +124,44 @@ def reward_figure(curves: Curves, path: Path, title: str = "") -> Path:
     return Path(path)
 
 
+def _space(curves: Curves, control: str) -> np.ndarray:
+    """What the growth figure draws per run: |S_0×A| + the switch state-actions (what flexible
+    transitions added); the dynamic |S×A| only for curves that do not have them."""
+    if control in curves.switch and control in curves.initial:
+        return curves.switch_space(control)
+    return curves.state_actions[control]
+
+
 def _space_panel(ax, curves: Curves, controls: list[str]) -> None:
     from matplotlib.ticker import FuncFormatter
 
     order = list(curves.state_actions)
     means = []
     for control in controls:
-        mean = curves.state_actions[control].mean(axis=0)
+        mean = _space(curves, control).mean(axis=0)
         _line(ax, curves.episodes, mean, control, order.index(control))
         means.append(mean)
     low = min((float(m.min()) for m in means if len(m)), default=0.0)
     high = max((float(m.max()) for m in means if len(m)), default=0.0)
+    switched = all(c in curves.switch and c in curves.initial for c in controls)
+    label = "|S₀×A| + state–actions added by switching" if switched else \
+        "State–action space size |S×A|"
     if low > 0 and high / low > 100:
         ax.set_yscale("log")
-        ax.set_ylabel("State–action space size |S×A| (log scale)")
+        ax.set_ylabel(f"{label} (log scale)")
     elif high >= 1e7:  # flat's 6·10⁶ or 3·10¹³: a power of ten, not a row of zeros
         power = int(np.floor(np.log10(high)))
         ax.yaxis.set_major_formatter(FuncFormatter(lambda y, _: f"{y / 10 ** power:.2f}"))
-        ax.set_ylabel(f"State–action space size |S×A| (×10$^{{{power}}}$)")
+        ax.set_ylabel(f"{label} (×10$^{{{power}}}$)")
     else:
         ax.yaxis.set_major_formatter(FuncFormatter(lambda y, _: f"{y:,.0f}"))
-        ax.set_ylabel("State–action space size |S×A|")
+        ax.set_ylabel(label)
 
 
 def state_actions_figure(curves: Curves, path: Path, title: str = "") -> Path:
-    """State–action space size |S×A| (mean over runs) against training dialogues.
+    """Fig. 5 (right): |S_0×A| plus the state-actions that switching added (``Curves.switch``,
+    summary.SWITCH_DEFINITION), mean over runs, against training dialogues.  Flat under strict
+    control, and under flexible control when nobody switches.
 
     The flat learner's |S×A| (millions, or 10^13 for the quiz) gets its own panel, so that it
     does not squeeze the hierarchies' curves into a line at the bottom."""
@@ -160,7 +173,9 @@ def state_actions_figure(curves: Curves, path: Path, title: str = "") -> Path:
     fig, axes = plt.subplots(1, len(groups), figsize=(6.4 * (1.55 if split else 1), 4.4),
                              squeeze=False, layout="constrained",
                              gridspec_kw={"width_ratios": [2, 1]} if split else None)
-    name = f"{title}: state–action space growth" if title else "State–action space growth"
+    switched = all(c in curves.switch and c in curves.initial for c in controls)
+    what = "growth by switching" if switched else "state–action space growth"
+    name = f"{title}: {what}" if title else what[0].upper() + what[1:]
     for k, (ax, group) in enumerate(zip(axes[0], groups)):
         _space_panel(ax, curves, group)
         _style(ax, ax.get_ylabel(), name if k == 0 else "flat learner (own scale)", runs)

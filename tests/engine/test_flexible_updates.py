@@ -204,8 +204,10 @@ CASE2 = [
     # where B was left; FOCUS already names the root, which holds control
     (B, kb(focus=B), 0, B_R + GAMMA * C_R, 2, kb(b_count=1, c_done=1, focus=ROOT), (0,)),
     # A, interrupted in between, still updates its composite B, with τ = 2
-    (A, kb(focus=A), A_B, B_R + GAMMA * C_R + A_R[A_B], 2, kb(b_count=1, c_done=1, focus=ROOT), (A_B,)),
-    (ROOT, kb(), R_A, B_R + GAMMA * C_R + A_R[A_B] + ROOT_R[R_A], 2, kb(b_count=1, c_done=1), (R_A,)),
+    (A, kb(focus=A), A_B, B_R + GAMMA * C_R + A_R[A_B], 2, kb(b_count=1, c_done=1, focus=ROOT),
+     (A_B,)),
+    (ROOT, kb(), R_A, B_R + GAMMA * C_R + A_R[A_B] + ROOT_R[R_A], 2, kb(b_count=1, c_done=1),
+     (R_A,)),
     # the root invokes A again; A resumes B where it was left
     (B, kb(b_count=1, c_done=1, focus=B), 0, B_R + B_GOAL, 1, None, ()),
     (A, kb(b_count=1, c_done=1, focus=A), A_B, B_R + A_R[A_B], 1,
@@ -226,7 +228,8 @@ CASE2_THEN_1 = [
     (C, kb(b_count=1, signal=2, focus=C), 0, C_R + C_GOAL, 1, None, ()),
     (B, kb(focus=B), 0, B_R + GAMMA * C_R, 2, kb(b_count=1, c_done=1, signal=1, focus=A), (0,)),
     # A keeps control (the pending case 2 does not send it to the root)
-    (A, kb(focus=A), A_B, B_R + GAMMA * C_R + A_R[A_B], 2, kb(b_count=1, c_done=1, signal=1, focus=A),
+    (A, kb(focus=A), A_B, B_R + GAMMA * C_R + A_R[A_B], 2,
+     kb(b_count=1, c_done=1, signal=1, focus=A),
      (A_ASTEP,)),
     (A, kb(b_count=1, c_done=1, signal=1, focus=A), A_ASTEP, A_R[A_ASTEP] + A_TERMINAL, 1, None,
      ()),

@@ -133,7 +133,13 @@ def test_summary_fields(reference: Path) -> None:
         # final reward = mean of the last 10 % of episodes, read back from the CSV
         curve = comparison.read_curve(reference / "runs" / f"{control}-0.csv", EPISODES)
         assert per_run[0] == pytest.approx(curve["reward"][-3:].mean(), abs=1e-5)
-    assert {"growth", "final", "definition"} <= set(s["growth_ratio"])
+    assert {"growth", "final", "definition"} <= set(s["all_states_growth_ratio"])
+    for control, c in s["controls"].items():
+        switch = c["switch_state_actions"]
+        assert len(switch["final_per_run"]) == len(c["outside_state_actions"]["final_per_run"])
+        assert 0 <= switch["final_mean"] <= c["outside_state_actions"]["final_mean"]
+    assert s["switch_growth"]["strict"]["switch_state_actions"] == 0
+    assert "landing" in s["switch_growth"]["definition"]
     (test,) = s["tests"]
     assert (test["a"], test["b"]) == CONTROLS
     assert {"statistic", "p"} <= set(test["mann_whitney_u"])
@@ -166,7 +172,7 @@ def test_cli_compare_and_resume(tmp_path: Path, reference: Path) -> None:
                     "--episodes", EPISODES, "--seed", 5, "--jobs", 1, "--world", "declared",
                     "--out", out)
     assert result.exit_code == 0, result.output
-    for text in ("final avg reward", "growth ratio flexible/strict", "Mann–Whitney",
+    for text in ("final avg reward", "growth by switching", "old counting", "Mann–Whitney",
                  "Wilcoxon", "strict vs flexible"):
         assert text in result.output
     assert curves_of(out) == curves_of(reference)

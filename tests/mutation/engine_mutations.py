@@ -66,7 +66,8 @@ MUTATIONS: dict[str, tuple[str, list[tuple[str, str, str]]]] = {
     "epsilon-unfiltered": (
         "ε-greedy and the greedy choice range over every available action",
         [(LEARNER, "            if len(choices) == 1:  # line 5",
-          "            choices = task.available(kb)\n            if len(choices) == 1:  # line 5")]),
+          "            choices = task.available(kb)\n"
+          "            if len(choices) == 1:  # line 5")]),
     "stale-focus": (
         "the focus is announced on pop to the subtask below (as before), not at the transitions",
         [(LEARNER, "            self._announce(target)\n", ""),
@@ -174,7 +175,8 @@ MUTATIONS: dict[str, tuple[str, list[tuple[str, str, str]]]] = {
         [(LEARNER, "r += self.gamma ** tau * r_flex", "r += r_flex")]),
     "evaluation-grows": (
         "a greedy run with learning off still grows S^m and counts its choices",
-        [(LEARNER, "            if learn:  # a greedy run", "            if True:  # a greedy run")]),
+        [(LEARNER, "            if learn:  # a greedy run",
+          "            if True:  # a greedy run")]),
     "switch-any-new-state": (
         "every state first acted in outside S_0 counts as a switch state",
         [(LEARNER, "                    if self._landing == m:\n                        switch",
@@ -238,7 +240,8 @@ def main(argv: list[str] | None = None) -> int:
     with tempfile.TemporaryDirectory(prefix="flexhrl-mutation-") as tmp:
         clean = Path(tmp) / "clean"
         copy_tree(clean)
-        where = subprocess.run([sys.executable, "-c", "import flexhrl_cli; print(flexhrl_cli.__file__)"],
+        where = subprocess.run([sys.executable, "-c",
+                                "import flexhrl_cli; print(flexhrl_cli.__file__)"],
                                cwd=clean, env={**os.environ, "PYTHONPATH": str(clean)},
                                capture_output=True, text=True).stdout.strip()
         if not where.startswith(str(clean)):
