@@ -107,12 +107,15 @@ def compare_summary(result: CompareResult) -> Group:
                   title_justify="left")
     table.add_column("control", style="bold")
     table.add_column("final avg reward\n(mean ± std over runs)", justify="right")
-    table.add_column("|S×A| initial → final\n(mean over runs)", justify="right")
+    table.add_column("|S×A| added by\nswitching (mean)", justify="right")
+    table.add_column("dynamic |S×A| initial → final\n(old counting, mean)", justify="right")
     table.add_column("dialogues to 95 %\nof final return", justify="right")
     table.add_column("primitive steps\nto 95 %", justify="right")
     for control, c in s["controls"].items():
         fr, sa, reach = c["final_reward"], c["state_actions"], c["reach_95"]
+        switch = c.get("switch_state_actions", {}).get("final_mean")
         table.add_row(escape(control), f"{fr['mean']:.2f} ± {fr['std']:.2f}",
+                      "-" if switch is None else f"+{switch:,.0f}",
                       f"{sa['initial']:,} → {sa['final_mean']:,.0f}",
                       "-" if reach["episode"] is None else f"{reach['episode']:,}",
                       "-" if reach["primitive_steps"] is None
