@@ -172,6 +172,13 @@ def test_switch_states_are_the_landings_outside_the_initial_spaces():
     assert learner.spaces[C].switch == learner.spaces[C].unseen == {0}
     assert learner.switch_state_actions() == 1
     assert learner.outside_state_actions() == 2 + 1  # A's one state × 2 actions, C's × 1
+    # a landing in a state met before without a switch adds no switch state: the root, with
+    # no initial space, meets A_DONE 0 at the start, and lands in it again after C
+    tasks[ROOT].initial_states = frozenset()
+    learner = FlexHSMQ(Hierarchy(tasks, GAMMA), Env(), flexible=True, alpha=ALPHA,
+                       rng=np.random.default_rng(0), max_steps=50, kb_radices=RADICES)
+    learner.run_episode(0.0)
+    assert learner.spaces[ROOT].unseen == {0} and learner.spaces[ROOT].switch == set()
     # strict control: G is never asked, no landing, no switch state
     strict = FlexHSMQ(Hierarchy(tasks, GAMMA), Env(), flexible=False, alpha=ALPHA,
                       rng=np.random.default_rng(0), max_steps=50, kb_radices=RADICES)

@@ -457,3 +457,15 @@ def test_a_case1_target_lands_once():
     assert learner.spaces[ROOT].switch == {landing}
     assert learner.switch_state_actions() == len(tasks[ROOT].actions)
     assert learner.outside_state_actions() == 2 * len(tasks[ROOT].actions)
+
+
+def test_the_root_lands_after_a_case2():
+    # "case2": once C has ended, the root holds control in C_DONE 1, a state it never met
+    tasks = make_tasks()
+    tasks[ROOT].initial_states = frozenset({tasks[ROOT].state_key(kb())})
+    learner = FlexHSMQ(Hierarchy(tasks, GAMMA), ScriptedEnv("case2"), flexible=True,
+                       alpha=ALPHA, rng=np.random.default_rng(0), max_steps=100,
+                       kb_radices=RADICES)
+    assert learner.run_episode(0.0).case2 == 1
+    landing = tasks[ROOT].state_key(kb(c_done=1))
+    assert learner.spaces[ROOT].unseen == learner.spaces[ROOT].switch == {landing}

@@ -191,6 +191,23 @@ MUTATIONS: dict[str, tuple[str, list[tuple[str, str, str]]]] = {
         "the target of a case-1 jump is not marked as landing",
         [(LEARNER, "            self._announce(target)\n            self._landing = target\n",
           "            self._announce(target)\n")]),
+    "case2-root-no-landing": (
+        "the root is not marked as landing when a case 2 gives it control",
+        [(LEARNER, "            self._announce(0)\n            self._landing = 0\n",
+          "            self._announce(0)\n")]),
+    "switch-not-first-visit": (
+        "a landing counts a switch state even when the state was met before without a switch",
+        [(LEARNER, """\
+                if outside and state not in unseen:
+                    unseen.add(state)  # a dynamic space grows by it; a static one counts it
+                    if self._landing == m:
+                        switch.add(state)
+""", """\
+                if outside and self._landing == m:
+                    switch.add(state)
+                if outside and state not in unseen:
+                    unseen.add(state)
+""")]),
 }
 
 
