@@ -15,8 +15,8 @@ Knowledge base::
 
 G sends A to C when ASK is set (until A's goal): case 2 (C is not on the stack).  Rewards:
 a_step −1 while C has not run and −9 after (so the time R^m is computed at shows), a_done −1,
-c_step −2; A's goal is worth 5 to A (a pseudo-reward), C's end 4 to C, the root's goal 10.  γ = 0.5, α = 1, Q starts
-at 0: an updated Q(s, a) equals its target.
+c_step −2; A's goal is worth 5 to A (a pseudo-reward), C's end 4 to C, the root's goal 10.
+γ = 0.5, α = 1, Q starts at 0: an updated Q(s, a) equals its target.
 """
 
 from __future__ import annotations
