@@ -3,6 +3,7 @@ branching count.  So ``train --evaluate N`` writes the same policy.npz whatever 
 
 from __future__ import annotations
 
+import json
 from pathlib import Path
 
 import numpy as np
@@ -25,6 +26,12 @@ def test_policy_file_is_byte_identical_for_any_evaluate(tmp_path: Path) -> None:
         files[evaluate] = (folder / "policy.npz").read_bytes()
         if evaluate:
             assert report.evaluation is not None and report.evaluation.dialogues == 200
+        # summary.json's |S×A| is the one at the end of training, whatever came after
+        summary = json.loads((folder / "summary.json").read_text(encoding="utf-8"))
+        last = report.result.curve[-1]
+        assert summary["state_actions"]["final"] == last.state_actions
+        assert summary["state_actions"]["switch_state_actions"] == last.switch_state_actions
+        assert summary["state_actions"]["outside_state_actions"] == last.outside_state_actions
     assert files[0] == files[200]
 
 
