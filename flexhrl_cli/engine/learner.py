@@ -162,7 +162,10 @@ class FlexHSMQ:
         self._decisions_left = 0
         self._episode = Episode(0.0, 0, False)
         self._holder = -1  # the subtask last announced to the environment as holding control
-        self._landing = -1  # the subtask a flexible transition just gave control to, until it acts
+        # a landing: the subtask a flexible transition gave control to, and the number of the
+        # decision it lands with (the next one made: the subtasks interrupted on the way make
+        # none); looked at only when a state outside S_0 is met for the first time
+        self._landing, self._landing_decision = -1, -1
         self.decisions = 0  # choices made, and the actions available at them (branching)
         self.options = 0
 
@@ -287,8 +290,6 @@ class FlexHSMQ:
         if trace is not None:
             trace.pop(m, depth, list(self.kb), why)
         stack.pop()  # line 30; whoever gets control next is announced when it does
-        if self._landing == m:  # it got control by a transition and ended before acting
-            self._landing = -1
         if depth == 0:
             self._end_episode(why, with_pseudo, outcome, self.tasks[m].pseudo)
         return total, tau_total, why
@@ -312,10 +313,8 @@ class FlexHSMQ:
                 self.options += len(choices)
                 if outside and state not in unseen:
                     unseen.add(state)  # a dynamic space grows by it; a static one counts it
-                    if self._landing == m:
+                    if self._landing == m and self.decisions == self._landing_decision:
                         switch.add(state)
-            if self._landing == m:
-                self._landing = -1
             if len(choices) == 1:  # line 5: ε-greedy over the choices (or a scripted policy)
                 a = choices[0]
             elif self.policy is not None:
@@ -405,12 +404,12 @@ class FlexHSMQ:
             if trace is not None:
                 trace.flexible(1, m, target, interrupted)
             self._announce(target)
-            self._landing = target
+            self._landing, self._landing_decision = target, self.decisions + 1
             return r, tau
         self._episode.case2 += 1  # case 2: push it, run it, then control goes to the root
         if trace is not None:
             trace.flexible(2, m, target, [])
-        self._landing = target
+        self._landing, self._landing_decision = target, self.decisions + 1
         r_flex, tau_flex, why = self._run(target, "flexible")
         r += self.gamma ** tau * r_flex  # line 13's r; it began τ primitive steps after a did
         tau += tau_flex
@@ -419,5 +418,5 @@ class FlexHSMQ:
             if trace is not None and interrupted:
                 trace.flexible(0, target, self.tasks[0].index, interrupted)
             self._announce(0)
-            self._landing = 0
+            self._landing, self._landing_decision = 0, self.decisions + 1
         return r, tau

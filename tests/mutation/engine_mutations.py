@@ -179,31 +179,34 @@ MUTATIONS: dict[str, tuple[str, list[tuple[str, str, str]]]] = {
           "            if True:  # a greedy run")]),
     "switch-any-new-state": (
         "every state first acted in outside S_0 counts as a switch state",
-        [(LEARNER, "                    if self._landing == m:\n                        switch",
-          "                    if True:\n                        switch")]),
+        [(LEARNER, "                    if self._landing == m and self.decisions == "
+                   "self._landing_decision:\n",
+          "                    if True:\n")]),
     "landing-never-cleared": (
-        "a landing stays pending after the subtask's first decision",
-        [(LEARNER, """\
-            if self._landing == m:
-                self._landing = -1
-""", "")]),
+        "a landing lasts beyond the subtask's first decision after the transition",
+        [(LEARNER, "if self._landing == m and self.decisions == self._landing_decision:",
+          "if self._landing == m:")]),
     "case1-no-landing": (
         "the target of a case-1 jump is not marked as landing",
-        [(LEARNER, "            self._announce(target)\n            self._landing = target\n",
+        [(LEARNER, "            self._announce(target)\n"
+                   "            self._landing, self._landing_decision = target, "
+                   "self.decisions + 1\n",
           "            self._announce(target)\n")]),
     "case2-root-no-landing": (
         "the root is not marked as landing when a case 2 gives it control",
-        [(LEARNER, "            self._announce(0)\n            self._landing = 0\n",
+        [(LEARNER, "            self._announce(0)\n"
+                   "            self._landing, self._landing_decision = 0, self.decisions + 1\n",
           "            self._announce(0)\n")]),
     "switch-not-first-visit": (
         "a landing counts a switch state even when the state was met before without a switch",
         [(LEARNER, """\
                 if outside and state not in unseen:
                     unseen.add(state)  # a dynamic space grows by it; a static one counts it
-                    if self._landing == m:
+                    if self._landing == m and self.decisions == self._landing_decision:
                         switch.add(state)
 """, """\
-                if outside and self._landing == m:
+                if (outside and self._landing == m
+                        and self.decisions == self._landing_decision):
                     switch.add(state)
                 if outside and state not in unseen:
                     unseen.add(state)
