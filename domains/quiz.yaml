@@ -550,6 +550,9 @@ models:
       - [Provide(Question+Answers)]
       - [Provide(Answers)]
   structure: {max_indegree: 3, equivalent_sample_size: 5}   # f_i and a_sys are required parents of f'_i
+  # where the corpus's evidence ends (docs/corpus-format.md, "The support"): a step whose user
+  # context or T/G parent configuration has fewer corpus turns runs the declared world's step
+  support: {min_count: 5}     # fixed before any result was seen (issue 19)
 
 # What `flexhrl play` needs to talk with a person in the terminal.
 play:

@@ -60,6 +60,7 @@ models:
   logged: [wantedDest, heardDest, fareHeard, changedMind]
   recognition: {error_rate: 0.0}
   structure: {max_indegree: 3}
+  support: {min_count: 5}       # fewer corpus turns: the declared step (docs/corpus-format.md)
 
 learning:
   episodes: 4000

@@ -29,7 +29,7 @@ class SectionsPart(HierarchyPart):
         r, path = self.r, ("models",)
         spec = r.mapping(raw, path, required=("corpus", "output"), allowed=(
             "corpus", "output", "user", "transitions", "subtask_transitions", "recognition",
-            "structure", "logged", "world", "memory"))
+            "structure", "logged", "world", "memory", "support"))
         memory = spec.get("memory", "last")
         if memory not in ("last", "pending"):
             raise r.fail(path + ("memory",), "unknown user memory", found=memory,
@@ -56,7 +56,11 @@ class SectionsPart(HierarchyPart):
                 for key, default in (("good", (6, 2)), ("bad", (2, 6)))}
         st = r.mapping(spec.get("structure"), path + ("structure",),
                        allowed=("max_indegree", "equivalent_sample_size"))
+        support = r.mapping(spec.get("support"), path + ("support",), allowed=("min_count",))
+        min_support = r.integer(support.get("min_count", 5), path + ("support", "min_count"),
+                                low=0)
         return ModelsSpec(
+            min_support=min_support,
             corpus=str((base / r.name(spec["corpus"], path + ("corpus",))).resolve()),
             output=str((base / r.name(spec["output"], path + ("output",))).resolve()),
             error_rate=error_rate, user_model=user_model, logged=logged, memory=memory,

@@ -228,6 +228,8 @@ class ModelsSpec:
     #                                  kept through the acts that change nothing (insisting)
     families: tuple[tuple[tuple[str, ...], float], ...] = ()  # (acts, value error rate)
     world: str = "learnt"            # the default --world: learnt, or declared (models.world)
+    min_support: int = 5             # models.support.min_count: the corpus turns a context
+    #                                  needs to be on the support (0: every context is)
 
 
 @dataclass(frozen=True)

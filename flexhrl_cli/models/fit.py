@@ -16,7 +16,10 @@
   (``subtasks.bif``);
 * ``compiled.npz``: the conditional tables of both networks, for sampling without pgmpy;
 * ``manifest.json``: what was fitted from what (hashes of the corpus and the spec), so that
-  ``train`` can tell when the models are missing or stale.
+  ``train`` can tell when the models are missing or stale (``models/fitted.py`` reads them
+  back);
+* the corpus's evidence per parent configuration of each network (``support/...`` in
+  ``compiled.npz``), where the fitted world's support ends (``world/learnt.py``).
 
 a_usr is the user act *as recognised*: the system updates its knowledge from what it heard.
 BIF cannot hold every character of dialogue-act names, so states are written as safe tokens;
@@ -29,9 +32,7 @@ found there and have their parameters (and counts) estimated on the whole corpus
 
 from __future__ import annotations
 
-import hashlib
 import os
-import json
 import re
 import time
 from dataclasses import dataclass
@@ -42,43 +43,21 @@ import numpy as np
 
 from ..errors import SpecError
 from ..writers.files import replace_folder, staging_folder, write_atomic, write_json_atomic
-from ..readers import read_json, read_npz
 from .recording import NO_ACT, user_acts
 from ..domain.model import Domain
 from ..world.change import ChangeModel
-from ..world.learnt import FittedModels
 from ..world.stateuser import StateUser, choose_variables
 from ..world.usersim import ContextUser, Recognition
 from .corpus import Corpus, Turn, load_corpus
 from .heldout import HOLD_OUT, held_out_dialogues, t_figures, user_figures
+from .fitted import (FORMAT, MANIFEST, VERSION, file_hash, inputs_hash, models_status,
+                     read_fitted, read_manifest, user_act_names)
 
-MANIFEST = "manifest.json"
-FORMAT = "flexhrl-models"
-VERSION = 5
 SYSTEM, USER, SUBTASK, NEXT_SUBTASK = "a_sys", "a_usr", "m", "next_m"
 
 
 def next_name(variable: str) -> str:
     return f"next_{variable}"
-
-
-def file_hash(path: Path) -> str:
-    return hashlib.sha256(Path(path).read_bytes()).hexdigest()[:16]
-
-
-def inputs_hash(domain: Domain) -> str:
-    """What the fitted models depend on in the spec: variables, acts, subtasks, the models part."""
-    spec = domain.models
-    data = {"variables": [(v.name, v.values, v.hidden) for v in domain.variables],
-            "actions": [a.name for a in domain.actions],
-            "subtasks": [s.name for s in domain.subtasks],
-            "user_acts": list(user_acts(domain)),
-            "models": None if spec is None else [spec.user, spec.transitions,
-                                                 spec.subtask_transitions, spec.confidence,
-                                                 spec.max_indegree, spec.equivalent_sample_size,
-                                                 spec.user_model, list(spec.logged),
-                                                 spec.memory]}
-    return hashlib.sha256(json.dumps(data, sort_keys=True).encode()).hexdigest()[:16]
 
 
 def _token(text: str, taken: set[str]) -> str:
@@ -177,6 +156,22 @@ def _rows(domain: Domain, turns: list[Turn], tokens: dict[str, list[str]], vocab
         g_row[NEXT_SUBTASK] = tok(NEXT_SUBTASK, turn.next_subtask)
         g_rows.append(g_row)
     return t_rows, g_rows
+
+
+def support_counts(rows: Sequence[dict[str, str]], parents: Sequence[str],
+                   tokens: dict[str, list[str]]) -> np.ndarray:
+    """The corpus's evidence for a network's target: per parent configuration (the row order of
+    its compiled table: mixed radix over the sorted parents, the last one fastest), the number
+    of corpus rows that show it (docs/corpus-format.md, "The support")."""
+    sizes = [len(tokens[p]) for p in parents]
+    counts = np.zeros(int(np.prod(sizes, dtype=np.int64)), dtype=np.int64)
+    position = {p: {t: i for i, t in enumerate(tokens[p])} for p in parents}
+    for row in rows:
+        r = 0
+        for p, size in zip(parents, sizes):
+            r = r * size + position[p][row[p]]
+        counts[r] += 1
+    return counts
 
 
 def is_counter(values: Sequence[str]) -> bool:
@@ -407,6 +402,8 @@ class _Fitting:
                        "forced_parents": dict(net.forced_parents)}
         for target in net_targets:
             self.arrays[f"{name}/{target}"] = np.asarray(net[target].table, dtype=np.float64)
+            self.arrays[f"support/{name}/{target}"] = support_counts(
+                rows, sorted(net.parents(target)), self.tokens)
 
     def change(self, held_net, net, net_targets: list[str]) -> None:
         """T's joint changes with Witten-Bell backoff to ``net``, and T's held-out figures
@@ -442,75 +439,5 @@ class _Fitting:
                                             "contexts": [len(level) for level in change.levels]}
 
 
-def models_status(domain: Domain) -> str | None:
-    """Why the fitted models must be (re)fitted, or None when they are up to date."""
-    spec = domain.models
-    if spec is None:
-        return None
-    path = Path(spec.output) / MANIFEST
-    if not path.is_file():
-        return "no fitted models yet"
-    try:
-        manifest = read_json(path, what="models' manifest")
-    except SpecError:
-        return "the models' manifest is unreadable"
-    if not isinstance(manifest, dict) or manifest.get("format") != FORMAT \
-            or manifest.get("version") != VERSION:
-        return "the models were written by another version"
-    damaged = _damaged(Path(spec.output), manifest.get("files"))
-    if damaged:
-        return f"the fitted models are not the set the manifest lists ({damaged})"
-    if manifest.get("inputs_hash") != inputs_hash(domain):
-        return "the domain's variables, acts or models changed since the models were fitted"
-    if not Path(spec.corpus).is_file() or manifest.get("corpus_hash") != file_hash(spec.corpus):
-        return "the corpus changed since the models were fitted"
-    return None
-
-
-def _damaged(folder: Path, files: object) -> str | None:
-    """The first model file that is missing or differs from its hash in the manifest."""
-    if not isinstance(files, dict) or not files:
-        return "the manifest lists no file hashes"
-    for name, digest in files.items():
-        path = folder / str(name)
-        if not path.is_file():
-            return f"{name} is missing"
-        if file_hash(path) != digest:
-            return f"{name} changed"
-    return None
-
-
-def read_manifest(domain: Domain) -> dict:
-    spec = domain.models
-    if spec is None:
-        raise SpecError("the domain declares no learnt models", where=domain.source,
-                        expected="--world declared, or a 'models:' section naming a corpus")
-    path = Path(spec.output) / MANIFEST
-    manifest = read_json(path, what="models' manifest")
-    if not isinstance(manifest, dict) or not isinstance(manifest.get("states"), dict) \
-            or not isinstance(manifest.get("parts"), dict):
-        raise SpecError("the models' manifest is malformed", where=str(path),
-                        expected="run: flexhrl fit " + domain.source)
-    return manifest
-
-
-def read_fitted(domain: Domain) -> FittedModels:
-    """Read manifest.json, user.json and compiled.npz of ``domain``'s models into memory, for
-    ``world.build(..., fitted=)``: the world itself opens no model file."""
-    spec = domain.models
-    assert spec is not None
-    out = Path(spec.output)
-    manifest = read_manifest(domain)
-    user = None
-    if spec.user:  # the readers turn any problem into one SpecError naming the file
-        user = read_json(out / "user.json", what="fitted user model")
-    arrays = read_npz(out / "compiled.npz", what="fitted models", error=SpecError,
-                      expected=f"run: flexhrl fit {domain.source}")
-    return FittedModels(manifest, user, arrays)
-
-
-def user_act_names(manifest: dict) -> list[str]:
-    return list(manifest["states"][USER])
-
-
-__all__ = ["fit_models", "models_status", "read_fitted", "read_manifest", "NO_ACT"]
+__all__ = ["fit_models", "models_status", "read_fitted", "read_manifest", "NO_ACT", "FORMAT",
+           "MANIFEST", "VERSION", "file_hash", "inputs_hash", "user_act_names"]

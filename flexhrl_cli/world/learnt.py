@@ -14,6 +14,15 @@ After each system act a_sys:
 After each primitive act G's table gives the subtask in focus, m' ~ P(m' | m, f, a).  Sampling
 reads numpy tables (``compiled.npz``); pgmpy is not imported.  Parts the domain declares
 (``models: {user: declared, ...}``) keep the YAML's own effects, events and rules.
+
+The support (docs/corpus-format.md, "The support"): the fitted models answer only where the
+corpus shows enough.  A step whose user context (a_sys and the user's memory, or the state
+variable of ``models.user: state``) or one of T's parent configurations (the network's, with
+the step's recognised act and T's draw) has fewer than ``models.support.min_count`` corpus
+turns, or whose act the corpus never shows, is the declared world's step: the act's declared
+effects (its person and its T), then the declared events and G rules; the user's memory
+follows what that person said.  A step on the support whose G parent configuration lacks the
+evidence asks the declared G rules.  ``support_tally`` counts the steps and those off it.
 """
 
 from __future__ import annotations
@@ -28,7 +37,7 @@ from ..engine.hierarchy import KB
 from ..errors import SpecError
 from ..domain.model import Domain
 from .change import ChangeModel, JointSampler, NetworkSampler
-from .compile import Compiler
+from .compile import Compiler, run_effects
 from .stateuser import StateUser, load_user_model
 from .usersim import Recognition
 from .declared import DeclaredWorld
@@ -51,35 +60,42 @@ class FittedModels:
     arrays: dict[str, np.ndarray]  # compiled.npz: "part/target" -> conditional table
 
 
-def _network(data, manifest: dict, name: str, index: dict[str, int],
-             out: Path) -> NetworkSampler | None:
-    """The compiled tables of network ``name``, in its targets' order, for ancestral sampling."""
+def _network(data, manifest: dict, name: str, index: dict[str, int], out: Path
+             ) -> tuple[NetworkSampler, "Evidence"] | None:
+    """The compiled tables of network ``name``, in its targets' order, for ancestral sampling,
+    and the corpus's evidence per parent configuration (``support/name/target``)."""
     part = manifest["parts"].get(name)
     if part is None:
         return None
     states = manifest["states"]
     order = {t: j for j, t in enumerate(part["targets"])}
-    tables, writes = [], []
+    tables, writes, evidence = [], [], []
     for target in part["targets"]:
         parents = sorted(part["parents"][target])
         table = np.asarray(data[f"{name}/{target}"], dtype=np.float64)
         _check_table(table, parents, states, target, out)
+        counts = np.asarray(data[f"support/{name}/{target}"])
+        if counts.shape != (table.shape[0],) or (counts.size and counts.min() < 0):
+            raise ValueError(f"support/{name}/{target}: one count per row of its table expected")
         strides, acc = [], 1
         for p in reversed(parents):
             strides.append(acc)
             acc *= len(states[p])
         if table.shape[0] != acc:
             raise ValueError(f"{name}/{target} has {table.shape[0]} rows, expected {acc}")
-        sources = []
+        sources, seen = [], []
         for p, stride in zip(parents, reversed(strides)):
             if p in _KIND:
                 sources.append((_KIND[p], 0, stride))
+                seen.append((_KIND[p], 0, stride))
             elif p in order:
                 if order[p] >= order[target]:
                     raise ValueError(f"{name}/{target}: parent {p} is not an earlier target")
                 sources.append((4, order[p], stride))
+                seen.append((4, writes[order[p]], stride))  # its value after the step
             else:
                 sources.append((0, index[p], stride))
+                seen.append((0, index[p], stride))
         cumulative = np.cumsum(table, axis=1)
         # from the last state of non-zero probability on, exactly 1.0: a draw can
         # neither land past the end nor on a state of probability 0 (as in bayesnet)
@@ -87,9 +103,36 @@ def _network(data, manifest: dict, name: str, index: dict[str, int],
         for r, k in enumerate(last):
             cumulative[r, k:] = 1.0
         tables.append((sources, cumulative.tolist()))
+        evidence.append((tuple(seen), counts.astype(np.int64).tolist()))
         var = target[len("next_"):]
         writes.append(index.get(var, -1))
-    return NetworkSampler(writes, tables)
+    return NetworkSampler(writes, tables), Evidence(evidence)
+
+
+class Evidence:
+    """The corpus's evidence for a network's parent configurations at one step.
+
+    Per target: its parents as ``(kind, index, stride)`` (kind 0 the KB before the step, 1 the
+    system act, 2 the recognised user act, 3 the subtask, 4 the KB after the step: an earlier
+    target's new value) and the corpus rows per configuration (``models/fit.support_counts``).
+    """
+
+    __slots__ = ("tables",)
+
+    def __init__(self, tables: list[tuple[tuple[tuple[int, int, int], ...], list[int]]]) -> None:
+        self.tables = tables
+
+    def least(self, before: KB, after: KB, a: int, h: int, m: int) -> int:
+        """The fewest corpus rows behind any target's parent configuration at this step."""
+        least = None
+        for sources, counts in self.tables:
+            r = 0
+            for kind, i, stride in sources:
+                r += (before[i] if kind == 0 else a if kind == 1 else h if kind == 2 else
+                      m if kind == 3 else after[i]) * stride
+            if least is None or counts[r] < least:
+                least = counts[r]
+        return (1 << 62) if least is None else least  # no targets: nothing to lack
 
 
 def _check_table(table: np.ndarray, parents: list[str], states: dict, target: str,
@@ -131,15 +174,19 @@ class LearntWorld(DeclaredWorld):
                             expected="the user acts of the domain's effects and events") from None
         self.t = None
         self.g = None
+        self._t_evidence: Evidence | None = None
+        self._g_evidence: Evidence | None = None
         try:
             data, manifest, out = fitted.arrays, fitted.manifest, Path(spec.output)
             if spec.transitions and "change" in manifest["parts"]:
                 inputs = manifest["parts"]["change"]["inputs"]
                 model = ChangeModel.from_arrays(data)
-                network = _network(data, manifest, "transitions", compiler.index, out)
+                network, self._t_evidence = _network(data, manifest, "transitions",
+                                                     compiler.index, out) or (None, None)
                 self.t = JointSampler(model, [compiler.index[v] for v in inputs], network)
             if not flat:
-                self.g = _network(data, manifest, "subtasks", compiler.index, out)
+                self.g, self._g_evidence = _network(data, manifest, "subtasks", compiler.index,
+                                                    out) or (None, None)
         except (KeyError, ValueError) as exc:
             raise SpecError(f"fitted models are unreadable: {exc}", where=str(out / "compiled.npz"),
                             expected=f"run: flexhrl fit {domain.source}") from None
@@ -154,34 +201,94 @@ class LearntWorld(DeclaredWorld):
         self._memory = 0  # the user's last spoken act (0: nothing yet)
         self._sees_state = isinstance(self.user, StateUser)
         self._repeats = getattr(self.user, "repeats", frozenset())  # acts the memory skips
+        # the support (docs/corpus-format.md): contexts with fewer corpus turns than this run
+        # the declared world's step instead of the fitted models' (0: every context is on it)
+        self.min_support = spec.min_support
+        self._act_index = {name: i for i, name in enumerate(self.acts)}
+        self._declared_step = False  # this step is the declared world's (off the support)
+        self._steps = 0
+        self._off = 0
+
+    def support_tally(self) -> tuple[int, int]:
+        """(steps taken, steps taken off the corpus's support) since construction or the last
+        :meth:`reset_support_tally`."""
+        return self._steps, self._off
+
+    def reset_support_tally(self) -> None:
+        self._steps = self._off = 0
 
     def reset(self, kb: KB, u: Uniform) -> None:
         super().reset(kb, u)
         self._memory = 0
+        self._declared_step = self._fresh = False
 
     def execute(self, action: int, kb: KB, u: Uniform, said: list | None) -> None:
-        if self.user is None or self.t is None or action in self.declared_only:
+        self._steps += 1
+        self._declared_step = False
+        if self.user is None or self.t is None:  # declared by the spec, not for want of data
+            super().execute(action, kb, u, said)
+            return
+        least = self.min_support
+        if not least and action in self.declared_only:  # no support rule: as before it, the
+            self._off += 1  # act's declared effects alone (no events, G not asked)
             super().execute(action, kb, u, said)
             return
         if said is not None:
             said.append(("system", self.fill(self.says[action], kb) if self.says[action] else "",
                          self.action_names[action]))
+        if action in self.declared_only or (least and self.user.evidence(
+                action, self._memory, kb) < least):
+            self._declare(action, kb, u, said)
+            return
         act = (self.user.draw(action, self._memory, u, kb) if self._sees_state else
                self.user.draw(action, self._memory, u))
-        if act and act not in self._repeats:
-            self._memory = act
         heard, _ = self.recognition.hear(act, u)
+        before = kb[:] if least and self._t_evidence is not None else None
         # T draws the confidence variable too: in the corpus's world the effects set it
         self.t.step(kb, action, heard, 0, u)
+        if before is not None and self._t_evidence.least(  # type: ignore[union-attr]
+                before, kb, action, heard, 0) < least:
+            kb[:] = before  # T has too little evidence here: the declared step instead
+            self._declare(action, kb, u, said)
+            return
+        if act and act not in self._repeats:
+            self._memory = act
         self._last, self._fresh = (action, heard), True
         if said is not None and act:
             text = self._texts.get(self.acts[act], "")
             said.append(("user", self.fill(text, kb) if text else f"[{self.acts[act]}]",
                          self.acts[act]))
 
+    def _declare(self, action: int, kb: KB, u: Uniform, said: list | None) -> None:
+        """Off the support: the declared world's effects of ``action`` (its person, its T), and
+        after them its events and its G; the user's memory follows what its person said."""
+        self._off += 1
+        self._declared_step, self._fresh = True, True
+        heard: list = said if said is not None else []
+        start = len(heard)
+        if self._unresponsive is not None and self._unresponsive(kb):
+            if self._unresponsive_user or self._unresponsive_act:
+                heard.append(("user", self.fill(self._unresponsive_user or "", kb),
+                              self._unresponsive_act))
+        else:
+            run_effects(self._actions[action], kb, u, heard, self.names, self.index)
+        self._remember(heard, start)
+
+    def _remember(self, said: list, start: int) -> None:
+        """The user's memory after the acts said[start:] (by the declared world's person)."""
+        for entry in said[start:]:
+            act = self._act_index.get(entry[2]) if entry[0] == "user" and entry[2] else None
+            if act and act not in self._repeats:
+                self._memory = act
+
     def react(self, task: int, kb: KB, u: Uniform, said: list | None) -> None:
         if self.user is None:  # the user's initiative is part of the fitted user model
             super().react(task, kb, u, said)
+        elif self._declared_step:  # ... except in a declared step, where it is the YAML's
+            heard: list = said if said is not None else []
+            start = len(heard)
+            super().react(task, kb, u, heard)
+            self._remember(heard, start)
 
     def focus(self, task: int, kb: KB, u: Uniform) -> int:
         if self.g is None:
@@ -189,7 +296,13 @@ class LearntWorld(DeclaredWorld):
         if not self._fresh:  # G follows a primitive act of the subtask in focus
             return task
         self._fresh = False
+        if self._declared_step:
+            return super().focus(task, kb, u)
         action, heard = self._last
+        if self.min_support and self._g_evidence is not None and self._g_evidence.least(
+                kb, kb, action, heard, task) < self.min_support:
+            self._off += 1  # G has too little evidence here: the declared rules decide
+            return super().focus(task, kb, u)
         return self.g.draw(kb, action, heard, task, u)[0]
 
 

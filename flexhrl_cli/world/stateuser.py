@@ -79,12 +79,14 @@ class StateUser:
         with value names ``values[i]``: per system act, that KB index and a row per value."""
         self._where = [-1] * len(self.bigram.contexts)
         self._rows = [{} for _ in self.bigram.contexts]
+        self._evidence: list[list[int]] = [[] for _ in self.bigram.contexts]
         for a, v in self.variables.items():
             if v not in index:
                 raise ValueError(f"the state user model's variable {v!r} is not in the domain")
             i = self._where[a] = index[v]
             self._rows[a] = {k: _cumulative(self._probabilities.get((a, x), self.bigram._table[a]))
                              for k, x in enumerate(values[i])}
+            self._evidence[a] = [sum(self.counts.get((a, x), {}).values()) for x in values[i]]
 
     def draw(self, a: int, m: int, u: Uniform, kb: Sequence[int] = (),
              _bisect=bisect_right) -> int:
@@ -96,6 +98,12 @@ class StateUser:
         row = self._rows[a][kb[i]]
         j = _bisect(row, u())
         return j if j < len(row) else len(row) - 1
+
+    def evidence(self, a: int, m: int, kb: Sequence[int] = ()) -> int:
+        """The corpus turns of the context this model draws from (after :meth:`bind`): c(a, x)
+        for an act with a variable (x its value in ``kb``), else the context model's c(a, m)."""
+        i = self._where[a]
+        return self.context.evidence(a, m) if i < 0 else self._evidence[a][kb[i]]
 
     def to_dict(self) -> dict[str, Any]:
         contexts, events = self.bigram.contexts, self.events

@@ -143,6 +143,7 @@ class WittenBellBigram:
         #: Per context index, the running sums of its row (last bound exactly 1.0).
         self.cumulative: tuple[tuple[float, ...], ...] = tuple(_cumulative(r) for r in table)
         self._last = v - 1
+        self._evidence = tuple(sum(r) for r in rows)  # c(a), the support's count
 
     # -- building ---------------------------------------------------------------------------
 
@@ -220,6 +221,10 @@ class WittenBellBigram:
     def draw(self, a: int, m: int, u: Uniform) -> int:
         """:meth:`sample`, with the signature of :meth:`ContextUser.draw` (``m`` ignored)."""
         return self.sample(a, u)
+
+    def evidence(self, a: int, m: int = 0, kb: Sequence[int] = ()) -> int:
+        """The corpus turns of the context this model draws from after ``a``: c(a)."""
+        return self._evidence[a]
 
     # -- saving -----------------------------------------------------------------------------
 
@@ -305,6 +310,7 @@ class ContextUser:
             self._rows[a * n + m] = _cumulative(p)
         self._n = n
         self._last = n - 1
+        self._evidence = {a * n + m: sum(row.values()) for (a, m), row in self.counts.items()}
 
     @classmethod
     def fit(cls, triples: Iterable[tuple[str, str, str]], contexts: Sequence[str],
@@ -333,6 +339,11 @@ class ContextUser:
             row = self.bigram.cumulative[a]
         j = _bisect(row, u())
         return j if j <= self._last else self._last
+
+    def evidence(self, a: int, m: int, kb: Sequence[int] = ()) -> int:
+        """The corpus turns of the context (a, m) this model draws from: c(a, m), 0 for a
+        context it never saw (where it backs off to the bigram)."""
+        return self._evidence.get(a * self._n + m, 0)
 
     def to_dict(self) -> dict[str, Any]:
         contexts, events = self.bigram.contexts, self.events

@@ -414,7 +414,8 @@ def test_the_learnt_worlds_user_memory_skips_the_repeats(fitted, tmp_path):
     shutil.copy(directory / "corpus.jsonl", tmp_path / "corpus.jsonl")
     last = fit_models(load_quiz(tmp_path, **{"models.memory": "last"}))
     assert last["fidelity"]["user"]["repeats"] == []
-    domain = load_quiz(tmp_path, **{"models.memory": "pending"})
+    # the support rule off: every context is the fitted user's, as the memory test needs
+    domain = load_quiz(tmp_path, **{"models.memory": "pending", "models.support.min_count": 0})
     manifest = fit_models(domain)
     repeats = manifest["fidelity"]["user"]["repeats"]
     assert repeats  # the fixture's corpus has people who insist
