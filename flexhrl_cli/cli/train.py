@@ -56,6 +56,11 @@ def train(
                             world=world.value if world else None,
                             progress=lambda text: err.print(f"[cyan]{text}[/]"), init=init)
     console.print(training_summary(report))
+    if hasattr(report.result.world, "support_tally"):  # the learnt world: off its support
+        from ..experiment.evaluate import support_dict
+        from ..render.evaluation import support_line
+
+        err.print(f"training: {support_line(support_dict(*report.result.world.support_tally()))}")
     ev = report.evaluation
     if ev is not None and ev.dialogues and ev.success_rate < LOW_SUCCESS:
         err.print(f"[yellow]warning: the greedy policy reaches the goal in only "

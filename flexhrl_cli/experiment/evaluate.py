@@ -71,6 +71,7 @@ class Evaluation:
     flexible: list[int]
     min_success: float | None = None
     sha256: str = ""
+    support: tuple[int, int] | None = None  # learnt world: (steps, steps off the support)
 
     @property
     def success_rate(self) -> float:
@@ -99,6 +100,7 @@ class Evaluation:
             "flexible_transitions": mean(self.flexible),
             "means_interval": "student t over the dialogues",
             "min_success": self.min_success, "passed": self.passed,
+            **({"support": support_dict(*self.support)} if self.support is not None else {}),
         }
 
 
@@ -122,7 +124,7 @@ def evaluate_policy(domain: Domain, policy: Path, *, dialogues: int = 200, seed:
             raise UsageError("the domain has no 'models:' section, so no learnt world",
                              where="--world", found=world, expected="declared")
         ensure_models(domain, progress)
-    learner, _ = make_learner(domain, info.control, np.random.default_rng(seed), world=world)
+    learner, env = make_learner(domain, info.control, np.random.default_rng(seed), world=world)
     load_policy(policy, learner, domain)
     wins, rewards, lengths, flexible = 0, [], [], []
     for _ in range(dialogues):
@@ -133,5 +135,11 @@ def evaluate_policy(domain: Domain, policy: Path, *, dialogues: int = 200, seed:
         flexible.append(int(episode.case1 + episode.case2))
     digest = hashlib.sha256(read_bytes(policy, what="policy file", error=PolicyFileError,
                                        max_bytes=MAX_NPZ_BYTES)).hexdigest()
+    tally = env.support_tally() if hasattr(env, "support_tally") else None
     return Evaluation(domain.name, str(policy), info.control, world, seed, dialogues, wins,
-                      rewards, lengths, flexible, min_success, digest)
+                      rewards, lengths, flexible, min_success, digest, tally)
+
+
+def support_dict(steps: int, off: int) -> dict:
+    """A learnt world's support tally as JSON: the steps, those off the support, their share."""
+    return {"steps": steps, "off_support": off, "share": round(off / steps, 6) if steps else 0.0}

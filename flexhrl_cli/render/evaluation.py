@@ -25,8 +25,16 @@ def evaluation_table(data: dict) -> Group:
         table.add_row(label, f"{m['mean']:.2f}", f"[{m['low']:.2f}, {m['high']:.2f}]",
                       "Student t")
     parts: list = [table, f"policy: {escape(data['policy'])}"]
+    if data.get("support") is not None:
+        parts.append(support_line(data["support"]))
     if data["min_success"] is not None:
         verdict = "[green]passed[/]" if data["passed"] else "[red]failed[/]"
         parts.append(f"{verdict}: success {s['rate']:.1%} "
                      f"{'≥' if data['passed'] else '<'} --min-success {data['min_success']:.1%}")
     return Group(*parts)
+
+
+def support_line(support: dict) -> str:
+    """The share of a learnt world's steps off the corpus's support (docs/corpus-format.md)."""
+    return (f"off the corpus's support: {support['share']:.1%} of {support['steps']:,} steps "
+            f"ran the declared world's step")
