@@ -1,4 +1,5 @@
-"""flexhrl fidelity DOMAIN --policy P [--policy Q ...] [--wizard] [--dialogues N] [--seed S]"""
+"""flexhrl fidelity DOMAIN --policy P [--policy Q ...] [--wizard] [--dialogues N] [--seed S]
+flexhrl fidelity DOMAIN --ladder --population FILE [--budget N] [--dialogues N] [--seed S]"""
 
 from __future__ import annotations
 
@@ -26,6 +27,14 @@ def fidelity(
         metavar="FILE", help="Also run each policy in the declared world made the way the corpus "
         "was (its people and wizard: a flexhrl-population file, e.g. "
         "domains/quiz/population.yaml): the world the fitted one models.")] = None,
+    ladder: Annotated[bool, typer.Option(
+        "--ladder", help="Run the fixed ladder instead (random, the corpus's wizard, strict and "
+        "flexible trained in the fitted world for 5 dialogues and the full budget), in the "
+        "fitted and the source world (--population): rank correlation, best policy, verdict.")
+    ] = False,
+    budget: Annotated[Optional[int], typer.Option(
+        min=1, help="--ladder: training dialogues of the full-budget policies "
+                    "\\[default: the domain's learning.episodes].")] = None,
     json_: Annotated[Optional[Path], typer.Option("--json", help="Also write the figures to "
                                                   "this JSON file.")] = None,
     set_: SetOption = None,
@@ -44,6 +53,9 @@ def fidelity(
     from ..domain import load_domain
 
     spec = load_domain(domain, overrides=set_ or ())
+    if ladder:
+        _ladder(spec, domain, population, dialogues, seed, budget, json_, set_ or ())
+        return
     if not policy and wizard is None:
         raise UsageError("nothing to run", where="--policy",
                          expected="one or more --policy FILE, or --wizard RANDOMNESS")
@@ -61,6 +73,43 @@ def fidelity(
                                    f"dialogues each, seed {seed}"))
     for line in not_in_corpus_lines(rows):
         err.print(f"[yellow]note:[/] {escape(line)}")
+    for row in rows:
+        if row.support and row.support[0]:
+            err.print(f"[yellow]note:[/] {escape(row.label)}: {row.support[1] / row.support[0]:.1%}"
+                      f" of its {row.support[0]:,} learnt-world steps were off the corpus's "
+                      f"support (the declared world's step ran)")
     if json_ is not None:
         write_json_atomic(json_, {"domain": spec.name, "dialogues": dialogues, "seed": seed,
                                   "rows": [r.as_dict() for r in rows]})
+
+
+def _ladder(spec, domain: Path, population: Optional[Path], dialogues: int, seed: int,
+            budget: Optional[int], json_: Optional[Path], overrides) -> None:
+    """``fidelity --ladder``: experiment.ladder.run_ladder, as a table and its figures."""
+    from ..errors import UsageError
+    from ..experiment.ladder import GAP_LIMIT, RHO_TARGET, run_ladder
+    from ..experiment.population import read_population
+    from ..experiment.runs import ensure_models
+    from ..render.console import err, out
+    from ..render.models import ladder_lines, ladder_table
+    from ..writers.files import write_json_atomic
+
+    if spec.models is None:
+        raise UsageError("the domain has no learnt world", where=str(domain),
+                         expected="a domain with a 'models:' section")
+    if population is None:
+        raise UsageError("the ladder needs the source world", where="--population",
+                         expected="--population FILE, the world the corpus was made in")
+    people = read_population(population)
+    ensure_models(spec, progress=lambda text: err.print(f"[cyan]{text}[/]"))
+    result = run_ladder(spec, people, dialogues=dialogues, seed=seed, budget=budget,
+                        overrides=overrides,
+                        progress=lambda text: err.print(f"[cyan]{text}[/]"))
+    out.print(ladder_table(result, f"{spec.name}: the ladder, {dialogues} greedy dialogues per "
+                                   f"policy and world, seed {seed}, full budget "
+                                   f"{result['settings']['budget']}, support min_count "
+                                   f"{spec.models.min_support}"))
+    for line in ladder_lines(result, GAP_LIMIT, RHO_TARGET):
+        out.print(line, markup=False, highlight=False)
+    if json_ is not None:
+        write_json_atomic(json_, {"domain": spec.name, "ladder": result})

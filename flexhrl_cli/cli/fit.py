@@ -25,3 +25,27 @@ def fit(
     spec = load_domain(domain, overrides=set_ or ())
     manifest = fit_models(spec, progress=lambda text: err.print(f"[cyan]{text}[/]"))
     out.print(fit_summary(spec, manifest))
+    _warn_support(spec)
+
+
+def _warn_support(spec) -> None:
+    """The random policy's steps off the support, and a warning when they are many (docs/
+    corpus-format.md, "The support")."""
+    from ..experiment.ladder import CHECK_DIALOGUES, WARN_SHARE, support_check
+    from ..render.console import err
+
+    assert spec.models is not None
+    if not spec.models.min_support or not (spec.models.user or spec.models.transitions):
+        return
+    check = support_check(spec)
+    shares = ", ".join(f"{c} {v['share']:.1%}" for c, v in check.items())
+    err.print(f"support (models.support.min_count {spec.models.min_support}): the uniformly "
+              f"random policy spends {shares} of its fitted-world steps off the corpus's "
+              f"support ({CHECK_DIALOGUES} dialogues per control)")
+    worst = max(check, key=lambda c: check[c]["share"])
+    if check[worst]["share"] > WARN_SHARE:
+        err.print(f"[yellow]warning: the corpus leaves much of what a policy may do "
+                  f"unsupported: more than {WARN_SHARE:.0%} of a random {worst} policy's steps; "
+                  f"there the fitted world runs the declared world's step, so its verdict on "
+                  f"such policies is the YAML's rather than the corpus's (more dialogues, or "
+                  f"dialogues where the wizard does what the policy does, would cover it)[/]")

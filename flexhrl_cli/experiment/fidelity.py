@@ -21,6 +21,7 @@ import numpy as np
 from ..domain.model import Domain
 from ..models.corpus import load_corpus
 from .policy import load_policy, read_policy_info
+from .evaluate import support_dict
 from .population import Population
 from .simulate import Summary
 from .train import make_learner
@@ -28,7 +29,14 @@ from .train import make_learner
 WORLDS = ("learnt", "declared")
 CORPUS_WORLD = "corpus's world"  # the declared world made the way the corpus was
 
-__all__ = ["ActCounter", "FidelityRow", "fidelity", "js_divergence", "wizard"]
+__all__ = ["ActCounter", "FidelityRow", "fidelity", "js_divergence", "run_ladder", "wizard"]
+
+
+def run_ladder(*args, **kwargs) -> dict:
+    """``experiment.ladder.run_ladder``: fidelity judged by ranking (issue 19)."""
+    from .ladder import run_ladder as run
+
+    return run(*args, **kwargs)
 
 
 def wizard(randomness: float):
@@ -89,6 +97,7 @@ class FidelityRow:
     not_in_corpus: dict[str, float] | None = None
     not_in_corpus_share: float = 0.0
     corpus_divergence: float | None = None  # against the corpus's world, when run
+    support: tuple[int, int] | None = None  # learnt world: (steps, steps off the support)
 
     def gap(self, world: str) -> float:
         """|success in the learnt world − success in ``world``|."""
@@ -104,20 +113,22 @@ class FidelityRow:
                     "act_js_divergence_corpus_world": round(self.corpus_divergence, 4)}
                    if self.corpus_divergence is not None else {}),
                 "learnt_steps_on_acts_not_in_corpus": round(self.not_in_corpus_share, 4),
+                **({"learnt_support": support_dict(*self.support)} if self.support else {}),
                 "acts_not_in_corpus_per_dialogue": {k: round(v, 3) for k, v in
                                                     (self.not_in_corpus or {}).items()}}
 
 
 def _run(domain: Domain, control: str, world: str, seed: int, count: int, policy: Path | None,
          randomness: float):
-    learner, _ = make_learner(domain, control, np.random.default_rng(seed), world=world)
+    learner, env = make_learner(domain, control, np.random.default_rng(seed), world=world)
     if policy is not None:
         load_policy(policy, learner, domain)
     else:
         learner.policy = wizard(randomness)
     counter = ActCounter([t.actions for t in learner.tasks])
     summary = _summarise(learner, domain, count, counter)
-    return summary, counter.counts
+    tally = env.support_tally() if hasattr(env, "support_tally") else None
+    return summary, counter.counts, tally
 
 
 def _run_population(domain: Domain, population: Population, seed: int, count: int,
@@ -192,16 +203,17 @@ def fidelity(domain: Domain, policies: list[Path], *, count: int = 300, seed: in
     known = set(load_corpus(domain.models.corpus, domain).system_acts) if domain.models else None
     rows = []
     for label, ctrl, trained_in, path in runs:
-        summaries, acts = {}, {}
+        summaries, acts, tally = {}, {}, None
         for world in WORLDS:
-            summaries[world], acts[world] = _run(domain, ctrl, world, seed, count, path,
-                                                 wizard_randomness or 0.0)
+            summaries[world], acts[world], support = _run(domain, ctrl, world, seed, count,
+                                                          path, wizard_randomness or 0.0)
+            tally = support if world == "learnt" else tally
         if population is not None:
             summaries[CORPUS_WORLD], acts[CORPUS_WORLD] = _run_population(
                 domain, population, seed, count, path, wizard_randomness or 0.0, overrides,
                 control=ctrl)
         row = FidelityRow(label, ctrl, trained_in, summaries,
-                          js_divergence(acts["learnt"], acts["declared"]))
+                          js_divergence(acts["learnt"], acts["declared"]), support=tally)
         if population is not None:
             row.corpus_divergence = js_divergence(acts["learnt"], acts[CORPUS_WORLD])
         if known is not None:

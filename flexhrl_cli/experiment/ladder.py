@@ -34,7 +34,8 @@ from .fidelity import wizard
 from .population import Population
 from .train import TrainConfig, make_learner, train
 
-__all__ = ["LADDER", "GAP_LIMIT", "RHO_TARGET", "run_ladder", "spearman", "summarise_ladder"]
+__all__ = ["LADDER", "GAP_LIMIT", "RHO_TARGET", "WARN_SHARE", "run_ladder", "spearman",
+           "summarise_ladder", "support_check"]
 
 # (label, control, training dialogues: 0 random, -1 the wizard, None the full budget)
 LADDER = (("random", "flexible", 0), ("wizard", "flexible", -1), ("strict-5", "strict", 5),
@@ -42,6 +43,10 @@ LADDER = (("random", "flexible", 0), ("wizard", "flexible", -1), ("strict-5", "s
           ("flexible-full", "flexible", None))
 GAP_LIMIT = 30.0   # issue 19's bound on |fitted − source| reward per dialogue
 RHO_TARGET = 0.9   # ... and on the ladder's rank correlation
+# `fit` warns when the uniformly random policy, under either control, spends more than this
+# share of its fitted-world steps off the support (docs/corpus-format.md, "The support")
+WARN_SHARE = 0.10
+CHECK_DIALOGUES = 100
 
 Setup = Callable[[object], None]
 
@@ -116,6 +121,23 @@ def _source_world(domain: Domain, population: Population, control: str, setup: S
         wins += w
         lengths += n_steps
     return _stats(rewards, wins, lengths)
+
+
+def support_check(domain: Domain, fitted=None, dialogues: int = CHECK_DIALOGUES,
+                  seed: int = 0) -> dict[str, dict]:
+    """Per control, the uniformly random policy's support tally over ``dialogues`` fitted-world
+    dialogues: how much of what a policy may do the corpus leaves unsupported."""
+    from ..models.fit import read_fitted
+
+    fitted = fitted if fitted is not None else read_fitted(domain)
+    out = {}
+    for control in ("strict", "flexible"):
+        learner, env = make_learner(domain, control, np.random.default_rng(seed),
+                                    world="learnt", fitted=fitted)
+        learner.policy = _uniform
+        _episodes(learner, dialogues)
+        out[control] = support_dict(*env.support_tally())  # type: ignore[attr-defined]
+    return out
 
 
 def run_ladder(domain: Domain, population: Population, *, dialogues: int = 300, seed: int = 1,

@@ -68,7 +68,8 @@ def fidelity_table(rows, title: str) -> Table:
                           ("length", "right"), ("flexible / dialogue", "right"),
                           ("success gap to learnt", "right"),
                           ("act JS divergence to learnt", "right"),
-                          ("learnt steps on acts not in corpus", "right")):
+                          ("learnt steps on acts not in corpus", "right"),
+                          ("learnt steps off the support", "right")):
         table.add_column(name, justify=justify)
     for row in rows:
         for i, (world, s) in enumerate(row.summaries.items()):
@@ -79,8 +80,53 @@ def fidelity_table(rows, title: str) -> Table:
                           f"{row.gap(world):.3f}" if world != "learnt" else "",
                           f"{row.divergence if world == 'declared' else row.corpus_divergence:.3f}"
                           if world != "learnt" else "",
-                          f"{row.not_in_corpus_share:.1%}" if i == 0 else "")
+                          f"{row.not_in_corpus_share:.1%}" if i == 0 else "",
+                          _share(row.support) if i == 0 else "")
     return table
+
+
+def _share(support: tuple[int, int] | None) -> str:
+    if not support or not support[0]:
+        return ""
+    return f"{support[1] / support[0]:.1%}"
+
+
+def ladder_table(ladder: dict, title: str) -> Table:
+    """`flexhrl fidelity --ladder`: each policy in the fitted and the source world."""
+    table = Table(title=escape(title), title_justify="left")
+    for name, justify in (("policy", "left"), ("world", "left"), ("reward", "right"),
+                          ("95 % interval", "right"), ("success", "right"),
+                          ("95 % interval ", "right"), ("reward gap (fitted − source)", "right"),
+                          ("fitted steps off the support", "right")):
+        table.add_column(name, justify=justify)
+    for row in ladder["policies"]:
+        for i, world in enumerate(("fitted", "source")):
+            w = row["worlds"][world]
+            r, s = w["reward"], w["success"]
+            table.add_row(escape(row["policy"]) if i == 0 else "", world, f"{r['mean']:.1f}",
+                          f"[{r['low']:.1f}, {r['high']:.1f}]", f"{s['rate']:.3f}",
+                          f"[{s['low']:.3f}, {s['high']:.3f}]",
+                          f"{row['reward_gap']:+.1f}" if i == 0 else "",
+                          f"{row['support']['share']:.1%}" if i == 0 else "")
+    return table
+
+
+def ladder_lines(ladder: dict, gap_limit: float, rho_target: float) -> list[str]:
+    """The figures over the ladder, one line each."""
+    rho, best, verdict = ladder["spearman"], ladder["best"], ladder["verdict"]
+    lines = [f"Spearman rank correlation of the rewards: "
+             f"{'undefined' if rho is None else f'{rho:.3f}'} (target ≥ {rho_target})",
+             f"best policy: {best['fitted']} in the fitted world, {best['source']} in the source "
+             f"world ({'the same' if best['agree'] else 'different'})"]
+    if "fitted" in verdict:
+        f, s = verdict["fitted"], verdict["source"]
+        lines.append(f"verdict (full budget, flexible − strict): fitted world "
+                     f"{f['flexible_minus_strict']:+.1f} ({f['winner']} wins), source world "
+                     f"{s['flexible_minus_strict']:+.1f} ({s['winner']} wins): "
+                     f"{'they agree' if verdict['agree'] else 'they DISAGREE'}")
+    lines.append(f"largest |reward gap|: {ladder['largest_gap']:.1f} per dialogue "
+                 f"({'within' if ladder['gaps_within'] else 'beyond'} {gap_limit:.0f})")
+    return lines
 
 
 def not_in_corpus_lines(rows) -> list[str]:
