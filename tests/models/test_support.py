@@ -54,15 +54,15 @@ def test_the_user_models_evidence_by_hand():
 
 @pytest.fixture(scope="module")
 def tiny(tmp_path_factory):
-    """A corpus of 6 dialogues, fitted with the rule at min_count 5."""
+    """A corpus of 6 dialogues, fitted with the rule at min_count 5 (in-degree 3, so that some
+    of T's targets have an earlier target as a parent)."""
     directory = tmp_path_factory.mktemp("quiz-support")
     spec = importlib.util.spec_from_file_location("mc", ROOT / "domains/quiz/make_corpus.py")
     module = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(module)
     header, turns = module.generate(6, 5, 0.2, 0.3)
     overrides = [f"models.corpus={directory / 'corpus.jsonl'}",
-                 f"models.output={directory / 'models'}", "models.structure.max_indegree=2",
-                 "models.support.min_count=5"]
+                 f"models.output={directory / 'models'}", "models.support.min_count=5"]
     domain = load_domain(QUIZ, overrides=overrides)
     write_corpus(directory / "corpus.jsonl", header, turns, domain=domain)
     manifest = fit_models(domain)
@@ -190,11 +190,25 @@ def test_off_the_support_the_events_and_g_are_declared_and_the_memory_follows(ti
     if spoken and spoken[-1] in learnt._act_index and \
             learnt._act_index[spoken[-1]] not in learnt._repeats:
         assert learnt.acts[learnt._memory] == spoken[-1]
-    # react runs the declared events in a declared step (probability 1 with u = 0.0)
-    kb_l, kb_d = list(kb), list(kb)
-    learnt.react(0, kb_l, _constant(0.0), None)
-    declared.react(0, kb_d, _constant(0.0), None)
-    assert kb_l == kb_d
+    # react runs the declared events in a declared step (probability 1 with u = 0.0), in
+    # states drawn at random, and the memory follows what the person said in them
+    rng = np.random.default_rng(0)
+    fired = 0
+    for _ in range(50):
+        state = [int(rng.integers(len(v.values))) for v in domain.variables]
+        for task in range(len(domain.subtasks)):
+            kb_l, kb_d, said_d = list(state), list(state), []
+            learnt._declared_step = True
+            learnt.react(task, kb_l, _constant(0.0), None)
+            declared.react(task, kb_d, _constant(0.0), said_d)
+            assert kb_l == kb_d
+            acts = [learnt._act_index[act] for role, _, act in said_d if role == "user" and act
+                    and act in learnt._act_index and learnt._act_index[act] not in
+                    learnt._repeats]
+            if acts:
+                fired += 1
+                assert learnt._memory == acts[-1]
+    assert fired  # some event did fire
     # and G asks the declared rules
     task = 0
     assert learnt.focus(task, kb_l, _constant(0.0)) == declared.focus(task, kb_d, _constant(0.0))
@@ -221,7 +235,6 @@ def test_without_the_rule_nothing_is_off_the_support_but_unknown_acts(tiny):
     domain, _, fitted = tiny
     plain = load_domain(QUIZ, overrides=[f"models.corpus={domain.models.corpus}",
                                          f"models.output={domain.models.output}",
-                                         "models.structure.max_indegree=2",
                                          "models.support.min_count=0"])
     from flexhrl_cli.experiment.train import TrainConfig, train
 
@@ -234,3 +247,39 @@ def test_without_the_rule_nothing_is_off_the_support_but_unknown_acts(tiny):
     steps5, off5 = with_rule.world.support_tally()
     assert steps5 == with_rule.primitive_steps and off5 > off
     assert t_inputs(domain) and user_triples  # the fit's helpers stay importable
+
+
+def test_every_corpus_turn_is_on_its_own_support(tiny):
+    """Each turn of the corpus is evidence for the configurations it shows: replayed in the
+    fitted world (state before, its act, what was heard, the state after), T's and G's least
+    count is at least 1, and the user context's count at least 1."""
+    from flexhrl_cli.models.corpus import load_corpus
+
+    domain, manifest, fitted = tiny
+    parents = manifest["parts"]["transitions"]["parents"]
+    assert any(p.startswith("next_") for ps in parents.values() for p in ps)
+    learnt, _ = _worlds(domain, fitted)
+    corpus = load_corpus(domain.models.corpus, domain)
+    index = {v.name: i for i, v in enumerate(domain.variables)}
+    values = [v.values for v in domain.variables]
+    actions = {name: i for i, name in enumerate(learnt.action_names)}
+    tasks = {s.name: i for i, s in enumerate(domain.subtasks)}
+    memory, dialogue = 0, None
+    for turn in corpus.turns:
+        if turn.dialogue != dialogue:
+            memory, dialogue = 0, turn.dialogue
+        before, after = [0] * len(values), [0] * len(values)
+        for name, value in turn.before_dict().items():
+            before[index[name]] = values[index[name]].index(value)
+        for name, value in dict(turn.after).items():
+            after[index[name]] = values[index[name]].index(value)
+        a, h = actions[turn.system_act], learnt._act_index[turn.recognised_act]
+        assert learnt._t_evidence.least(before, after, a, h, 0) >= 1
+        g_state = list(after)
+        focus = index[domain.focus_variable]
+        g_state[focus] = before[focus]  # G sees the focus before the turn moved it
+        assert learnt._g_evidence.least(g_state, g_state, a, h, tasks[turn.subtask]) >= 1
+        assert learnt.user.evidence(a, memory) >= 1
+        spoken = learnt._act_index[turn.user_act]
+        if spoken and spoken not in learnt._repeats:
+            memory = spoken
