@@ -283,3 +283,35 @@ def test_every_corpus_turn_is_on_its_own_support(tiny):
         spoken = learnt._act_index[turn.user_act]
         if spoken and spoken not in learnt._repeats:
             memory = spoken
+
+
+def test_the_declared_persons_own_state_follows_the_fitted_person(tiny):
+    """The hidden variables no fitted model sees (the quiz's ``wants``, ``insist``): a request
+    the fitted person makes sets them as the declared effects that say it do, and the declared
+    events that only keep them (a request met) run after fitted steps; without the rule
+    (min_count 0) neither happens."""
+    domain, _, fitted = tiny
+    learnt, _ = _worlds(domain, fitted)
+    acts, index = learnt.acts, {v.name: i for i, v in enumerate(domain.variables)}
+    wants = domain.variable("wants").values
+    switch = acts.index("SwitchRole(Asker=user)")
+    assert dict(learnt._person[switch])[index["wants"]] == wants.index("userAsks")
+    user = learnt.user
+    a, m = max(user.counts, key=lambda k: sum(user.counts[k].values()))
+    learnt.user.draw = lambda *args: switch
+    learnt.t.step = lambda kb, *rest: None
+    learnt._t_evidence = type("E", (), {"least": staticmethod(lambda *args: 99)})()
+    kb = _start(learnt, domain)
+    learnt._memory = m
+    assert kb[index["wants"]] == wants.index("none")
+    learnt.execute(a, kb, _constant(), None)
+    assert not learnt._declared_step and kb[index["wants"]] == wants.index("userAsks")
+    # in UserAsks the declared "request met" forgets it, after a fitted step too
+    user_asks = [s.name for s in domain.subtasks].index("UserAsks")
+    learnt.react(user_asks, kb, _constant(0.0), None)
+    assert kb[index["wants"]] == wants.index("none")
+    plain = load_domain(QUIZ, overrides=[f"models.corpus={domain.models.corpus}",
+                                         f"models.output={domain.models.output}",
+                                         "models.support.min_count=0"])
+    off, _ = _worlds(plain, fitted)
+    assert off._person == {} and not any(off._bookkeeping)
