@@ -35,12 +35,12 @@ import numpy as np
 
 from ..engine.hierarchy import KB
 from ..errors import SpecError
-from ..domain.model import Domain
+from ..domain.model import Domain, SetEffect
 from .change import ChangeModel, JointSampler, NetworkSampler
 from .compile import Compiler, run_effects
 from .stateuser import StateUser, load_user_model
 from .usersim import Recognition
-from .declared import DeclaredWorld
+from .declared import DeclaredWorld, _Event
 
 Uniform = Callable[[], float]
 SYSTEM, USER, SUBTASK = "a_sys", "a_usr", "m"
@@ -206,6 +206,11 @@ class LearntWorld(DeclaredWorld):
         self.min_support = spec.min_support
         self._act_index = {name: i for i, name in enumerate(self.acts)}
         self._declared_step = False  # this step is the declared world's (off the support)
+        # the declared person's own state (hidden variables the fitted models do not model),
+        # kept in step with what the fitted person says, for the declared steps to start from
+        self._person, self._bookkeeping = _person_state(domain, compiler, task_index, flat,
+                                                           self.acts) \
+            if self.min_support else ({}, [[] for _ in task_index])
         self._steps = 0
         self._off = 0
 
@@ -251,6 +256,8 @@ class LearntWorld(DeclaredWorld):
             kb[:] = before  # T has too little evidence here: the declared step instead
             self._declare(action, kb, u, said)
             return
+        for i, v in self._person.get(act, ()):
+            kb[i] = v
         if act and act not in self._repeats:
             self._memory = act
         self._last, self._fresh = (action, heard), True
@@ -284,7 +291,11 @@ class LearntWorld(DeclaredWorld):
     def react(self, task: int, kb: KB, u: Uniform, said: list | None) -> None:
         if self.user is None:  # the user's initiative is part of the fitted user model
             super().react(task, kb, u, said)
-        elif self._declared_step:  # ... except in a declared step, where it is the YAML's
+        elif not self._declared_step:  # ... but the declared person's bookkeeping runs
+            for event in self._bookkeeping[task]:
+                if (event.when is None or event.when(kb)) and u() < event.probability:
+                    run_effects(event.effects, kb, u)
+        else:  # ... except in a declared step, where it is the YAML's
             heard: list = said if said is not None else []
             start = len(heard)
             super().react(task, kb, u, heard)
@@ -304,6 +315,51 @@ class LearntWorld(DeclaredWorld):
             self._off += 1  # G has too little evidence here: the declared rules decide
             return super().focus(task, kb, u)
         return self.g.draw(kb, action, heard, task, u)[0]
+
+
+def _person_state(domain: Domain, compiler: Compiler, task_index: dict[str, int], flat: bool,
+                  names: list[str]) -> tuple[dict[int, tuple[tuple[int, int], ...]],
+                                             list[list[_Event]]]:
+    """What keeps the declared person's own state (the hidden variables neither observed nor
+    logged: no fitted model sees them) in step with the fitted world, so that a declared step
+    starts where the declared world would be (docs/corpus-format.md, "The support"):
+
+    * per user act, the values the declared effects that say it set on those variables, where
+      every such effect sets the same ones (a request sets what is wanted);
+    * per subtask, the declared events that say nothing and set nothing but those variables
+      (a request met is forgotten), which run after every fitted step too.
+    """
+    modelled = {v.name for v in domain.observed_variables}
+    modelled |= set(domain.models.logged if domain.models else ())
+    own = {v.name for v in domain.variables if v.hidden} - modelled
+    effects = [e for ev in domain.events for e in ev.effects]
+    effects += [e for a in domain.actions for e in a.effects]
+    options: dict[str, set] = {}
+    for effect in effects:
+        if effect.act:
+            sets = tuple(sorted((n, x) for n, x in effect.assignments if n in own)) \
+                if isinstance(effect, SetEffect) else ("?",)
+            options.setdefault(effect.act, set()).add(sets)
+    acts = {a: i for i, a in enumerate(names)}
+    person = {}
+    for act, found in options.items():
+        if len(found) == 1 and act in acts:
+            sets = next(iter(found))
+            if sets and sets != ("?",) and all(x in compiler.values[compiler.index[n]]
+                                               for n, x in sets):
+                person[acts[act]] = tuple((compiler.index[n],
+                                           compiler.values[compiler.index[n]].index(x))
+                                          for n, x in sets)
+    books: list[list[_Event]] = [[] for _ in task_index]
+    for event in domain.events:
+        if all(isinstance(e, SetEffect) and not e.act and not e.user
+               and all(n in own for n, _ in e.assignments) for e in event.effects):
+            compiled = _Event(event.name, event.probability, compiler.predicate(event.when),
+                              compiler.effects(event.effects))
+            for name, m in task_index.items():
+                if flat or event.subtasks is None or name in event.subtasks:
+                    books[m].append(compiled)
+    return person, books
 
 
 def _act_texts(domain: Domain) -> dict[str, str]:
