@@ -23,6 +23,7 @@ from ..models.corpus import load_corpus
 from .policy import load_policy, read_policy_info
 from .evaluate import support_dict
 from .population import Population
+from .scripted import wizard
 from .simulate import Summary
 from .train import make_learner
 
@@ -37,15 +38,6 @@ def run_ladder(*args, **kwargs) -> dict:
     from .ladder import run_ladder as run
 
     return run(*args, **kwargs)
-
-
-def wizard(randomness: float):
-    """The corpus's scripted wizard: the first available action, now and then any of them."""
-    def choose(m, available, kb, u):
-        if u() < randomness:
-            return available[int(u() * len(available))]
-        return available[0]
-    return choose
 
 
 class ActCounter:

@@ -5,7 +5,7 @@ corpus came from does.  ``run_ladder`` runs a fixed ladder of policies, from the
 may do to the best the fitted world can train:
 
 1. ``random``: the uniformly random policy (flexible control);
-2. ``wizard``: the corpus's scripted wizard (``fidelity.wizard``, flexible control);
+2. ``wizard``: the corpus's scripted wizard (``scripted.wizard``, flexible control);
 3. ``strict-5`` and ``flexible-5``: trained in the fitted world for 5 dialogues;
 4. ``strict-full`` and ``flexible-full``: trained in the fitted world for the domain's budget
    (``learning.episodes``, or ``budget``).
@@ -30,7 +30,7 @@ import numpy as np
 
 from ..domain.model import Domain
 from .evaluate import support_dict, t_interval, wilson_interval
-from .fidelity import wizard
+from .scripted import wizard
 from .population import Population
 from .train import TrainConfig, make_learner, train
 
