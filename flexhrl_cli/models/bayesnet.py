@@ -39,7 +39,8 @@ from typing import Mapping, Sequence
 
 import numpy as np
 
-from .bif import _BIF_NAME, _BIF_STATE, _bif_reader, _bif_text, _one_line, load_network, save_network
+from .bif import (_BIF_NAME, _BIF_STATE, _bif_reader, _bif_text, _one_line, load_network,
+                  save_network)
 from .network import (ORDER_PROPERTY, ROLE_PROPERTY, ROLE_TARGET, CompiledConditional,
                       FittedNetwork, compile_network, inference_engine, mark_targets)
 from .structure import _bdeu_score_class, _fixed_edges, _hill_climb, _ordered_search_class
