@@ -12,8 +12,9 @@ edge between two targets only goes from an earlier to a later one in the order `
 (``target_order=True``; by default targets are leaves and never linked).  Given every input, the
 joint distribution of the targets is then the product of their CPDs taken in that order, so
 drawing each target from its compiled table, one after another with the earlier draws as
-evidence (``sample_joint``), draws from P(targets | inputs) exactly.  A pgmpy query (``FittedNetwork.query``) costs ~0.6 ms (VE) on a
-15-variable network, a compiled sample under a microsecond (``bench/compiled_sampling.py``).
+evidence (``sample_joint``), draws from P(targets | inputs) exactly.  A pgmpy query
+(``FittedNetwork.query``) costs ~0.6 ms (VE) on a 15-variable network, a compiled sample
+under a microsecond (``bench/compiled_sampling.py``).
 
 Conventions:
 
