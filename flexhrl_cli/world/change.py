@@ -28,8 +28,8 @@ drawn at a level blind to the state it must still end the game, not leave it run
 where nothing changed (the user did not let the act happen) stays "no change".  For a
 *counter* (a variable whose values are the integers 0, 1, 2, … in order) and act a: if the
 corpus shows fewer distinct steps (new − old) than distinct new values, a's changes of it are
-kept as steps (``SHIFT + step``), and drawing the change moves the counter by that step (within its values).  So a counter's "one more" drawn at
-a level that ignores the state (3, 5) is still one more, not the value the counter had where the
+kept as steps (``SHIFT + step``), and drawing the change moves the counter by that step
+(within its values).  So a counter's "one more" drawn at a level that ignores the state (3, 5) is still one more, not the value the counter had where the
 change was seen.
 
 With ``c(x, k)`` the count of change ``k`` in context x, ``c(x)`` their sum and ``T(x)`` the
