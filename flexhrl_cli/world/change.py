@@ -29,8 +29,8 @@ where nothing changed (the user did not let the act happen) stays "no change".  
 *counter* (a variable whose values are the integers 0, 1, 2, … in order) and act a: if the
 corpus shows fewer distinct steps (new − old) than distinct new values, a's changes of it are
 kept as steps (``SHIFT + step``), and drawing the change moves the counter by that step
-(within its values).  So a counter's "one more" drawn at a level that ignores the state (3, 5) is still one more, not the value the counter had where the
-change was seen.
+(within its values).  So a counter's "one more" drawn at a level that ignores the state (3, 5)
+is still one more, not the value the counter had where the change was seen.
 
 With ``c(x, k)`` the count of change ``k`` in context x, ``c(x)`` their sum and ``T(x)`` the
 number of distinct changes seen in x, level x keeps weight λ(x) = c(x) / (c(x) + T(x)) and
