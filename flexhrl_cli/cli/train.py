@@ -60,7 +60,8 @@ def train(
         from ..experiment.evaluate import support_dict
         from ..render.evaluation import support_line
 
-        err.print(f"training: {support_line(support_dict(*report.result.world.support_tally()))}")
+        tally = support_dict(*report.result.world.support_tally())
+        err.print(f"training and its greedy dialogues: {support_line(tally)}")
     ev = report.evaluation
     if ev is not None and ev.dialogues and ev.success_rate < LOW_SUCCESS:
         err.print(f"[yellow]warning: the greedy policy reaches the goal in only "
