@@ -315,3 +315,26 @@ def test_the_declared_persons_own_state_follows_the_fitted_person(tiny):
                                          "models.support.min_count=0"])
     off, _ = _worlds(plain, fitted)
     assert off._person == {} and not any(off._bookkeeping)
+
+
+def test_train_and_evaluate_print_the_share_off_the_support(tiny, tmp_path):
+    import json
+
+    from typer.testing import CliRunner
+
+    from flexhrl_cli.cli.main import app
+
+    domain, _, _ = tiny
+    sets = ["--set", f"models.corpus={domain.models.corpus}",
+            "--set", f"models.output={domain.models.output}", "--set", "models.support.min_count=5"]
+    out = tmp_path / "run"
+    result = CliRunner().invoke(app, ["train", str(QUIZ), "--world", "learnt", "--episodes", "5",
+                                      "--evaluate", "3", "-q", "--out", str(out), *sets])
+    assert result.exit_code == 0, result.output
+    assert "off the corpus's support" in result.output.replace("\n", " ")
+    result = CliRunner().invoke(app, ["evaluate", str(QUIZ), "--policy", str(out / "policy.npz"),
+                                      "--dialogues", "4", "--json", *sets])
+    assert result.exit_code == 0, result.output
+    support = json.loads(result.stdout)["support"]
+    assert support["steps"] > 0 and 0 < support["off_support"] <= support["steps"]
+    assert support["share"] == pytest.approx(support["off_support"] / support["steps"], abs=1e-6)
