@@ -37,14 +37,9 @@ import argparse
 import sys
 from pathlib import Path
 
-import numpy as np
-
-from flexhrl_cli.experiment.fidelity import wizard
+from flexhrl_cli.experiment.grid_corpus import make_corpus
 from flexhrl_cli.experiment.population import read_population
-from flexhrl_cli.models.recording import (Recognition, record_dialogue, user_acts,
-                                          write_generated)
-from flexhrl_cli.experiment.train import make_learner
-from flexhrl_cli.models.corpus import corpus_variables
+from flexhrl_cli.models.recording import write_generated
 from flexhrl_cli.domain import load_domain
 
 HERE = Path(__file__).resolve().parent
@@ -52,41 +47,20 @@ DOMAIN = HERE.parent / "quiz.yaml"
 
 # the people and the wizard: population.yaml (flexhrl fidelity --population reads it too)
 POPULATION = read_population(HERE / "population.yaml")
-PERSONAS = {name: list(overrides) for name, overrides in POPULATION.people}
 
 
 def generate(dialogues: int, seed: int, error_rate: float, randomness: float,
              follow: float = POPULATION.follow) -> tuple[dict, list]:
-    rng = np.random.default_rng(seed)
-    worlds = {}
-    turns: list[dict] = []
-    base = load_domain(DOMAIN)
-    follows = [f"transitions.{i}.probability={follow}" for i in range(len(base.transitions))]
-    errors = [f"models.recognition.error_rate={error_rate}"]
-    for n in range(dialogues):
-        persona, control = POPULATION.schedule(n)  # strict: a wizard who never follows
-        if (persona, control) not in worlds:
-            domain = load_domain(DOMAIN, overrides=PERSONAS[persona] + follows + errors)
-            learner, _ = make_learner(domain, control, rng)
-            learner.policy = wizard(randomness)
-            assert domain.models is not None
-            confidence = domain.variable(domain.models.confidence).values
-            recognition = Recognition(user_acts(domain), confidence, domain.models.families,
-                                      domain.models.good, domain.models.bad)
-            worlds[persona, control] = (domain, learner, recognition)
-        domain, learner, recognition = worlds[persona, control]
-        learner.reseed(rng)  # one generator for the whole corpus
-        name = f"d{n + 1:03d}-{persona}" + ("-strict" if control == "strict" else "")
-        turns.extend(record_dialogue(learner, domain, name, recognition))
-    header = {"format": "flexhrl-corpus", "version": 1, "domain": base.name, "synthetic": True,
-              "description": "Synthetic Wizard-of-Oz-style quiz dialogues: a scripted wizard "
-                             "and simulated people of varied initiative on the declared quiz "
-                             "world (see domains/quiz/make_corpus.py).",
-              "generator": f"domains/quiz/make_corpus.py --dialogues {dialogues} --seed {seed} "
-                           f"--error-rate {error_rate} --wizard-randomness {randomness} "
-                           f"--follow {follow}",
-              "seed": seed, "variables": list(corpus_variables(base))}
-    return header, turns
+    return make_corpus(
+        lambda overrides: load_domain(DOMAIN, overrides=list(overrides)), POPULATION,
+        dialogues=dialogues, seed=seed, error_rate=error_rate, randomness=randomness,
+        follow=follow,
+        description="Synthetic Wizard-of-Oz-style quiz dialogues: a scripted wizard and "
+                    "simulated people of varied initiative on the declared quiz world (see "
+                    "domains/quiz/make_corpus.py).",
+        generator=f"domains/quiz/make_corpus.py --dialogues {dialogues} --seed {seed} "
+                  f"--error-rate {error_rate} --wizard-randomness {randomness} "
+                  f"--follow {follow}")
 
 
 def main(argv: list[str] | None = None) -> int:
