@@ -7,8 +7,8 @@ from typing import Annotated
 import typer
 
 from .. import __version__
-from . import (compare, evaluate, fidelity, fit, info, play, plot, report, simulate, states,
-               train, validate)
+from . import (compare, evaluate, fidelity, fit, grid, info, play, plot, report, simulate,
+               states, train, validate)
 
 app = typer.Typer(
     name="flexhrl", no_args_is_help=True, add_completion=False, rich_markup_mode="rich",
@@ -27,6 +27,7 @@ app.command("compare")(compare.compare)
 app.command("evaluate")(evaluate.evaluate)
 app.command("plot")(plot.plot)
 app.command("fidelity")(fidelity.fidelity)
+app.command("grid")(grid.grid)
 
 
 def _version(value: bool) -> None:
