@@ -47,37 +47,45 @@ class GridProgress:
 
 
 def _mean(cell: dict) -> str:
-    return f"{cell['mean']:.1f} ± {(cell['high'] - cell['low']) / 2:.1f}"
+    return f"{cell['mean']:.0f}±{(cell['high'] - cell['low']) / 2:.0f}"
 
 
 def _verdict(v: dict) -> str:
-    return f"{v['winner']} {v['gap']['mean']:+.1f}"
+    return f"{v['winner'][:4]} {v['gap']['mean']:+.0f}"
 
 
 def grid_table(result: GridResult) -> Table:
     spec = result.spec
     b = spec.budget
+    errors = spec.axes["error_rate"]
+    one = f", error rate {errors[0]:g}" if len(errors) == 1 else ""
     table = Table(title=f"grid{' (quick)' if spec.quick else ''}: {len(result.rows)} designs, "
                         f"{b.runs} runs × {b.episodes:,} training dialogues per control and "
                         f"corpus seed, {b.dialogues} greedy dialogues per world (seed "
-                        f"{spec.seed})", title_justify="left")
-    for name in ("follow", "never", "size", "user", "err", "strict source", "flexible source",
-                 "strict fitted", "flexible fitted", "source verdict", "fitted verdict", "agree",
-                 "off support"):
-        table.add_column(name, justify="left" if name in ("user",) or "verdict" in name
-                         else "right")
+                        f"{spec.seed}{one})", title_justify="left")
+    names = ["follow", "never", "n", "user", "err", "source S", "source F", "fitted S",
+             "fitted F", "source says", "fitted says", "agree", "off"]
+    if one:
+        names.remove("err")
+    for name in names:
+        table.add_column(name, justify="left" if name in ("user", "source says", "fitted says")
+                         else "right", no_wrap=True)
     for row in result.rows:
         off = row["off_support_share"]
         agree = "[green]yes[/]" if row["agree"] else "[red]no[/]"
         table.add_row(f"{row['follow']:g}", row["never_following_share"], str(row["size"]),
-                      row["user"], f"{row['error_rate']:g}", _mean(row["strict_source"]),
+                      row["user"], *([] if one else [f"{row['error_rate']:g}"]),
+                      _mean(row["strict_source"]),
                       _mean(row["flexible_source"]), _mean(row["strict_fitted"]),
                       _mean(row["flexible_fitted"]), _verdict(row["verdict_source"]),
                       _verdict(row["verdict_fitted"]),
                       f"{agree} {row['agree_seeds']}/{row['corpus_seeds']}",
                       "missing" if off is None else f"{100 * off:.1f} %")
-    table.caption = ("reward: mean ± 95 % half-width over corpus seeds × training runs; "
-                     "verdict: flexible − strict, paired; agree k/K: on k of K corpus seeds")
+    table.caption = ("never: share of never-following dialogues; S, F: strict, flexible policies "
+                     "trained in the fitted world, dialogue reward mean±95 % half-width over "
+                     "corpus seeds × training runs; says: the winner and flexible − strict, "
+                     "paired; agree k/K: on k of K corpus seeds; off: fitted-world steps off "
+                     "the corpus's support")
     return table
 
 
