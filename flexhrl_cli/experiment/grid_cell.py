@@ -21,7 +21,7 @@ from typing import Callable, Sequence
 import numpy as np
 
 from ..domain.model import Domain
-from ..errors import SpecError
+from ..errors import FlexHRLError, SpecError
 from .grid_corpus import corpus_overrides, make_corpus
 from .grid_spec import USER_MODELS, Budget, Cell
 from .population import Population
@@ -137,6 +137,10 @@ def run_cell(task: CellTask) -> tuple[dict, dict[str, bytes]]:
     work = Path(tempfile.mkdtemp(prefix="flexhrl-grid-"))
     try:
         return _run_cell(task, work)
+    except FlexHRLError as exc:  # name the cell, not the temporary folder it worked in
+        where = str(exc.where or "").replace(str(work), "work/" + task.cell.name)
+        raise type(exc)(exc.message, where=f"grid cell {task.cell.name}: {where}",
+                        found=exc.found, expected=exc.expected) from None
     finally:
         shutil.rmtree(work, ignore_errors=True)
 

@@ -219,8 +219,8 @@ def _axes(data: Any, key: tuple, fail, full: dict[str, tuple] | None) -> dict[st
                 value = _number(value, where, fail)
             elif axis == "strict_every":
                 value = _whole(value, where, fail, 0)
-            elif axis == "size":
-                value = _whole(value, where, fail, 2)
+            elif axis == "size":  # the fit holds out every 5th dialogue: at least one
+                value = _whole(value, where, fail, 5)
             elif axis == "corpus_seed":
                 value = _whole(value, where, fail, 0)
             elif value not in USER_MODELS:
