@@ -8,7 +8,9 @@ from typing import Annotated, Optional
 
 import typer
 
-from .common import SetOption, WorldOption, guarded
+from ..readers import values
+from .common import (Control, EpisodesOption, SetOption, WorldOption, choice, choices_metavar,
+                     guarded, optional_seed_option, whole)
 
 
 class Backend(str, Enum):
@@ -17,33 +19,35 @@ class Backend(str, Enum):
 
 
 DomainArgument = Annotated[Optional[Path], typer.Argument(
-    help="Domain YAML file, e.g. domains/quiz.yaml [optional with --resume].")]
-ControlsOption = Annotated[Optional[str], typer.Option(
-    help="Comma-separated controls to compare \\[default: strict,flexible,flat, those "
-         "available].")]
+    metavar="DOMAIN", help="Domain YAML file, e.g. domains/quiz.yaml \\[optional with --resume].")]
+ControlsOption = Annotated[Optional[str], typer.Option(  # the parser gives a tuple of names
+    "--controls", metavar="CONTROLS",
+    parser=lambda value: values.names_list(value, [c.value for c in Control], "--controls"),
+    help="Comma-separated controls to compare, e.g. strict,flexible \\[default: "
+         "strict,flexible,flat, those available].")]
 RunsOption = Annotated[Optional[int], typer.Option(
-    min=1, help="Runs per control, paired by seed \\[default: 10].")]
-EpisodesOption = Annotated[Optional[int], typer.Option(
-    min=1, help="Training dialogues per run \\[default: the domain's learning.episodes].")]
+    "--runs", metavar="N", parser=whole("--runs", values.RUNS),
+    help="Runs per control, paired by seed \\[default: 10].")]
 JobsOption = Annotated[Optional[int], typer.Option(
-    "--jobs", "-j", min=1, help="Worker processes for the local backend; results do not "
-                                "depend on it \\[default: all cores].")]
-SeedOption = Annotated[Optional[int], typer.Option(
-    help="Seed; run k of every control uses SeedSequence(seed).spawn(runs)[k] "
-         "\\[default: 0].")]
+    "--jobs", "-j", metavar="N", parser=whole("--jobs", values.JOBS),
+    help="Worker processes for the local backend; results do not depend on it \\[default: all "
+         "cores].")]
+SeedOption = optional_seed_option(
+    "Seed; run k of every control uses SeedSequence(seed).spawn(runs)[k] \\[default: 0].")
 OutOption = Annotated[Optional[Path], typer.Option(
-    help="Folder for runs/*.csv, summary.json, reward.png and state_actions.png; an "
-         "earlier comparison there is replaced \\[default: runs/NAME-compare].")]
+    metavar="DIR", help="Folder for runs/*.csv, summary.json, reward.png and state_actions.png; "
+                        "an earlier comparison there is replaced \\[default: runs/NAME-compare].")]
 ResumeOption = Annotated[Optional[Path], typer.Option(
-    help="Complete the comparison in this folder: its finished runs are kept, the others "
-         "trained (parameters from its compare.json).")]
+    metavar="DIR", help="Complete the comparison in this folder: its finished runs are kept, "
+                        "the others trained (parameters from its compare.json).")]
 BackendOption = Annotated[Backend, typer.Option(
+    "--backend", metavar=choices_metavar(Backend), parser=choice("--backend", Backend),
     help="local: worker processes on this machine; ray: one Ray task per run "
          "(pip install .\\[ray] on every node). The domain, its grammar and fitted models "
          "are read here once and sent with the tasks: no shared disk is needed.")]
 AddressOption = Annotated[Optional[str], typer.Option(
-    help="Ray cluster address for --backend ray, e.g. auto or ray://host:10001 "
-         "\\[default: start a local Ray].")]
+    metavar="ADDRESS", help="Ray cluster address for --backend ray, e.g. auto or "
+                            "ray://host:10001 \\[default: start a local Ray].")]
 
 
 @guarded
@@ -53,7 +57,7 @@ def compare(domain: DomainArgument = None, controls: ControlsOption = None,
             backend: BackendOption = Backend.local, address: AddressOption = None,
             world: WorldOption = None, set_: SetOption = None) -> None:
     """Train each control over many seeds and compare them, like the paper's Fig. 5."""
-    from ..experiment.compare import CompareInterrupted, compare as run_compare
+    from ..experiment.compare import CompareInterrupted, check_backend, compare as run_compare
     from ..experiment.comparison import CompareRequest, plan
     from ..render.compare import CompareProgress, compare_summary
     from ..render.console import err, escape
@@ -61,9 +65,10 @@ def compare(domain: DomainArgument = None, controls: ControlsOption = None,
     from ..render.figures import comparison_figures
 
     config, folder = plan(CompareRequest(
-        domain=domain, controls=tuple(controls.split(",")) if controls is not None else None,
+        domain=domain, controls=controls,
         runs=runs, episodes=episodes, seed=seed, world=world.value if world else None,
         overrides=tuple(set_) if set_ else None, out=out, resume=resume))
+    check_backend(backend.value)  # before the progress bar is drawn
     progress = CompareProgress(f"{Path(config.domain).stem}: {', '.join(config.controls)}",
                                config.episodes)
     try:

@@ -8,17 +8,23 @@ from typing import Annotated, Optional
 
 import typer
 
-from .common import SetOption, WorldOption, guarded
+from ..readers import values
+from .common import (POLICY_HELP, DomainArgument, SetOption, WorldOption, dialogues_option,
+                     guarded, real, seed_option)
+
+DialoguesOption = dialogues_option("Greedy dialogues to run.")
+SeedOption = seed_option("Seed of the simulated users.")
 
 
 @guarded
 def evaluate(
-    domain: Annotated[Path, typer.Argument(help="Domain YAML file, e.g. domains/taxi.yaml.")],
-    policy: Annotated[Path, typer.Option(help="A policy.npz written by 'flexhrl train'.")],
-    dialogues: Annotated[int, typer.Option(help="Greedy dialogues to run.")] = 200,
-    seed: Annotated[int, typer.Option(help="Seed of the simulated users.")] = 0,
+    domain: DomainArgument,
+    policy: Annotated[Path, typer.Option(metavar="POLICY", help=POLICY_HELP)],
+    dialogues: DialoguesOption = 200,
+    seed: SeedOption = 0,
     json_: Annotated[bool, typer.Option("--json", help="Print the results as JSON.")] = False,
     min_success: Annotated[Optional[float], typer.Option(
+        "--min-success", metavar="RATE", parser=real("--min-success", values.PROBABILITY),
         help="Exit with status 1 when the success rate is below this (0 to 1), e.g. in CI.")
     ] = None,
     world: WorldOption = None,

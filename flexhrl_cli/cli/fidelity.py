@@ -7,27 +7,32 @@ from typing import Annotated, Optional
 
 import typer
 
-from .common import Control, SetOption, guarded
+from .common import (POLICY_HELP, ControlOptional, ModelsDomainArgument, SetOption,
+                     dialogues_option, guarded, real, seed_option)
+from ..readers import values
+
+DialoguesOption = dialogues_option("Greedy dialogues per world.")
+SeedOption = seed_option("Seed of the simulated users.")
 
 
 @guarded
 def fidelity(
-    domain: Annotated[Path, typer.Argument(help="Domain YAML file with a 'models:' section, "
-                                                "e.g. domains/quiz.yaml.")],
+    domain: ModelsDomainArgument,
     policy: Annotated[Optional[list[Path]], typer.Option(
-        help="A policy.npz written by 'flexhrl train' (repeatable).")] = None,
+        metavar="POLICY", help=POLICY_HELP + " Repeatable.")] = None,
     wizard: Annotated[Optional[float], typer.Option(
-        help="Also run the corpus's scripted wizard, with this randomness (e.g. 0.3).")] = None,
-    dialogues: Annotated[int, typer.Option(min=1, help="Greedy dialogues per world.")] = 300,
-    seed: Annotated[int, typer.Option(help="Seed of the simulated users.")] = 1,
-    control: Annotated[Optional[Control], typer.Option(help="Control to run under "
-                                                       "\\[default: the policy's].")] = None,
+        "--wizard", metavar="RANDOMNESS", parser=real("--wizard", values.PROBABILITY),
+        help="Also run the corpus's scripted wizard, with this randomness from 0 to 1 "
+             "(e.g. 0.3).")] = None,
+    dialogues: DialoguesOption = 300,
+    seed: SeedOption = 1,
+    control: ControlOptional = None,
     population: Annotated[Optional[Path], typer.Option(
         metavar="FILE", help="Also run each policy in the declared world made the way the corpus "
         "was (its people and wizard: a flexhrl-population file, e.g. "
         "domains/quiz/population.yaml): the world the fitted one models.")] = None,
-    json_: Annotated[Optional[Path], typer.Option("--json", help="Also write the figures to "
-                                                  "this JSON file.")] = None,
+    json_: Annotated[Optional[Path], typer.Option(
+        "--json", metavar="FILE", help="Also write the figures to this JSON file.")] = None,
     set_: SetOption = None,
 ) -> None:
     """Run the same policies in the fitted (learnt) and the declared world, side by side."""

@@ -2,18 +2,13 @@
 
 from __future__ import annotations
 
-from pathlib import Path
-from typing import Annotated
 
-import typer
-
-from .common import SetOption, guarded
+from .common import ModelsDomainArgument, SetOption, guarded
 
 
 @guarded
 def fit(
-    domain: Annotated[Path, typer.Argument(help="Domain YAML file with a 'models:' section, "
-                                                "e.g. domains/quiz.yaml.")],
+    domain: ModelsDomainArgument,
     set_: SetOption = None,
 ) -> None:
     """Fit the user simulation and the T and G networks to the domain's corpus (pgmpy)."""

@@ -2,17 +2,13 @@
 
 from __future__ import annotations
 
-from pathlib import Path
-from typing import Annotated
 
-import typer
-
-from .common import SetOption, guarded
+from .common import DomainArgument, SetOption, guarded
 
 
 @guarded
 def info(
-    domain: Annotated[Path, typer.Argument(help="Domain YAML file, e.g. domains/taxi.yaml.")],
+    domain: DomainArgument,
     set_: SetOption = None,
 ) -> None:
     """Show the hierarchy as a tree and each subtask's variables, actions and |S×A| (Table I)."""

@@ -7,26 +7,28 @@ from typing import Annotated
 import typer
 
 from .. import __version__
+from .usage import Command, Group
 from . import (compare, evaluate, fidelity, fit, info, play, plot, report, simulate, states,
                train, validate)
 
 app = typer.Typer(
-    name="flexhrl", no_args_is_help=True, add_completion=False, rich_markup_mode="rich",
+    name="flexhrl", cls=Group, no_args_is_help=True, add_completion=False,
+    rich_markup_mode="rich",
     help="Learn dialogue policies with non-strict hierarchical reinforcement learning "
          "(FlexHSMQ, Cuayáhuitl et al. 2014).\n\nStart with: flexhrl info domains/taxi.yaml",
 )
-app.command("validate")(validate.validate)
-app.command("info")(info.info)
-app.command("states")(states.states)
-app.command("train")(train.train)
-app.command("simulate")(simulate.simulate)
-app.command("fit")(fit.fit)
-app.command("play")(play.play)
-app.command("report")(report.report)
-app.command("compare")(compare.compare)
-app.command("evaluate")(evaluate.evaluate)
-app.command("plot")(plot.plot)
-app.command("fidelity")(fidelity.fidelity)
+app.command("validate", cls=Command)(validate.validate)
+app.command("info", cls=Command)(info.info)
+app.command("states", cls=Command)(states.states)
+app.command("train", cls=Command)(train.train)
+app.command("simulate", cls=Command)(simulate.simulate)
+app.command("fit", cls=Command)(fit.fit)
+app.command("play", cls=Command)(play.play)
+app.command("report", cls=Command)(report.report)
+app.command("compare", cls=Command)(compare.compare)
+app.command("evaluate", cls=Command)(evaluate.evaluate)
+app.command("plot", cls=Command)(plot.plot)
+app.command("fidelity", cls=Command)(fidelity.fidelity)
 
 
 def _version(value: bool) -> None:

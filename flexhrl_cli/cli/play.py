@@ -8,21 +8,22 @@ from typing import Annotated, Optional
 
 import typer
 
-from .common import Control, SetOption, guarded
+from .common import (POLICY_HELP, Control, SetOption, choice, choices_metavar, guarded,
+                     seed_option)
 
 
 DomainArgument = Annotated[Path, typer.Argument(
-    help="Domain YAML file with a 'play:' section, e.g. domains/quiz.yaml.")]
+    metavar="DOMAIN", help="Domain YAML file with a 'play:' section, e.g. domains/quiz.yaml.")]
 PolicyOption = Annotated[Optional[Path], typer.Option(
-    help="A policy.npz written by 'flexhrl train' \\[default: train one now].")]
+    metavar="POLICY", help=POLICY_HELP + " \\[default: train one now].")]
 ControlOption = Annotated[Control, typer.Option(
+    "--control", metavar=choices_metavar(Control), parser=choice("--control", Control),
     help="Follow the person's requests (flexible) or keep the dialogue's structure (strict).")]
 UserOption = Annotated[Optional[str], typer.Option(
-    help="Your name: your profile is kept and you are re-greeted next time.")]
-SeedOption = Annotated[int, typer.Option(
-    help="Seed of the robot's choices of words and questions.")]
+    metavar="NAME", help="Your name: your profile is kept and you are re-greeted next time.")]
+SeedOption = seed_option("Seed of the robot's choices of words and questions.")
 DataDirOption = Annotated[Optional[Path], typer.Option(
-    help="Where profiles and sessions are kept \\[default: $FLEXHRL_DATA_DIR, else "
+    metavar="DIR", help="Where profiles and sessions are kept \\[default: $FLEXHRL_DATA_DIR, else "
          "~/.local/share/flexhrl].")]
 ReportOption = Annotated[bool, typer.Option(
     "--recogniser-report", help="Print the dialogue-act recogniser's accuracy and per-act "
@@ -54,6 +55,10 @@ def play(domain: DomainArgument, policy: PolicyOption = None,
         out.print(recogniser_table(held_out(spec, seed)))
         return
     check_writable(data_dir)  # before anything is said
+    if policy is not None:
+        from ..experiment.policy import read_policy_info
+
+        read_policy_info(policy)  # a missing or damaged policy: one line, before the banner
     read, write = _terminal(escape(spec.play.speaker if spec.play else "robot"))
     if policy is None:
         err.print(f"[yellow]no --policy given:[/] training a {control.value} policy first "

@@ -7,18 +7,22 @@ from typing import Annotated, Optional
 
 import typer
 
-from .common import guarded
+from ..readers import values
+from .common import guarded, whole
 
 
 @guarded
 def plot(
-    runs: Annotated[list[Path], typer.Argument(help="Folders written by 'flexhrl train' (each "
-                                                    "with curve.csv), drawn side by side.")],
-    out: Annotated[Path, typer.Option(help="The figure: .png, .svg or .pdf; the plotted "
-                                           "numbers go to a .csv beside it.")] = Path("plot.png"),
+    runs: Annotated[list[Path], typer.Argument(
+        metavar="RUN...", help="Folders written by 'flexhrl train' (each with curve.csv), drawn "
+                               "side by side.")],
+    out: Annotated[Path, typer.Option(
+        metavar="FILE", help="The figure: .png, .svg or .pdf; the plotted numbers go to a .csv "
+                             "beside it (FILE with .csv for its suffix).")] = Path("plot.png"),
     window: Annotated[Optional[int], typer.Option(
-        min=1, help="Moving average of the reward over this many dialogues \\[default: 1 % of "
-                    "the longest run, at least 10].")] = None,
+        "--window", metavar="N", parser=whole("--window", values.WINDOW),
+        help="Moving average of the reward over this many dialogues \\[default: 1 % of the "
+             "longest run, at least 10].")] = None,
 ) -> None:
     """Draw the learning curves of single training runs side by side."""
     from ..errors import UsageError

@@ -12,8 +12,9 @@ from .common import guarded
 
 @guarded
 def report(
-    folder: Annotated[Path, typer.Argument(help="Folder of saved play sessions (JSON), e.g. "
-                                                "~/.local/share/flexhrl/sessions.")],
+    folder: Annotated[Path, typer.Argument(
+        metavar="DIR", help="Folder of saved play sessions (JSON), e.g. "
+                            "~/.local/share/flexhrl/sessions.")],
 ) -> None:
     """Print Table VI (questionnaire means ± std, flexible vs strict, Wilcoxon) for sessions."""
     from ..dialogue.questionnaire import load_sessions

@@ -7,28 +7,30 @@ from typing import Annotated, Optional
 
 import typer
 
-from .common import Control, Layout, SetOption, WorldOption, guarded
+from ..readers import values
+from .common import (POLICY_HELP, ControlOptional, DomainArgument, LayoutOption, SetOption,
+                     WorldOption, dialogues_option, guarded, seed_option)
+
+DialoguesOption = dialogues_option("Dialogues to simulate.")
+ShowOption = dialogues_option("How many dialogues to print in full.", values.SHOW, "--show")
+SeedOption = seed_option("Seed of the simulated users.")
 
 
 @guarded
 def simulate(
-    domain: Annotated[Path, typer.Argument(help="Domain YAML file, e.g. domains/taxi.yaml.")],
-    policy: Annotated[Optional[Path], typer.Option(help="A policy.npz written by 'flexhrl "
-                                                   "train' \\[default: train one now].")] = None,
-    control: Annotated[Optional[Control], typer.Option(help="Control to run under "
-                                                       "\\[default: the policy's].")] = None,
-    dialogues: Annotated[int, typer.Option(min=1, help="Dialogues to simulate.")] = 100,
-    show: Annotated[int, typer.Option(min=0, help="How many dialogues to print in full.")] = 1,
+    domain: DomainArgument,
+    policy: Annotated[Optional[Path], typer.Option(
+        metavar="POLICY", help=POLICY_HELP + " \\[default: train one now].")] = None,
+    control: ControlOptional = None,
+    dialogues: DialoguesOption = 100,
+    show: ShowOption = 1,
     only_flexible: Annotated[bool, typer.Option("--only-flexible", help="Print only dialogues "
                                                 "with a flexible transition.")] = False,
     summary_only: Annotated[bool, typer.Option("--summary-only", help="Print the summary "
                                                "alone.")] = False,
-    seed: Annotated[int, typer.Option(help="Seed of the simulated users.")] = 0,
+    seed: SeedOption = 0,
     world: WorldOption = None,
-    layout: Annotated[Optional[Layout], typer.Option(help="state: Table III (subtask, state, "
-                                                     "action); conversation: Table V (agent, "
-                                                     "dialogue act, utterance) \\[default: the "
-                                                     "domain's].")] = None,
+    layout: LayoutOption = None,
     set_: SetOption = None,
 ) -> None:
     """Print simulated interactions like the paper's Table III, then a summary."""
@@ -40,7 +42,8 @@ def simulate(
     spec = load_domain(domain, overrides=set_ or ())
     check_world(spec, world.value if world else None)
     if policy is None:
-        err.print(f"[yellow]no --policy given:[/] training a {escape(control.value if control else 'flexible')} "
+        chosen = control.value if control else "flexible"
+        err.print(f"[yellow]no --policy given:[/] training a {escape(chosen)} "
                   f"policy first ({spec.learning.episodes} episodes, seed {seed}); pass "
                   "--policy runs/.../policy.npz to use a saved one")
     result = simulate_policy(spec, policy, control.value if control else None, dialogues,

@@ -2,22 +2,25 @@
 
 from __future__ import annotations
 
-from pathlib import Path
 from typing import Annotated, Optional
 
 import typer
 
-from .common import SetOption, guarded
+from ..readers import values
+from .common import (DomainArgument, GrammarLimitOption, SetOption, dialogues_option,
+                     guarded)
+
+LimitOption = dialogues_option("How many states to list with --subtask.", values.LISTED,
+                               "--limit")
 
 
 @guarded
 def states(
-    domain: Annotated[Path, typer.Argument(help="Domain YAML file, e.g. domains/taxi.yaml.")],
-    subtask: Annotated[Optional[str], typer.Option(help="Only this subtask; lists its states.")
-                       ] = None,
-    limit: Annotated[int, typer.Option(help="How many states to list with --subtask.")] = 50,
-    grammar_limit: Annotated[int, typer.Option(help="Largest initial state space to expand.")
-                             ] = 1_000_000,
+    domain: DomainArgument,
+    subtask: Annotated[Optional[str], typer.Option(
+        metavar="SUBTASK", help="Only this subtask; lists its states.")] = None,
+    limit: LimitOption = 50,
+    grammar_limit: GrammarLimitOption = 1_000_000,
     set_: SetOption = None,
 ) -> None:
     """The initial states the grammar expands to, and their count per subtask."""

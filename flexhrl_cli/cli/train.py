@@ -7,27 +7,33 @@ from typing import Annotated, Optional
 
 import typer
 
-from .common import Control, SetOption, WorldOption, guarded
+from ..readers import values
+from .common import (Control, DomainArgument, EpisodesOption, SetOption, WorldOption, choice,
+                     choices_metavar, dialogues_option, guarded, real, seed_option)
 
 LOW_SUCCESS = 0.5  # below this greedy success rate, train says so
+
+SeedOption = seed_option("Seed of the run's random generator.")
+EvaluateOption = dialogues_option("Greedy dialogues to evaluate the learnt policy on (0: none).",
+                                  values.EVALUATE, "--evaluate")
 
 
 @guarded
 def train(
-    domain: Annotated[Path, typer.Argument(help="Domain YAML file, e.g. domains/taxi.yaml.")],
-    control: Annotated[Control, typer.Option(help="Non-strict (FlexHSMQ), strict (HSMQ) or a flat "
-                                             "learner over all variables (the baseline).")] = Control.flexible,
-    episodes: Annotated[Optional[int], typer.Option(min=1, help="Training dialogues "
-                                                    "\\[default: the domain's learning.episodes].")
-                        ] = None,
-    seed: Annotated[int, typer.Option(help="Seed of the run's random generator.")] = 0,
-    out: Annotated[Optional[Path], typer.Option(help="Folder for policy.npz, curve.csv and "
-                                                "summary.json \\[default: runs/NAME-CONTROL].")
-                   ] = None,
-    alpha: Annotated[Optional[float], typer.Option(min=0.0, max=1.0, help="Step size α "
-                                                   "\\[default: the domain's].")] = None,
-    evaluate: Annotated[int, typer.Option(min=0, help="Greedy dialogues to evaluate the "
-                                          "learnt policy on.")] = 200,
+    domain: DomainArgument,
+    control: Annotated[Control, typer.Option(
+        "--control", metavar=choices_metavar(Control), parser=choice("--control", Control),
+        help="Non-strict (FlexHSMQ), strict (HSMQ) or a flat learner over all variables (the "
+             "baseline).")] = Control.flexible,
+    episodes: EpisodesOption = None,
+    seed: SeedOption = 0,
+    out: Annotated[Optional[Path], typer.Option(
+        metavar="DIR", help="Folder for policy.npz, curve.csv and summary.json \\[default: "
+                            "runs/NAME-CONTROL].")] = None,
+    alpha: Annotated[Optional[float], typer.Option(
+        "--alpha", metavar="ALPHA", parser=real("--alpha", values.PROBABILITY),
+        help="Step size α, from 0 to 1 \\[default: the domain's].")] = None,
+    evaluate: EvaluateOption = 200,
     quiet: Annotated[bool, typer.Option("--quiet", "-q", help="No progress bar.")] = False,
     init: Annotated[Optional[Path], typer.Option(
         "--init", metavar="POLICY", help="Continue from this saved policy.npz (policy reuse): "

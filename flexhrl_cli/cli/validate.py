@@ -2,19 +2,14 @@
 
 from __future__ import annotations
 
-from pathlib import Path
-from typing import Annotated
 
-import typer
-
-from .common import SetOption, guarded
+from .common import DomainArgument, GrammarLimitOption, SetOption, guarded
 
 
 @guarded
 def validate(
-    domain: Annotated[Path, typer.Argument(help="Domain YAML file, e.g. domains/taxi.yaml.")],
-    grammar_limit: Annotated[int, typer.Option(help="Largest initial state space to expand.")
-                             ] = 1_000_000,
+    domain: DomainArgument,
+    grammar_limit: GrammarLimitOption = 1_000_000,
     set_: SetOption = None,
 ) -> None:
     """Check a domain spec and its grammar; print a short summary."""

@@ -208,15 +208,24 @@ class _Counts:
         return self.done
 
 
-def _run_ray(shipment: Shipment, todo: list[RunSpec], folder: Path, address: str | None,
-             done: RunDone, on_progress: Progress | None) -> None:
+def check_backend(backend: str) -> None:
+    """The backend can be used here; checked before anything is printed or trained."""
+    if backend != "ray":
+        return
     try:
-        import ray
+        import ray  # noqa: F401  (imported here anyway when the backend is used)
     except ImportError:
         raise BackendUnavailable("the ray backend needs Ray, which is not installed",
                                  where="--backend ray",
                                  expected="pip install .[ray] (or pip install 'ray>=2.9')"
                                  ) from None
+
+
+def _run_ray(shipment: Shipment, todo: list[RunSpec], folder: Path, address: str | None,
+             done: RunDone, on_progress: Progress | None) -> None:
+    check_backend("ray")
+    import ray
+
     started = not ray.is_initialized()
     if started:
         try:

@@ -292,19 +292,13 @@ def parse_corpus(lines: Iterable[bytes | str], source: str = "<corpus>",
 
 
 def _read_lines(path: Path, source: str) -> Iterator[bytes]:
-    try:
-        handle = open(path, "rb")
-    except FileNotFoundError:
-        raise SpecError("corpus file not found", where=source,
-                        expected="a JSON Lines corpus file (docs/corpus-format.md)") from None
-    except OSError as exc:
-        raise SpecError(f"cannot read corpus file: {exc.strerror or exc}", where=source) from None
-    with handle:
-        try:
-            yield from handle
-        except OSError as exc:
-            raise SpecError(f"cannot read corpus file: {exc.strerror or exc}",
-                            where=source) from None
+    """The corpus's lines through the bounded reader: a regular file of at most
+    MAX_CORPUS_BYTES (docs/input-limits.md)."""
+    from ..readers import read_lines
+    from ..readers.limits import MAX_CORPUS_BYTES
+
+    return read_lines(path, what="corpus file", error=SpecError, max_bytes=MAX_CORPUS_BYTES,
+                      expected="a JSON Lines corpus file (docs/corpus-format.md)")
 
 
 def load_corpus(path: str | Path, domain: Domain | None = None, *,

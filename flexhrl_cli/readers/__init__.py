@@ -4,7 +4,8 @@
   nesting, finite numbers, a line for every key path;
 * :func:`read_json` / :func:`parse_json`: JSON, bounded nesting, finite and sane numbers;
 * :func:`read_npz`: ``.npz`` arrays, every header checked before any array is allocated;
-* :func:`read_text` / :func:`read_bytes`: a file refused before reading when too large;
+* :func:`read_text` / :func:`read_bytes` / :func:`read_lines`: only a regular file (no FIFO or
+  device), refused before reading when too large;
 * :func:`safe_name`: a name that becomes part of a path cannot leave its folder;
 * :func:`shown`: text from outside made safe to print (control characters escaped, one line).
 """
@@ -14,9 +15,9 @@ from .display import shown
 from .names import safe_name
 from .npz import read_npz
 from .source import KeyPath, SourceMap, format_path
-from .text import read_bytes, read_text
+from .text import open_regular, read_bytes, read_lines, read_text
 from .yaml import SafeLoader, SpecLoader, parse_yaml, read_yaml
 
-__all__ = ["KeyPath", "SafeLoader", "SourceMap", "SpecLoader", "format_path", "parse_json",
-           "parse_yaml", "read_bytes", "read_json", "read_npz", "read_text", "read_yaml",
-           "safe_name", "shown"]
+__all__ = ["KeyPath", "SafeLoader", "SourceMap", "SpecLoader", "format_path", "open_regular",
+           "parse_json", "parse_yaml", "read_bytes", "read_json", "read_lines", "read_npz",
+           "read_text", "read_yaml", "safe_name", "shown"]

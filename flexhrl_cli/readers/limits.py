@@ -13,6 +13,7 @@ MAX_NUMBER_CHARS = 40           # characters of one number (digits, sign, point,
 MAX_TEXT_BYTES = 16 * 2**20     # one YAML, JSON or grammar file
 MAX_BIF_BYTES = 64 * 2**20      # one BIF file (the quiz's fitted T is about 18 MB)
 MAX_CORPUS_BYTES = 512 * 2**20  # one corpus (JSON lines)
+MAX_LINE_BYTES = 16 * 2**20     # one line of a file read line by line (a corpus turn)
 MAX_NPZ_ENTRIES = 10_000        # arrays in one .npz
 MAX_NPZ_BYTES = 256 * 2**20    # all arrays of one .npz, as declared by their headers
 MAX_GRID_CELLS = 10_000         # cells of one grid variable

@@ -17,6 +17,23 @@ import numpy as np
 
 from ..errors import FlexHRLError, PolicyFileError
 from .limits import MAX_NPZ_BYTES, MAX_NPZ_ENTRIES
+from .text import open_regular
+
+
+_ZIP_SLACK = 2**20  # the archive's own bytes beyond its arrays
+
+
+def _what_it_is(handle: BinaryIO) -> str:
+    """What a file that is not an archive seems to be, in words."""
+    sample = handle.read(512)
+    if not sample:
+        return "the file is empty"
+    try:
+        text = sample.decode("utf-8")
+    except UnicodeDecodeError:
+        return "it holds other binary data, not an .npz archive"
+    return "it is text, not an .npz archive" if text.isprintable() or "\n" in text \
+        else "it holds other data, not an .npz archive"
 
 
 class _Bad(Exception):
@@ -30,18 +47,28 @@ def read_npz(path: str | os.PathLike, *, what: str = "array file",
              max_bytes: int = MAX_NPZ_BYTES, finite: bool = True) -> dict[str, np.ndarray]:
     """Every array in ``path`` by name; any problem is one ``error`` naming the file."""
     name = str(path)
-    if not os.path.isfile(path):
+    if os.path.isdir(path) and os.path.isfile(os.path.join(path, "policy.npz")):
+        raise error(f"{what} is a folder", where=name,
+                    expected=f"the file inside it: {os.path.join(name, 'policy.npz')}")
+    if not os.path.lexists(path):
         raise error(f"{what} not found", where=name, expected=expected)
-    try:
-        with zipfile.ZipFile(path) as archive:
-            headers = _headers(archive, max_bytes)
-            arrays = {key: _array(archive, info) for key, info in headers.items()}
-    except _Bad as bad:
-        raise error(f"{what} {bad.message}", where=name, **bad.details) from None
-    except (zipfile.BadZipFile, zlib.error, ValueError, OSError, EOFError, KeyError,
-            NotImplementedError, RuntimeError) as exc:
-        raise error(f"not a readable {what}", where=name, found=type(exc).__name__,
-                    expected=expected) from None
+    handle = open_regular(path, what=what, error=error, expected=expected,
+                          max_bytes=max_bytes + _ZIP_SLACK)
+    with handle:
+        head = handle.read(4)
+        handle.seek(0)
+        if head[:2] != b"PK":
+            raise error(f"not a {what}: {_what_it_is(handle)}", where=name, expected=expected)
+        try:
+            with zipfile.ZipFile(handle) as archive:
+                headers = _headers(archive, max_bytes)
+                arrays = {key: _array(archive, info) for key, info in headers.items()}
+        except _Bad as bad:
+            raise error(f"{what} {bad.message}", where=name, **bad.details) from None
+        except (zipfile.BadZipFile, zlib.error, ValueError, OSError, EOFError, KeyError,
+                NotImplementedError, RuntimeError):
+            raise error(f"{what} is damaged: a truncated or corrupt .npz archive", where=name,
+                        expected=expected) from None
     if finite:
         for key, array in arrays.items():
             if array.dtype.kind in "fc" and not np.all(np.isfinite(array)):

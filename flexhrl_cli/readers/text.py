@@ -1,34 +1,102 @@
-"""Read a file's bytes or text, refusing it before reading when it is larger than its bound."""
+"""Read a file's bytes, text or lines: only a regular file, refused before reading when it is
+larger than its bound."""
 
 from __future__ import annotations
 
 import os
+import stat
+from typing import BinaryIO, Iterator
 
 from ..errors import FlexHRLError, SpecError
-from .limits import MAX_TEXT_BYTES
+from .limits import MAX_LINE_BYTES, MAX_TEXT_BYTES
+
+
+def open_regular(path: str | os.PathLike, *, what: str = "file",
+                 error: type[FlexHRLError] = SpecError, max_bytes: int = MAX_TEXT_BYTES,
+                 expected: str | None = None) -> BinaryIO:
+    """``path`` opened for reading when it is a regular file of at most ``max_bytes`` bytes.
+
+    A FIFO, a device or a socket is refused without waiting for it (the file is opened
+    non-blocking and checked on its descriptor), a folder too; the bound is on the file's size
+    as the file system gives it, so a sparse file counts all its bytes."""
+    name = str(path)
+    try:
+        fd = os.open(path, os.O_RDONLY | os.O_NONBLOCK | getattr(os, "O_CLOEXEC", 0))
+    except FileNotFoundError:
+        raise error(f"cannot read {what}: file not found", where=name,
+                    expected=expected) from None
+    except IsADirectoryError:
+        raise error(f"cannot read {what}: it is a folder", where=name,
+                    expected=expected or "a file") from None
+    except OSError as exc:
+        raise error(f"cannot read {what}: {exc.strerror or exc}", where=name) from None
+    try:
+        status = os.fstat(fd)
+        if stat.S_ISDIR(status.st_mode):
+            raise error(f"cannot read {what}: it is a folder", where=name,
+                        expected=expected or "a file")
+        if not stat.S_ISREG(status.st_mode):
+            raise error(f"cannot read {what}: not a regular file", where=name,
+                        found=_kind(status.st_mode), expected=expected or "a regular file")
+        if status.st_size > max_bytes:
+            raise error(f"{what} is too large", where=name, found=f"{status.st_size} bytes",
+                        expected=f"at most {max_bytes} bytes (docs/input-limits.md)")
+        os.set_blocking(fd, True)
+        return os.fdopen(fd, "rb")
+    except BaseException:
+        os.close(fd)
+        raise
+
+
+def _kind(mode: int) -> str:
+    for test, kind in ((stat.S_ISFIFO, "a FIFO (named pipe)"), (stat.S_ISCHR, "a device"),
+                       (stat.S_ISBLK, "a device"), (stat.S_ISSOCK, "a socket")):
+        if test(mode):
+            return kind
+    return "a special file"
 
 
 def read_bytes(path: str | os.PathLike, *, what: str = "file",
                error: type[FlexHRLError] = SpecError, max_bytes: int = MAX_TEXT_BYTES) -> bytes:
-    """The file's bytes; a missing, unreadable or too large file is one ``error``."""
+    """The file's bytes; a missing, unreadable, special or too large file is one ``error``."""
     name = str(path)
-    try:
-        with open(path, "rb") as handle:
-            size = os.fstat(handle.fileno()).st_size
-            if size > max_bytes:
-                raise error(f"{what} is too large", where=name, found=f"{size} bytes",
-                            expected=f"at most {max_bytes} bytes (docs/input-limits.md)")
-            data = handle.read(max_bytes + 1)  # a growing file or a pipe is bounded too
-    except FileNotFoundError:
-        raise error(f"cannot read {what}: file not found", where=name) from None
-    except IsADirectoryError:
-        raise error(f"cannot read {what}: it is a folder", where=name, expected="a file") from None
-    except OSError as exc:
-        raise error(f"cannot read {what}: {exc.strerror or exc}", where=name) from None
+    with open_regular(path, what=what, error=error, max_bytes=max_bytes) as handle:
+        try:
+            data = handle.read(max_bytes + 1)  # a growing file is bounded too
+        except OSError as exc:
+            raise error(f"cannot read {what}: {exc.strerror or exc}", where=name) from None
     if len(data) > max_bytes:
         raise error(f"{what} is too large", where=name, found=f"more than {max_bytes} bytes",
                     expected=f"at most {max_bytes} bytes (docs/input-limits.md)")
     return data
+
+
+def read_lines(path: str | os.PathLike, *, what: str = "file",
+               error: type[FlexHRLError] = SpecError, max_bytes: int = MAX_TEXT_BYTES,
+               max_line: int = MAX_LINE_BYTES, expected: str | None = None) -> Iterator[bytes]:
+    """The file's lines (bytes, newline kept), bounded in all and one by one."""
+    name = str(path)
+    handle = open_regular(path, what=what, error=error, max_bytes=max_bytes, expected=expected)
+    total, number = 0, 0
+    with handle:
+        while True:
+            try:
+                line = handle.readline(max_line + 1)
+            except OSError as exc:
+                raise error(f"cannot read {what}: {exc.strerror or exc}", where=name) from None
+            if not line:
+                return
+            number += 1
+            total += len(line)
+            if len(line) > max_line:
+                raise error(f"{what} has a line that is too long", where=f"{name}:{number}",
+                            found=f"more than {max_line} bytes",
+                            expected=f"at most {max_line} bytes a line (docs/input-limits.md)")
+            if total > max_bytes:
+                raise error(f"{what} is too large", where=name,
+                            found=f"more than {max_bytes} bytes",
+                            expected=f"at most {max_bytes} bytes (docs/input-limits.md)")
+            yield line
 
 
 def read_text(path: str | os.PathLike, *, what: str = "file",

@@ -125,7 +125,7 @@ def test_corrupt_and_foreign_policy(taxi_path: Path, small_taxi: Path, tmp_path:
     junk = tmp_path / "junk.npz"
     junk.write_bytes(b"this is not a zip file")
     text = one_error_line(invoke("simulate", taxi_path, "--policy", junk))
-    assert "junk.npz" in text and "not a readable policy file" in text
+    assert "junk.npz" in text and "not a policy file: it is text" in text
     text = one_error_line(invoke("simulate", taxi_path, "--policy", tmp_path / "missing.npz"))
     assert "not found" in text
     out = tmp_path / "small"

@@ -99,7 +99,7 @@ def test_npz_round_trip(tmp_path):
     ({"x": make.npy_header((10,)) + bytes(16)}, "does not match its header"),
     ({"x": make.npy(np.array([1, None], dtype=object))}, "object array"),
     ({"x": make.npy(np.array([1.0, np.inf]))}, "not finite"),
-    ({"x": b"not an array"}, "not a readable"),
+    ({"x": b"not an array"}, "is damaged"),
 ])
 def test_hostile_npz_is_one_error(tmp_path, members, message):
     path = make.npz(tmp_path / "a.npz", members)

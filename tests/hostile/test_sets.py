@@ -119,7 +119,7 @@ def test_compare_workers_end_with_their_parent(tmp_path):
     """kill -9 of compare's main process: its workers (and so the resource tracker) end too."""
     taxi = make.small_taxi(tmp_path)
     code = ("import sys; from flexhrl_cli.cli.main import app; sys.argv=['flexhrl', 'compare', "
-            f"{str(taxi)!r}, '--runs', '2', '--episodes', '10000000', '--jobs', '2', '--out', "
+            f"{str(taxi)!r}, '--runs', '2', '--episodes', '1000000', '--jobs', '2', '--out', "
             f"{str(tmp_path / 'cmp')!r}]; app()")
     parent = subprocess.Popen([sys.executable, "-c", code], stdout=subprocess.DEVNULL,
                               stderr=subprocess.DEVNULL)
