@@ -58,7 +58,9 @@ def compare(domain: DomainArgument = None, controls: ControlsOption = None,
             world: WorldOption = None, set_: SetOption = None) -> None:
     """Train each control over many seeds and compare them, like the paper's Fig. 5."""
     from ..experiment.compare import CompareInterrupted, check_backend, compare as run_compare
-    from ..experiment.comparison import CompareRequest, plan
+    from ..experiment.comparison import (CONFIG_FILE, FIGURE_FILES, SUMMARY_FILE,
+                                         CompareRequest, plan)
+    from ..readers import not_an_input
     from ..render.compare import CompareProgress, compare_summary
     from ..render.console import err, escape
     from ..render.console import out as console
@@ -69,6 +71,8 @@ def compare(domain: DomainArgument = None, controls: ControlsOption = None,
         runs=runs, episodes=episodes, seed=seed, world=world.value if world else None,
         overrides=tuple(set_) if set_ else None, out=out, resume=resume))
     check_backend(backend.value)  # before the progress bar is drawn
+    for name in (SUMMARY_FILE, *FIGURE_FILES, *(() if resume else (CONFIG_FILE,))):
+        not_an_input(folder / name, "--out")  # outputs never replace inputs
     progress = CompareProgress(f"{Path(config.domain).stem}: {', '.join(config.controls)}",
                                config.episodes)
     try:

@@ -37,6 +37,7 @@ def fidelity(
 ) -> None:
     """Run the same policies in the fitted (learnt) and the declared world, side by side."""
     from ..errors import UsageError
+    from ..readers import not_an_input
     from ..experiment.fidelity import fidelity as run
     from ..writers.files import write_json_atomic
     from ..experiment.policy import read_policy_info
@@ -58,6 +59,8 @@ def fidelity(
     for path in policy or []:
         read_policy_info(path)  # a missing or damaged file: one line, before any fitting
     people = read_population(population) if population is not None else None
+    if json_ is not None:
+        not_an_input(json_, "--json")  # the figures never replace an input
     ensure_models(spec, progress=lambda text: err.print(f"[cyan]{text}[/]"))
     rows = run(spec, list(policy or []), count=dialogues, seed=seed, wizard_randomness=wizard,
                control=control.value if control else None, population=people,

@@ -44,7 +44,10 @@ def train(
     set_: SetOption = None,
 ) -> None:
     """Learn a policy with (Flex)HSMQ-Learning; write the policy and the learning curve."""
+    import os
+
     from ..errors import UsageError
+    from ..readers import not_an_input
     from ..experiment.runs import train_and_save
     from ..render.console import err
     from ..render.console import out as console
@@ -56,6 +59,12 @@ def train(
     folder = out if out is not None else Path("runs") / f"{spec.name}-{control.value}"
     if folder.exists() and not folder.is_dir():
         raise UsageError("--out is a file", where=str(folder), expected="a folder")
+    for name in ("policy.npz", "curve.csv", "summary.json"):  # outputs never replace inputs
+        not_an_input(folder / name, "--out")
+    if init is not None and (folder / "policy.npz").exists() and init.exists() \
+            and os.path.samefile(init, folder / "policy.npz"):
+        raise UsageError("would write over the --init policy it continues from", where="--out",
+                         found=str(folder), expected="another --out folder")
     progress = None if quiet else TrainProgress(f"{spec.name} {control.value}")
     report = train_and_save(spec, control.value, folder, episodes=episodes, seed=seed,
                             alpha=alpha, evaluate=evaluate, callback=progress,

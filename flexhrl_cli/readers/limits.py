@@ -20,3 +20,7 @@ MAX_GRID_CELLS = 10_000         # cells of one grid variable
 MAX_GRAMMAR_RULES = 5_000       # rules ("::=") in one initial-state grammar
 MAX_GRAMMAR_CHARS = 2_000_000   # characters of one grammar
 MAX_NAME_CHARS = 100            # a name that becomes part of a file or folder name
+MAX_CURVE_BYTES = 128 * 2**20   # one learning curve (a million-dialogue curve is about 60 MB)
+MAX_CURVE_ROWS = 1_000_000      # rows of one learning curve: the most dialogues a run trains
+MAX_CURVE_LINE = 4096           # bytes of one row of a learning curve
+MAX_POLICY_META_BYTES = 16 * 2**20  # the JSON metadata of one policy (its unseen states)

@@ -7,8 +7,28 @@ import os
 import stat
 from typing import BinaryIO, Iterator
 
-from ..errors import FlexHRLError, SpecError
+from ..errors import FlexHRLError, SpecError, UsageError
 from .limits import MAX_LINE_BYTES, MAX_TEXT_BYTES
+
+
+_READ: set[tuple[int, int]] = set()  # (device, inode) of every file this process opened to read
+
+
+def was_read(path: str | os.PathLike) -> bool:
+    """Whether this process has read ``path`` (the file itself, by any name or link)."""
+    try:
+        status = os.stat(path)
+    except OSError:
+        return False
+    return (status.st_dev, status.st_ino) in _READ
+
+
+def not_an_input(path: str | os.PathLike, where: str) -> None:
+    """Refuse to write ``path`` when this command has read it: an output never replaces an
+    input (``plot RUN --out RUN/curve.png`` would have written its table over RUN/curve.csv)."""
+    if was_read(path):
+        raise UsageError("would write over a file this command read", where=where,
+                         found=str(path), expected="another name for the output")
 
 
 def open_regular(path: str | os.PathLike, *, what: str = "file",
@@ -42,6 +62,7 @@ def open_regular(path: str | os.PathLike, *, what: str = "file",
             raise error(f"{what} is too large", where=name, found=f"{status.st_size} bytes",
                         expected=f"at most {max_bytes} bytes (docs/input-limits.md)")
         os.set_blocking(fd, True)
+        _READ.add((status.st_dev, status.st_ino))
         return os.fdopen(fd, "rb")
     except BaseException:
         os.close(fd)

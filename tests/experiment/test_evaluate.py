@@ -123,7 +123,7 @@ def test_plot_draws_runs_side_by_side_with_the_window(policies, tmp_path) -> Non
     result = invoke("plot", policies["good"], policies["strict"], "--out", out, "--window", 7)
     assert result.exit_code == 0, result.output
     assert out.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
-    with open(out.with_suffix(".csv"), newline="") as handle:
+    with open(out.with_name("runs-plotted.csv"), newline="") as handle:
         rows = list(csv.DictReader(handle))
     good = [r for r in rows if r["run"].startswith(policies["good"].name)]
     assert len(good) == 600 and "flexible" in good[0]["run"] and "declared" in good[0]["run"]

@@ -1,0 +1,88 @@
+"""Outputs never overwrite inputs (issue 22): a table beside a figure gets its own name, and no
+command writes over a file it has read."""
+
+from __future__ import annotations
+
+import shutil
+from pathlib import Path
+
+import pytest
+from typer.testing import CliRunner
+
+from flexhrl_cli.cli.main import app
+from flexhrl_cli.errors import UsageError
+from flexhrl_cli.readers import not_an_input, read_text
+
+from . import make
+
+runner = CliRunner()
+
+
+def invoke(*args: object):
+    return runner.invoke(app, [str(a) for a in args], env={"COLUMNS": "200"})
+
+
+def one_line(result, *words: str) -> str:
+    assert result.exit_code == 2, result.output
+    text = result.output.strip()
+    assert len(text.splitlines()) == 1 and "Traceback" not in text, text
+    for word in words:
+        assert word in text, (word, text)
+    return text
+
+
+@pytest.fixture(scope="module")
+def run(tmp_path_factory) -> Path:
+    folder = tmp_path_factory.mktemp("outputs")
+    taxi = make.small_taxi(folder)
+    result = invoke("train", taxi, "--episodes", 30, "--evaluate", 0, "--quiet", "--out",
+                    folder / "run")
+    assert result.exit_code == 0, result.output
+    return folder / "run"
+
+
+def test_plot_into_its_run_folder_keeps_the_curve(run: Path) -> None:
+    curve = (run / "curve.csv").read_bytes()
+    for name in ("curve.png", "x.png"):
+        result = invoke("plot", run, "--out", run / name)
+        assert result.exit_code == 0, result.output
+        assert (run / "curve.csv").read_bytes() == curve
+        assert (run / name.replace(".png", "-plotted.csv")).is_file()
+
+
+def test_plot_refuses_a_table_over_the_curve_it_read(run: Path, tmp_path: Path) -> None:
+    curve = tmp_path / "x-plotted.csv"
+    shutil.copy(run / "curve.csv", curve)
+    before = curve.read_bytes()
+    one_line(invoke("plot", curve, "--out", tmp_path / "x.png"), "--out", "x-plotted.csv",
+             "would write over a file this command read")
+    assert curve.read_bytes() == before and not (tmp_path / "x.png").exists()
+
+
+def test_train_does_not_replace_the_policy_it_continues_from(run: Path, tmp_path: Path) -> None:
+    copy = tmp_path / "run"
+    shutil.copytree(run, copy)
+    before = (copy / "policy.npz").read_bytes()
+    taxi = make.small_taxi(tmp_path)
+    one_line(invoke("train", taxi, "--episodes", 5, "--quiet", "--init", copy / "policy.npz",
+                    "--out", copy), "--out", "--init")
+    assert (copy / "policy.npz").read_bytes() == before
+
+
+def test_compare_does_not_write_over_its_domain(tmp_path: Path) -> None:
+    domain = tmp_path / "summary.json"
+    shutil.copy(make.small_taxi(tmp_path), domain)
+    before = domain.read_bytes()
+    one_line(invoke("compare", domain, "--runs", 1, "--episodes", 3, "--out", tmp_path),
+             "--out", "summary.json")
+    assert domain.read_bytes() == before
+
+
+def test_a_file_read_by_any_name_is_an_input(tmp_path: Path) -> None:
+    path = tmp_path / "a.txt"
+    path.write_text("x")
+    (tmp_path / "link.txt").symlink_to(path)
+    not_an_input(path, "--out")  # not read yet
+    read_text(tmp_path / "link.txt")
+    with pytest.raises(UsageError):
+        not_an_input(path, "--out")
