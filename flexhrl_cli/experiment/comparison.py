@@ -10,6 +10,7 @@ comparison to run, checking a resumed one against the options given. Running it 
 from __future__ import annotations
 
 import csv
+from array import array
 from dataclasses import asdict, dataclass
 from pathlib import Path
 from typing import Iterable, Sequence
@@ -18,7 +19,8 @@ import numpy as np
 
 from .. import __version__
 from ..errors import UsageError
-from ..readers import read_json
+from ..readers import read_json, read_lines, shown, values
+from ..readers.limits import MAX_CURVE_BYTES, MAX_CURVE_LINE
 from ..writers.files import write_csv_atomic
 from .train import CURVE_COLUMNS, make_learner
 
@@ -27,6 +29,8 @@ SUMMARY_FILE = "summary.json"
 FIGURE_FILES = ("reward.png", "state_actions.png")
 RUNS_FOLDER = "runs"
 DEFAULT_RUNS = 10
+CONTROL_NAMES = ("flexible", "strict", "flat")
+WORLDS = ("learnt", "declared")
 
 
 
@@ -53,16 +57,40 @@ class CompareConfig:
 
     @classmethod
     def from_dict(cls, data: dict, where: str) -> "CompareConfig":
-        try:
-            return cls(domain=str(data["domain"]), controls=tuple(str(c) for c in data["controls"]),
-                       runs=int(data["runs"]), episodes=int(data["episodes"]),
-                       seed=int(data["seed"]), world=str(data["world"]),
-                       overrides=tuple(str(o) for o in data.get("overrides", ())),
-                       spec_hash=str(data.get("spec_hash", "")))
-        except (KeyError, TypeError, ValueError) as exc:
-            raise UsageError(f"not a comparison file ({exc.__class__.__name__}: {exc})",
-                             where=where, expected="the compare.json that flexhrl compare wrote"
-                             ) from None
+        """The comparison a ``compare.json`` describes, each value checked as strictly as the
+        command line checks it (``readers/values.py``), its key path named when refused."""
+        def at(key: str) -> str:
+            return f"{where} {key}"
+
+        def get(key: str, kind: type | tuple[type, ...], expected: str) -> object:
+            if key not in data:
+                raise UsageError(f"comparison file lacks '{key}'", where=where,
+                                 expected="the compare.json that flexhrl compare wrote")
+            value = data[key]
+            if not isinstance(value, kind) or isinstance(value, bool):
+                raise UsageError("not a comparison file value", where=at(key),
+                                 found=shown(repr(value), 60), expected=expected)
+            return value
+
+        def whole(key: str, bound: values.Whole) -> int:
+            return bound.check(get(key, int, bound.expected()), at(key))
+
+        controls = get("controls", list, "a list of controls")
+        overrides = data.get("overrides", [])
+        if not isinstance(overrides, list) or not all(isinstance(o, str) for o in overrides):
+            raise UsageError("not a comparison file value", where=at("overrides"),
+                             found=shown(repr(overrides), 60), expected="a list of KEY=VALUE")
+        spec_hash = data.get("spec_hash", "")
+        if not isinstance(spec_hash, str):
+            raise UsageError("not a comparison file value", where=at("spec_hash"),
+                             found=shown(repr(spec_hash), 60), expected="a hash (text)")
+        return cls(domain=str(get("domain", str, "the domain file's path")),
+                   controls=values.names_list(controls, CONTROL_NAMES, at("controls")),
+                   runs=whole("runs", values.RUNS), episodes=whole("episodes", values.EPISODES),
+                   seed=whole("seed", values.SEED),
+                   world=values.one_of(get("world", str, "learnt or declared"), WORLDS,
+                                       at("world")),
+                   overrides=tuple(overrides), spec_hash=spec_hash)
 
 
 @dataclass(frozen=True)
@@ -199,18 +227,32 @@ def write_curve(folder: Path, spec: RunSpec, rows: Iterable[dict]) -> Path:
 
 
 def read_curve(path: Path, episodes: int) -> dict[str, np.ndarray] | None:
-    """A run's curve as one array per column, or None when missing, partial or unreadable."""
+    """A run's curve as one array per column, or None when missing, partial, unreadable or
+    holding a number that is not finite: such a run is trained again, never summarised.
+
+    Read through the bounded reader: a regular file of at most MAX_CURVE_BYTES, line by line.
+    """
+    flat, count = array("d"), 0
     try:
-        with open(path, newline="", encoding="utf-8") as handle:
-            reader = csv.DictReader(handle)
-            if tuple(reader.fieldnames or ()) != CURVE_COLUMNS:
-                return None
-            rows = list(reader)
-        if len(rows) != episodes:
+        lines = (raw.decode("utf-8") for raw in read_lines(
+            path, what="run curve", error=UsageError, max_bytes=MAX_CURVE_BYTES,
+            max_line=MAX_CURVE_LINE))
+        reader = csv.reader(lines)
+        if tuple(next(reader, ())) != CURVE_COLUMNS:
             return None
-        columns = {name: np.array([float(r[name]) for r in rows]) for name in CURVE_COLUMNS}
-    except (OSError, ValueError, TypeError, csv.Error):
+        for row in reader:
+            if count >= episodes or len(row) != len(CURVE_COLUMNS):
+                return None
+            flat.extend(float(x) for x in row)
+            count += 1
+    except (UsageError, OSError, ValueError, TypeError, UnicodeDecodeError, csv.Error):
         return None
+    if count != episodes:
+        return None
+    table = np.frombuffer(flat, dtype=np.float64).reshape(count, len(CURVE_COLUMNS))
+    if not np.all(np.isfinite(table)):
+        return None
+    columns = {name: table[:, i].copy() for i, name in enumerate(CURVE_COLUMNS)}
     if not np.array_equal(columns["episode"], np.arange(1, episodes + 1)):
         return None
     return columns
