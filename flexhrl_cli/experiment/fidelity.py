@@ -130,8 +130,6 @@ def _run_population(domain: Domain, population: Population, seed: int, count: in
     those dialogues, does the same for a flexible policy.  Any other control is the policy's
     own in every dialogue: a strict robot never meets a request, whoever made the corpus.
     """
-    from ..domain import load_domain
-
     rng = np.random.default_rng(seed)
     learners: dict[tuple[str, str], object] = {}
     counter = None
@@ -141,8 +139,7 @@ def _run_population(domain: Domain, population: Population, seed: int, count: in
         control_n = scheduled if control == "flexible" else control
         learner = learners.get((person, control_n))
         if learner is None:
-            world = load_domain(domain.source, overrides=[*overrides,
-                                                           *population.overrides(person, domain)])
+            world = population.world(person, domain, overrides)  # errors name the entry
             learner, _ = make_learner(world, control_n, rng, world="declared")
             if policy is not None:
                 load_policy(policy, learner, domain)  # the policy is of the domain as given

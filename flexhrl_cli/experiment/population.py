@@ -24,10 +24,11 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Sequence
 
 from ..domain.model import Domain
-from ..errors import SpecError
-from ..readers import read_yaml
+from ..errors import FlexHRLError, SpecError
+from ..readers import read_yaml, shown
 
 FORMAT = "flexhrl-population"
 VERSION = 1
@@ -44,6 +45,7 @@ class Population:
     follow: float
     strict_every: int
     common: tuple[str, ...] = ()
+    places: tuple[tuple[tuple, str], ...] = ()  # (key path, "file:line key.path") of entries
 
     def schedule(self, n: int) -> tuple[str, str]:
         """(person, control) of dialogue ``n`` (from 0)."""
@@ -58,6 +60,36 @@ class Population:
                    for i in range(len(domain.transitions))]
         return [*own, *follows, *self.common]
 
+    def world(self, person: str, domain: Domain, overrides: Sequence[str] = ()) -> Domain:
+        """``domain`` as ``person`` meets it; an override that does not apply is one line
+        naming the population file and the entry, not only the domain."""
+        from ..domain import load_domain
+
+        own = [*overrides, *self.overrides(person, domain)]
+        try:
+            return load_domain(domain.source, overrides=own)
+        except FlexHRLError as exc:
+            entries = [(("people", person, i), item) for i, item in
+                       enumerate(dict(self.people)[person])]
+            entries += [(("set", i), item) for i, item in enumerate(self.common)]
+            key, item = next(((k, v) for k, v in entries if v in (exc.where or "")
+                              or _fails(domain, v)), (("people", person), None))
+            places = dict(self.places)
+            where = places.get(key) or places.get(key[:2]) or self.source
+            raise SpecError(f"population override does not apply to domain '{domain.name}': "
+                            f"{exc.message}", where=where, found=item,
+                            expected=exc.expected) from None
+
+
+def _fails(domain: Domain, override: str) -> bool:
+    from ..domain import load_domain
+
+    try:
+        load_domain(domain.source, overrides=[override])
+    except FlexHRLError:
+        return True
+    return False
+
 
 def read_population(path: str | Path) -> Population:
     """Read and check a population file; every problem is one line with file:line key path."""
@@ -65,7 +97,7 @@ def read_population(path: str | Path) -> Population:
 
     def fail(key: tuple, found: object, expected: str) -> SpecError:
         return SpecError("population file is malformed", where=source.where(key),
-                         found=repr(found), expected=expected)
+                         found=shown(repr(found), 80), expected=expected)
 
     if not isinstance(data, dict):
         raise fail((), type(data).__name__, "a mapping with format, version, people and wizard")
@@ -91,8 +123,12 @@ def read_population(path: str | Path) -> Population:
         raise fail(("wizard", "strict_every"), every, "a whole number, 0 or more")
     common = data.get("set", [])
     _check_overrides(common, ("set",), fail)
+    keys = [("people", k) for k in people] + [("people", k, i) for k, v in people.items()
+                                               for i in range(len(v))]
+    keys += [("set", i) for i in range(len(common))]
     return Population(str(path), tuple((str(k), tuple(v)) for k, v in people.items()),
-                      float(follow), every, tuple(common))
+                      float(follow), every, tuple(common),
+                      places=tuple((key, source.where(key)) for key in keys))
 
 
 def _check_overrides(overrides: object, key: tuple, fail) -> None:

@@ -278,7 +278,25 @@ class _Checker:
         if self.header is None:
             self.lineno = 1
             self.fail("empty corpus file", expected="a header line and turn lines")
-        return Corpus(header=self.header, turns=tuple(self.turns), source=self.source)
+        corpus = Corpus(header=self.header, turns=tuple(self.turns), source=self.source)
+        if self.domain is not None:
+            self.known_user_acts(corpus)
+        return corpus
+
+    def known_user_acts(self, corpus: Corpus) -> None:
+        """Acts the domain does not declare are kept (people say more than a domain models),
+        but a corpus none of whose user acts the domain knows fits nothing: it is refused."""
+        from .recording import user_acts
+
+        known = set(user_acts(self.domain)) - {NO_ACT}
+        said = [act for act in corpus.user_acts if act != NO_ACT]
+        if said and not known.intersection(said):
+            self.lineno = next(i for i, t in enumerate(corpus.turns, start=2)
+                               if t.user_act != NO_ACT)
+            self.fail("none of the corpus's user acts is known to the domain", "user_act",
+                      found=", ".join(said[:5]) + (", ..." if len(said) > 5 else ""),
+                      expected="at least one act the domain declares, e.g. "
+                               + ", ".join(sorted(known)[:8]))
 
 
 def parse_corpus(lines: Iterable[bytes | str], source: str = "<corpus>",

@@ -72,8 +72,16 @@ def parse_yaml(text: str, name: str, *, loader: type = SpecLoader,
         where = f"{name}:{mark.line + 1}:{mark.column + 1}" if mark else name
         problem = exc.problem or exc.context or "invalid YAML"
         raise error(f"{syntax}: {problem}", where=where) from None
+    except pyyaml.reader.ReaderError as exc:  # a control character: where, in words
+        line = text[:max(exc.position, 0)].count("\n") + 1
+        raise error(f"{syntax}: a control character is not allowed in YAML",
+                    where=f"{name}:{line}", found=f"character 0x{exc.character:02x}"
+                    if isinstance(exc.character, int) else None,
+                    expected="printable text (write an escape such as \\t inside quotes)"
+                    ) from None
     except pyyaml.YAMLError as exc:
-        raise error(f"{syntax}: {exc}", where=name) from None
+        raise error(f"{syntax}: {str(exc).splitlines()[0] if str(exc) else 'invalid YAML'}",
+                    where=name) from None
     finally:
         instance.dispose()
     return data, SourceMap(name, lines)
