@@ -91,9 +91,13 @@ class DialogueEnv(gymnasium.Env):
         if self._done:
             raise RuntimeError("step() after the episode ended: call reset() first")
         task, kb, u = self._task, self._kb, self._u
+        # as Gymnasium's own envs: only an integer of the space (a Python or numpy integer,
+        # a 0-d integer array), never a float, a bool or a string that int() would take
+        if isinstance(action, bool) or not self.action_space.contains(action):
+            raise ValueError(f"action {action!r} ({type(action).__name__}) is not in "
+                             f"{self.action_space}: expected an integer from 0 to "
+                             f"{self.action_space.n - 1}")
         a = int(action)
-        if not 0 <= a < self.action_space.n:
-            raise ValueError(f"action {action!r} is not in {self.action_space}")
         state = task.state_key(kb)
         allowed = a in self._available
         if allowed:
