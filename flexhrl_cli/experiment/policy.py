@@ -27,7 +27,8 @@ from .. import __version__
 from ..engine import FlexHSMQ
 from ..errors import OutputError, PolicyFileError
 from ..domain.model import Domain
-from ..readers import parse_json, read_npz
+from ..readers import parse_json, read_npz, shown
+from ..readers.limits import MAX_POLICY_META_BYTES
 from ..writers.files import Writer, write_atomic
 
 FORMAT = "flexhrl-policy"
@@ -155,6 +156,11 @@ def _meta(arrays: dict[str, np.ndarray], where: str) -> dict[str, Any]:
     if raw is None or raw.dtype != np.uint8:
         raise PolicyFileError("policy file has no metadata", where=where,
                               expected=f"a 'meta' entry ({FORMAT} v{VERSION})")
+    if raw.size > MAX_POLICY_META_BYTES:  # refused before it is decoded and parsed
+        raise PolicyFileError("policy metadata is too large", where=f"{where} meta",
+                              found=f"{raw.size} bytes",
+                              expected=f"at most {MAX_POLICY_META_BYTES} bytes "
+                                       "(docs/input-limits.md)")
     try:
         text = raw.tobytes().decode("utf-8")
     except UnicodeDecodeError:
@@ -187,7 +193,12 @@ def _meta(arrays: dict[str, np.ndarray], where: str) -> dict[str, Any]:
         if not isinstance(unseen, list) or not all(_is_int(k) and k >= 0 for k in unseen):
             raise PolicyFileError("policy metadata has malformed unseen states",
                                   where=f"{where} subtasks[{i}].states_unseen",
-                                  found=unseen, expected="a list of state keys (whole numbers)")
+                                  found=shown(repr(unseen), 60),
+                                  expected="a list of state keys (whole numbers)")
+        if any(a >= b for a, b in zip(unseen, unseen[1:])):  # as saved: sorted, each once
+            raise PolicyFileError("policy metadata repeats or disorders its unseen states",
+                                  where=f"{where} subtasks[{i}].states_unseen",
+                                  expected="state keys in increasing order, each once")
     return meta
 
 
