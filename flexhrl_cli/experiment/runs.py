@@ -42,8 +42,11 @@ def seeds(seed: int) -> tuple[int, int]:
 def ensure_models(domain: Domain, progress=None) -> str | None:
     """Fit the domain's models when they are missing or stale; return why, or None."""
     from ..models.fit import fit_models, models_status
+    from ..writers.files import tidy
 
     check_world(domain, "learnt")
+    if domain.models is not None:  # what killed fits left beside the models goes first
+        tidy(Path(domain.models.output))
     reason = models_status(domain)
     if reason is not None:
         if progress is not None:

@@ -41,7 +41,7 @@ from typing import Any, Callable, Collection, Sequence
 import numpy as np
 
 from ..errors import SpecError
-from ..writers.files import replace_folder, staging_folder, write_atomic, write_json_atomic
+from ..writers.files import replace_folder, staging_folder, tidy, write_atomic, write_json_atomic
 from ..readers import read_json, read_npz
 from .recording import NO_ACT, user_acts
 from ..domain.model import Domain
@@ -254,6 +254,7 @@ def fit_models(domain: Domain, *, progress=None) -> dict:
         raise SpecError("the domain declares no learnt models", where=domain.source,
                         expected="a 'models:' section naming a corpus")
     corpus_path, final = Path(spec.corpus), Path(spec.output)
+    tidy(final)  # killed fits' staging folders go, even if this fit fails early
     corpus = load_corpus(corpus_path, domain)
     out = staging_folder(final)  # the new set is built aside and swapped in whole at the end
     vocab = vocabulary(domain, corpus)

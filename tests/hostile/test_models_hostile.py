@@ -193,3 +193,32 @@ def _refresh_hashes(folder: Path) -> None:
     manifest["files"] = {name: fit_module.file_hash(folder / "models" / name)
                          for name in manifest["files"]}
     path.write_text(json.dumps(manifest))
+
+
+DEAD_PID = 2**31 - 5  # beyond any pid_max: a process that is gone
+
+
+def _left_overs(copy: Path) -> tuple[Path, Path]:
+    dead = copy / f".models.staging-{DEAD_PID}"
+    live = copy / ".models.staging-1"  # pid 1 is alive: a run still building its set
+    for folder in (dead, live):
+        folder.mkdir()
+        (folder / "user.json").write_text("{}")
+    return dead, live
+
+
+def test_a_killed_fits_staging_folder_goes_on_the_next_train(copy):
+    """Models up to date: nothing is fitted, but what a killed fit left is removed."""
+    dead, live = _left_overs(copy)
+    before = snapshot(copy / "models")
+    assert ensure_models(load_quiz(copy)) is None  # no refit
+    assert not dead.exists() and live.exists()
+    assert snapshot(copy / "models") == before
+
+
+def test_a_killed_fits_staging_folder_goes_even_when_the_next_fit_fails(copy):
+    dead, live = _left_overs(copy)
+    (copy / "corpus.jsonl").write_text("not json\n")
+    with pytest.raises(SpecError):
+        fit_models(load_quiz(copy))
+    assert not dead.exists() and live.exists()
