@@ -79,7 +79,8 @@ def compare(domain: DomainArgument = None, controls: ControlsOption = None,
         result = run_compare(config, folder, jobs=jobs, backend=backend.value, address=address,
                              resume=resume is not None, on_start=progress.on_start,
                              on_run=progress.on_run, on_progress=progress.on_progress,
-                             progress=lambda text: err.print(f"[cyan]{escape(text)}[/]"))
+                             progress=lambda text: err.print(f"[cyan]{escape(text)}[/]"),
+                             figures=comparison_figures)
     except CompareInterrupted as stop:
         progress.stop()
         err.print(f"[yellow]interrupted[/]: {stop.kept} of {stop.total} runs kept in "
@@ -88,5 +89,4 @@ def compare(domain: DomainArgument = None, controls: ControlsOption = None,
         raise typer.Exit(130) from None
     finally:
         progress.stop()
-    result.files += comparison_figures(result)
     console.print(compare_summary(result))

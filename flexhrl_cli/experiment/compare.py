@@ -307,14 +307,17 @@ def compare(config: CompareConfig, folder: Path, *, jobs: int | None = None,
             backend: str = "local", address: str | None = None, resume: bool = False,
             on_start: Callable[[int, int], None] | None = None,
             on_run: RunDone | None = None, progress: Callable[[str], None] | None = None,
-            on_progress: Progress | None = None) -> CompareResult:
+            on_progress: Progress | None = None,
+            figures: Callable[[CompareResult], list[Path]] | None = None) -> CompareResult:
     """Run every (control, run) of ``config`` not yet on disk in ``folder``; summarise.
 
     ``on_start(total, kept)`` is called once the runs to do are known and the domain has been
     read (workers get it in memory), ``on_run(spec)`` as each run is written, and
     ``on_progress({run name: dialogues done})`` every so often for the runs in progress. On
     Ctrl-C the runs in progress are stopped and ``CompareInterrupted`` says how many are kept.
-    With ``resume=False`` an earlier comparison in ``folder`` is replaced.
+    With ``resume=False`` an earlier comparison in ``folder`` is replaced. ``figures(result)``
+    draws the figures before ``summary.json`` is written, so a folder with a summary always
+    has the figures of that summary (a kill in between leaves no summary: ``--resume``).
     """
     from .runs import ensure_models
 
@@ -351,9 +354,10 @@ def compare(config: CompareConfig, folder: Path, *, jobs: int | None = None,
     result.curves = curves = load_curves(config, folder)
     result.domain_name = domain.name
     result.summary = summarise(config, curves, initial, domain_name=domain.name)
-    summary_path = folder / SUMMARY_FILE
+    drawn = figures(result) if figures is not None else []
+    summary_path = folder / SUMMARY_FILE  # written last: it completes the set the figures are of
     write_json_atomic(summary_path, result.summary)
-    result.files = [folder / CONFIG_FILE, folder / RUNS_FOLDER, summary_path]
+    result.files = [folder / CONFIG_FILE, folder / RUNS_FOLDER, *drawn, summary_path]
     return result
 
 
