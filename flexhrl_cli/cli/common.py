@@ -123,9 +123,8 @@ def guarded(command: F) -> F:
     def wrapper(*args, **kwargs):
         from ..errors import FlexHRLError
         from ..readers import shown
-        from rich.markup import escape
 
-        from ..render.console import err, error_line
+        from ..render.console import err, error_line, escape
 
         try:
             return command(*args, **kwargs)

@@ -43,9 +43,8 @@ def fidelity(
     from ..experiment.policy import read_policy_info
     from ..experiment.population import read_population
     from ..experiment.runs import ensure_models
-    from rich.markup import escape
 
-    from ..render.console import err, out
+    from ..render.console import err, escape, out
     from ..render.models import fidelity_table, not_in_corpus_lines
     from ..domain import load_domain
 

@@ -19,6 +19,10 @@ def error_line(text: str) -> None:
 
 
 def escape(text: str) -> str:
+    """``text`` from outside, safe to print: control characters shown escaped on one line
+    (``readers.shown``, the one sanitiser), then rich's markup escaped."""
     from rich.markup import escape as _escape
 
-    return _escape(text)
+    from ..readers import shown
+
+    return _escape(shown(text))
