@@ -86,3 +86,12 @@ def test_a_file_read_by_any_name_is_an_input(tmp_path: Path) -> None:
     read_text(tmp_path / "link.txt")
     with pytest.raises(UsageError):
         not_an_input(path, "--out")
+
+
+def test_file_names_printed_are_sanitised(run: Path, tmp_path: Path) -> None:
+    out = tmp_path / "a\x1b]0;owned\x07\x1b[2J.png"
+    result = invoke("plot", run, "--out", out)
+    assert result.exit_code == 0, result.output
+    assert out.is_file()  # the data is left as it is: only what is printed is escaped
+    assert "\x1b" not in result.output and "\x07" not in result.output
+    assert "a\\x1b]0;owned\\x07" in result.output
