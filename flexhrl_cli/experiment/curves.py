@@ -32,6 +32,12 @@ class RunCurve:
 
 
 def _label(folder: Path) -> str:
+    """The run's name in a figure's legend and the table: display text, so control characters
+    from a folder name or a summary are shown escaped (``readers.shown``), never drawn raw."""
+    return shown(_raw_label(folder), 200)
+
+
+def _raw_label(folder: Path) -> str:
     path = folder / "summary.json"
     try:
         data = read_json(path, what="run summary")
