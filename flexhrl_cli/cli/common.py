@@ -80,6 +80,12 @@ WorldOption = Annotated[Optional[World], typer.Option(
          "or when the corpus or the domain changed); declared: the YAML's own effects, events "
          "and G rules \\[default: learnt when the domain has a 'models:' section].")]
 
+PolicyWorldOption = Annotated[Optional[World], typer.Option(
+    "--world", metavar=choices_metavar(World), parser=choice("--world", World),
+    help="learnt: the user, T and G fitted to the domain's corpus; declared: the YAML's own "
+         "effects, events and G rules \\[default: the world the policy was trained in; "
+         "without a policy, learnt when the domain has a 'models:' section].")]
+
 ControlOptional = Annotated[Optional[Control], typer.Option(
     "--control", metavar=choices_metavar(Control), parser=choice("--control", Control),
     help="Control to run under \\[default: the policy's].")]

@@ -9,7 +9,7 @@ from typing import Annotated, Optional
 import typer
 
 from ..readers import values
-from .common import (POLICY_HELP, DomainArgument, SetOption, WorldOption, dialogues_option,
+from .common import (POLICY_HELP, DomainArgument, PolicyWorldOption, SetOption, dialogues_option,
                      guarded, real, seed_option)
 
 DialoguesOption = dialogues_option("Greedy dialogues to run.")
@@ -27,7 +27,7 @@ def evaluate(
         "--min-success", metavar="RATE", parser=real("--min-success", values.PROBABILITY),
         help="Exit with status 1 when the success rate is below this (0 to 1), e.g. in CI.")
     ] = None,
-    world: WorldOption = None,
+    world: PolicyWorldOption = None,
     set_: SetOption = None,
 ) -> None:
     """Judge a saved policy: success, reward, length and flexible transitions with 95 %

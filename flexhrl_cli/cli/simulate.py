@@ -9,7 +9,7 @@ import typer
 
 from ..readers import values
 from .common import (POLICY_HELP, ControlOptional, DomainArgument, LayoutOption, SetOption,
-                     WorldOption, dialogues_option, guarded, seed_option)
+                     PolicyWorldOption, dialogues_option, guarded, seed_option)
 
 DialoguesOption = dialogues_option("Dialogues to simulate.")
 ShowOption = dialogues_option("How many dialogues to print in full.", values.SHOW, "--show")
@@ -29,7 +29,7 @@ def simulate(
     summary_only: Annotated[bool, typer.Option("--summary-only", help="Print the summary "
                                                "alone.")] = False,
     seed: SeedOption = 0,
-    world: WorldOption = None,
+    world: PolicyWorldOption = None,
     layout: LayoutOption = None,
     set_: SetOption = None,
 ) -> None:
