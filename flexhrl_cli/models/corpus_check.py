@@ -15,7 +15,8 @@ from typing import TYPE_CHECKING, Any, Iterable, Iterator, NoReturn
 from ..errors import SpecError
 from ..readers import parse_json
 from .corpus_format import (CORPUS_FORMAT, CORPUS_VERSION, HEADER_FIELDS, NO_ACT, TURN_FIELDS,
-                            _NAME_FIELDS, Corpus, CorpusHeader, State, Turn, corpus_variables)
+                            _NAME_FIELDS, Corpus, CorpusHeader, State, Turn, corpus_variables,
+                            user_acts)
 
 if TYPE_CHECKING:  # pragma: no cover - typing only
     from ..domain.model import Domain
@@ -286,8 +287,6 @@ class _Checker:
     def known_user_acts(self, corpus: Corpus) -> None:
         """Acts the domain does not declare are kept (people say more than a domain models),
         but a corpus none of whose user acts the domain knows fits nothing: it is refused."""
-        from .recording import user_acts
-
         known = set(user_acts(self.domain)) - {NO_ACT}
         said = [act for act in corpus.user_acts if act != NO_ACT]
         if said and not known.intersection(said):

@@ -159,3 +159,16 @@ class Corpus:
         for t in self.turns:
             groups.setdefault(t.dialogue, []).append(t)
         return {k: tuple(v) for k, v in groups.items()}
+
+
+def user_acts(domain: Domain) -> tuple[str, ...]:
+    """Every user dialogue act the domain declares, plus ``None`` (nothing said)."""
+    acts: dict[str, None] = {}
+    effects = [e for a in domain.actions for e in a.effects]
+    effects += [e for ev in domain.events for e in ev.effects]
+    for effect in effects:
+        if effect.act:
+            acts[effect.act] = None
+    if domain.unresponsive_act:
+        acts[domain.unresponsive_act] = None
+    return (NO_ACT,) + tuple(sorted(acts))

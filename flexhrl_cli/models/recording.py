@@ -17,22 +17,10 @@ __all__ = ["NO_ACT", "Recognition", "TurnRecorder", "record_dialogue", "user_act
 from ..engine.hierarchy import KB
 from ..domain.model import Domain
 from ..models.corpus import corpus_variables
+from .corpus_format import user_acts  # every user act a domain declares (re-exported)
 from ..world.usersim import Recognition
 
 NO_ACT = "None"
-
-
-def user_acts(domain: Domain) -> tuple[str, ...]:
-    """Every user dialogue act the domain declares, plus ``None`` (nothing said)."""
-    acts: dict[str, None] = {}
-    effects = [e for a in domain.actions for e in a.effects]
-    effects += [e for ev in domain.events for e in ev.effects]
-    for effect in effects:
-        if effect.act:
-            acts[effect.act] = None
-    if domain.unresponsive_act:
-        acts[domain.unresponsive_act] = None
-    return (NO_ACT,) + tuple(sorted(acts))
 
 
 class TurnRecorder:
