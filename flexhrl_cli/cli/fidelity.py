@@ -8,21 +8,26 @@ from typing import Annotated, Optional
 
 import typer
 
-from .common import Control, SetOption, guarded
+from .common import (POLICY_HELP, ControlOptional, ModelsDomainArgument, SetOption,
+                     dialogues_option, guarded, real, seed_option)
+from ..readers import values
+
+DialoguesOption = dialogues_option("Greedy dialogues per world.")
+SeedOption = seed_option("Seed of the simulated users.")
 
 
 @guarded
 def fidelity(
-    domain: Annotated[Path, typer.Argument(help="Domain YAML file with a 'models:' section, "
-                                                "e.g. domains/quiz.yaml.")],
+    domain: ModelsDomainArgument,
     policy: Annotated[Optional[list[Path]], typer.Option(
-        help="A policy.npz written by 'flexhrl train' (repeatable).")] = None,
+        metavar="POLICY", help=POLICY_HELP + " Repeatable.")] = None,
     wizard: Annotated[Optional[float], typer.Option(
-        help="Also run the corpus's scripted wizard, with this randomness (e.g. 0.3).")] = None,
-    dialogues: Annotated[int, typer.Option(min=1, help="Greedy dialogues per world.")] = 300,
-    seed: Annotated[int, typer.Option(help="Seed of the simulated users.")] = 1,
-    control: Annotated[Optional[Control], typer.Option(help="Control to run under "
-                                                       "\\[default: the policy's].")] = None,
+        "--wizard", metavar="RANDOMNESS", parser=real("--wizard", values.PROBABILITY),
+        help="Also run the corpus's scripted wizard, with this randomness from 0 to 1 "
+             "(e.g. 0.3).")] = None,
+    dialogues: DialoguesOption = 300,
+    seed: SeedOption = 1,
+    control: ControlOptional = None,
     population: Annotated[Optional[Path], typer.Option(
         metavar="FILE", help="Also run each policy in the declared world made the way the corpus "
         "was (its people and wizard: a flexhrl-population file, e.g. "
@@ -35,20 +40,20 @@ def fidelity(
     budget: Annotated[Optional[int], typer.Option(
         min=1, help="--ladder: training dialogues of the full-budget policies "
                     "\\[default: the domain's learning.episodes].")] = None,
-    json_: Annotated[Optional[Path], typer.Option("--json", help="Also write the figures to "
-                                                  "this JSON file.")] = None,
+    json_: Annotated[Optional[Path], typer.Option(
+        "--json", metavar="FILE", help="Also write the figures to this JSON file.")] = None,
     set_: SetOption = None,
 ) -> None:
     """Run the same policies in the fitted (learnt) and the declared world, side by side."""
     from ..errors import UsageError
+    from ..readers import not_an_input
     from ..experiment.fidelity import fidelity as run
     from ..writers.files import write_json_atomic
     from ..experiment.policy import read_policy_info
     from ..experiment.population import read_population
     from ..experiment.runs import ensure_models
-    from rich.markup import escape
 
-    from ..render.console import err, out
+    from ..render.console import err, escape, out
     from ..render.models import fidelity_table, not_in_corpus_lines
     from ..domain import load_domain
 
@@ -65,6 +70,8 @@ def fidelity(
     for path in policy or []:
         read_policy_info(path)  # a missing or damaged file: one line, before any fitting
     people = read_population(population) if population is not None else None
+    if json_ is not None:
+        not_an_input(json_, "--json")  # the figures never replace an input
     ensure_models(spec, progress=lambda text: err.print(f"[cyan]{text}[/]"))
     rows = run(spec, list(policy or []), count=dialogues, seed=seed, wizard_randomness=wizard,
                control=control.value if control else None, population=people,

@@ -28,7 +28,8 @@ from .. import __version__
 from ..engine import FlexHSMQ
 from ..errors import OutputError, PolicyFileError
 from ..domain.model import Domain
-from ..readers import parse_json, read_npz
+from ..readers import parse_json, read_npz, shown
+from ..readers.limits import MAX_POLICY_META_BYTES
 from ..writers.files import Writer, write_atomic
 
 FORMAT = "flexhrl-policy"
@@ -158,6 +159,11 @@ def _meta(arrays: dict[str, np.ndarray], where: str) -> dict[str, Any]:
     if raw is None or raw.dtype != np.uint8:
         raise PolicyFileError("policy file has no metadata", where=where,
                               expected=f"a 'meta' entry ({FORMAT} v{VERSION})")
+    if raw.size > MAX_POLICY_META_BYTES:  # refused before it is decoded and parsed
+        raise PolicyFileError("policy metadata is too large", where=f"{where} meta",
+                              found=f"{raw.size} bytes",
+                              expected=f"at most {MAX_POLICY_META_BYTES} bytes "
+                                       "(docs/input-limits.md)")
     try:
         text = raw.tobytes().decode("utf-8")
     except UnicodeDecodeError:
@@ -190,8 +196,14 @@ def _meta(arrays: dict[str, np.ndarray], where: str) -> dict[str, Any]:
             states = sub.get(key, [])
             if not isinstance(states, list) or not all(_is_int(k) and k >= 0 for k in states):
                 raise PolicyFileError(f"policy metadata has malformed {key.replace('_', ' ')}",
-                                      where=f"{where} subtasks[{i}].{key}", found=states,
+                                      where=f"{where} subtasks[{i}].{key}",
+                                      found=shown(repr(states), 60),
                                       expected="a list of state keys (whole numbers)")
+            if any(a >= b for a, b in zip(states, states[1:])):  # as saved: sorted, each once
+                raise PolicyFileError(f"policy metadata repeats or disorders its "
+                                      f"{key.replace('_', ' ')}",
+                                      where=f"{where} subtasks[{i}].{key}",
+                                      expected="state keys in increasing order, each once")
     return meta
 
 

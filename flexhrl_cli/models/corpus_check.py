@@ -15,7 +15,8 @@ from typing import TYPE_CHECKING, Any, Iterable, Iterator, NoReturn
 from ..errors import SpecError
 from ..readers import parse_json
 from .corpus_format import (CORPUS_FORMAT, CORPUS_VERSION, HEADER_FIELDS, NO_ACT, TURN_FIELDS,
-                            _NAME_FIELDS, Corpus, CorpusHeader, State, Turn, corpus_variables)
+                            _NAME_FIELDS, Corpus, CorpusHeader, State, Turn, corpus_variables,
+                            user_acts)
 
 if TYPE_CHECKING:  # pragma: no cover - typing only
     from ..domain.model import Domain
@@ -278,7 +279,23 @@ class _Checker:
         if self.header is None:
             self.lineno = 1
             self.fail("empty corpus file", expected="a header line and turn lines")
-        return Corpus(header=self.header, turns=tuple(self.turns), source=self.source)
+        corpus = Corpus(header=self.header, turns=tuple(self.turns), source=self.source)
+        if self.domain is not None:
+            self.known_user_acts(corpus)
+        return corpus
+
+    def known_user_acts(self, corpus: Corpus) -> None:
+        """Acts the domain does not declare are kept (people say more than a domain models),
+        but a corpus none of whose user acts the domain knows fits nothing: it is refused."""
+        known = set(user_acts(self.domain)) - {NO_ACT}
+        said = [act for act in corpus.user_acts if act != NO_ACT]
+        if said and not known.intersection(said):
+            self.lineno = next(i for i, t in enumerate(corpus.turns, start=2)
+                               if t.user_act != NO_ACT)
+            self.fail("none of the corpus's user acts is known to the domain", "user_act",
+                      found=", ".join(said[:5]) + (", ..." if len(said) > 5 else ""),
+                      expected="at least one act the domain declares, e.g. "
+                               + ", ".join(sorted(known)[:8]))
 
 
 def parse_corpus(lines: Iterable[bytes | str], source: str = "<corpus>",
@@ -292,19 +309,13 @@ def parse_corpus(lines: Iterable[bytes | str], source: str = "<corpus>",
 
 
 def _read_lines(path: Path, source: str) -> Iterator[bytes]:
-    try:
-        handle = open(path, "rb")
-    except FileNotFoundError:
-        raise SpecError("corpus file not found", where=source,
-                        expected="a JSON Lines corpus file (docs/corpus-format.md)") from None
-    except OSError as exc:
-        raise SpecError(f"cannot read corpus file: {exc.strerror or exc}", where=source) from None
-    with handle:
-        try:
-            yield from handle
-        except OSError as exc:
-            raise SpecError(f"cannot read corpus file: {exc.strerror or exc}",
-                            where=source) from None
+    """The corpus's lines through the bounded reader: a regular file of at most
+    MAX_CORPUS_BYTES (docs/input-limits.md)."""
+    from ..readers import read_lines
+    from ..readers.limits import MAX_CORPUS_BYTES
+
+    return read_lines(path, what="corpus file", error=SpecError, max_bytes=MAX_CORPUS_BYTES,
+                      expected="a JSON Lines corpus file (docs/corpus-format.md)")
 
 
 def load_corpus(path: str | Path, domain: Domain | None = None, *,
