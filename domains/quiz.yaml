@@ -571,5 +571,15 @@ play:
     wrong: ["Feedback(IncorrectAnswer)"]                # the robot's pick was wrong
     switch: ["SwitchRole(Asker=user)", "SwitchRole(Asker=robot)"]
     repeat: ["Request(Repeat)", "Repeat"]               # say that again
+    acknowledge: ["Acknowledgement"]                    # an empty line (Enter) where expected
+    # requests done at the first point they can be, when said where they cannot take effect
+    later: ["SwitchRole(Asker=user)", "SwitchRole(Asker=robot)", "Provide(Asker=user)",
+            "Provide(Asker=robot)"]
+    meet: ["Salutation(WithName)"]                      # a returning person hears welcome_back
+  # what your acts mean where the robot's effects do not expect them
+  replies:
+    Request(KeepPlaying):                               # "let me ask you": yes, and I ask
+      SwitchRole(Asker=user): {QuizGame: keepPlaying}
+      SwitchRole(Asker=robot): {QuizGame: keepPlaying}
   repeat_limit: 2                       # no system act more than twice in a row
   reveal: {action: Provide(CorrectAnswer), after: 2}   # the answer, after two wrong tries

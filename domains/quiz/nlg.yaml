@@ -319,6 +319,22 @@ lines:
   unsure:
     - "Hmm, I really don't know."
     - "I have no idea, to be honest."
+  way_on:
+    - "Let me help: you can type {options}. {said}"
+    - "If you are stuck, type {options}. {said}"
+    - "To go on, you can type {options}. {said}"
+  later:
+    - "Sure, I'll do that as soon as we can. {said}"
+    - "Okay, in a moment. First: {said}"
+  welcome_back:
+    - "Good to see you again, {name}!"
+    - "Welcome back, {name}! Nice to see you again."
+  same_person:
+    - "{name}! Have we played together before?"
+  namesake:
+    - "Then nice to meet you, {name}! I will keep your notes as {filed}."
+  lost:
+    - "I am having trouble understanding you, so let's stop here. Thank you, {name}. Bye!"
   closing:
     - "Okay, let's stop here. Thank you for playing with me, {name}. Bye!"
     - "Alright, that's it for today. Thanks for playing, {name}. Goodbye!"

@@ -619,3 +619,28 @@
 - {text: "can you repeat that please?", last_system_act: "Provide(GameInstructions)", subtask: RobotAsks, act: "Request(Repeat)"}
 - {text: "sorry, could you say that again?", last_system_act: "Provide(Instructions)", subtask: root, act: "Request(Repeat)"}
 - {text: "repeat the rules please", last_system_act: "Provide(GameInstructions)", subtask: UserAsks, act: "Request(Repeat)"}
+# Requests made where the robot did not ask for them (issue 21): stopping or switching while the
+# robot waits for the right answer, and going on at "Did you like it?" (not "I liked it").
+- {text: "I want to stop playing", last_system_act: "Express(Failure)+Request(CorrectAnswer)", subtask: UserAsks, act: "Stop(Game)"}
+- {text: "let's stop the game", last_system_act: "Express(Failure)+Request(CorrectAnswer)", subtask: UserAsks, act: "Stop(Game)"}
+- {text: "I'm done playing", last_system_act: "Acknowledgement(CorrectAnswer)", subtask: UserAsks, act: "Stop(Game)"}
+- {text: "now you ask me", last_system_act: "Express(Failure)+Request(CorrectAnswer)", subtask: UserAsks, act: "SwitchRole(Asker=robot)"}
+- {text: "you ask me a question now", last_system_act: "Express(Failure)+Request(CorrectAnswer)", subtask: UserAsks, act: "SwitchRole(Asker=robot)"}
+- {text: "it was the second one", last_system_act: "Express(Failure)+Request(CorrectAnswer)", subtask: UserAsks, act: "Provide(CorrectAnswer)"}
+- {text: "the right answer is 8", last_system_act: "Express(Failure)+Request(CorrectAnswer)", subtask: UserAsks, act: "Provide(CorrectAnswer)"}
+- {text: "eight", last_system_act: "Express(Failure)+Request(CorrectAnswer)", subtask: UserAsks, act: "Provide(CorrectAnswer)"}
+- {text: "let's keep playing", last_system_act: "Request(GameFun)", subtask: root, act: "Provide(QuizGame=keepPlaying)"}
+- {text: "I want to keep playing", last_system_act: "Request(GameFun)", subtask: root, act: "Provide(QuizGame=keepPlaying)"}
+- {text: "can we play one more round?", last_system_act: "Request(GameFun)", subtask: root, act: "Provide(QuizGame=keepPlaying)"}
+- {text: "let's carry on", last_system_act: "Provide(GlobalGameScore)", subtask: root, act: "Provide(QuizGame=keepPlaying)"}
+- {text: "keep going", last_system_act: "Request(GameFun)", subtask: root, act: "Provide(QuizGame=keepPlaying)"}
+- {text: "I want to ask the questions now", last_system_act: "Request(KeepPlaying)", subtask: root, act: "SwitchRole(Asker=user)"}
+- {text: "yes, but let me ask you this time", last_system_act: "Request(KeepPlaying)", subtask: root, act: "SwitchRole(Asker=user)"}
+- {text: "sure, and you ask me", last_system_act: "Request(KeepPlaying)", subtask: root, act: "SwitchRole(Asker=robot)"}
+- {text: "I'll ask you", last_system_act: "Provide(Instructions)", subtask: root, act: "SwitchRole(Asker=user)"}
+- {text: "yes", last_system_act: "Request(KeepPlaying)", subtask: root, act: "Provide(QuizGame=keepPlaying)"}
+- {text: "sure", last_system_act: "Request(KeepPlaying)", subtask: root, act: "Provide(QuizGame=keepPlaying)"}
+- {text: "yes please", last_system_act: "Request(KeepPlaying)", subtask: root, act: "Provide(QuizGame=keepPlaying)"}
+- {text: "no", last_system_act: "Request(KeepPlaying)", subtask: root, act: "Provide(QuizGame=stopPlaying)"}
+- {text: "no thanks", last_system_act: "Request(KeepPlaying)", subtask: root, act: "Provide(QuizGame=stopPlaying)"}
+- {text: "nope, that's enough", last_system_act: "Request(KeepPlaying)", subtask: root, act: "Provide(QuizGame=stopPlaying)"}

@@ -43,6 +43,7 @@ def play(domain: DomainArgument, policy: PolicyOption = None,
     from ..dialogue.play import check_playable, check_writable
     from ..dialogue.play import play as run
     from ..render.console import err, escape, out
+    from ..readers import shown
     from ..domain import load_domain
 
     spec = load_domain(domain, overrides=set_ or ())
@@ -54,7 +55,7 @@ def play(domain: DomainArgument, policy: PolicyOption = None,
         out.print(recogniser_table(held_out(spec, seed)))
         return
     check_writable(data_dir)  # before anything is said
-    read, write = _terminal(escape(spec.play.speaker if spec.play else "robot"))
+    read, write = _terminal(escape(shown(spec.play.speaker if spec.play else "robot")))
     if policy is None:
         err.print(f"[yellow]no --policy given:[/] training a {control.value} policy first "
                   f"({spec.learning.episodes} episodes, declared world)")
@@ -65,17 +66,27 @@ def play(domain: DomainArgument, policy: PolicyOption = None,
                  data_dir=data_dir, read=read, write=write)
     why = {"asked": "you said goodbye", "goodbye": "the robot said goodbye"}.get(
         result.ended, result.ended)
-    err.print(f"[dim]session ended ({why}); filed under {escape(result.session.user)}: saved "
-              f"{escape(str(result.session_file))} and {escape(str(result.profile_file))}[/]")
+    user, where = escape(shown(result.session.user)), escape(shown(result.session_file))
+    if result.profile_file is None:
+        err.print(f"[yellow]your profile was left as it was:[/] {escape(shown(result.problem))}")
+        err.print(f"[dim]session ended ({why}); filed under {user}: saved {where}[/]")
+        return
+    err.print(f"[dim]session ended ({why}); filed under {user}: saved {where} and "
+              f"{escape(shown(result.profile_file))}[/]")
 
 
 def _terminal(robot: str):
     """The person's side on this terminal or pipe: ``read()`` a line (None at the end) and
     ``write(speaker, text, act)`` the robot's line; piped input is echoed."""
+    from ..readers import shown
     from ..render.console import escape, out
 
     stdin = sys.stdin
     piped = stdin is None or not stdin.isatty()
+    try:  # a line that is not UTF-8 is a line not understood, not the end of the conversation
+        stdin.reconfigure(errors="replace")  # type: ignore[union-attr]
+    except (AttributeError, ValueError, OSError):
+        pass
 
     def read() -> str | None:
         if stdin is None or stdin.closed:  # started with standard input closed (<&-)
@@ -87,10 +98,10 @@ def _terminal(robot: str):
         if piped:
             if line == "":
                 return None
-            out.print(f"[yellow]you>[/] {escape(line.rstrip())}")
+            out.print(f"[yellow]you>[/] {escape(shown(line.rstrip()))}")
         return line
 
     def write(speaker: str, text: str, act: str = "") -> None:
-        out.print(f"[bold cyan]{robot}:[/] {escape(text)}")
+        out.print(f"[bold cyan]{robot}:[/] {escape(shown(text))}")
 
     return read, write

@@ -14,21 +14,31 @@ A whole line "bye", "goodbye", "quit", "exit" or "stop" ends the conversation at
 
 from __future__ import annotations
 
+import copy
+import hashlib
 import re
 from dataclasses import dataclass, field
 from typing import Callable, Collection, Mapping, Sequence
 
 from ..engine.hierarchy import KB
 from ..domain.model import Domain
+from ..errors import FlexHRLError
 from .nlg import Templates
-from .nlu import ActRecogniser, NO_ACT, extract_name, normalise
+from .nlu import ActRecogniser, NO_ACT, detect_features, extract_name, normalise
 from .profile import Profile
 from .questionnaire import Session
-from .questions import Question, match_choice
+from .questions import Question
+from .understanding import choices_of, corrected, match, their_choice, their_question
 
 Uniform = Callable[[], float]
 MAX_INPUT = 2000  # characters of a typed line that are looked at
 MIN_CONFIDENCE = 0.5  # below this, a recognised act is not acted on: the robot asks again
+#: Not understood this many times in a row at one point: the robot offers a way on.
+WAY_ON_AFTER = 2
+#: Empty or not-understood lines in a row after which the conversation ends (and is saved).
+MAX_LOST_LINES = 20
+#: A request understood where it cannot take effect waits at most this many robot steps.
+PENDING_STEPS = 8
 #: A whole line of one of these ends the conversation at any prompt (docs/domain-spec.md).
 END_WORDS = frozenset({"bye", "goodbye", "good bye", "bye bye", "quit", "exit", "stop"})
 
@@ -91,6 +101,18 @@ class TerminalPerson:
         self.answered = 0  # bank questions the person answered this session, and got right
         self.right = 0
         self.last_line = ""  # what the robot said last (said again on a repeat request)
+        self.lost = 0  # lines in a row the robot could not use
+        self.pending, self.pending_steps = "", 0  # a request to be done at its point
+        self._later_acts = self.roles.get("later", frozenset())
+        # who the person is: ``lookup(name)`` reads a known person's profile (play sets it);
+        # a returning person's profile replaces ``profile`` (``before``: as it was read)
+        self.lookup: Callable[[str], Profile] | None = None
+        self.namesake: Callable[[str], str] = lambda name: name
+        self.before: Profile | None = None
+        self.checked = ""  # the name last looked up
+        self.profile_problem = ""  # why a profile could not be read (then it is left alone)
+        self.welcome = profile.returning  # greet as returning
+        self.filed_as = ""  # a namesake's own name for filing
 
     # -- what the robot says ------------------------------------------------------------------
     def _value(self, kb: KB, name: str) -> str:
@@ -123,6 +145,8 @@ class TerminalPerson:
                 values["wrong"] = wrong[int(self.u() * len(wrong))]
         values = {k: v for k, v in values.items() if v}  # a variation needing a missing one
         text = self.templates.say(action, values, self.u)  # is not said
+        if self.welcome and action in self.roles.get("meet", ()):  # met before: not "nice to
+            text = self.line("welcome_back")                          # meet you"
         if q is not None and "{answer}" in " ".join(variations):
             self.closed = True  # the answer was said: the next question is a new one
         self.say(text, action, task)
@@ -140,10 +164,21 @@ class TerminalPerson:
 
     def _next_question(self) -> None:
         fresh = self.profile.unseen(self.questions) or self.questions
-        self.question = fresh[int(self.u() * len(fresh))]
+        draw = int(self.u() * len(fresh)) + self._spread()
+        self.question = fresh[draw % len(fresh)]
         self.profile.record_asked(self.question)
         self.closed, self.named, self.tries, self.choice = False, [], 0, ""
         self.their_question, self.their_choices, self.their_answer = "", [], ""
+
+    def _spread(self) -> int:
+        """Where this person starts in the bank: new players do not all get the same first
+        question (from their name, else from the guests' count; reproducible either way)."""
+        if not self.name:
+            return self.guest_spread
+        return int(hashlib.sha256(" ".join(self.name.split()).casefold().encode()).hexdigest()[:8],
+                   16)
+
+    guest_spread = 0
 
     def _pick(self) -> None:
         """The robot's answer to the person's question: a choice they read out, never one they
@@ -168,23 +203,66 @@ class TerminalPerson:
         return text
 
     def reply(self, action: str, task: str, kb: KB, allowed: Collection[str] | None = None,
-              needs: Mapping[str, Collection[str]] | None = None) -> Reply:
+              needs: Mapping[str, Collection[str]] | None = None,
+              expects: Collection[str] = ()) -> Reply:
         """The person's understood answer to ``action``; asks again until there is one.
 
         ``allowed``: the acts that have a meaning here (``None``: any understood act);
-        ``needs``: act -> slots it must name ("to the station" names the destination).
+        ``needs``: act -> slots it must name ("to the station" names the destination);
+        ``expects``: the acts the system act's effects carry (an empty line is the
+        ``acknowledge`` act where that is the one expected).  After ``WAY_ON_AFTER``
+        clarifications the robot offers a way on; after ``MAX_LOST_LINES`` lines in a row that
+        it could not use, the conversation ends (and is saved).
         """
+        failures = 0
         while True:
             text = self._read()
+            ack = self.roles.get("acknowledge", frozenset())
+            if not text and allowed is None and expects and set(expects) <= ack:
+                act = next(iter(expects))  # Enter: "go on"
+                self.session.add_turn("user", text, act, task)
+                self.lost = 0
+                return Reply(act, 1.0)
             reply = self.understand(text, action, task, allowed, needs or {})
             if reply is not None:
+                self.lost = 0
+                if reply.act in self.roles.get("name", ()) and self.name:
+                    self._known_name(task)
                 return reply
-            if reply is None and self._repeat_asked:
+            if self._repeat_asked:
                 self.say(self.line("repeat", {"said": self.last_line}), "Repeat", task,
                          again=False)
+                continue
+            self.lost += 1
+            if self.lost >= MAX_LOST_LINES:
+                raise EndOfConversation("nothing understood")
+            failures += 1
+            if self._later:
+                self.say(self.line("later", {"said": self.last_line}), "Later", task,
+                         again=False)
+            elif failures > WAY_ON_AFTER:
+                self.say(self.line("way_on", {"said": self.last_line,
+                                              "options": self._ways_on(allowed)}),
+                         "WayOn", task, again=False)
             else:
                 self.say(self.line("clarify", {"said": self.last_line}), "Clarify", task,
                          again=False)
+
+    def _ways_on(self, allowed: Collection[str] | None) -> str:
+        """What the person can type to move on from here: choices by number, 'skip', ..."""
+        q = self.question if not self.closed else None
+        choices = list(q.choices) if q is not None else self.their_choices
+        ways = []
+        if choices:
+            ways.append("the number of a choice (" + ", ".join(
+                f"{i + 1} {c}" for i, c in enumerate(choices)) + ")")
+        skip = self.roles.get("dont_know", frozenset())
+        if allowed is None or skip & set(allowed):
+            ways.append("'skip'")
+        if self.roles.get("repeat"):
+            ways.append("'repeat'")
+        ways.append("'bye' to stop")
+        return ", ".join(ways[:-1]) + " or " + ways[-1] if len(ways) > 1 else ways[0]
 
     def interject(self, action: str, task: str, kb: KB, allowed: Collection[str],
                   needs: Mapping[str, Collection[str]]) -> Reply | None:
@@ -202,24 +280,62 @@ class TerminalPerson:
 
     def understand(self, text: str, action: str, task: str, allowed: Collection[str] | None,
                    needs: Mapping[str, Collection[str]]) -> Reply | None:
-        """What ``text`` means after ``action``, or ``None`` if it was not understood."""
-        self._repeat_asked = False
+        """What ``text`` means after ``action``, or ``None`` if it was not understood.
+
+        The turn is logged with the act only when it was understood ("None" otherwise); a
+        self-correction ("actually X", "no wait, X") means what follows it.  A request that
+        cannot take effect here but names a later step of the robot's is kept (``pending``)
+        and done at the next point where it can; the robot says so (``lines: later``).
+        """
+        self._repeat_asked, self._later = False, False
+        meant = corrected(text)
+        reply, act = self._meaning(meant, action, task, allowed, needs)
+        self.session.add_turn("user", text, act if reply is not None or self._repeat_asked
+                              else NO_ACT, task)
+        return reply
+
+    def _meaning(self, text: str, action: str, task: str, allowed: Collection[str] | None,
+                 needs: Mapping[str, Collection[str]]) -> tuple[Reply | None, str]:
         q = self.question if not self.closed else None
         choices = (*q.choices, *self._slot_words) if q else tuple(self._slot_words)
         names = (self.name,) if self.name else ()
         act, p = self.recogniser.recognise(text, action, task, names=names, choices=choices)
-        self.session.add_turn("user", text, act, task)
         if act in self.roles.get("repeat", ()) and (allowed is None or act not in allowed):
             self._repeat_asked = True  # the domain gives it no meaning: the robot says it again
-            return None
-        if act == NO_ACT or p < MIN_CONFIDENCE or (allowed is not None and act not in allowed):
-            return None
+            return None, act
+        if act == NO_ACT or p < MIN_CONFIDENCE:
+            return None, act
+        later = act in self._later_acts and act != action
+        if allowed is not None and act not in allowed:
+            if later:  # understood, but it can only be done later: it is, and the robot says so
+                self.pending, self.pending_steps, self._later = act, PENDING_STEPS, True
+            return None, act
         reply = Reply(act, p, slots=self._slots(text))
         if any(s not in reply.slots for s in needs.get(act, ())):
-            return None
+            return None, act
         if not self._robot_side(act, text, reply) or not self._person_side(act, text):
-            return None
-        return reply
+            return None, act
+        if later:
+            self.pending, self.pending_steps = act, PENDING_STEPS
+        return reply, act
+
+    def take_pending(self, acts: Collection[str]) -> str:
+        """The one of ``acts`` that the request the person made earlier asks for (the same
+        act, or one with the same ``Var=value`` parameters: "SwitchRole(Asker=user)" answers
+        "Provide(Asker=user)"); it is then done, and forgotten."""
+        want = _params(self.pending)
+        for act in sorted(acts):
+            if self.pending and (act == self.pending or (want and _params(act) == want)):
+                self.pending = ""
+                return act
+        return ""
+
+    def step(self) -> None:
+        """A robot step passed: an old request that never found its point is dropped."""
+        if self.pending:
+            self.pending_steps -= 1
+            if self.pending_steps <= 0:
+                self.pending = ""
 
     def _robot_side(self, act: str, text: str, reply: Reply) -> bool:
         """The person's name, answer or "don't know" to the robot's question; False when the
@@ -231,7 +347,7 @@ class TerminalPerson:
             self.name = name
         if act in self.roles.get("answer", ()) and self.question is not None and \
                 self.answer_variable and not self.closed:
-            chosen = _match(self.question, text)
+            chosen = match(self.question, text)
             if chosen is None:  # an answer the robot cannot place: it is not judged
                 return False
             right = chosen == self.question.answer
@@ -251,23 +367,57 @@ class TerminalPerson:
         """The person's own question, its choices, their answer to it, a ruled-out choice, a
         role switch; False when which of their choices is right is not clear."""
         if act in self.roles.get("question", ()):
-            self.their_question, self.their_choices = _their_question(text), _choices(text)
+            self.their_question, self.their_choices = their_question(text), choices_of(text)
             self.ruled_out, self.choice, self.closed, self.their_answer = set(), "", True, ""
         if act in self.roles.get("answers", ()):
-            self.their_choices = _choices(text) or self.their_choices
+            self.their_choices = choices_of(text) or self.their_choices
         if act in self.roles.get("their_answer", ()):
-            named = [c for c in self.their_choices if normalise(c) and
-                     f" {normalise(c)} " in f" {normalise(text)} "]
-            if len(named) != 1 and self.their_choices:
+            chosen = their_choice(self.their_choices, text)
+            if chosen is None and self.their_choices:
                 return False  # which of their choices is right is not clear: ask again
-            self.their_answer = named[0] if named else text
+            self.their_answer = self.their_choices[chosen] if chosen is not None else text
         if act in self.roles.get("wrong", ()) and self.choice:
             self.ruled_out.add(self.choice)
         if act in self.roles.get("switch", ()):
             self.profile.record_role_switch()
         return True
 
+    # -- who the person is --------------------------------------------------------------------
+    def _known_name(self, task: str) -> None:
+        """A name typed that has a profile: one question tells a returning person from a
+        namesake; a returning person's profile is then the one kept (and greeted)."""
+        if self.lookup is None or self.profile.returning or self.name == self.checked:
+            return
+        self.checked = self.name
+        try:
+            known = self.lookup(self.name)
+        except FlexHRLError as exc:  # unreadable: play on, and say where the session goes
+            self.profile_problem = exc.line()
+            return
+        if not known.returning:
+            return
+        said = ""
+        for _ in range(2):
+            self.say(self.line("same_person", {"name": self.name}), "Request(SamePerson)",
+                     task, again=False)
+            text = self._read()
+            feats = detect_features(text)
+            said = "yes" if feats["hasYes"] and not feats["hasNo"] else \
+                "no" if feats["hasNo"] and not feats["hasYes"] else ""
+            self.session.add_turn("user", text, f"Confirm({said})" if said else NO_ACT, task)
+            if said:
+                break
+        if said == "yes":
+            self.before = copy.deepcopy(known)
+            known.start_session()
+            self.profile, self.welcome = known, True
+        else:  # another person of that name: filed apart
+            self.filed_as = self.namesake(self.name)
+            self.say(self.line("namesake", {"name": self.name, "filed": self.filed_as}),
+                     "Inform(Namesake)", task, again=False)
+
     _repeat_asked = False
+    _later = False
     _hinted = False
 
     def _slots(self, text: str) -> dict[str, str]:
@@ -282,39 +432,9 @@ class TerminalPerson:
         return found
 
 
-_FILLERS = re.compile(r"^(?:(?:hmm+|um+|uh+|er+|well|so|ok(?:ay)?|i think|i guess|maybe|"
-                      r"perhaps|it'?s|it is|is it)[\s,.!?]+)+", re.I)
-
-
-def _match(question: Question, text: str) -> int | None:
-    """``match_choice``, also after fillers ("hmm, number two") and in any one phrase."""
-    for candidate in (text, _FILLERS.sub("", text.strip()),
-                      *re.split(r"[,;.!?]|\bplease\b", text)):
-        candidate = _FILLERS.sub("", candidate.strip()).strip()
-        if candidate:
-            chosen = match_choice(question, candidate)
-            if chosen is not None:
-                return chosen
-    return None
+def _params(act: str) -> frozenset[tuple[str, str]]:
+    return frozenset(re.findall(r"([A-Za-z_][\w\-]*)=([^,()]+)", act))
 
 
 def _display(name: str) -> str:
     return name.title() if name.islower() else name
-
-
-def _their_question(text: str) -> str:
-    """The question of "What is ...? 1 Paris, 2 Rome or 3 Madrid": up to its question mark."""
-    head, mark, _ = text.partition("?")
-    return head + mark if mark else text
-
-
-def _choices(text: str) -> list[str]:
-    """Choices read out by a person: "1 condensation, 2 ice, 3 steam" or "ice, steam or fog"
-    (after the question, when the text holds one)."""
-    if "?" in text.rstrip("? "):
-        text = text.rsplit("?", 1)[1]
-    parts = re.split(r"\s*(?:\b\d+[.)]?\s+|,|;|\bor\b)\s*", text)
-    parts = [p.strip(" .?!:") for p in parts if p and p.strip(" .?!:")]
-    if parts and re.search(r"choices?|options?", parts[0], re.I):
-        parts = parts[1:]
-    return [p for p in parts if len(p) <= 80][:6] if len(parts) >= 2 else []

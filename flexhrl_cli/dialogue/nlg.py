@@ -51,6 +51,8 @@ PLACEHOLDERS: dict[str, str] = {
     "rounds": "rounds played in this session",
     "score": "the session's score so far, e.g. '4 out of 6'",
     "said": "(in lines:) what the robot said last",
+    "options": "(in lines: way_on) what the person can type to move on",
+    "filed": "(in lines: namesake) the name a namesake's session is filed under",
 }
 #: Besides these, every variable of the domain is a placeholder: its value, said with the
 #: first word of its slot when the `play:` section has one (``{heardDest}`` -> "the station").
@@ -61,6 +63,12 @@ LINES: dict[str, str] = {
     "unsure": "Hmm, I am not sure.",
     "closing": "Okay, let's stop here. Thank you, {name}. Bye!",
     "interject": "(Press Enter to let me go on, or speak.)",
+    "way_on": "You can type {options}. {said}",
+    "later": "Okay, I will do that as soon as we get there. {said}",
+    "welcome_back": "Good to see you again, {name}!",
+    "same_person": "{name}, have we played together before?",
+    "namesake": "Then nice to meet you, {name}! I will keep your notes as {filed}.",
+    "lost": "I am having trouble understanding you, so let's stop here. Bye!",
 }
 
 _PLACEHOLDER = re.compile(r"\{([A-Za-z_][A-Za-z0-9_]*)\}")
@@ -190,8 +198,12 @@ class Templates:
     def line(self, key: str, values: Mapping[str, Any], u: Uniform) -> str:
         """One of the ``lines:`` (e.g. ``clarify``), or the built-in text for ``key``."""
         options = self.lines.get(key) or (LINES[key],)
-        return " ".join(fill(options[min(int(u() * len(options)), len(options) - 1)],
-                             values).split())
+        n, last = len(options), self._last.get(f"lines:{key}")
+        index = min(int(u() * (n - 1 if n > 1 and last is not None else n)), n - 1)
+        if n > 1 and last is not None and index >= last:  # never the same one twice in a row
+            index += 1
+        self._last[f"lines:{key}"] = index
+        return " ".join(fill(options[index], values).split())
 
     def reset(self) -> None:
         """Forget the last choices (a new conversation may start with any variation)."""

@@ -7,6 +7,7 @@ Learning is off; the profile and the session log are saved however the conversat
 from __future__ import annotations
 
 import copy
+import os
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Callable
@@ -14,7 +15,7 @@ from typing import Callable
 import numpy as np
 
 from ..engine import CONTINUE, FlexHSMQ
-from ..errors import SpecError, UsageError
+from ..errors import FlexHRLError, SpecError, UsageError
 from ..experiment.policy import load_policy
 from ..models.recording import user_acts
 from ..experiment.train import TrainConfig, train
@@ -25,7 +26,8 @@ from .conversation import EndOfConversation, TerminalPerson, is_end
 from .nlg import Templates
 from .nlu import (ActRecogniser, normalise, RecogniserReport, Utterance, evaluate, load_utterances,
                   split_held_out)
-from .profile import ENV_VAR, PROFILES, Profile, load_profile, merge_profile, resolve_data_dir
+from .profile import (ENV_VAR, PROFILES, Profile, load_profile, merge_profile, profile_path,
+                      resolve_data_dir)
 from .questionnaire import (QUESTIONNAIRE, SESSIONS, Session, parse_rating, save_session,
                             sessions_dir)
 from .questions import load_questions
@@ -39,9 +41,10 @@ class PlayResult:
     session: Session
     ended: str  # "goodbye" (the robot's), "asked" (the person's), "end of input",
     #             "interrupted" (Ctrl-C) or "step limit"
-    profile_file: Path
+    profile_file: Path | None  # None when the profile could not be read (``problem``)
     session_file: Path
     policy: str
+    problem: str = ""  # why the profile was left alone
 
 
 def check_playable(domain: Domain) -> None:
@@ -124,6 +127,10 @@ def play(domain: Domain, *, policy: Path | None, control: str, user: str | None,
                                       questions, profile, session, read, write)
     returning = profile.returning
     profile.start_session()
+    if user is None:  # a name typed in the conversation: a known one is looked up
+        person.lookup = lambda name: load_profile(name, data_dir)
+        person.namesake = lambda name: _namesake(name, data_dir)
+        person.guest_spread = _guests(data_dir)
     ended, still_open = "step limit", True
     try:
         learner.run_episode(0.0, learn=False)
@@ -131,28 +138,60 @@ def play(domain: Domain, *, policy: Path | None, control: str, user: str | None,
             ended = "goodbye"
     except (EndOfConversation, KeyboardInterrupt) as stop:
         ended = stop.why if isinstance(stop, EndOfConversation) else "interrupted"
-        still_open = ended != "end of input"
-        person.say(person.line("closing"), "Closing", "")
+        still_open = ended not in ("end of input", "nothing understood")
+        person.say(person.line("lost" if ended == "nothing understood" else "closing"),
+                   "Closing", "")
     if questionnaire and still_open:
         try:
             _questionnaire(session, person, read, write)
         except EndOfConversation:
             pass
+    if person.before is not None:  # the person turned out to be a returning one
+        profile, before, returning = person.profile, person.before, True
     profile.record_score(person.right, person.answered)
-    name = user or person.name or "guest"
+    name = user or person.filed_as or person.name or "guest"
     session.user = name
     session.meta.update(returning=returning, ended=ended, steps=learner.steps)
-    profile_file = merge_profile(before, profile, name, data_dir)
-    session_file = save_session(session, sessions_dir(data_dir))
-    return PlayResult(session, ended, profile_file, session_file, str(policy or "trained now"))
+    if person.profile_problem:
+        session.meta["profile_problem"] = person.profile_problem
+    session_file = save_session(session, sessions_dir(data_dir))  # first: nothing said is lost
+    problem = person.profile_problem
+    profile_file = None
+    if not problem:
+        try:
+            profile_file = merge_profile(before, profile, name, data_dir)
+        except FlexHRLError as exc:  # e.g. the profile went bad meanwhile: it is left alone
+            problem = exc.line()
+    return PlayResult(session, ended, profile_file, session_file, str(policy or "trained now"),
+                      problem)
+
+
+def _namesake(name: str, data_dir: Path | None) -> str:
+    """A name for a second person called ``name``: "Martina 2" (the first one free)."""
+    for k in range(2, 1000):
+        candidate = f"{name} {k}"
+        if not profile_path(candidate, data_dir).exists():
+            return candidate
+    return f"{name} {os.getpid()}"
+
+
+def _guests(data_dir: Path | None, most: int = 100_000) -> int:
+    """How many sessions the data folder holds (at most ``most``): a guest's start in the
+    question bank."""
+    try:
+        with os.scandir(sessions_dir(data_dir)) as entries:
+            return sum(1 for _, e in zip(range(most), entries) if e.name.endswith(".json"))
+    except OSError:
+        return 0
 
 
 def play_rules(learner: FlexHSMQ, world: HumanWorld, person: TerminalPerson,
                domain: Domain) -> Callable:
     """The frozen policy's greedy choice under the `play:` section's limits: the reveal action
-    once the person has had ``reveal.after`` wrong tries at a question, and no system act more
-    than ``repeat_limit`` times in a row (when something else is available).  They change only
-    which action is picked, never the world."""
+    once the person has had ``reveal.after`` wrong tries at a question, no system act more
+    than ``repeat_limit`` times in a row (when something else is available), and an action the
+    person asked for earlier (``TerminalPerson.pending``) as soon as it is available.  They
+    change only which action is picked, never the world."""
     assert domain.play is not None
     limit, reveal = domain.play.repeat_limit, domain.play.reveal
     names = [a.name for a in domain.actions]
@@ -162,6 +201,9 @@ def play_rules(learner: FlexHSMQ, world: HumanWorld, person: TerminalPerson,
         return names[p] if p >= 0 else ""
 
     def choose(m: int, available: tuple[int, ...], kb, u) -> int:
+        wanted = person.take_pending({name_of(m, a) for a in available} - {""})
+        if wanted:  # the person asked for it earlier: done at the first point it can be
+            return next(a for a in available if name_of(m, a) == wanted)
         if reveal is not None and person.tries >= reveal[1]:
             for a in available:
                 if name_of(m, a) == reveal[0]:

@@ -50,9 +50,13 @@ class Person(Protocol):
         """The system says ``action`` (rendered and shown by the person's side)."""
 
     def reply(self, action: str, task: str, kb: KB, allowed: Collection[str] | None,
-              needs: Mapping[str, Collection[str]]) -> Reply:
+              needs: Mapping[str, Collection[str]], expects: Collection[str] = ()) -> Reply:
         """The person's understood answer to ``action`` (one of ``allowed``, naming the slots
-        ``needs`` lists for it); asks again until there is one, or raises to end."""
+        ``needs`` lists for it; ``expects``: the acts its effects carry); asks again until
+        there is one, or raises to end.
+
+        A person may also have ``take_pending(acts)`` (a request made earlier that answers
+        this question: then it is not asked) and ``step()`` (called at every system step)."""
 
     def interject(self, action: str, task: str, kb: KB, allowed: Collection[str],
                   needs: Mapping[str, Collection[str]]) -> Reply | None:
@@ -154,8 +158,11 @@ class HumanWorld(DeclaredWorld):
         task = self.task_names.get(self.task, "")
         self.run = self.run + 1 if name == self.last_action else 1
         self.last_action = name
-        self.person.speak(name, task, kb)
+        step = getattr(self.person, "step", None)
+        if step is not None:
+            step()
         if not self._expects[action]:  # the system's own doing (e.g. a move): as declared
+            self.person.speak(name, task, kb)
             run_effects(self._actions[action], kb, u)
             return
         labels = {e.act for e in self._spec[action] if e.act}
@@ -165,14 +172,22 @@ class HumanWorld(DeclaredWorld):
             self._apply(self._spec[action], self._actions[action], trial, u, next(iter(labels)),
                         {})
             if self._ends(trial):  # e.g. the robot's "Bye!": nothing the person says changes it
+                self.person.speak(name, task, kb)
                 kb[:] = trial
                 return
         initiative = {act for act, (event, _) in self._initiative.items()
                       if act not in labels and (event.subtasks is None or task in event.subtasks)}
         allowed = None if len(labels) == 1 and not meanings else labels | set(meanings) | \
             initiative
-        reply = self.person.reply(name, task, kb, allowed,
-                                  _needs(meanings.values(), self.compiler.index))
+        take = getattr(self.person, "take_pending", None)
+        given = take(labels | set(meanings)) if take is not None else ""
+        if given:  # the person asked for this earlier: the question is not asked again
+            reply: Reply = _Given(given)
+        else:
+            self.person.speak(name, task, kb)
+            reply = self.person.reply(name, task, kb, allowed,
+                                      _needs(meanings.values(), self.compiler.index),
+                                      expects=labels)
         if reply.act in initiative:
             event, compiled = self._initiative[reply.act]
             self._run_event(event, compiled, kb, u, reply, None)
@@ -254,6 +269,15 @@ class HumanWorld(DeclaredWorld):
             if any((p := self.compiler.predicate(c)) is None or p(trial) for c in conditions):
                 return value
         return None
+
+
+class _Given:
+    """A reply the person gave before the question came (a request kept for its point)."""
+
+    def __init__(self, act: str) -> None:
+        self.act, self.confidence = act, 1.0
+        self.assignments: dict[str, str] = {}
+        self.slots: dict[str, str] = {}
 
 
 def _random(effect: Effect) -> bool:

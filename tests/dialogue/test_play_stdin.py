@@ -32,7 +32,8 @@ ROOT = Path(__file__).resolve().parents[2]
 QUIZ = ROOT / "domains" / "quiz.yaml"
 TAXI = ROOT / "domains" / "taxi.yaml"
 ASKS = "Retrieve(Question)+Provide(Question)+Provide(Answers)+Request(Answer)"
-OWN_LINES = {"Clarify", "Repeat", "Interject", "Closing"}  # the robot's words outside its acts
+OWN_LINES = {"Clarify", "Repeat", "Interject", "Closing", "WayOn", "Later", "Request(SamePerson)",
+             "Inform(Namesake)"}  # the robot's words outside its acts
 MOVES = {"north", "south", "east", "west"}
 
 
@@ -68,7 +69,7 @@ class Person:
         self.ended_at: set[int] = set()
 
     def write(self, speaker: str, text: str, act: str = "") -> None:
-        if act not in ("Clarify", "Repeat"):  # asked again: the same question stands
+        if act not in OWN_LINES:  # asked again: the same question stands
             self.act, self.text = act, text
 
     def read(self) -> str | None:
@@ -509,7 +510,7 @@ def test_nothing_about_the_person_is_drawn_at_random(act):
         def speak(self, action, task, kb):
             pass
 
-        def reply(self, action, task, kb, allowed, needs):
+        def reply(self, action, task, kb, allowed, needs, expects=()):
             return Said(act, assignments={"knows": "yes"} if act == "Provide(Answer)" else {})
 
     domain = load_domain(QUIZ)
