@@ -582,4 +582,14 @@ play:
       SwitchRole(Asker=user): {QuizGame: keepPlaying}
       SwitchRole(Asker=robot): {QuizGame: keepPlaying}
   repeat_limit: 2                       # no system act more than twice in a row
+  questionnaire:                        # rated 1-5 after play: the paper's Table VI
+    Q1: "Was the robot easy to understand?"
+    Q2: "Did the robot understand what you said?"
+    Q3: "Was it easy to ask questions?"
+    Q4: "Was it easy to answer questions?"
+    Q5: "Was the pace of the interaction with the robot appropriate?"
+    Q6: "Did you know what you could say at each point?"
+    Q7: "Was the robot fast and quick to reply to you?"
+    Q8: "Did the robot work the way you expected it?"
+    Q9: "Do you think you would use the robot in the future?"
   reveal: {action: Provide(CorrectAnswer), after: 2}   # the answer, after two wrong tries

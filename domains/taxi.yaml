@@ -268,3 +268,13 @@ play:
   acts:
     repeat: ["Request(Repeat)"]
   repeat_limit: 3                # the taxi's words: never one line more than three times in a row
+  questionnaire:                 # rated 1-5 after the ride (Table VI's questions, for a taxi)
+    Q1: "Was the taxi easy to understand?"
+    Q2: "Did the taxi understand what you said?"
+    Q3: "Was it easy to tell the taxi where to go?"
+    Q4: "Was it easy to change your destination on the way?"
+    Q5: "Was the pace of the ride and the talk appropriate?"
+    Q6: "Did you know what you could say at each point?"
+    Q7: "Was the taxi fast and quick to reply to you?"
+    Q8: "Did the taxi work the way you expected it?"
+    Q9: "Would you take this taxi again?"

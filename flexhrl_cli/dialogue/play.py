@@ -28,7 +28,7 @@ from .nlu import (ActRecogniser, normalise, RecogniserReport, Utterance, evaluat
                   split_held_out)
 from .profile import (ENV_VAR, PROFILES, Profile, load_profile, merge_profile, profile_path,
                       resolve_data_dir)
-from .questionnaire import (QUESTIONNAIRE, SESSIONS, Session, parse_rating, save_session,
+from .questionnaire import (SESSIONS, Session, parse_rating, questionnaire_of, save_session,
                             sessions_dir)
 from .questions import load_questions
 
@@ -104,7 +104,8 @@ def slot_words(domain: Domain) -> tuple[str, ...]:
 
 def play(domain: Domain, *, policy: Path | None, control: str, user: str | None, seed: int,
          data_dir: Path | None, read: Read, write: Write,
-         recogniser: ActRecogniser | None = None, questionnaire: bool = True) -> PlayResult:
+         recogniser: ActRecogniser | None = None, questionnaire: bool = True,
+         meta: dict | None = None) -> PlayResult:
     """One conversation, then the questionnaire; returns what was saved where.
 
     Files are checked before anything is said.  The session and the profile are filed under
@@ -121,7 +122,9 @@ def play(domain: Domain, *, policy: Path | None, control: str, user: str | None,
     profile = load_profile(user, data_dir) if user else Profile("guest")
     before = copy.deepcopy(profile)
     session = Session.new(profile.name, control, meta={"domain": domain.name,
-                                                       "policy": str(policy or "trained now")})
+                                                       "policy": str(policy or "trained now"),
+                                                       **(meta or {})})
+    session.questions = questionnaire_of(domain)
     rng = np.random.default_rng(seed)
     learner, person, world = _learner(domain, policy, control, rng, templates, recogniser,
                                       questions, profile, session, read, write)
@@ -247,7 +250,7 @@ def _questionnaire(session: Session, person: TerminalPerson, read: Read, write: 
     """The nine ratings; "skip" (or "bye") skips the rest, and every rating given is kept."""
     write("robot", "Before you go: please rate a few things from 1 (not at all) to 5 (very "
                    "much), or type 'skip'.", "Request(Questionnaire)")
-    for item in QUESTIONNAIRE:
+    for item in session.questions:
         for attempt in range(3):
             write("robot", f"({item.id}) {item.text} [1-5]", f"Request({item.id})")
             try:

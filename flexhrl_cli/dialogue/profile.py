@@ -42,6 +42,7 @@ from pathlib import Path
 from typing import Any, Iterable, TypeVar
 
 from ..errors import SpecError, UsageError
+from ..readers import read_text
 from ..writers.files import write_json_atomic
 from .records import failer, read_record
 
@@ -50,6 +51,7 @@ VERSION = 1
 ENV_VAR = "FLEXHRL_DATA_DIR"
 PROFILES = "profiles"
 _MAX_FILE_BYTES = 120  # of the safe name; well below the usual 255-byte limit
+MAX_PROFILE_BYTES = 8 * 2**20  # one profile file (100,000 questions asked take about 2 MB)
 
 T = TypeVar("T")
 
@@ -196,13 +198,12 @@ def _qid(question: object) -> str:
 def load_profile(name: str, data_dir: str | Path | None = None) -> Profile:
     """``name``'s profile, or a fresh one when there is no file yet."""
     path = profile_path(name, data_dir)
-    try:
-        text = path.read_text(encoding="utf-8")
-    except FileNotFoundError:
+    if not os.path.lexists(path):
         return Profile(name=" ".join(unicodedata.normalize("NFC", name).split()))
-    except (OSError, UnicodeDecodeError) as exc:
-        raise SpecError(f"cannot read profile file: {getattr(exc, 'strerror', None) or exc}",
-                        where=str(path)) from None
+    if not path.is_file():  # a FIFO or a device would hang or never end
+        raise SpecError("cannot read profile file: not a regular file", where=str(path),
+                        expected="a JSON profile written by flexhrl")
+    text = read_text(path, what="profile file", max_bytes=MAX_PROFILE_BYTES)
     return parse_profile(text, str(path), expected_name=name)
 
 
@@ -278,8 +279,9 @@ def merge_profile(before: Profile, after: Profile, name: str,
             saved = load_profile(name, data_dir)
             saved.name = name
             saved.sessions += max(0, after.sessions - before.sessions)
-            for qid in after.questions_asked:
-                saved.record_asked(qid)
+            known = set(saved.questions_asked)  # a set: 60,000 questions asked stay quick
+            saved.questions_asked.extend(q for q in dict.fromkeys(after.questions_asked)
+                                         if q not in known)
             for qid, right in after.questions_answered.items():
                 if before.questions_answered.get(qid) != right or qid not in \
                         before.questions_answered:

@@ -149,7 +149,7 @@ class SectionsPart(HierarchyPart):
         spec = r.mapping(raw, path, allowed=(
             "templates", "utterances", "questions", "answer_variable", "returning_user",
             "speaker", "acts", "repeat_limit", "reveal", "confidence", "slots", "replies",
-            "interject"))
+            "interject", "questionnaire"))
         files = {}
         for key in ("templates", "utterances", "questions"):
             if key in spec:
@@ -188,11 +188,29 @@ class SectionsPart(HierarchyPart):
                                    subtasks) or ()
         interjections = self._play_replies(inter.get("acts"), path + ("interject", "acts"),
                                            slot_names, True)
+        questionnaire = self._questionnaire(spec.get("questionnaire"), path + ("questionnaire",))
         return PlaySpec(answer_variable=answer, returning_user=returning,
+                        questionnaire=questionnaire,
                         speaker=r.name(spec.get("speaker", "robot"), path + ("speaker",)),
                         acts=acts, repeat_limit=limit, reveal=reveal, confidence=confidence,
                         slots=slots, replies=replies, interject_subtasks=where,
                         interjections=interjections, **files)
+
+    def _questionnaire(self, raw: Any, path: KeyPath) -> tuple[tuple[str, str], ...]:
+        """``questionnaire: {Q1: "Was the taxi easy to understand?", ...}`` (1 to 20)."""
+        if raw is None:
+            return ()
+        items = self.r.mapping(raw, path, what="a mapping Q1: question text")
+        if not 1 <= len(items) <= 20:
+            raise self.r.fail(path, "a questionnaire has 1 to 20 questions",
+                              found=len(items), expected="Q1 .. Q20")
+        out = []
+        for key, text in items.items():
+            if not re.fullmatch(r"Q(?:[1-9]|1[0-9]|20)", str(key)):
+                raise self.r.fail(path + (key,), "bad question id", found=key,
+                                  expected="Q1 .. Q20")
+            out.append((str(key), self.r.value(text, path + (key,))))
+        return tuple(out)
 
     def _play_confidence(self, raw: Any, path: KeyPath):
         """``confidence: {variable, levels: {value: lowest confidence}}``."""

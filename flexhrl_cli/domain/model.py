@@ -270,6 +270,7 @@ class PlaySpec:
     replies: tuple[tuple[str, tuple[PlayReply, ...]], ...] = ()  # system action -> replies
     interject_subtasks: tuple[str, ...] = ()  # where the person may speak between steps
     interjections: tuple[PlayReply, ...] = ()
+    questionnaire: tuple[tuple[str, str], ...] = ()  # (Q1, text) ...; () = Table VI's nine
 
     def role(self, name: str) -> tuple[str, ...]:
         return dict(self.acts).get(name, ())

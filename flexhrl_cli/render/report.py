@@ -6,6 +6,7 @@ from __future__ import annotations
 from rich.table import Table
 
 from ..dialogue.questionnaire import ReportRow, ReportTable
+from ..readers import shown
 from .console import escape
 
 
@@ -23,24 +24,37 @@ def _p(row: ReportRow) -> str:
 
 
 def report_table(report: ReportTable, source: str) -> Table:
-    table = Table(title=f"Table VI: {report.used} sessions of {report.users} users "
-                        f"({len(report.pairs)} paired) from {escape(source)}",
+    domain = f" ({escape(shown(report.domain))})" if report.domain else ""
+    table = Table(title=f"Table VI{domain}: {report.used} sessions of {report.users} users "
+                        f"({len(report.pairs)} paired) from {escape(shown(source))}",
                   title_justify="left",
                   caption=f"{report.test}, zero_method={report.zero_method!r}, over sessions "
-                          f"paired by user (each user's latest flexible and strict session); "
+                          f"paired by user (each user's latest rated flexible and strict "
+                          f"session); "
                           f"± is the sample standard deviation.", caption_justify="left")
     table.add_column("Subjective Metric")
     table.add_column("Flexible", justify="right")
     table.add_column("Non-Flexible", justify="right")
     table.add_column("p-value", justify="right")
     for row in report.rows:
-        table.add_row(f"({row.id}) {escape(row.text)}", _cell(row.flexible), _cell(row.strict),
+        table.add_row(f"({row.id}) {escape(shown(row.text))}", _cell(row.flexible),
+                      _cell(row.strict),
                       _p(row))
     table.add_section()
     overall = report.overall
     table.add_row("[bold]All[/]", f"[bold]{_cell(overall.flexible)}[/]",
                   f"[bold]{_cell(overall.strict)}[/]", _p(overall))
     return table
+
+
+def used_sessions(report: ReportTable) -> str:
+    """The sessions the table used, one a line, and how many were left out unrated."""
+    lines = [f"[dim]sessions used ({len(report.files)}):[/]"]
+    lines += [f"[dim]  {escape(shown(f))}[/]" for f in report.files]
+    if report.unrated:
+        lines.append(f"[dim]{report.unrated} session(s) without ratings (questionnaire "
+                     f"skipped) left out[/]")
+    return "\n".join(lines)
 
 
 def recogniser_table(report) -> Table:
@@ -55,7 +69,7 @@ def recogniser_table(report) -> Table:
     recall = report.per_act()
     for act in report.acts:
         row = report.confusion[act]
-        taken = ", ".join(f"{escape(a)} ({n})" for a, n in
+        taken = ", ".join(f"{escape(shown(a))} ({n})" for a, n in
                           sorted(row.items(), key=lambda x: (-x[1], x[0])))
-        table.add_row(escape(act), str(sum(row.values())), f"{recall[act]:.0%}", taken)
+        table.add_row(escape(shown(act)), str(sum(row.values())), f"{recall[act]:.0%}", taken)
     return table
