@@ -192,10 +192,10 @@ templates:
     - "It was a pleasure playing with you. See you soon!"
 
   # ---------------------------------------------------------------- both games: shared acts
-  Provide(GameInstructions):
-    - "The one who asks reads a question and its choices; the other picks one of them."
-    - "Remember: read the question and the choices, and the other one picks an answer."
-    - "The asker reads a question and some choices, and the other player chooses one."
+  Provide(GameInstructions):           # the rules were given at the start: a start, not them again
+    - "Right, let's begin!"
+    - "Okay, here we go."
+    - "Good, let's start this round."
   Confirm(Answer):
     - "Did you say {choice}?"
     - "{choice}, is that your answer?"

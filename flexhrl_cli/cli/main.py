@@ -7,7 +7,7 @@ from typing import Annotated
 import typer
 
 from .. import __version__
-from . import (compare, evaluate, fidelity, fit, info, play, plot, report, simulate, states,
+from . import (compare, evaluate, fidelity, fit, info, play, plot, report, simulate, states, study,
                train, validate)
 
 app = typer.Typer(
@@ -23,6 +23,7 @@ app.command("simulate")(simulate.simulate)
 app.command("fit")(fit.fit)
 app.command("play")(play.play)
 app.command("report")(report.report)
+app.command("study")(study.study)
 app.command("compare")(compare.compare)
 app.command("evaluate")(evaluate.evaluate)
 app.command("plot")(plot.plot)

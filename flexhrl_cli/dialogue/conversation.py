@@ -386,7 +386,7 @@ class TerminalPerson:
     def _known_name(self, task: str) -> None:
         """A name typed that has a profile: one question tells a returning person from a
         namesake; a returning person's profile is then the one kept (and greeted)."""
-        if self.lookup is None or self.profile.returning or self.name == self.checked:
+        if self.lookup is None or self.welcome or self.name == self.checked:
             return
         self.checked = self.name
         try:

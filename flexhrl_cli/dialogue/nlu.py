@@ -56,6 +56,10 @@ CONTEXT_FEATURES = ("lastSystemDialogueAct", "subtask")
 FEATURES = CONTEXT_FEATURES + BINARY_FEATURES
 #: BDeu equivalent sample size of the context features' tables (see ``ActRecogniser.fit``).
 CONTEXT_SAMPLE_SIZE = 5.0
+#: An act whose probability from the typed text alone (no context) is below this share of the
+#: best act's is not taken, however likely the context makes it: the text says something else
+#: ("I want to stop" is not "I liked it", issue 21).
+TEXT_SUPPORT = 0.003
 SIDECAR_FORMAT = "flexhrl-nlu"
 SIDECAR_VERSION = 1
 
@@ -289,9 +293,16 @@ class ActRecogniser:
                 p[self.acts.index(NO_ACT)] = 0.0
                 p /= p.sum()
             k = int(np.argmax(p))
+            support = self._text_support(evidence)
+            if support[k] < TEXT_SUPPORT * support.max():
+                return NO_ACT, 1.0  # the context alone chose it: what was typed does not say it
             return self.acts[k], float(p[k])
         except Exception:  # noqa: BLE001 - a recogniser that raises would crash the chat
             return NO_ACT, 1.0
+
+    def _text_support(self, evidence: Mapping[str, Any]) -> np.ndarray:
+        """P(act | the binary features alone): how far what was typed supports each act."""
+        return self.posterior({f: evidence[f] for f in BINARY_FEATURES})
 
     # -------------------------------------------------------------------- pgmpy reference
 
