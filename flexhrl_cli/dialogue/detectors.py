@@ -46,6 +46,9 @@ from __future__ import annotations
 import re
 import unicodedata
 from collections.abc import Iterable, Sequence
+from pathlib import Path
+
+from ..readers import read_text
 
 BINARY_FEATURES = ("hasName", "hasYes", "hasNo", "hasCorrect", "hasIncorrect", "hasRepeat",
                    "hasStop", "hasContinue", "hasAskMe", "hasAskYou", "hasAnswer", "hasAnswers",
@@ -88,6 +91,13 @@ _CONTRACTIONS = re.compile(r"\b(" + "|".join(_CONTRACTION_MAP) + r")\b")
 # detectors (each a regular expression over the normalised text)
 
 
+def _word_list(name: str) -> frozenset[str]:
+    """A word list beside this module: one word a line, ``#`` comments (bounded reader)."""
+    text = read_text(Path(__file__).with_name(name), what="word list", max_bytes=2**20)
+    return frozenset(w for line in text.splitlines()
+                     if (w := line.strip()) and not w.startswith("#"))
+
+
 def _rx(*alternatives: str) -> re.Pattern[str]:
     return re.compile(r"\b(?:" + "|".join(alternatives) + r")\b")
 
@@ -119,7 +129,8 @@ _STOP = _rx("stop", "quit", "enough", r"end(?: the game)?", "finish", r"(?<!well
 _CONTINUE = _rx("continue", r"keep (?:going|playing|on)", "go on", "carry on", "one more",
                 "another", r"(?<!no )more", r"play again", "next round", r"(?:don't|not) stop",
                 r"^again$", "still playing")
-_ASK_ME = _rx("ask me", r"you (?:\w+ )?ask(?:ing)?", "quiz me", "test me", r"i(?:'ll| will)? answer",
+_ASK_ME = _rx("ask me", r"you (?:\w+ )?ask(?:ing)?", "quiz me", "test me",
+              r"i(?:'ll| will)? answer",
               r"i (?:want|would like) to answer", r"i'd like to answer",
               r"your turn", r"you (?:go|start)(?: first)?", r"^you(?: first)?$",
               r"out of questions")
@@ -148,7 +159,7 @@ _QUESTION_CUE = _rx(r"(?:the|next|my|a|first) question is", r"here (?:is|'s) one
 _YESNO_START = re.compile(r"^(?:is|are|does|do|did|was|were|has|have)\b")
 
 # A word in this set is not taken for a name (nor, lone, for an answer).
-COMMON_WORDS = frozenset(["a", "about", "actually", "again", "ah", "ahh", "alright", "already", "also", "am", "an", "and", "another", "answer", "answers", "any", "anyway", "are", "as", "ask", "asking", "at", "aw", "awesome", "be", "because", "been", "before", "being", "best", "bit", "boring", "bored", "bye", "busy", "but", "by", "can", "can't", "cool", "come", "could", "cya", "dear", "did", "didn't", "do", "does", "doesn't", "don't", "done", "down", "eh", "else", "enough", "er", "err", "every", "everyone", "excellent", "fine", "first", "for", "from", "fun", "game", "get", "go", "going", "good", "goodbye", "got", "great", "guess", "ha", "had", "haha", "happy", "has", "have", "having", "he", "hello", "help", "her", "here", "hey", "hi", "hiya", "him", "his", "hm", "hmm", "hmmm", "how", "huh", "i", "i'd", "i'll", "i'm", "i've", "if", "in", "is", "isn't", "it", "it's", "just", "k", "keep", "kind", "know", "later", "let", "let's", "like", "lol", "love", "me", "meet", "meh", "mhm", "mine", "more", "morning", "my", "nah", "name", "nao", "nice", "no", "nope", "not", "now", "of", "off", "oh", "ok", "okay", "on", "one", "only", "oops", "or", "other", "our", "out", "play", "playing", "please", "pretty", "quiz", "quite", "really", "ready", "right", "robot", "said", "same", "say", "see", "she", "should", "so", "sorry", "start", "stop", "sure", "than", "thank", "thanks", "that", "that's", "the", "their", "them", "then", "there", "they", "thing", "think", "this", "though", "tired", "to", "today", "too", "try", "uh", "uhh", "um", "umm", "up", "us", "very", "wait", "want", "was", "we", "well", "were", "what", "what's", "when", "where", "which", "who", "why", "will", "with", "wow", "yeah", "yep", "yes", "yet", "yo", "you", "you're", "your", "yup", "sure", "fine", "correct", "wrong", "here", "good", "evening", "afternoon", "night", "hallo", "heya", "hey", "ciao", "cheers", "hmm", "hum", "uh", "yo", "not", "quite", "wanna", "gonna", "okey", "alrighty", "thx", "ty", "bored", "happy", "sad", "done", "ready", "tired", "fine", "busy", "sorry", "back", "whatever", "prefer", "understood", "sense", "same", "cool", "great", "noted", "gotcha", "mean", "maybe", "something", "idea", "clue", "pass", "skip", "nothing", "nobody", "anything", "yours", "mine", "ours", "think", "guess", "exactly", "absolutely", "definitely", "certainly", "sounds", "lets", "wanna", "okey-dokey", "again", "also", "either", "neither", "both", "all", "none"])
+COMMON_WORDS = _word_list("common_words.txt")
 _KEYBOARD = ("qwertyuiop", "asdfghjkl", "zxcvbnm", "1234567890")
 
 
@@ -161,7 +172,8 @@ def looks_like_gibberish(word: str) -> bool:
             or (len(word) >= 4 and any(word in row for row in _KEYBOARD))
             or re.fullmatch(r"(..?)\1{2,}.?", word) is not None)
 _NAME_CUE = re.compile(r"\b(?:i am|i'm|my name is|my names|my name's|name's|name is|the name is|"
-                       r"call me|they call me|it's|it is|this is|mi name is|i said)\s+([a-z][a-z\-]*)")
+                       r"call me|they call me|it's|it is|this is|mi name is|i said)"
+                       r"\s+([a-z][a-z\-]*)")
 _STRONG_NAME_CUE = re.compile(r"\b(?:my name is|my names|my name's|name's|name is|call me|"
                               r"they call me|mi name is)\s+([a-z][a-z\-]*)")
 _GREETING = frozenset({"hi", "hello", "hey", "heya", "hiya", "hallo", "yo", "oh", "well", "no",

@@ -12,10 +12,10 @@ of every feature, so P(act | evidence) ∝ P(act) · Π_f P(f = v_f | act); a fe
 evidence (an unknown system act, say) is summed out, which in this structure just drops its
 factor.  Its parameters are BDeu-smoothed (pgmpy's
 ``DiscreteBayesianEstimator(prior_type="BDeu")``); it is kept as a
-``flexhrl_cli.models.bayesnet.FittedNetwork`` (the features are its leaves) and *compiled*: the log prior and one
-log-table per feature go into numpy arrays, so ``ActRecogniser.recognise`` costs a few tens of
-microseconds and never touches pgmpy.  ``ActRecogniser.query_pgmpy`` asks pgmpy's
-VariableElimination the same question, for checking.
+``flexhrl_cli.models.bayesnet.FittedNetwork`` (the features are its leaves) and *compiled*:
+the log prior and one log-table per feature go into numpy arrays, so
+``ActRecogniser.recognise`` costs a few tens of microseconds and never touches pgmpy.
+``ActRecogniser.query_pgmpy`` asks pgmpy's VariableElimination the same question, for checking.
 
 Input that has no letters or digits, or in which no detector fires and every word is unknown
 (in neither the training texts nor a list of common words) and looks like gibberish (no vowel,
@@ -273,8 +273,10 @@ class ActRecogniser:
 
         Empty input, input without letters or digits, and gibberish (see the module's
         docstring) give ``("None", 1.0)``; when some detector fired, "None" is ruled out and
-        the probability is renormalised over the other acts (``posterior`` stays the network's).  ``names`` (known names) and ``choices`` (the
-        current question's choices) help the detectors.
+        the probability is renormalised over the other acts (``posterior`` stays the
+        network's).  An act the typed text alone hardly supports (``TEXT_SUPPORT``) is "None"
+        too.  ``names`` (known names) and ``choices`` (the current question's choices) help
+        the detectors.
         """
         try:
             s = normalise(text)

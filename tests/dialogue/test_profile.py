@@ -120,7 +120,8 @@ def test_unseen_questions(tmp_path: Path) -> None:
 
 @pytest.mark.parametrize("name", [
     "../../etc/passwd", "a/b", "a\\b", "..", ".", ".hidden", "C:\\Users\\x", "nul\x00byte",
-    "tab\tname", "100%", "a_b", "Ünïcödé Ñame", "李小龙", "Zoë O'Brien-Smith", "emoji 🙂",
+    "tab\tname", "100%", "a_b", "Ünïcödé Ñame", "李小龙", "Zoë O'Brien-Smith",
+    "emoji 🙂",
     "x" * 500, "ü" * 300,
 ])
 def test_safe_file_names(tmp_path: Path, name: str) -> None:
