@@ -20,8 +20,8 @@ def rated(user, control, value, minutes, domain="quiz", questions=None, answers=
     if questions:
         session.questions = tuple(Item(f"Q{i + 1}", q) for i, q in enumerate(questions))
     if answers:
-        for item in session.questions:
-            session.set_answer(item.id, value)
+        for i in range(len(questions) if questions else 9):
+            session.set_answer(f"Q{i + 1}", value)
     return session
 
 
