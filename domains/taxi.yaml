@@ -246,7 +246,7 @@ play:
     confirmDestination:
       Confirm(yes): {wantedDest: "{heardDest}"}
       Confirm(no): {wantedDest: "!{heardDest}"}       # not what it heard (you say where next)
-      Confirm(no)+Provide(Destination): {wantedDest: "{places}"}
+      Confirm(no)+Provide(Destination): {wantedDest: "{places}", heardDest: "{places}"}
     askPayment: &fare-replies
       Provide(Payment): {fareHeard: right}
       Request(Repeat): {fareHeard: wrong}
@@ -267,6 +267,8 @@ play:
         set: {wantedDest: "{places}", heardDest: "{places}"}
   acts:
     repeat: ["Request(Repeat)"]
+    # "No, the red one" gives the place for the taxi's next "where to?": it is not asked again
+    later: ["Provide(Destination)"]
   repeat_limit: 3                # the taxi's words: never one line more than three times in a row
   questionnaire:                 # rated 1-5 after the ride (Table VI's questions, for a taxi)
     Q1: "Was the taxi easy to understand?"

@@ -7,14 +7,15 @@
 # `lines:` are the taxi's own words outside its actions (see domains/quiz/nlg.yaml).
 format: 1
 templates:
-  north: ["[drives north from {taxiLoc}]"]
-  south: ["[drives south from {taxiLoc}]"]
-  east: ["[drives east from {taxiLoc}]"]
-  west: ["[drives west from {taxiLoc}]"]
+  # told once done: {taxiLoc} is where the taxi was, {now_taxiLoc} where it is (it may slip)
+  north: ["[heads north from {taxiLoc}, now at {now_taxiLoc}]"]
+  south: ["[heads south from {taxiLoc}, now at {now_taxiLoc}]"]
+  east: ["[heads east from {taxiLoc}, now at {now_taxiLoc}]"]
+  west: ["[heads west from {taxiLoc}, now at {now_taxiLoc}]"]
   pickup:
     - "[stops at {passengerLoc} and picks you up]"
   putdown:
-    - "[stops at {passengerDest} and lets you out]"
+    - "[stops at {now_passengerLoc} and lets you out]"
   hello:
     - "Hi there, this is your taxi! I am on my way to {passengerLoc}."
     - "Hello! Your taxi here, coming to pick you up at {passengerLoc}."
@@ -36,11 +37,11 @@ templates:
     - "Here we are. The fare is £7.50."
     - "That will be £7.50, please."
   rejectPayment:
-    - "Sorry, how much did you give me?"
+    - "Once more: the fare is £7.50, seven pounds fifty."
     - "Sorry, I didn't catch that. The fare is £7.50."
-  confirmPayment:
-    - "That's right, seven fifty."
-    - "Seven fifty, thank you. All good?"
+  confirmPayment:                 # also the answer to "sorry, how much?": it says the fare
+    - "It's £7.50, seven pounds fifty. Is that all right?"
+    - "Seven pounds fifty, please: £7.50. All good?"
   acknowledgePayment:
     - "Thank you!"
     - "Thanks very much!"

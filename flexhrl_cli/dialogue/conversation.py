@@ -103,6 +103,7 @@ class TerminalPerson:
         self.last_line = ""  # what the robot said last (said again on a repeat request)
         self.lost = 0  # lines in a row the robot could not use
         self.pending, self.pending_steps = "", 0  # a request to be done at its point
+        self.pending_slots: dict[str, str] = {}
         self._later_acts = self.roles.get("later", frozenset())
         # who the person is: ``lookup(name)`` reads a known person's profile (play sets it);
         # a returning person's profile replaces ``profile`` (``before``: as it was read)
@@ -123,7 +124,12 @@ class TerminalPerson:
             return dict(slot.words).get(value, (value,))[0]
         return value
 
-    def speak(self, action: str, task: str, kb: KB) -> None:
+    def narrate(self, action: str, task: str, before: KB, after: KB) -> None:
+        """The robot's own act, told once done: ``{Var}`` as it was, ``{now_Var}`` as it is
+        ("[heads west from 6,1, now at 7,1]": the taxi slipped)."""
+        self.speak(action, task, before, now=after)
+
+    def speak(self, action: str, task: str, kb: KB, now: KB | None = None) -> None:
         variations = self.templates.variations.get(action, ())
         if self.questions and any("{question}" in v for v in variations) and self.closed:
             self._next_question()
@@ -131,6 +137,9 @@ class TerminalPerson:
             self._pick()  # the robot answers the person's question
         q = self.question
         values: dict[str, str] = {v.name: self._value(kb, v.name) for v in self.domain.variables}
+        if now is not None:
+            values.update({f"now_{v.name}": self._value(now, v.name)
+                           for v in self.domain.variables})
         values.update({"name": self.name, "choice": self.choice,
                        "score": f"{self.right} out of {self.answered}" if self.answered else ""})
         if self.their_question:  # the person's own question, choices and answer
@@ -150,6 +159,18 @@ class TerminalPerson:
         if q is not None and "{answer}" in " ".join(variations):
             self.closed = True  # the answer was said: the next question is a new one
         self.say(text, action, task)
+
+    def said_run(self, text: str) -> int:
+        """How many times in a row the robot's last lines were ``text``."""
+        text = text[:1].upper() + text[1:]
+        run = 0
+        for turn in reversed(self.session.log):
+            if turn.speaker != "robot":
+                continue
+            if turn.text != text:
+                break
+            run += 1
+        return run
 
     def say(self, text: str, act: str, task: str, again: bool = True) -> None:
         text = text[:1].upper() + text[1:]  # "the blue stand, is that right?" starts a sentence
@@ -237,16 +258,14 @@ class TerminalPerson:
             if self.lost >= MAX_LOST_LINES:
                 raise EndOfConversation("nothing understood")
             failures += 1
-            if self._later:
-                self.say(self.line("later", {"said": self.last_line}), "Later", task,
-                         again=False)
-            elif failures > WAY_ON_AFTER:
-                self.say(self.line("way_on", {"said": self.last_line,
-                                              "options": self._ways_on(allowed)}),
-                         "WayOn", task, again=False)
-            else:
-                self.say(self.line("clarify", {"said": self.last_line}), "Clarify", task,
-                         again=False)
+            kinds = ["later"] if self._later else ["way_on", "clarify"] \
+                if failures > WAY_ON_AFTER else ["clarify", "way_on"]
+            for kind in kinds:  # never one line four times in a row: then the other kind
+                text = self.line(kind, {"said": self.last_line,
+                                        "options": self._ways_on(allowed)})
+                if self.said_run(text) < 3:
+                    break
+            self.say(text, _OWN[kind], task, again=False)
 
     def _ways_on(self, allowed: Collection[str] | None) -> str:
         """What the person can type to move on from here: choices by number, 'skip', ..."""
@@ -309,26 +328,29 @@ class TerminalPerson:
         if allowed is not None and act not in allowed:
             if later:  # understood, but it can only be done later: it is, and the robot says so
                 self.pending, self.pending_steps, self._later = act, PENDING_STEPS, True
+                self.pending_slots = self._slots(text)
             return None, act
         reply = Reply(act, p, slots=self._slots(text))
         if any(s not in reply.slots for s in needs.get(act, ())):
             return None, act
         if not self._robot_side(act, text, reply) or not self._person_side(act, text):
             return None, act
-        if later:
-            self.pending, self.pending_steps = act, PENDING_STEPS
+        rest = act.split("+", 1)[1] if "+" in act else ""
+        if later or rest in self._later_acts:  # "No, the red one": the place, for the re-ask
+            self.pending, self.pending_steps = act if later else rest, PENDING_STEPS
+            self.pending_slots = dict(reply.slots)
         return reply, act
 
-    def take_pending(self, acts: Collection[str]) -> str:
-        """The one of ``acts`` that the request the person made earlier asks for (the same
-        act, or one with the same ``Var=value`` parameters: "SwitchRole(Asker=user)" answers
-        "Provide(Asker=user)"); it is then done, and forgotten."""
+    def take_pending(self, acts: Collection[str]) -> Reply | None:
+        """The reply to one of ``acts`` that the person gave earlier: the act they asked for
+        (the same act, or one with the same ``Var=value`` parameters: "SwitchRole(Asker=user)"
+        answers "Provide(Asker=user)"), with the slots they named; it is then done."""
         want = _params(self.pending)
         for act in sorted(acts):
             if self.pending and (act == self.pending or (want and _params(act) == want)):
                 self.pending = ""
-                return act
-        return ""
+                return Reply(act, 1.0, slots=dict(self.pending_slots))
+        return None
 
     def step(self) -> None:
         """A robot step passed: an old request that never found its point is dropped."""
@@ -430,6 +452,9 @@ class TerminalPerson:
             if len(hits) == 1:
                 found[slot.name] = hits.pop()
         return found
+
+
+_OWN = {"later": "Later", "way_on": "WayOn", "clarify": "Clarify"}
 
 
 def _params(act: str) -> frozenset[tuple[str, str]]:

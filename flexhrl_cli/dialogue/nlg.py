@@ -121,7 +121,8 @@ class Templates:
         _check_duplicate_keys(path, where)
 
         actions = {a.name: a for a in domain.actions}
-        known = (*PLACEHOLDERS, *(v.name for v in domain.variables))
+        known = (*PLACEHOLDERS, *(v.name for v in domain.variables),
+                 *(f"now_{v.name}" for v in domain.variables))
         lines = data.get("lines") or {}
         if not isinstance(lines, dict):
             fail("'lines' must be a mapping", ("lines",), found=type(lines).__name__,

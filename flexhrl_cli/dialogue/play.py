@@ -206,7 +206,7 @@ def play_rules(learner: FlexHSMQ, world: HumanWorld, person: TerminalPerson,
     def choose(m: int, available: tuple[int, ...], kb, u) -> int:
         wanted = person.take_pending({name_of(m, a) for a in available} - {""})
         if wanted:  # the person asked for it earlier: done at the first point it can be
-            return next(a for a in available if name_of(m, a) == wanted)
+            return next(a for a in available if name_of(m, a) == wanted.act)
         if reveal is not None and person.tries >= reveal[1]:
             for a in available:
                 if name_of(m, a) == reveal[0]:

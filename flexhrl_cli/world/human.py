@@ -55,8 +55,10 @@ class Person(Protocol):
         ``needs`` lists for it; ``expects``: the acts its effects carry); asks again until
         there is one, or raises to end.
 
-        A person may also have ``take_pending(acts)`` (a request made earlier that answers
-        this question: then it is not asked) and ``step()`` (called at every system step)."""
+        A person may also have ``take_pending(acts)`` (the reply, made earlier, that answers
+        this question: then it is not asked), ``step()`` (called at every system step) and
+        ``narrate(action, task, before, after)`` (the system's own act told after its effects,
+        so that what happened is said, e.g. a taxi that slipped)."""
 
     def interject(self, action: str, task: str, kb: KB, allowed: Collection[str],
                   needs: Mapping[str, Collection[str]]) -> Reply | None:
@@ -162,8 +164,14 @@ class HumanWorld(DeclaredWorld):
         if step is not None:
             step()
         if not self._expects[action]:  # the system's own doing (e.g. a move): as declared
-            self.person.speak(name, task, kb)
+            narrate = getattr(self.person, "narrate", None)
+            if narrate is None:
+                self.person.speak(name, task, kb)
+                run_effects(self._actions[action], kb, u)
+                return
+            before = list(kb)
             run_effects(self._actions[action], kb, u)
+            narrate(name, task, before, kb)  # what happened, e.g. a taxi that slipped
             return
         labels = {e.act for e in self._spec[action] if e.act}
         meanings = self._replies.get(name, {})
@@ -180,9 +188,9 @@ class HumanWorld(DeclaredWorld):
         allowed = None if len(labels) == 1 and not meanings else labels | set(meanings) | \
             initiative
         take = getattr(self.person, "take_pending", None)
-        given = take(labels | set(meanings)) if take is not None else ""
+        given = take(labels | set(meanings)) if take is not None else None
         if given:  # the person asked for this earlier: the question is not asked again
-            reply: Reply = _Given(given)
+            reply: Reply = given
         else:
             self.person.speak(name, task, kb)
             reply = self.person.reply(name, task, kb, allowed,
@@ -195,7 +203,16 @@ class HumanWorld(DeclaredWorld):
         act = reply.act if reply.act in labels else next(iter(labels)) if len(labels) == 1 \
             else None
         decided = self._decisions(reply, meanings.get(reply.act), kb)
+        if act is None and reply.act in meanings:  # the meaning's values choose the branch
+            act = self._branch(action, kb)
         self._apply(self._spec[action], self._actions[action], kb, u, act, decided)
+
+    def _branch(self, action: int, kb: KB) -> str | None:
+        """The one act label whose effects' conditions hold now ("here you go" sets
+        fareHeard = right: the Confirm(yes) branch), or None."""
+        held = {e.act for e, code in zip(self._spec[action], self._actions[action])
+                if e.act and code.when is not None and code.when(kb)}
+        return held.pop() if len(held) == 1 else None
 
     def _decisions(self, reply: Reply, meaning: PlayReply | None, kb: KB) -> dict[str, str]:
         """The values the person's reply gives: the act's own parameters, the play section's
@@ -269,15 +286,6 @@ class HumanWorld(DeclaredWorld):
             if any((p := self.compiler.predicate(c)) is None or p(trial) for c in conditions):
                 return value
         return None
-
-
-class _Given:
-    """A reply the person gave before the question came (a request kept for its point)."""
-
-    def __init__(self, act: str) -> None:
-        self.act, self.confidence = act, 1.0
-        self.assignments: dict[str, str] = {}
-        self.slots: dict[str, str] = {}
 
 
 def _random(effect: Effect) -> bool:

@@ -32,7 +32,7 @@ ROOT = Path(__file__).resolve().parents[2]
 QUIZ = ROOT / "domains" / "quiz.yaml"
 TAXI = ROOT / "domains" / "taxi.yaml"
 ASKS = "Retrieve(Question)+Provide(Question)+Provide(Answers)+Request(Answer)"
-OWN_LINES = {"Clarify", "Repeat", "Interject", "Closing", "WayOn", "Later", "Request(SamePerson)",
+OWN_LINES = {"Clarify", "Repeat", "Interject", "Closing", "WayOn", "Later",
              "Inform(Namesake)"}  # the robot's words outside its acts
 MOVES = {"north", "south", "east", "west"}
 
@@ -114,7 +114,7 @@ def quiz_answers(**more):
         "Request(AnswerAgain)": "number one", "Provide(Hint)": "number three",
         "Request(Question)": "What is the capital of France? 1 Paris, 2 Rome or 3 Madrid",
         "Request(Answers)": "1 Paris, 2 Rome, 3 Madrid", "Provide(Answer)": "yes, that's right",
-        "Express(Failure)+Request(CorrectAnswer)": "Paris",
+        "Express(Failure)+Request(CorrectAnswer)": "Paris", "Request(SamePerson)": "yes",
     }
     answers.update(more)
     return answers
