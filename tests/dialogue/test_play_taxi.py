@@ -1,0 +1,96 @@
+"""Issue 21: the taxi as a passenger would see it, through a pipe: the narration says what
+happened (a slip too), "sorry, how much?" gets the fare again, "no, the red one" corrects."""
+
+from __future__ import annotations
+
+import re
+
+import pytest
+
+pytest.importorskip("pgmpy")
+
+from flexhrl_cli.dialogue.play import play, recogniser_for  # noqa: E402
+from flexhrl_cli.domain import load_domain  # noqa: E402
+from flexhrl_cli.experiment.runs import train_and_save  # noqa: E402
+
+from .scripted import TAXI, Person, piped, sessions, transcript  # noqa: E402
+
+MOVES = ("north", "south", "east", "west")
+MOVE = re.compile(r"from (\d,\d), now at (\d,\d)")
+
+
+@pytest.fixture(scope="module")
+def taxi(tmp_path_factory):
+    domain = load_domain(TAXI)
+    policy = train_and_save(domain, "flexible", tmp_path_factory.mktemp("taxi-policy"),
+                            episodes=3000, seed=1, evaluate=0, world="declared").files[0]
+    return domain, policy, recogniser_for(domain)
+
+
+def passenger(**more):
+    return {"hello": "hello", "askDestination": "to the blue stand please",
+            "rejectDestination": "the blue stand", "confirmDestination": "yes",
+            "askPayment": "seven fifty, here you go", "rejectPayment": "here you go",
+            "confirmPayment": "yes", **{m: "" for m in MOVES},
+            "pickup": "", "putdown": "", "acknowledgeDestination": "", **more}
+
+
+def ride(taxi, tmp_path, person, seed):
+    domain, policy, recogniser = taxi
+    result = play(domain, policy=policy, control="flexible", user=None, seed=seed,
+                  data_dir=tmp_path / "lib", read=person.read, write=person.write,
+                  recogniser=recogniser)
+    code, output = piped(["play", str(TAXI), "--policy", str(policy), "--seed", str(seed),
+                          "--data-dir", str(tmp_path / "cli")], person.typed)
+    assert code == 0, output
+    saved = sessions(tmp_path / "cli")[0]
+    assert transcript(saved["log"]) == transcript(result.session.log)
+    return saved["log"]
+
+
+def test_the_narration_says_where_the_taxi_went_slips_too(taxi, tmp_path):
+    slips = 0
+    for seed in range(4):
+        log = ride(taxi, tmp_path / str(seed), Person(passenger(), stop_after=60), seed)
+        moves = [t for t in log if t.get("act") in MOVES]
+        assert moves, transcript(log)
+        where = [MOVE.search(t["text"]) for t in moves]
+        assert all(where), [t["text"] for t in moves]
+        for a, b in zip(where, where[1:]):
+            assert b.group(1) == a.group(2)  # each move starts where the last one ended
+        for t, w in zip(moves, where):
+            (x0, y0), (x1, y1) = (map(int, w.group(k).split(",")) for k in (1, 2))
+            step = {"north": (0, 1), "south": (0, -1), "east": (1, 0), "west": (-1, 0)}
+            slips += (x1 - x0, y1 - y0) not in (step[t["act"]], (0, 0))
+    assert slips > 0  # the seeded rides include a slip, and it is told as it happened
+
+
+def test_sorry_how_much_gets_the_fare_again(taxi, tmp_path):
+    person = Person(passenger(askPayment="sorry, how much?"), stop_after=60)
+    log = ride(taxi, tmp_path, person, 0)
+    at = next(i for i, t in enumerate(log) if t["text"] == "sorry, how much?")
+    answer = log[at + 1]
+    assert answer["speaker"] == "robot" and re.search(r"7\.50|seven (pounds )?fifty",
+                                                      answer["text"]), transcript(log)
+    assert "That's right" not in answer["text"]
+
+
+def test_no_the_red_one_corrects_the_destination(taxi, tmp_path):
+    person = Person(passenger(confirmDestination=["no, the red one", "yes"]), stop_after=60)
+    log = ride(taxi, tmp_path, person, 1)
+    at = next(i for i, t in enumerate(log) if t["text"] == "no, the red one")
+    assert log[at]["act"] == "Confirm(no)+Provide(Destination)"
+    nxt = log[at + 1]
+    assert "didn't get" not in nxt["text"] and nxt["act"] not in ("Clarify", "WayOn")
+    assert "red" in nxt["text"], transcript(log)
+    out = next(t for t in log if t.get("act") == "putdown")
+    assert "red stand" in out["text"]
+
+
+def test_the_taxi_asks_its_own_questionnaire(taxi, tmp_path):
+    log = ride(taxi, tmp_path, Person(passenger(), stop_after=60), 0)
+    code, output = piped(["report", str(tmp_path / "cli" / "sessions"), "--domain", "taxi"], [])
+    asked = [t["text"] for t in sessions(tmp_path / "cli")[0]["log"]] or log
+    assert code == 0 and "taxi" in sessions(tmp_path / "cli")[0]["questions"]["Q1"]
+    assert not any("ask questions" in a for a in asked)
+    assert "Was it easy to tell the taxi where to go?" in output
