@@ -266,3 +266,15 @@ def test_odd_input_never_raises(model, text):
 def test_fit_rejects_unknown_labels(vocab):
     with pytest.raises(ValueError, match="unknown act"):
         ActRecogniser.fit([Utterance("hi", "Salutation(Greet)", "root", "Dance")], *vocab)
+
+
+def test_the_context_alone_does_not_choose_the_act():
+    """Issue 21: "I want to stop" at "Did you like playing?" is not "I liked it" (the typed text
+    must support the act, TEXT_SUPPORT), while "yes" there still is."""
+    from flexhrl_cli.dialogue.play import recogniser_for
+    from flexhrl_cli.domain import load_domain
+
+    r = recogniser_for(load_domain(Path(__file__).resolve().parents[2] / "domains/quiz.yaml"))
+    for text in ("I want to stop", "no more", "enough"):
+        assert r.recognise(text, "Request(GameFun)", "root")[0] != "Provide(GameFun=yes)"
+    assert r.recognise("yes", "Request(GameFun)", "root")[0] == "Provide(GameFun=yes)"

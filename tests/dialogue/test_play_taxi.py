@@ -94,3 +94,12 @@ def test_the_taxi_asks_its_own_questionnaire(taxi, tmp_path):
     assert code == 0 and "taxi" in sessions(tmp_path / "cli")[0]["questions"]["Q1"]
     assert not any("ask questions" in a for a in asked)
     assert "Was it easy to tell the taxi where to go?" in output
+
+
+def test_junk_at_the_fare_never_gets_one_line_four_times(taxi, tmp_path):
+    person = Person(passenger(askPayment="qwpr zzxv"), stop_after=80)
+    log = ride(taxi, tmp_path, person, 0)
+    robot = [t["text"] for t in log if t["speaker"] == "robot"]
+    for i in range(len(robot) - 3):
+        assert len(set(robot[i:i + 4])) > 1, robot[i:i + 4]
+    assert any(t.get("act") == "WayOn" for t in log)
