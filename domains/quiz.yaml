@@ -574,7 +574,7 @@ play:
     acknowledge: ["Acknowledgement"]                    # an empty line (Enter) where expected
     # requests done at the first point they can be, when said where they cannot take effect
     later: ["SwitchRole(Asker=user)", "SwitchRole(Asker=robot)", "Provide(Asker=user)",
-            "Provide(Asker=robot)"]
+            "Provide(Asker=robot)", "Provide(Question)", "Provide(Question+Answers)"]
     meet: ["Salutation(WithName)"]                      # a returning person hears welcome_back
   # what your acts mean where the robot's effects do not expect them
   replies:

@@ -105,6 +105,7 @@ class TerminalPerson:
         self.pending, self.pending_steps = "", 0  # a request to be done at its point
         self.pending_slots: dict[str, str] = {}
         self._later_acts = self.roles.get("later", frozenset())
+        self._system_acts = frozenset(a.name for a in domain.actions)
         # who the person is: ``lookup(name)`` reads a known person's profile (play sets it);
         # a returning person's profile replaces ``profile`` (``before``: as it was read)
         self.lookup: Callable[[str], Profile] | None = None
@@ -244,7 +245,7 @@ class TerminalPerson:
                 self.session.add_turn("user", text, act, task)
                 self.lost = 0
                 return Reply(act, 1.0)
-            reply = self.understand(text, action, task, allowed, needs or {})
+            reply = self.understand(text, action, task, allowed, needs or {}, expects)
             if reply is not None:
                 self.lost = 0
                 if reply.act in self.roles.get("name", ()) and self.name:
@@ -298,7 +299,8 @@ class TerminalPerson:
         return reply
 
     def understand(self, text: str, action: str, task: str, allowed: Collection[str] | None,
-                   needs: Mapping[str, Collection[str]]) -> Reply | None:
+                   needs: Mapping[str, Collection[str]],
+                   expects: Collection[str] = ()) -> Reply | None:
         """What ``text`` means after ``action``, or ``None`` if it was not understood.
 
         The turn is logged with the act only when it was understood ("None" otherwise); a
@@ -308,13 +310,14 @@ class TerminalPerson:
         """
         self._repeat_asked, self._later = False, False
         meant = corrected(text)
-        reply, act = self._meaning(meant, action, task, allowed, needs)
+        reply, act = self._meaning(meant, action, task, allowed, needs, expects)
         self.session.add_turn("user", text, act if reply is not None or self._repeat_asked
                               else NO_ACT, task)
         return reply
 
     def _meaning(self, text: str, action: str, task: str, allowed: Collection[str] | None,
-                 needs: Mapping[str, Collection[str]]) -> tuple[Reply | None, str]:
+                 needs: Mapping[str, Collection[str]],
+                 expects: Collection[str]) -> tuple[Reply | None, str]:
         q = self.question if not self.closed else None
         choices = (*q.choices, *self._slot_words) if q else tuple(self._slot_words)
         names = (self.name,) if self.name else ()
@@ -335,8 +338,12 @@ class TerminalPerson:
             return None, act
         if not self._robot_side(act, text, reply) or not self._person_side(act, text):
             return None, act
+        # kept for later: what this point took without its meaning (any act where one was
+        # expected), a request for a system act of its name ("let me ask you" at "Another
+        # round?"), or the rest of a correction ("No, the red one": the place, for the re-ask)
+        later = later and (act in self._system_acts or allowed is None and act not in expects)
         rest = act.split("+", 1)[1] if "+" in act else ""
-        if later or rest in self._later_acts:  # "No, the red one": the place, for the re-ask
+        if later or rest in self._later_acts:
             self.pending, self.pending_steps = act if later else rest, PENDING_STEPS
             self.pending_slots = dict(reply.slots)
         return reply, act

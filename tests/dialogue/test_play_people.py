@@ -232,3 +232,13 @@ def test_new_players_do_not_all_start_on_the_same_question(quiz, tmp_path):
                       recogniser=quiz[2])
         firsts.add(next(t.text for t in result.session.log if t.act == ASKS))
     assert len(firsts) >= 3
+
+
+def test_a_question_read_out_before_the_robot_asks_for_it_is_answered(quiz, tmp_path):
+    """Found in tmux: the question typed at "Good, let's start this round." was taken for an
+    "okay", and the robot asked for a question next."""
+    person = Person(asker(**{"Provide(GameInstructions)": SPIDER, FAILURE: "8"}), stop_after=8)
+    _, _, saved = typed(quiz, tmp_path, person)
+    nxt = after(saved["log"], SPIDER)
+    assert nxt["act"] == "Provide(Answer)", transcript(saved["log"])
+    assert any(n in nxt["text"] for n in ("6", "8", "10"))
