@@ -57,6 +57,9 @@ lines:
     - "{said}"
   unsure:
     - "Hmm."
+  way_on:
+    - "Just tell me a stand (red, green, blue or yellow), say 'here you go' to pay, or type {options}. {said}"
+    - "If you are stuck: name a stand, say 'here you go' to pay, or type {options}. {said}"
   interject:
     - "(While we drive, press Enter to ride on, or speak to change where we go.)"
   closing:
