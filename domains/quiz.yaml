@@ -574,5 +574,25 @@ play:
     wrong: ["Feedback(IncorrectAnswer)"]                # the robot's pick was wrong
     switch: ["SwitchRole(Asker=user)", "SwitchRole(Asker=robot)"]
     repeat: ["Request(Repeat)", "Repeat"]               # say that again
+    acknowledge: ["Acknowledgement"]                    # an empty line (Enter) where expected
+    # requests done at the first point they can be, when said where they cannot take effect
+    later: ["SwitchRole(Asker=user)", "SwitchRole(Asker=robot)", "Provide(Asker=user)",
+            "Provide(Asker=robot)", "Provide(Question)", "Provide(Question+Answers)"]
+    meet: ["Salutation(WithName)"]                      # a returning person hears welcome_back
+  # what your acts mean where the robot's effects do not expect them
+  replies:
+    Request(KeepPlaying):                               # "let me ask you": yes, and I ask
+      SwitchRole(Asker=user): {QuizGame: keepPlaying}
+      SwitchRole(Asker=robot): {QuizGame: keepPlaying}
   repeat_limit: 2                       # no system act more than twice in a row
+  questionnaire:                        # rated 1-5 after play: the paper's Table VI
+    Q1: "Was the robot easy to understand?"
+    Q2: "Did the robot understand what you said?"
+    Q3: "Was it easy to ask questions?"
+    Q4: "Was it easy to answer questions?"
+    Q5: "Was the pace of the interaction with the robot appropriate?"
+    Q6: "Did you know what you could say at each point?"
+    Q7: "Was the robot fast and quick to reply to you?"
+    Q8: "Did the robot work the way you expected it?"
+    Q9: "Do you think you would use the robot in the future?"
   reveal: {action: Provide(CorrectAnswer), after: 2}   # the answer, after two wrong tries

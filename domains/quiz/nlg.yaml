@@ -192,10 +192,10 @@ templates:
     - "It was a pleasure playing with you. See you soon!"
 
   # ---------------------------------------------------------------- both games: shared acts
-  Provide(GameInstructions):
-    - "The one who asks reads a question and its choices; the other picks one of them."
-    - "Remember: read the question and the choices, and the other one picks an answer."
-    - "The asker reads a question and some choices, and the other player chooses one."
+  Provide(GameInstructions):           # the rules were given at the start: a start, not them again
+    - "Right, let's begin!"
+    - "Okay, here we go."
+    - "Good, let's start this round."
   Confirm(Answer):
     - "Did you say {choice}?"
     - "{choice}, is that your answer?"
@@ -319,6 +319,22 @@ lines:
   unsure:
     - "Hmm, I really don't know."
     - "I have no idea, to be honest."
+  way_on:
+    - "Let me help: you can type {options}. {said}"
+    - "If you are stuck, type {options}. {said}"
+    - "To go on, you can type {options}. {said}"
+  later:
+    - "Sure, I'll do that as soon as we can. {said}"
+    - "Okay, in a moment. First: {said}"
+  welcome_back:
+    - "Good to see you again, {name}!"
+    - "Welcome back, {name}! Nice to see you again."
+  same_person:
+    - "{name}! Have we played together before?"
+  namesake:
+    - "Then nice to meet you, {name}! I will keep your notes as {filed}."
+  lost:
+    - "I am having trouble understanding you, so let's stop here. Thank you, {name}. Bye!"
   closing:
     - "Okay, let's stop here. Thank you for playing with me, {name}. Bye!"
     - "Alright, that's it for today. Thanks for playing, {name}. Goodbye!"

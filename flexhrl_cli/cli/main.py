@@ -9,7 +9,7 @@ import typer
 from .. import __version__
 from .usage import Command, Group
 from . import (compare, evaluate, fidelity, fit, grid, info, play, plot, report, simulate,
-               states, train, validate)
+               states, study, train, validate)
 
 app = typer.Typer(
     name="flexhrl", cls=Group, no_args_is_help=True, add_completion=False,
@@ -25,6 +25,7 @@ app.command("simulate", cls=Command)(simulate.simulate)
 app.command("fit", cls=Command)(fit.fit)
 app.command("play", cls=Command)(play.play)
 app.command("report", cls=Command)(report.report)
+app.command("study", cls=Command)(study.study)
 app.command("compare", cls=Command)(compare.compare)
 app.command("evaluate", cls=Command)(evaluate.evaluate)
 app.command("plot", cls=Command)(plot.plot)

@@ -12,10 +12,10 @@ of every feature, so P(act | evidence) ∝ P(act) · Π_f P(f = v_f | act); a fe
 evidence (an unknown system act, say) is summed out, which in this structure just drops its
 factor.  Its parameters are BDeu-smoothed (pgmpy's
 ``DiscreteBayesianEstimator(prior_type="BDeu")``); it is kept as a
-``flexhrl_cli.models.bayesnet.FittedNetwork`` (the features are its leaves) and *compiled*: the log prior and one
-log-table per feature go into numpy arrays, so ``ActRecogniser.recognise`` costs a few tens of
-microseconds and never touches pgmpy.  ``ActRecogniser.query_pgmpy`` asks pgmpy's
-VariableElimination the same question, for checking.
+``flexhrl_cli.models.bayesnet.FittedNetwork`` (the features are its leaves) and *compiled*:
+the log prior and one log-table per feature go into numpy arrays, so
+``ActRecogniser.recognise`` costs a few tens of microseconds and never touches pgmpy.
+``ActRecogniser.query_pgmpy`` asks pgmpy's VariableElimination the same question, for checking.
 
 Input that has no letters or digits, or in which no detector fires and every word is unknown
 (in neither the training texts nor a list of common words) and looks like gibberish (no vowel,
@@ -56,6 +56,10 @@ CONTEXT_FEATURES = ("lastSystemDialogueAct", "subtask")
 FEATURES = CONTEXT_FEATURES + BINARY_FEATURES
 #: BDeu equivalent sample size of the context features' tables (see ``ActRecogniser.fit``).
 CONTEXT_SAMPLE_SIZE = 5.0
+#: An act whose probability from the typed text alone (no context) is below this share of the
+#: best act's is not taken, however likely the context makes it: the text says something else
+#: ("I want to stop" is not "I liked it", issue 21).
+TEXT_SUPPORT = 0.003
 SIDECAR_FORMAT = "flexhrl-nlu"
 SIDECAR_VERSION = 1
 
@@ -269,8 +273,10 @@ class ActRecogniser:
 
         Empty input, input without letters or digits, and gibberish (see the module's
         docstring) give ``("None", 1.0)``; when some detector fired, "None" is ruled out and
-        the probability is renormalised over the other acts (``posterior`` stays the network's).  ``names`` (known names) and ``choices`` (the
-        current question's choices) help the detectors.
+        the probability is renormalised over the other acts (``posterior`` stays the
+        network's).  An act the typed text alone hardly supports (``TEXT_SUPPORT``) is "None"
+        too.  ``names`` (known names) and ``choices`` (the current question's choices) help
+        the detectors.
         """
         try:
             s = normalise(text)
@@ -289,9 +295,16 @@ class ActRecogniser:
                 p[self.acts.index(NO_ACT)] = 0.0
                 p /= p.sum()
             k = int(np.argmax(p))
+            support = self._text_support(evidence)
+            if support[k] < TEXT_SUPPORT * support.max():
+                return NO_ACT, 1.0  # the context alone chose it: what was typed does not say it
             return self.acts[k], float(p[k])
         except Exception:  # noqa: BLE001 - a recogniser that raises would crash the chat
             return NO_ACT, 1.0
+
+    def _text_support(self, evidence: Mapping[str, Any]) -> np.ndarray:
+        """P(act | the binary features alone): how far what was typed supports each act."""
+        return self.posterior({f: evidence[f] for f in BINARY_FEATURES})
 
     # -------------------------------------------------------------------- pgmpy reference
 

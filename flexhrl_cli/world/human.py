@@ -50,9 +50,15 @@ class Person(Protocol):
         """The system says ``action`` (rendered and shown by the person's side)."""
 
     def reply(self, action: str, task: str, kb: KB, allowed: Collection[str] | None,
-              needs: Mapping[str, Collection[str]]) -> Reply:
+              needs: Mapping[str, Collection[str]], expects: Collection[str] = ()) -> Reply:
         """The person's understood answer to ``action`` (one of ``allowed``, naming the slots
-        ``needs`` lists for it); asks again until there is one, or raises to end."""
+        ``needs`` lists for it; ``expects``: the acts its effects carry); asks again until
+        there is one, or raises to end.
+
+        A person may also have ``take_pending(acts)`` (the reply, made earlier, that answers
+        this question: then it is not asked), ``step()`` (called at every system step) and
+        ``narrate(action, task, before, after)`` (the system's own act told after its effects,
+        so that what happened is said, e.g. a taxi that slipped)."""
 
     def interject(self, action: str, task: str, kb: KB, allowed: Collection[str],
                   needs: Mapping[str, Collection[str]]) -> Reply | None:
@@ -154,9 +160,18 @@ class HumanWorld(DeclaredWorld):
         task = self.task_names.get(self.task, "")
         self.run = self.run + 1 if name == self.last_action else 1
         self.last_action = name
-        self.person.speak(name, task, kb)
+        step = getattr(self.person, "step", None)
+        if step is not None:
+            step()
         if not self._expects[action]:  # the system's own doing (e.g. a move): as declared
+            narrate = getattr(self.person, "narrate", None)
+            if narrate is None:
+                self.person.speak(name, task, kb)
+                run_effects(self._actions[action], kb, u)
+                return
+            before = list(kb)
             run_effects(self._actions[action], kb, u)
+            narrate(name, task, before, kb)  # what happened, e.g. a taxi that slipped
             return
         labels = {e.act for e in self._spec[action] if e.act}
         meanings = self._replies.get(name, {})
@@ -165,14 +180,22 @@ class HumanWorld(DeclaredWorld):
             self._apply(self._spec[action], self._actions[action], trial, u, next(iter(labels)),
                         {})
             if self._ends(trial):  # e.g. the robot's "Bye!": nothing the person says changes it
+                self.person.speak(name, task, kb)
                 kb[:] = trial
                 return
         initiative = {act for act, (event, _) in self._initiative.items()
                       if act not in labels and (event.subtasks is None or task in event.subtasks)}
         allowed = None if len(labels) == 1 and not meanings else labels | set(meanings) | \
             initiative
-        reply = self.person.reply(name, task, kb, allowed,
-                                  _needs(meanings.values(), self.compiler.index))
+        take = getattr(self.person, "take_pending", None)
+        given = take(labels | set(meanings)) if take is not None else None
+        if given:  # the person asked for this earlier: the question is not asked again
+            reply: Reply = given
+        else:
+            self.person.speak(name, task, kb)
+            reply = self.person.reply(name, task, kb, allowed,
+                                      _needs(meanings.values(), self.compiler.index),
+                                      expects=labels)
         if reply.act in initiative:
             event, compiled = self._initiative[reply.act]
             self._run_event(event, compiled, kb, u, reply, None)
@@ -180,7 +203,16 @@ class HumanWorld(DeclaredWorld):
         act = reply.act if reply.act in labels else next(iter(labels)) if len(labels) == 1 \
             else None
         decided = self._decisions(reply, meanings.get(reply.act), kb)
+        if act is None and reply.act in meanings:  # the meaning's values choose the branch
+            act = self._branch(action, kb)
         self._apply(self._spec[action], self._actions[action], kb, u, act, decided)
+
+    def _branch(self, action: int, kb: KB) -> str | None:
+        """The one act label whose effects' conditions hold now ("here you go" sets
+        fareHeard = right: the Confirm(yes) branch), or None."""
+        held = {e.act for e, code in zip(self._spec[action], self._actions[action])
+                if e.act and code.when is not None and code.when(kb)}
+        return held.pop() if len(held) == 1 else None
 
     def _decisions(self, reply: Reply, meaning: PlayReply | None, kb: KB) -> dict[str, str]:
         """The values the person's reply gives: the act's own parameters, the play section's
