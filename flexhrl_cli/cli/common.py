@@ -17,6 +17,13 @@ SetOption = Annotated[Optional[list[str]], typer.Option(
          "events.0.probability=0 (repeatable; part of the domain's hash).")]
 
 
+WorldSetOption = Annotated[Optional[list[str]], typer.Option(
+    "--set", metavar="KEY=VALUE",
+    help="Override a value of the domain YAML, e.g. --set events.0.probability=0.08 "
+         "(repeatable). Repeat the policy's own --set; event and G-rule probabilities and "
+         "recognition rates may differ from them (a changed world, named in the output).")]
+
+
 class World(str, Enum):
     learnt = "learnt"
     declared = "declared"

@@ -8,7 +8,7 @@ from typing import Annotated, Optional
 
 import typer
 
-from .common import SetOption, WorldOption, guarded
+from .common import WorldSetOption, WorldOption, guarded
 
 
 @guarded
@@ -22,13 +22,14 @@ def evaluate(
         help="Exit with status 1 when the success rate is below this (0 to 1), e.g. in CI.")
     ] = None,
     world: WorldOption = None,
-    set_: SetOption = None,
+    set_: WorldSetOption = None,
 ) -> None:
     """Judge a saved policy: success, reward, length and flexible transitions with 95 %
     intervals; exit 1 below --min-success."""
     import json
 
     from ..experiment.evaluate import evaluate_policy
+    from ..render.dialogue import changed_world_line
     from ..render.console import err, escape, out
     from ..render.evaluation import evaluation_table
     from ..domain import load_domain
@@ -36,11 +37,14 @@ def evaluate(
     spec = load_domain(domain, overrides=set_ or ())
     result = evaluate_policy(spec, policy, dialogues=dialogues, seed=seed,
                              world=world.value if world else None, min_success=min_success,
-                             progress=lambda text: err.print(f"[cyan]{escape(text)}[/]"))
+                             progress=lambda text: err.print(f"[cyan]{escape(text)}[/]"),
+                             overrides=set_ or ())
     data = result.as_dict()
     if json_:
         typer.echo(json.dumps(data, indent=2))
     else:
         out.print(evaluation_table(data))
+        if result.changes:
+            out.print(escape(changed_world_line(result.changes, result.trained_with)))
     if result.passed is False:
         raise typer.Exit(1)

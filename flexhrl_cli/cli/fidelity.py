@@ -7,7 +7,7 @@ from typing import Annotated, Optional
 
 import typer
 
-from .common import Control, SetOption, guarded
+from .common import Control, WorldSetOption, guarded
 
 
 @guarded
@@ -28,7 +28,7 @@ def fidelity(
         "domains/quiz/population.yaml): the world the fitted one models.")] = None,
     json_: Annotated[Optional[Path], typer.Option("--json", help="Also write the figures to "
                                                   "this JSON file.")] = None,
-    set_: SetOption = None,
+    set_: WorldSetOption = None,
 ) -> None:
     """Run the same policies in the fitted (learnt) and the declared world, side by side."""
     from ..errors import UsageError
@@ -59,8 +59,10 @@ def fidelity(
                overrides=set_ or ())
     out.print(fidelity_table(rows, f"{spec.name}: learnt vs declared world, {dialogues} greedy "
                                    f"dialogues each, seed {seed}"))
+    if set_:
+        out.print(escape(f"every world here with --set {', '.join(set_)}"))
     for line in not_in_corpus_lines(rows):
         err.print(f"[yellow]note:[/] {escape(line)}")
     if json_ is not None:
         write_json_atomic(json_, {"domain": spec.name, "dialogues": dialogues, "seed": seed,
-                                  "rows": [r.as_dict() for r in rows]})
+                                  "set": list(set_ or []), "rows": [r.as_dict() for r in rows]})

@@ -7,7 +7,7 @@ from typing import Annotated, Optional
 
 import typer
 
-from .common import Control, Layout, SetOption, WorldOption, guarded
+from .common import Control, Layout, WorldSetOption, WorldOption, guarded
 
 
 @guarded
@@ -29,12 +29,13 @@ def simulate(
                                                      "action); conversation: Table V (agent, "
                                                      "dialogue act, utterance) \\[default: the "
                                                      "domain's].")] = None,
-    set_: SetOption = None,
+    set_: WorldSetOption = None,
 ) -> None:
     """Print simulated interactions like the paper's Table III, then a summary."""
     from ..experiment.runs import check_world, simulate_policy
     from ..render.console import err, escape, out
-    from ..render.dialogue import conversation_table, dialogue_table, summary_table
+    from ..render.dialogue import (changed_world_line, conversation_table, dialogue_table,
+                                   summary_table)
     from ..domain import load_domain
 
     spec = load_domain(domain, overrides=set_ or ())
@@ -46,7 +47,8 @@ def simulate(
     result = simulate_policy(spec, policy, control.value if control else None, dialogues,
                              seed, record=0 if summary_only else show,
                              only_flexible=only_flexible, world=world.value if world else None,
-                             progress=lambda text: err.print(f"[cyan]{text}[/]"))
+                             progress=lambda text: err.print(f"[cyan]{text}[/]"),
+                             overrides=set_ or ())
     chosen = layout.value if layout is not None else spec.layout
     draw = conversation_table if chosen == "conversation" else dialogue_table
     for i, dialogue in enumerate(result.dialogues, 1):
@@ -56,3 +58,5 @@ def simulate(
     out.print(summary_table(result.summary, f"{spec.name}, {result.control} control, "
                                             f"{result.world} world, policy: "
                                             f"{result.policy_label}"))
+    if result.changes:
+        out.print(escape(changed_world_line(result.changes, result.trained_with)))

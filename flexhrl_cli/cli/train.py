@@ -54,7 +54,8 @@ def train(
     report = train_and_save(spec, control.value, folder, episodes=episodes, seed=seed,
                             alpha=alpha, evaluate=evaluate, callback=progress,
                             world=world.value if world else None,
-                            progress=lambda text: err.print(f"[cyan]{text}[/]"), init=init)
+                            progress=lambda text: err.print(f"[cyan]{text}[/]"), init=init,
+                            overrides=set_ or ())
     console.print(training_summary(report))
     ev = report.evaluation
     if ev is not None and ev.dialogues and ev.success_rate < LOW_SUCCESS:

@@ -71,6 +71,10 @@ class Evaluation:
     flexible: list[int]
     min_success: float | None = None
     sha256: str = ""
+    overrides: tuple[str, ...] = ()  # the --set of this run
+    changes: tuple[str, ...] = ()  # those world knobs that differ from the policy's training
+
+    trained_with: tuple[str, ...] = ()  # the policy's own --set
 
     @property
     def success_rate(self) -> float:
@@ -99,13 +103,18 @@ class Evaluation:
             "flexible_transitions": mean(self.flexible),
             "means_interval": "student t over the dialogues",
             "min_success": self.min_success, "passed": self.passed,
+            "set": list(self.overrides), "trained_with": list(self.trained_with),
+            "world_changes": list(self.changes),
         }
 
 
 def evaluate_policy(domain: Domain, policy: Path, *, dialogues: int = 200, seed: int = 0,
                     world: str | None = None, min_success: float | None = None,
-                    progress=None) -> Evaluation:
-    """Run ``dialogues`` greedy dialogues of the saved ``policy`` (no learning)."""
+                    progress=None, overrides: Sequence[str] = ()) -> Evaluation:
+    """Run ``dialogues`` greedy dialogues of the saved ``policy`` (no learning).
+
+    ``overrides``: the ``--set`` the domain was loaded with; the world knobs among them may
+    differ from the policy's training (``load_policy``), and the result records them."""
     from .policy import load_policy, read_policy_info
     from .runs import default_world, ensure_models
     from .train import make_learner
@@ -123,7 +132,7 @@ def evaluate_policy(domain: Domain, policy: Path, *, dialogues: int = 200, seed:
                              where="--world", found=world, expected="declared")
         ensure_models(domain, progress)
     learner, _ = make_learner(domain, info.control, np.random.default_rng(seed), world=world)
-    load_policy(policy, learner, domain)
+    loaded = load_policy(policy, learner, domain, overrides=overrides)
     wins, rewards, lengths, flexible = 0, [], [], []
     for _ in range(dialogues):
         episode = learner.run_episode(0.0, learn=False)
@@ -134,4 +143,5 @@ def evaluate_policy(domain: Domain, policy: Path, *, dialogues: int = 200, seed:
     digest = hashlib.sha256(read_bytes(policy, what="policy file", error=PolicyFileError,
                                        max_bytes=MAX_NPZ_BYTES)).hexdigest()
     return Evaluation(domain.name, str(policy), info.control, world, seed, dialogues, wins,
-                      rewards, lengths, flexible, min_success, digest)
+                      rewards, lengths, flexible, min_success, digest, tuple(overrides),
+                      loaded.changes, tuple(info.meta.get("overrides") or ()))

@@ -109,10 +109,10 @@ class FidelityRow:
 
 
 def _run(domain: Domain, control: str, world: str, seed: int, count: int, policy: Path | None,
-         randomness: float):
+         randomness: float, overrides: Sequence[str] = ()):
     learner, _ = make_learner(domain, control, np.random.default_rng(seed), world=world)
     if policy is not None:
-        load_policy(policy, learner, domain)
+        load_policy(policy, learner, domain, overrides=overrides)
     else:
         learner.policy = wizard(randomness)
     counter = ActCounter([t.actions for t in learner.tasks])
@@ -145,7 +145,7 @@ def _run_population(domain: Domain, population: Population, seed: int, count: in
                                                            *population.overrides(person, domain)])
             learner, _ = make_learner(world, control_n, rng, world="declared")
             if policy is not None:
-                load_policy(policy, learner, domain)  # the policy is of the domain as given
+                load_policy(policy, learner, domain, overrides=overrides)  # the domain as given
             else:
                 learner.policy = wizard(randomness)
             learners[person, control_n] = learner
@@ -195,7 +195,7 @@ def fidelity(domain: Domain, policies: list[Path], *, count: int = 300, seed: in
         summaries, acts = {}, {}
         for world in WORLDS:
             summaries[world], acts[world] = _run(domain, ctrl, world, seed, count, path,
-                                                 wizard_randomness or 0.0)
+                                                 wizard_randomness or 0.0, overrides)
         if population is not None:
             summaries[CORPUS_WORLD], acts[CORPUS_WORLD] = _run_population(
                 domain, population, seed, count, path, wizard_randomness or 0.0, overrides,

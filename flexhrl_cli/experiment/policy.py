@@ -16,10 +16,11 @@ from __future__ import annotations
 
 import io
 import json
+import re
 from collections import defaultdict
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import Any, Sequence
 
 import numpy as np
 
@@ -45,17 +46,20 @@ class PolicyInfo:
     seed: int | None
     episodes: int | None
     meta: dict
+    changes: tuple[str, ...] = ()  # the world's --set that differ from training (world knobs)
 
 
 def save_policy(path: Path, learner: FlexHSMQ, domain: Domain, *, control: str,
-                seed: int | None, episodes: int | None, world: str = "declared") -> None:
+                seed: int | None, episodes: int | None, world: str = "declared",
+                overrides: Sequence[str] = ()) -> None:
     """Write ``learner``'s θ and metadata to ``path`` atomically."""
     write_atomic(Path(path), policy_writer(learner, domain, control=control, seed=seed,
-                                           episodes=episodes, world=world))
+                                           episodes=episodes, world=world, overrides=overrides))
 
 
 def policy_writer(learner: FlexHSMQ, domain: Domain, *, control: str, seed: int | None,
-                  episodes: int | None, world: str = "declared") -> Writer:
+                  episodes: int | None, world: str = "declared",
+                  overrides: Sequence[str] = ()) -> Writer:
     """What ``save_policy`` writes, as a writer for a set of files (``write_set``)."""
     arrays: dict[str, np.ndarray] = {}
     subtasks = []
@@ -76,7 +80,8 @@ def policy_writer(learner: FlexHSMQ, domain: Domain, *, control: str, seed: int 
     meta = {"format": FORMAT, "version": VERSION, "flexhrl": __version__,
             "domain": domain.name, "spec_hash": domain.spec_hash,
             "identity_hash": domain.identity_hash, "control": control, "world": world,
-            "seed": seed, "episodes": episodes, "subtasks": subtasks}
+            "seed": seed, "episodes": episodes, "overrides": list(overrides),
+            "subtasks": subtasks}
     arrays["meta"] = np.frombuffer(json.dumps(meta).encode("utf-8"), dtype=np.uint8)
     for name, array in arrays.items():
         if array.dtype.kind == "f" and not np.all(np.isfinite(array)):
@@ -86,22 +91,21 @@ def policy_writer(learner: FlexHSMQ, domain: Domain, *, control: str, seed: int 
     return lambda handle: np.savez_compressed(handle, **arrays)
 
 
-def load_policy(path: Path, learner: FlexHSMQ, domain: Domain, reuse: bool = False) -> PolicyInfo:
+def load_policy(path: Path, learner: FlexHSMQ, domain: Domain, reuse: bool = False,
+                overrides: Sequence[str] = ()) -> PolicyInfo:
     """Read ``path`` into ``learner`` (same domain) after checking the whole file.
 
     ``reuse`` (``train --init``): the domain may differ in its ``learning:`` settings only.
+    ``overrides``: the ``--set`` the domain was loaded with; they may differ from the policy's
+    own in the world's knobs only (:data:`KNOBS`), and those differences are returned.
     """
     where = str(path)
     arrays = _read_arrays(Path(path))
     meta = _meta(arrays, where)
     check_domain(meta, domain, where)
-    if reuse and same_identity(meta, domain):
-        pass
-    elif meta["spec_hash"] != domain.spec_hash:
-        raise PolicyFileError(
-            f"policy was trained on another version of domain '{meta.get('domain')}'",
-            where=where, found=f"spec hash {meta['spec_hash']}",
-            expected=f"{domain.spec_hash} ({domain.source}); retrain with flexhrl train")
+    changes: tuple[str, ...] = ()
+    if not (reuse and same_identity(meta, domain)):
+        changes = check_overrides(meta, domain, where, overrides)
     subtasks = meta["subtasks"]
     if [s.get("name") for s in subtasks] != [t.name for t in learner.tasks]:
         raise PolicyFileError("policy's subtasks differ from the domain's", where=where,
@@ -119,7 +123,76 @@ def load_policy(path: Path, learner: FlexHSMQ, domain: Domain, reuse: bool = Fal
             qf.weights = sparse
         space.unseen = set(int(k) for k in sub.get("states_unseen", []))
     return PolicyInfo(meta["domain"], meta["spec_hash"], meta.get("control", "flexible"),
-                      meta.get("seed"), meta.get("episodes"), meta)
+                      meta.get("seed"), meta.get("episodes"), meta, changes)
+
+
+# What a --set may change between training and a later run: how the world behaves, never the
+# policy's spaces (variables, actions, subtasks) nor what it was rewarded for.
+KNOBS = tuple(re.compile(k) for k in (
+    r"events\.\d+\.probability", r"transitions\.\d+\.probability",
+    r"models\.recognition\.(error_rate|good|bad)", r"(.+\.)?(effects|start)\.\d+\.p"))
+KNOBS_TEXT = "event and G-rule probabilities and recognition rates"
+
+
+def parse_overrides(overrides: Sequence[str]) -> dict[str, str]:
+    """``key.path=value`` strings as {key path: value text}, the last of a key winning."""
+    out: dict[str, str] = {}
+    for override in overrides:
+        key, _, value = override.partition("=")
+        out[".".join(p for p in key.strip().split(".") if p)] = value.strip()
+    return out
+
+
+def override_changes(trained: Sequence[str], given: Sequence[str]
+                     ) -> list[tuple[str, str | None, str | None]]:
+    """(key path, value at training, value now) of every key the two lists set differently."""
+    old, new = parse_overrides(trained), parse_overrides(given)
+    return [(k, old.get(k), new.get(k)) for k in sorted(set(old) | set(new))
+            if old.get(k) != new.get(k)]
+
+
+def is_knob(key: str) -> bool:
+    return any(k.fullmatch(key) for k in KNOBS)
+
+
+def _describe(key: str, old: str | None, new: str | None) -> str:
+    return (f"{key}: {old if old is not None else 'not set'} when trained, "
+            f"{new if new is not None else 'not set'} now")
+
+
+def check_overrides(meta: dict, domain: Domain, where: str,
+                    overrides: Sequence[str]) -> tuple[str, ...]:
+    """Refuse a policy of another version of the domain, naming the ``--set`` overrides that
+    differ and how to repeat them; return the world knobs that differ (``key=value``)."""
+    if meta["spec_hash"] == domain.spec_hash:
+        return ()
+    name = meta.get("domain")
+    trained = meta.get("overrides")
+    if not isinstance(trained, list) or not all(isinstance(o, str) for o in trained):
+        raise PolicyFileError(  # a policy file from before the overrides were recorded
+            f"policy was trained on another version of domain '{name}' (or with other --set "
+            "overrides)", where=where, found=f"spec hash {meta['spec_hash']}",
+            expected=f"{domain.spec_hash} ({domain.source}); repeat the --set overrides it was "
+                     "trained with, or retrain with flexhrl train")
+    changes = override_changes(trained, overrides)
+    repeat = " ".join(f"--set {o}" for o in trained) or "no --set at all"
+    fixed = [c for c in changes if not is_knob(c[0])]
+    if fixed:
+        raise PolicyFileError(
+            "policy was trained with other --set overrides: "
+            + "; ".join(_describe(*c) for c in fixed), where=where,
+            expected=f"repeat the policy's own: {repeat}; only {KNOBS_TEXT} may differ")
+    if changes:  # world knobs only: the rest must be the policy's domain as it was trained
+        from ..domain import load_domain
+
+        if load_domain(domain.source, overrides=trained).spec_hash == meta["spec_hash"]:
+            return tuple(f"{k}={new}" if new is not None else f"{k} as in the file"
+                         for k, _, new in changes)
+    raise PolicyFileError(
+        f"policy was trained on another version of domain '{name}': the file changed since",
+        where=where, found=f"spec hash {meta['spec_hash']}",
+        expected=f"{domain.spec_hash} ({domain.source}); retrain with flexhrl train"
+                 + (f" {repeat}" if trained else ""))
 
 
 def check_domain(meta: dict, domain: Domain, where: str) -> None:

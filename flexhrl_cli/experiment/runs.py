@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Sequence
 
 import numpy as np
 
@@ -95,12 +96,14 @@ def default_world(domain: Domain) -> str:
 def train_and_save(domain: Domain, control: str, folder: Path, *, episodes: int | None = None,
                    seed: int = 0, alpha: float | None = None, evaluate: int = 200,
                    callback: TrainCallback | None = None, world: str | None = None,
-                   progress=None, init: Path | None = None) -> TrainReport:
+                   progress=None, init: Path | None = None,
+                   overrides: Sequence[str] = ()) -> TrainReport:
     """Train, evaluate greedily, and write policy.npz, curve.csv and summary.json to ``folder``.
 
     Files are written only after training finished, and replaced as a set (``write_set``), so
     an interrupted or killed run leaves the earlier run's three files as they were. ``init``
-    continues from a saved policy.
+    continues from a saved policy. ``overrides``, the ``--set`` the domain was loaded with, are
+    recorded in the policy, so a later run can name the ones that differ.
     """
     init_record = check_init(domain, control, init) if init is not None else None
     world = world or default_world(domain)
@@ -121,7 +124,8 @@ def train_and_save(domain: Domain, control: str, folder: Path, *, episodes: int 
                                              folder / "summary.json")
     report.files = write_set(folder, {  # the three come from one run, whenever a kill lands
         policy_path.name: policy_writer(result.learner, domain, control=control, seed=seed,
-                                        episodes=result.config.episodes, world=world),
+                                        episodes=result.config.episodes, world=world,
+                                        overrides=overrides),
         curve_path.name: csv_writer(CURVE_COLUMNS, result.curve_dicts()),
         summary_path.name: json_writer(summary_dict(report), str(summary_path))})
     return report
@@ -162,21 +166,29 @@ class SimulationResult:
     control: str
     policy_label: str
     world: str = "declared"
+    changes: tuple[str, ...] = ()  # the --set world knobs that differ from the policy's training
+    trained_with: tuple[str, ...] = ()  # the policy's own --set
 
 
 def simulate_policy(domain: Domain, policy: Path | None, control: str | None, count: int,
                     seed: int, *, record: int = 1, only_flexible: bool = False,
-                    world: str | None = None, progress=None) -> SimulationResult:
-    """Greedy dialogues with a saved policy, or with one trained now when ``policy`` is None."""
+                    world: str | None = None, progress=None,
+                    overrides: Sequence[str] = ()) -> SimulationResult:
+    """Greedy dialogues with a saved policy, or with one trained now when ``policy`` is None.
+
+    ``overrides``: the ``--set`` the domain was loaded with (see ``load_policy``)."""
+    changes: tuple[str, ...] = ()
+    trained_with: tuple[str, ...] = ()
     if policy is not None:
         info = read_policy_info(policy)
+        trained_with = tuple(info.meta.get("overrides") or ())
         check_domain(info.meta, domain, str(policy))
         control = control or info.control
         world = world or info.meta.get("world") or default_world(domain)
         if world == "learnt":
             ensure_models(domain, progress)
         learner, _ = make_learner(domain, control, np.random.default_rng(seed), world=world)
-        load_policy(policy, learner, domain)
+        changes = load_policy(policy, learner, domain, overrides=overrides).changes
         label = str(policy)
     else:
         control = control or "flexible"
@@ -189,4 +201,4 @@ def simulate_policy(domain: Domain, policy: Path | None, control: str | None, co
         label = f"trained now ({result.config.episodes} episodes)"
     dialogues, summary = run_dialogues(learner, domain, count, record=record,
                                        only_flexible=only_flexible)
-    return SimulationResult(dialogues, summary, control, label, world)
+    return SimulationResult(dialogues, summary, control, label, world, changes, trained_with)

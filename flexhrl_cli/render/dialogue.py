@@ -71,3 +71,10 @@ def summary_table(summary: Summary, title: str) -> Table:
                   f"{summary.average_reward:.2f}", f"{summary.average_length:.1f}",
                   f"{summary.flexible_transitions:.2f}")
     return table
+
+
+def changed_world_line(changes, trained_with) -> str:
+    """The one line that says a policy ran in a world changed since its training (``--set``)."""
+    trained = ", ".join(trained_with) or "no --set"
+    return (f"world changed by --set since training: {', '.join(changes)} "
+            f"(the policy was trained with {trained})")
