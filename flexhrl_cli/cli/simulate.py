@@ -32,7 +32,8 @@ def simulate(
     set_: WorldSetOption = None,
 ) -> None:
     """Print simulated interactions like the paper's Table III, then a summary."""
-    from ..experiment.runs import check_world, simulate_policy
+    from ..experiment.runs import (check_models_folder, check_world, default_world,
+                                   simulate_policy)
     from ..render.console import err, escape, out
     from ..render.dialogue import (changed_world_line, conversation_table, dialogue_table,
                                    summary_table)
@@ -41,6 +42,8 @@ def simulate(
     spec = load_domain(domain, overrides=set_ or ())
     check_world(spec, world.value if world else None)
     if policy is None:
+        if (world.value if world else default_world(spec)) == "learnt":
+            check_models_folder(spec)  # its one line before the note below
         err.print(f"[yellow]no --policy given:[/] training a {escape(control.value if control else 'flexible')} "
                   f"policy first ({spec.learning.episodes} episodes, seed {seed}); pass "
                   "--policy runs/.../policy.npz to use a saved one")

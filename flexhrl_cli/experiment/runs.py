@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import os
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Sequence
@@ -10,7 +11,7 @@ import numpy as np
 
 from .. import __version__
 from ..engine.learner import REWARD_DEFINITION
-from ..errors import UsageError
+from ..errors import FlexHRLError, UsageError
 from ..readers import read_bytes
 from ..readers.limits import MAX_NPZ_BYTES
 from ..domain.model import Domain
@@ -45,12 +46,42 @@ def ensure_models(domain: Domain, progress=None) -> str | None:
     from ..models.fit import fit_models, models_status
 
     check_world(domain, "learnt")
+    check_models_folder(domain)
     reason = models_status(domain)
     if reason is not None:
         if progress is not None:
-            progress(f"fitting the models ({reason})")
+            progress(f"fitting the models ({reason}) into {domain.models.output} "
+                     f"(models.output of {domain.source})")
         fit_models(domain, progress=progress)
     return reason
+
+
+def check_models_folder(domain: Domain) -> None:
+    """A missing corpus is called missing, and another domain's models are not overwritten
+    (a copied YAML names its original's folder until its ``models.output`` is changed)."""
+    from ..readers import read_json
+
+    spec = domain.models
+    if spec is None:
+        return
+    if not Path(spec.corpus).is_file():
+        raise UsageError("the corpus is missing", where=f"{domain.source} models.corpus",
+                         found=os.path.relpath(spec.corpus), expected="a corpus file (JSON Lines, "
+                         "docs/corpus-format.md), relative to the domain file")
+    manifest = Path(spec.output) / "manifest.json"
+    if not manifest.is_file():
+        return
+    try:
+        data = read_json(manifest, what="models' manifest")
+    except FlexHRLError:  # an unreadable manifest: models_status says so and the fit replaces it
+        return
+    owner = data.get("domain") if isinstance(data, dict) else None
+    if isinstance(owner, str) and owner != domain.name:
+        raise UsageError("the models folder holds another domain's models",
+                         where=f"{domain.source} models.output",
+                         found=f"{os.path.relpath(spec.output)} (fitted for '{owner}')",
+                         expected=f"a folder of this domain's own (e.g. models.output: "
+                                  f"{domain.name}/models), or delete that folder to refit it")
 
 
 def check_init(domain: Domain, control: str, policy: Path) -> dict:
