@@ -94,4 +94,4 @@ subtasks:
            value: 20}
   Day: {template: slot, with: {S: day, label: day, choices: [friday, saturday, sunday]}}
   Time: {template: slot, with: {S: time, label: time, choices: ["7pm", "8pm", "9pm"]}}
-  Party: {template: slot, with: {S: party, label: number of people, choices: [two, four, six]}}
+  Party: {template: slot, with: {S: party, label: party size, choices: [two, four, six]}}

@@ -99,9 +99,9 @@ templates:
     - "Let's stop here for today."
     - "That was a lot of questions. Let's call it a day."
   Provide(GlobalGameScore):
-    - "In this session you played {rounds} rounds with me."
+    - "Rounds you played with me in this session: {rounds}."
     - "In this session you got right {score} questions."
-    - "We played {rounds} rounds today, and you got {score} right."
+    - "Rounds played today: {rounds}, and you got {score} right."
     - "All in all, you got {score} questions right in this session."
   Request(GameFun):
     - "Did you like playing the quiz game?"
@@ -183,9 +183,9 @@ templates:
     - "Okay, one more round, same as before."
     - "Another round then, we keep our roles."
   Provide(GlobalGameScore,SoFar):
-    - "So far we have played {rounds} rounds."
-    - "That makes {rounds} rounds so far."
-    - "We have played {rounds} rounds until now, and your score is {score}."
+    - "Rounds played so far: {rounds}."
+    - "Rounds done so far: {rounds}."
+    - "Rounds played until now: {rounds}, and your score is {score}."
   Salutation(Closing,Thanks):
     - "Thank you for playing with me. Bye!"
     - "Thanks for the game, {name}. Goodbye!"

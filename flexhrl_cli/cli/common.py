@@ -35,6 +35,12 @@ WorldOption = Annotated[Optional[World], typer.Option(
          "when the domain has a 'models:' section].")]
 
 
+PolicyWorldOption = Annotated[Optional[World], typer.Option(
+    help="learnt: the user, T and G fitted to the domain's corpus (fitted first when missing "
+         "or stale); declared: the YAML's own effects, events and G rules \\[default: the "
+         "policy's own world; without a policy, the domain's].")]
+
+
 class Layout(str, Enum):
     state = "state"
     conversation = "conversation"

@@ -8,7 +8,7 @@ from typing import Annotated, Optional
 
 import typer
 
-from .common import WorldSetOption, WorldOption, guarded
+from .common import PolicyWorldOption, WorldSetOption, guarded
 
 
 @guarded
@@ -21,7 +21,7 @@ def evaluate(
     min_success: Annotated[Optional[float], typer.Option(
         help="Exit with status 1 when the success rate is below this (0 to 1), e.g. in CI.")
     ] = None,
-    world: WorldOption = None,
+    world: PolicyWorldOption = None,
     set_: WorldSetOption = None,
 ) -> None:
     """Judge a saved policy: success, reward, length and flexible transitions with 95 %

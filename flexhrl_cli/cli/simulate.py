@@ -7,7 +7,7 @@ from typing import Annotated, Optional
 
 import typer
 
-from .common import Control, Layout, WorldSetOption, WorldOption, guarded
+from .common import Control, Layout, PolicyWorldOption, WorldSetOption, guarded
 
 
 @guarded
@@ -24,7 +24,7 @@ def simulate(
     summary_only: Annotated[bool, typer.Option("--summary-only", help="Print the summary "
                                                "alone.")] = False,
     seed: Annotated[int, typer.Option(help="Seed of the simulated users.")] = 0,
-    world: WorldOption = None,
+    world: PolicyWorldOption = None,
     layout: Annotated[Optional[Layout], typer.Option(help="state: Table III (subtask, state, "
                                                      "action); conversation: Table V (agent, "
                                                      "dialogue act, utterance) \\[default: the "

@@ -20,8 +20,13 @@ class Row:
     state: str
     action: str = ""
     utterances: list[tuple[str, str, str | None]] = field(default_factory=list)  # who, text, act
-    stack: str = ""  # the stack operation of Fig. 4, if any
+    stack: str = ""  # the stack operation of Fig. 4 before the row's turns, if any
     note: str = ""   # [terminal state], [goal state], [interrupted subtask], ...
+    after: str = ""  # what the row's turns caused: a flexible transition (case 1 or 2)
+
+    def operations(self) -> str:
+        """The stack operations before the row's turns and those they caused, in order."""
+        return "; ".join(p for p in (self.stack, self.after) if p)
 
 
 @dataclass
@@ -92,9 +97,9 @@ class Recorder:
         else:
             text = "control back to the root; interrupt " + ", ".join(
                 self.names[i] for i in interrupted)
-        if self.rows:
+        if self.rows:  # caused by the last row's turns: shown after them
             last = self.rows[-1]
-            last.stack = (last.stack + "; " if last.stack else "") + text
+            last.after = (last.after + "; " if last.after else "") + text
 
 
 @dataclass(frozen=True)

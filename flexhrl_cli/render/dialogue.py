@@ -7,6 +7,8 @@ from rich.table import Table
 from ..experiment.simulate import Dialogue, Summary
 from .console import escape
 
+SPEAKER = {"system": "Robot", "user": "User"}  # the Agent column of Table V, on every line
+
 
 def dialogue_table(dialogue: Dialogue, number: int) -> Table:
     outcome = "success" if dialogue.success else "failure"
@@ -21,12 +23,13 @@ def dialogue_table(dialogue: Dialogue, number: int) -> Table:
     table.add_column("Description of action  [magenta]⟨stack⟩[/]", min_width=20,
                      overflow="fold")
     for i, row in enumerate(dialogue.rows, 1):
-        said = [escape(text) if who == "system" else f"[italic yellow]{escape(text)}[/]"
+        said = [f"{SPEAKER[who]}: {escape(text)}" if who == "system"
+                else f"[italic yellow]{SPEAKER.get(who, 'User')}: {escape(text)}[/]"
                 for who, text, _ in row.utterances if text]
         if row.note:
             said.append(f"[dim]{escape(row.note)}[/]")
-        if row.stack:
-            said.append(f"[magenta]⟨{escape(row.stack)}⟩[/]")
+        if row.operations():
+            said.append(f"[magenta]⟨{escape(row.operations())}⟩[/]")
         table.add_row(f"{i:02d}", escape(row.subtask), escape(row.state), escape(row.action),
                       "\n".join(said))
     return table
@@ -48,15 +51,17 @@ def conversation_table(dialogue: Dialogue, number: int) -> Table:
         if row.subtask != current and row.action:
             current = subtask = row.subtask
         if row.stack and ("flexible" in row.stack or "interrupt" in row.stack
-                          or "case" in row.stack):
+                          or "case" in row.stack):  # a push that came of an earlier turn
             table.add_row("", "", f"[magenta]⟨{escape(row.stack)}⟩[/]", "")
         for who, text, act in row.utterances:
-            agent = "Robot" if who == "system" else "User"
+            agent = SPEAKER.get(who, "User")
             if who == "user" and not text:
                 continue
             shown = f"[italic yellow]{escape(text)}[/]" if who == "user" else escape(text)
             table.add_row(agent, escape(act or ""), shown, escape(subtask))
             subtask = ""
+        if row.after:  # the transition these turns caused, after them
+            table.add_row("", "", f"[magenta]⟨{escape(row.after)}⟩[/]", "")
     return table
 
 

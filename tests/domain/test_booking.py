@@ -47,7 +47,7 @@ def test_the_policy_checks_low_confidence_and_mostly_trusts_high(trained):
 
 def test_switching_runs_another_sub_dialogue_before_the_current_one_ends(trained):
     _, _, dialogues, _ = trained
-    notes = [row.stack for d in dialogues for row in d.rows]
+    notes = [row.operations() for d in dialogues for row in d.rows]
     assert any("(flexible, case 2)" in n for n in notes)
     assert any("control back to the root" in n for n in notes)
 
