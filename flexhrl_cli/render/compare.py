@@ -80,7 +80,7 @@ def compare_summary(result: CompareResult) -> Group:
                   title_justify="left")
     table.add_column("control", style="bold")
     table.add_column("final avg reward\n(mean ± std over runs)", justify="right")
-    table.add_column("|S×A| initial → final\n(mean over runs)", justify="right")
+    table.add_column("|S×A| initial → in use\n(mean over runs)", justify="right")
     table.add_column("dialogues to 95 %\nof final return", justify="right")
     table.add_column("primitive steps\nto 95 %", justify="right")
     for control, c in s["controls"].items():
@@ -95,8 +95,9 @@ def compare_summary(result: CompareResult) -> Group:
     if growth is not None:
         g = "n/a (strict did not grow)" if growth["growth"] is None else f"{growth['growth']:.2f}×"
         f = "n/a" if growth["final"] is None else f"{growth['final']:.3f}×"
-        parts.append(f"[bold]growth ratio flexible/strict[/]: {g} of (final − initial) |S×A|, "
-                     f"{f} of final |S×A|  (paper, Fig. 5: 29× growth)")
+        parts.append(f"[bold]growth ratio flexible/strict[/]: {g} of the growth (|S×A| in use "
+                     f"− initial |S×A|), {f} of the |S×A| in use at the end  (paper, Fig. 5: "
+                     "29× growth)")
     if s["tests"]:
         tests = Table(title="final reward, pairwise tests over runs (two-sided)",
                       title_justify="left")

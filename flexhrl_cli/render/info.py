@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from rich.console import Group
 from rich.table import Table
 from rich.tree import Tree
 
@@ -35,11 +36,12 @@ def hierarchy_tree(domain: Domain) -> Tree:
     return tree
 
 
-def space_table(domain: Domain) -> Table:
+def space_table(domain: Domain) -> Group:
     table = Table(title=f"{escape(domain.name)}: subtasks (Table I)", title_justify="left")
     for col, kw in (("subtask", {"no_wrap": True}), ("variables", {}),
-                    ("|A|", {"justify": "right"}), ("|S×A|", {"justify": "right"}),
-                    ("initial |S|", {"justify": "right"}), ("Q", {})):
+                    ("|A|", {"justify": "right"}), ("full |S×A|", {"justify": "right"}),
+                    ("initial |S|", {"justify": "right"}),
+                    ("initial |S×A|", {"justify": "right"}), ("Q", {})):
         table.add_column(col, **kw)
     total = 0
     for sub in domain.subtasks:
@@ -50,17 +52,37 @@ def space_table(domain: Domain) -> Table:
         table.add_row(escape(sub.name), escape(", ".join(sub.variables)), str(actions),
                       f"{sizes} × {actions} = {states * actions:,}",
                       f"{len(initial):,}" if initial is not None else f"{states:,} (all)",
-                      sub.q.kind)
+                      f"{initial_space(domain, sub):,}", sub.q.kind)
     table.add_section()
-    table.add_row("[bold]total[/]", "", "", f"[bold]{total:,}[/]", "", "")
+    table.add_row("[bold]total[/]", "", "", f"[bold]{total:,}[/]", "",
+                  f"[bold]{initial_total(domain):,}[/]", "")
     fs, fa = flat_space(domain)
     table.add_row("flat MDP", f"all {len(domain.observed_variables)} observed variables",
-                  str(fa), f"{fs:,} × {fa} = {fs * fa:,}", "", "")
-    return table
+                  str(fa), f"{fs:,} × {fa} = {fs * fa:,}", "", "", "")
+    return Group(table, SPACES_NOTE)
+
+
+#: The three sizes of a state-action space, one name each (docs/architecture.md, "Three sizes").
+SPACES_NOTE = ("full |S×A|: every combination of a subtask's variables' values, times its "
+               "actions (Table I); initial |S×A|: the grammar's initial states only, where "
+               "learning starts; |S×A| in use (train, compare): the initial one plus the states "
+               "a flexible learner added as it acted outside it")
+
+
+def initial_space(domain: Domain, sub) -> int:
+    """|S×A| of one subtask over its initial states (all states without a grammar symbol)."""
+    states, actions = subtask_space(domain, sub)
+    initial = domain.initial_states_of(sub.name)
+    return (len(initial) if initial is not None else states) * actions
+
+
+def initial_total(domain: Domain) -> int:
+    """The initial |S×A|: Σ over the subtasks of their initial states × actions."""
+    return sum(initial_space(domain, sub) for sub in domain.subtasks)
 
 
 def totals(domain: Domain) -> tuple[int, int]:
-    """(hierarchical Σ|S×A|, flat |S×A|)."""
+    """(full hierarchical Σ|S×A|, full flat |S×A|)."""
     total = sum(s * a for s, a in (subtask_space(domain, sub) for sub in domain.subtasks))
     fs, fa = flat_space(domain)
     return total, fs * fa
@@ -77,7 +99,8 @@ def print_validation(domain: Domain) -> None:
         counts = ", ".join(f"{n} {len(s):,}" for n, s in domain.initial_states)
         out.print(f"  grammar {escape(_relative(domain.grammar_path))}: initial states "
                   f"{escape(counts)}")
-    out.print(f"  |S×A| hierarchical {total:,}, flat {flat:,}")
+    out.print(f"  full |S×A| {total:,} (a flat MDP's: {flat:,}); initial |S×A| "
+              f"{initial_total(domain):,} (the initial states learning starts from)")
     for line in template_lines(domain):
         out.print(f"  {escape(line)}")
 

@@ -6,6 +6,7 @@ from rich.table import Table
 
 from ..experiment.runs import TrainReport
 from .console import escape
+from .info import totals
 
 
 def training_summary(report: TrainReport) -> Table:
@@ -27,9 +28,10 @@ def training_summary(report: TrainReport) -> Table:
                   f"primitive steps in {result.seconds:.1f} s ({rate:,.0f} steps/s)")
     table.add_row("branching", f"{learner.branching_factor():.2f} actions available per decision "
                   "on average")
-    table.add_row("|S×A|", f"{report.initial_state_actions:,} initially → "
+    table.add_row("|S×A|", f"initial {report.initial_state_actions:,} → in use "
                   f"{learner.state_action_size():,} ({learner.unseen_states():,} unseen states "
-                  f"{'added' if learner.flexible else 'met, not added (static spaces)'})")
+                  f"{'added' if learner.flexible else 'met, not added (static spaces)'}); "
+                  f"full {totals(report.domain)[0]:,}")
     if report.evaluation is not None:
         ev = report.evaluation
         table.add_row("greedy policy", f"{ev.success_rate:.1%} success over {ev.dialogues} "
