@@ -8,7 +8,7 @@ from rich.tree import Tree
 
 from ..domain.model import Domain
 from ..world.world import flat_space, subtask_space
-from .console import escape, out
+from .console import err, escape, out
 
 
 def hierarchy_tree(domain: Domain) -> Tree:
@@ -103,6 +103,23 @@ def print_validation(domain: Domain) -> None:
               f"{initial_total(domain):,} (the initial states learning starts from)")
     for line in template_lines(domain):
         out.print(f"  {escape(line)}")
+    for line in silent_events(domain):
+        err.print(f"[yellow]warning:[/] {escape(line)}")
+
+
+def silent_events(domain: Domain) -> list[str]:
+    """The events that can never fire: an event is tried only after a primitive step taken
+    inside one of its ``subtasks`` (docs/domain-spec.md, Events), and none of those takes one."""
+    primitive = {a.name for a in domain.actions}
+    stepping = {s.name for s in domain.subtasks if primitive & set(s.actions)}
+    lines = []
+    for event in domain.events:
+        if event.subtasks is not None and not stepping & set(event.subtasks):
+            lines.append(f"event '{event.name}' can never fire: events are tried only after a "
+                         f"primitive step inside one of their subtasks, and none of "
+                         f"{', '.join(event.subtasks)} has a primitive action (list one that "
+                         f"does: {', '.join(sorted(stepping))})")
+    return lines
 
 
 def template_lines(domain: Domain) -> list[str]:

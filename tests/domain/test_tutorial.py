@@ -59,7 +59,35 @@ def runs(tmp_path_factory):
 
 def test_the_tutorial_shows_every_step(runs):
     commands = [c.split()[1] for c, _, _ in runs]
-    assert commands == ["validate", "validate", "info", "train", "simulate"]
+    assert commands == ["validate", "validate", "validate", "info", "train", "simulate",
+                        "evaluate", "evaluate"]
+
+
+def test_the_tutorial_domain_makes_a_flexible_transition(runs):
+    """The point of the tool: the printed dialogue follows the traveller (case 2)."""
+    simulate = next(done for command, _, done in runs if command.split()[1] == "simulate")
+    assert "case 2 × 1" in simulate.stdout and "case 2: payment is not on the" in simulate.stdout
+
+
+def test_it_ends_with_evaluate_and_play(runs, tmp_path):
+    """The last console command is evaluate; then play, for a domain with a play: section,
+    run as shown from a checkout (its input piped)."""
+    assert runs[-1][0].split()[1] == "evaluate"
+    section = tutorial()
+    play = re.search(r"^```text\n\$ (printf .*? \| flexhrl play .*?)\n(.*?)^```", section,
+                     re.MULTILINE | re.DOTALL)
+    assert play, "the tutorial shows no piped flexhrl play"
+    command = play.group(1).replace("flexhrl play", f"{shlex.quote(str(FLEXHRL))} play")
+    command = command.replace("/tmp/flexhrl-play", shlex.quote(str(tmp_path / "play")))
+    env = dict(os.environ, COLUMNS="100", TERM="dumb", NO_COLOR="1")
+    done = subprocess.run(["bash", "-c", command], cwd=ROOT, env=env, text=True,
+                          capture_output=True, timeout=600)
+    assert done.returncode == 0, done.stderr
+    printed = squash(done.stdout + done.stderr)
+    for line in play.group(2).splitlines():
+        for piece in (p for p in line.split("…") if p.strip()):
+            assert squash(piece) in printed, piece
+    assert list((tmp_path / "play" / "sessions").glob("*.json"))
 
 
 def test_every_command_runs_and_prints_what_the_tutorial_shows(runs):
