@@ -181,3 +181,39 @@ def test_the_checks_catch_an_upward_import_a_lazy_circle_and_an_unplaced_room(tm
     within = _package(tmp_path / "w", {"__init__.py": "", "r/__init__.py": "",
                                        "r/x.py": "from .y import z\n", "r/y.py": "from . import x\n"})
     assert circles(within) == [["flexhrl_cli.r.x", "flexhrl_cli.r.y", "flexhrl_cli.r.x"]]
+
+
+# -- the house: small modules, short lines (issue 23, item 9) ------------------------------------
+
+MAX_LINES = 500   # lines per module
+MAX_WIDTH = 100   # characters per line
+
+
+def size_errors(package: Path) -> list[str]:
+    """Every module over MAX_LINES lines and every line over MAX_WIDTH characters."""
+    errors = []
+    for path in sorted(package.rglob("*.py")):
+        lines = path.read_text(encoding="utf-8").splitlines()
+        where = path.relative_to(package.parent).as_posix()
+        if len(lines) > MAX_LINES:
+            errors.append(f"{where}: {len(lines)} lines (at most {MAX_LINES}; split the module)")
+        errors += [f"{where}:{n}: {len(line)} characters (at most {MAX_WIDTH})"
+                   for n, line in enumerate(lines, 1) if len(line) > MAX_WIDTH]
+    return errors
+
+
+def test_every_module_is_at_most_500_lines_of_at_most_100_characters():
+    errors = size_errors(PACKAGE)
+    assert errors == [], "\n".join(errors)
+
+
+def test_the_size_check_catches_a_long_module_and_a_long_line(tmp_path):
+    package = _package(tmp_path, {
+        "__init__.py": "",
+        "ok.py": "x = 1\n" * (MAX_LINES - 1) + "# " + "é" * (MAX_WIDTH - 2) + "\n",
+        "long.py": "x = 1\n" * (MAX_LINES + 1),
+        "r/wide.py": "a = 1\nwords = '" + "w" * MAX_WIDTH + "'\n",
+    })
+    assert size_errors(package) == [
+        "flexhrl_cli/long.py: 501 lines (at most 500; split the module)",
+        "flexhrl_cli/r/wide.py:2: 110 characters (at most 100)"]

@@ -31,8 +31,8 @@ class World(str, Enum):
 
 WorldOption = Annotated[Optional[World], typer.Option(
     help="learnt: the user, T and G fitted to the domain's corpus (fitted first when missing, "
-         "or when the corpus or the domain changed); declared: the YAML's own effects, events and G rules \\[default: learnt "
-         "when the domain has a 'models:' section].")]
+         "or when the corpus or the domain changed); declared: the YAML's own effects, events "
+         "and G rules \\[default: learnt when the domain has a 'models:' section].")]
 
 
 PolicyWorldOption = Annotated[Optional[World], typer.Option(

@@ -44,7 +44,8 @@ def simulate(
     if policy is None:
         if (world.value if world else default_world(spec)) == "learnt":
             check_models_folder(spec)  # its one line before the note below
-        err.print(f"[yellow]no --policy given:[/] training a {escape(control.value if control else 'flexible')} "
+        chosen_control = control.value if control else "flexible"
+        err.print(f"[yellow]no --policy given:[/] training a {escape(chosen_control)} "
                   f"policy first ({spec.learning.episodes} episodes, seed {seed}); pass "
                   "--policy runs/.../policy.npz to use a saved one")
     result = simulate_policy(spec, policy, control.value if control else None, dialogues,

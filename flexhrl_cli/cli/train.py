@@ -15,8 +15,9 @@ LOW_SUCCESS = 0.5  # below this greedy success rate, train says so
 @guarded
 def train(
     domain: Annotated[Path, typer.Argument(help="Domain YAML file, e.g. domains/taxi.yaml.")],
-    control: Annotated[Control, typer.Option(help="Non-strict (FlexHSMQ), strict (HSMQ) or a flat "
-                                             "learner over all variables (the baseline).")] = Control.flexible,
+    control: Annotated[Control, typer.Option(
+        help="Non-strict (FlexHSMQ), strict (HSMQ) or a flat learner over all variables (the "
+             "baseline).")] = Control.flexible,
     episodes: Annotated[Optional[int], typer.Option(min=1, help="Training dialogues "
                                                     "\\[default: the domain's learning.episodes].")
                         ] = None,

@@ -12,7 +12,8 @@ of every feature, so P(act | evidence) ∝ P(act) · Π_f P(f = v_f | act); a fe
 evidence (an unknown system act, say) is summed out, which in this structure just drops its
 factor.  Its parameters are BDeu-smoothed (pgmpy's
 ``DiscreteBayesianEstimator(prior_type="BDeu")``); it is kept as a
-``flexhrl_cli.models.bayesnet.FittedNetwork`` (the features are its leaves) and *compiled*: the log prior and one
+``flexhrl_cli.models.bayesnet.FittedNetwork`` (the features are its leaves) and *compiled*: the log
+prior and one
 log-table per feature go into numpy arrays, so ``ActRecogniser.recognise`` costs a few tens of
 microseconds and never touches pgmpy.  ``ActRecogniser.query_pgmpy`` asks pgmpy's
 VariableElimination the same question, for checking.
@@ -269,7 +270,8 @@ class ActRecogniser:
 
         Empty input, input without letters or digits, and gibberish (see the module's
         docstring) give ``("None", 1.0)``; when some detector fired, "None" is ruled out and
-        the probability is renormalised over the other acts (``posterior`` stays the network's).  ``names`` (known names) and ``choices`` (the
+        the probability is renormalised over the other acts (``posterior`` stays the network's).
+        ``names`` (known names) and ``choices`` (the
         current question's choices) help the detectors.
         """
         try:

@@ -271,7 +271,9 @@ def _names(operands: Sequence[Operand]) -> set[str]:
 
 def _abbreviate(items: Sequence[str], limit: int = 12) -> str:
     shown = ", ".join(items[:limit])
-    return shown + (f", ... ({len(items)} in all)" if len(items) > limit else "") if items else "none"
+    if not items:
+        return "none"
+    return shown + (f", ... ({len(items)} in all)" if len(items) > limit else "")
 
 
 def _variables(expr: Expr):

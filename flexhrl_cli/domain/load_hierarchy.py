@@ -1,4 +1,5 @@
-"""The loader's part for the hierarchy: actions, subtasks, their families, rewards, events and transitions.
+"""The loader's part for the hierarchy: actions, subtasks, their families, rewards, events and
+transitions.
 
 :class:`HierarchyPart` expands parameterised families (``parameters: {L: [R, G]}``), resolves
 ``Family(*)`` references, reads each subtask's state variables, Q-function, rewards and initial
@@ -140,7 +141,8 @@ class HierarchyPart(EffectsPart):
                            for k, v in chosen.items())
             initial = table["symbol"]
         if initial is not None:
-            initial = r.name(initial, path + ("initial_states",), what="a grammar symbol like $root")
+            initial = r.name(initial, path + ("initial_states",),
+                             what="a grammar symbol like $root")
             if "grammar" not in self.top:
                 raise r.fail(path + ("initial_states",), "initial_states needs a grammar file",
                              expected="a top-level 'grammar: path/to/file.cfg'")
@@ -164,13 +166,15 @@ class HierarchyPart(EffectsPart):
             return list(families[match.group(1)])
         if match:
             raise self.r.fail(path, "unknown family", found=text, expected=suggest(
-                match.group(1), list(families)) if families else "a parameterised action or subtask")
+                match.group(1), list(families)) if families else
+                "a parameterised action or subtask")
         if text in known:
             return [text]
         members = [k for k in known if k.startswith(text + "(")]
         if members:
             raise self.r.fail(path, f"'{text}' is a family", found=text,
-                              expected=f"'{text}(*)' for all of it, or one of " + ", ".join(members))
+                              expected=f"'{text}(*)' for all of it, or one of "
+                              + ", ".join(members))
         raise self.r.fail(path, "unknown action or subtask", found=text,
                           expected=suggest(text, known))
 
@@ -205,8 +209,8 @@ class HierarchyPart(EffectsPart):
                              required=("when", "value"))
             acts = None
             if "actions" in item:
-                acts = tuple(r.name(a, ipath + ("actions", j))
-                             for j, a in enumerate(r.sequence(item["actions"], ipath + ("actions",))))
+                listed = r.sequence(item["actions"], ipath + ("actions",))
+                acts = tuple(r.name(a, ipath + ("actions", j)) for j, a in enumerate(listed))
                 for j, a in enumerate(acts):
                     if a not in known:
                         raise r.fail(ipath + ("actions", j), "unknown action", found=a,

@@ -1,6 +1,7 @@
 """The loader's grammar part: a subtask's initial state space from the domain's grammar file.
 
-:class:`InitialStatesPart` loads the ``grammar:`` file (the notation is :mod:`flexhrl_cli.grammar`'s),
+:class:`InitialStatesPart` loads the ``grammar:`` file (the notation is
+:mod:`flexhrl_cli.grammar`'s),
 expands each subtask's ``initial_states`` symbol, filters it by ``select`` and completes every
 partial assignment over the subtask's variables, bounded by the grammar limit.
 """

@@ -211,14 +211,16 @@ class SectionsPart(HierarchyPart):
         for name, sl in r.mapping(raw, path).items():
             at = path + (name,)
             sl = r.mapping(sl, at, allowed=("variables", "words"), required=("variables", "words"))
+            listed = r.sequence(sl["variables"], at + ("variables",))
             variables = tuple(self._var(v, at + ("variables", i)).name
-                              for i, v in enumerate(r.sequence(sl["variables"], at + ("variables",))))
+                              for i, v in enumerate(listed))
             words = []
             for value, ws in r.mapping(sl["words"], at + ("words",)).items():
                 for v in variables:
                     self._val(self.variables[v], value, at + ("words", value))
+                listed_words = r.sequence(ws, at + ("words", value))
                 words.append((value, tuple(r.name(w, at + ("words", value, i), what="a word")
-                                           for i, w in enumerate(r.sequence(ws, at + ("words", value))))))
+                                           for i, w in enumerate(listed_words))))
             slots.append(PlaySlot(name, tuple(words), variables))
         return tuple(slots)
 

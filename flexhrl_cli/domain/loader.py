@@ -66,7 +66,8 @@ def apply_override(data: Any, override: str) -> None:
         if isinstance(node, list):
             if not part.isdigit() or int(part) >= len(node):
                 raise UsageError("no such list item", where=where, found=part,
-                                 expected=f"an index below {len(node)} at {'.'.join(parts[:depth]) or 'top'}")
+                                 expected=f"an index below {len(node)} at "
+                                          f"{'.'.join(parts[:depth]) or 'top'}")
             if last:
                 node[int(part)] = value
             node = node[int(part)]
@@ -89,7 +90,8 @@ class _Builder(SectionsPart, InitialStatesPart):
     def __init__(self, path: Path, data: Any, reader: Reader, grammar_limit: int) -> None:
         self.path = path
         if isinstance(data, dict):  # "x-..." keys hold YAML anchors for reuse, as in Compose files
-            data = {k: v for k, v in data.items() if not (isinstance(k, str) and k.startswith("x-"))}
+            data = {k: v for k, v in data.items()
+                    if not (isinstance(k, str) and k.startswith("x-"))}
         top = reader.mapping(data, (), allowed=TOP_KEYS, required=("name", "subtasks"),
                              what="a domain mapping")
         # sub-dialogue templates are expanded first; self.r then locates copied nodes in them

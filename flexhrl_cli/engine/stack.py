@@ -36,7 +36,8 @@ class SubtaskStack:
         return -1
 
     def interrupt_to(self, depth: int) -> list[int]:
-        """Put the subtask at ``depth`` in focus; return the subtasks this interrupts (top first)."""
+        """Put the subtask at ``depth`` in focus; return the subtasks this interrupts (top
+        first)."""
         interrupted = self.items[depth + 1:][::-1]
         self.focus = depth
         return interrupted

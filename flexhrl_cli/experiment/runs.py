@@ -106,8 +106,8 @@ def check_init(domain: Domain, control: str, policy: Path) -> dict:
         raise PolicyFileError("the policy to continue from was trained under another control",
                               where=where, found=info.control,
                               expected=f"{control} (or --control {info.control})")
-    return {"path": str(policy), "sha256": hashlib.sha256(read_bytes(policy, what="policy file", error=PolicyFileError,
-                                                   max_bytes=MAX_NPZ_BYTES)).hexdigest(),
+    data = read_bytes(policy, what="policy file", error=PolicyFileError, max_bytes=MAX_NPZ_BYTES)
+    return {"path": str(policy), "sha256": hashlib.sha256(data).hexdigest(),
             "control": info.control, "world": info.meta.get("world"), "seed": info.seed,
             "episodes": info.episodes}
 

@@ -12,7 +12,8 @@ edge between two targets only goes from an earlier to a later one in the order `
 (``target_order=True``; by default targets are leaves and never linked).  Given every input, the
 joint distribution of the targets is then the product of their CPDs taken in that order, so
 drawing each target from its compiled table, one after another with the earlier draws as
-evidence (``sample_joint``), draws from P(targets | inputs) exactly.  A pgmpy query (``FittedNetwork.query``) costs ~0.6 ms (VE) on a
+evidence (``sample_joint``), draws from P(targets | inputs) exactly.  A pgmpy query
+(``FittedNetwork.query``) costs ~0.6 ms (VE) on a
 15-variable network, a compiled sample under a microsecond (``bench/compiled_sampling.py``).
 
 Conventions:
@@ -39,7 +40,8 @@ from typing import Mapping, Sequence
 
 import numpy as np
 
-from .bif import _BIF_NAME, _BIF_STATE, _bif_reader, _bif_text, _one_line, load_network, save_network
+from .bif import (_BIF_NAME, _BIF_STATE, _bif_reader, _bif_text, _one_line, load_network,
+                  save_network)
 from .network import (ORDER_PROPERTY, ROLE_PROPERTY, ROLE_TARGET, CompiledConditional,
                       FittedNetwork, compile_network, inference_engine, mark_targets)
 from .structure import _bdeu_score_class, _fixed_edges, _hill_climb, _ordered_search_class

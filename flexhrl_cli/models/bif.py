@@ -100,7 +100,8 @@ def load_network(path: str | Path, targets: Sequence[str] | None = None) -> Fitt
     """Read a BIF file written by ``save_network`` and compile it.
 
     ``targets`` defaults to the variables marked ``flexhrl_role = target`` in the file, in the
-    order given by their ``flexhrl_order`` property (else the file's, i.e. sorted by name).  Any failure — unreadable file, BIF that does not parse,
+    order given by their ``flexhrl_order`` property (else the file's, i.e. sorted by name).  Any
+    failure — unreadable file, BIF that does not parse,
     inconsistent tables, a target that is not a leaf — raises a one-line ``SpecError`` whose
     ``where`` is the path.
     """

@@ -13,7 +13,8 @@ system action, what the user said back and the observed state before and after i
   within a dialogue, that a dialogue's turns are contiguous and that ``confidence`` is set
   exactly when the user said something.
 - ``load_corpus(path, domain)`` also checks the names against a domain: the header's domain and
-  variables (the domain's observed variables, in order, then its ``models.logged`` ones), subtask and action names, every state
+  variables (the domain's observed variables, in order, then its ``models.logged`` ones), subtask
+  and action names, every state
   value and the confidence value.
 - The first problem found raises :class:`~flexhrl_cli.errors.SpecError` with ``where`` =
   ``"<path>:<line> <field>"`` (``"<path>:<line>:<column>"`` for a line that is not JSON).
@@ -46,7 +47,8 @@ if TYPE_CHECKING:  # pragma: no cover - typing only
     from ..domain.model import Domain
 
 __all__ = ["CORPUS_FORMAT", "CORPUS_VERSION", "NO_ACT", "Corpus", "CorpusHeader", "Turn",
-           "corpus_summary", "corpus_variables", "dump_corpus", "load_corpus", "parse_corpus", "write_corpus"]
+           "corpus_summary", "corpus_variables", "dump_corpus", "load_corpus", "parse_corpus",
+           "write_corpus"]
 
 # re-exported: these lived here before the format's data and its reader got their own modules
 _REEXPORTED = (_NAME_FIELDS, State, _as_state, _Checker, _choices, _DuplicateKey, _kind,

@@ -95,7 +95,8 @@ class CompiledConditional:
         return i
 
     def probabilities(self, row: Mapping[str, int]) -> np.ndarray:
-        """P(target | parents as in ``row``), one probability per target state (a read-only view)."""
+        """P(target | parents as in ``row``), one probability per target state (a read-only
+        view)."""
         out = self.table[self.index(row)]
         out.flags.writeable = False
         return out

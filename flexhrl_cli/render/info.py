@@ -20,7 +20,8 @@ def hierarchy_tree(domain: Domain) -> Tree:
             return f"[bold]{escape(name)}[/]"
         inst = instances[name]
         given = ", ".join(f"{k}={v}" for k, v in inst.binding)
-        return f"[bold]{escape(name)}[/]  [dim](template {escape(inst.template)}: {escape(given)})[/]"
+        return (f"[bold]{escape(name)}[/]  "
+                f"[dim](template {escape(inst.template)}: {escape(given)})[/]")
 
     def add(node: Tree, name: str) -> None:
         sub = domain.subtask(name)

@@ -18,8 +18,8 @@ def fit_summary(domain: Domain, manifest: dict) -> Table:
                   title_justify="left", show_header=False)
     table.add_column("what", style="bold")
     table.add_column("value")
-    table.add_row("corpus", f"{summary.get('dialogues', '?')} dialogues, {summary.get('turns', '?')}"
-                  f" turns, {summary.get('user_turns', '?')} user turns")
+    table.add_row("corpus", f"{summary.get('dialogues', '?')} dialogues, "
+                  f"{summary.get('turns', '?')} turns, {summary.get('user_turns', '?')} user turns")
     parts = manifest["parts"]
     if "user" in parts:
         chosen = manifest.get("fidelity", {}).get("user", {}).get("state_variables", {})

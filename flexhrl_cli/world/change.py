@@ -26,7 +26,8 @@ the corpus shows the act changing after that user act, to its value on this turn
 the value stayed the same: a score given when the game was already over says "game over", and
 drawn at a level blind to the state it must still end the game, not leave it running.  A turn
 where nothing changed (the user did not let the act happen) stays "no change".  For a
-*counter* (a variable whose values are the integers 0, 1, 2, … in order) and act a: if the corpus shows fewer distinct steps (new − old) than
+*counter* (a variable whose values are the integers 0, 1, 2, … in order) and act a: if the corpus
+shows fewer distinct steps (new − old) than
 distinct new values, a's changes of it are kept as steps (``SHIFT + step``), and drawing the
 change moves the counter by that step (within its values).  So a counter's "one more" drawn at
 a level that ignores the state (3, 5) is still one more, not the value the counter had where the
@@ -36,7 +37,8 @@ With ``c(x, k)`` the count of change ``k`` in context x, ``c(x)`` their sum and 
 number of distinct changes seen in x, level x keeps weight λ(x) = c(x) / (c(x) + T(x)) and
 passes 1 − λ(x) to the next level (λ = 0 for a context never seen)::
 
-    P(k | x1) = λ(x1) c(x1, k) / c(x1) + (1 − λ(x1)) [λ(x2) c(x2, k) / c(x2) + (1 − λ(x2)) [...]]
+    P(k | x1) = λ(x1) c(x1, k) / c(x1)
+                + (1 − λ(x1)) [λ(x2) c(x2, k) / c(x2) + (1 − λ(x2)) [...]]
 
 down to the network, which takes what the last level leaves.
 
@@ -120,7 +122,8 @@ class ChangeModel:
     """
 
     def __init__(self, target_inputs: Sequence[int], relevant: Sequence[Sequence[int]],
-                 changes: Sequence[tuple[int, ...]], levels: Sequence[Mapping[Key, Mapping[int, int]]],
+                 changes: Sequence[tuple[int, ...]],
+                 levels: Sequence[Mapping[Key, Mapping[int, int]]],
                  tops: Sequence[int] = ()) -> None:
         self.target_inputs = tuple(int(i) for i in target_inputs)
         # the highest value index of each target (a step stays within 0..top)
@@ -155,8 +158,8 @@ class ChangeModel:
         encoded = []
         heard: dict[tuple[int, int], set[int]] = {}  # the targets act a changes after h
         for a, h, before, after in turns:
-            change = change_of([before[i] for i in target_inputs], [after[i] for i in target_inputs],
-                               stepped[a])
+            change = change_of([before[i] for i in target_inputs],
+                               [after[i] for i in target_inputs], stepped[a])
             for j, v in enumerate(change):
                 if v >= 0:
                     heard.setdefault((a, h), set()).add(j)
@@ -370,7 +373,8 @@ class JointSampler:
         self.network = network
         self._limit = memo
         # per change: the (KB index, value) pairs it sets, and the (KB index, step, top) it moves
-        self._sets = [(tuple((self.target_kb[j], v) for j, v in enumerate(c) if 0 <= v < SHIFT // 2),
+        self._sets = [(tuple((self.target_kb[j], v) for j, v in enumerate(c)
+                             if 0 <= v < SHIFT // 2),
                        tuple((self.target_kb[j], v - SHIFT, model.tops[j])
                              for j, v in enumerate(c) if v >= SHIFT // 2))
                       for c in model.changes]

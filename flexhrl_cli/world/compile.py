@@ -12,8 +12,8 @@ from typing import Callable, Sequence
 
 from ..domain.conditions import (And, Compare, Condition, Const, Literal, Lookup, Member, Not, Or,
                                VarRef)
-from ..domain.model import (BetaEffect, ChooseEffect, CopyEffect, Domain, Effect, MoveEffect, SetEffect,
-                          UniformEffect)
+from ..domain.model import (BetaEffect, ChooseEffect, CopyEffect, Domain, Effect, MoveEffect,
+                            SetEffect, UniformEffect)
 
 KB = list[int]
 Predicate = Callable[[KB], bool]
@@ -277,7 +277,8 @@ class Compiler:
 
 
 def run_effects(effects: Sequence[CompiledEffect], kb: KB, u: Uniform,
-                said: list[tuple[str, str, str | None]] | None = None, names: Sequence[Sequence[str]] | None = None,
+                said: list[tuple[str, str, str | None]] | None = None,
+                names: Sequence[Sequence[str]] | None = None,
                 index: dict[str, int] | None = None) -> None:
     """Apply effects in order; with ``said``, collect ``("user", text, act)`` utterances."""
     for effect in effects:

@@ -137,7 +137,8 @@ def choose_variables(quads: Sequence[tuple[str, str, str, Mapping[str, str]]],
 
     For act a with n turns, the score of grouping its user acts by variable v is the
     log-likelihood of the counts per value of v minus (k/2)·log n, with k the free parameters
-    (a distribution over a's user acts per value of v): BIC.  The act gets the best v when that beats no
+    (a distribution over a's user acts per value of v): BIC.  The act gets the best v when that
+    beats no
     grouping at all; ties go to the earlier candidate.
     """
     by_act: dict[str, list[tuple[str, Mapping[str, str]]]] = {}
