@@ -16,7 +16,8 @@ from ..readers import read_bytes
 from ..readers.limits import MAX_NPZ_BYTES
 from ..domain.model import Domain
 from ..writers.files import csv_writer, json_writer, write_set
-from .policy import check_domain, load_policy, policy_writer, read_policy_info, same_identity
+from .policy import (check_domain, load_policy, override_changes, policy_writer,
+                     read_policy_info, same_identity)
 from .simulate import Dialogue, Summary, run_dialogues
 from .train import CURVE_COLUMNS, TrainCallback, TrainConfig, TrainResult, make_learner, train
 
@@ -84,7 +85,8 @@ def check_models_folder(domain: Domain) -> None:
                                   f"{domain.name}/models), or delete that folder to refit it")
 
 
-def check_init(domain: Domain, control: str, policy: Path) -> dict:
+def check_init(domain: Domain, control: str, policy: Path,
+               overrides: Sequence[str] = ()) -> dict:
     """Refuse, in one line, a policy to continue from that is not of this domain and control;
     return what summary.json records of it."""
     import hashlib
@@ -98,10 +100,18 @@ def check_init(domain: Domain, control: str, policy: Path) -> dict:
                               where=where, found=info.domain,
                               expected=f"a policy of '{domain.name}'")
     if not same_identity(info.meta, domain):  # learning: settings may differ (policy reuse)
+        trained = info.meta.get("overrides")
+        differ = [] if not isinstance(trained, list) else [
+            f"{k}: {old or 'not set'} then, {new or 'not set'} now"
+            for k, old, new in override_changes(trained, overrides)
+            if not k.startswith("learning.")]
         raise PolicyFileError("the policy to continue from was trained on another version of "
-                              "the domain (or other --set overrides outside learning.*)",
+                              "the domain" + (f" (--set {'; '.join(differ)})" if differ else
+                                              " (or other --set overrides outside learning.*)"),
                               where=where, found=f"spec hash {info.spec_hash}",
-                              expected=f"{domain.spec_hash}")
+                              expected=f"{domain.spec_hash}" + (
+                                  f"; repeat its --set: {' '.join(trained)}"
+                                  if differ and trained else ""))
     if info.control != control:
         raise PolicyFileError("the policy to continue from was trained under another control",
                               where=where, found=info.control,
@@ -136,7 +146,8 @@ def train_and_save(domain: Domain, control: str, folder: Path, *, episodes: int 
     continues from a saved policy. ``overrides``, the ``--set`` the domain was loaded with, are
     recorded in the policy, so a later run can name the ones that differ.
     """
-    init_record = check_init(domain, control, init) if init is not None else None
+    init_record = (check_init(domain, control, init, overrides) if init is not None
+                   else None)
     world = world or default_world(domain)
     fitted = ensure_models(domain, progress) if world == "learnt" else None
     train_seed, eval_seed = seeds(seed)

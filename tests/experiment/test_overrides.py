@@ -108,3 +108,13 @@ def test_which_keys_are_knobs() -> None:
         assert not is_knob(key), key
     assert override_changes(["a.b=1", "c=2"], ["c=2", "a.b = 3", "d=4"]) == [
         ("a.b", "1", "3"), ("d", None, "4")]
+
+
+def test_train_init_names_the_overrides_to_repeat(calm: Path, tmp_path: Path) -> None:
+    text = one_line(invoke("train", TAXI, "--init", calm, "--episodes", 3, "-q", "--out",
+                           tmp_path / "a", "--set", "learning.alpha=0.2"))
+    assert "(--set events.0.probability: 0 then, not set now)" in text
+    assert "repeat its --set: events.0.probability=0" in text
+    result = invoke("train", TAXI, "--init", calm, "--episodes", 3, "-q", "--out", tmp_path / "b",
+                    "--set", "learning.alpha=0.2", "--set", CALM[0])
+    assert result.exit_code == 0, result.output
