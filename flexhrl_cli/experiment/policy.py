@@ -26,7 +26,7 @@ import numpy as np
 
 from .. import __version__
 from ..engine import FlexHSMQ
-from ..errors import OutputError, PolicyFileError
+from ..errors import FlexHRLError, OutputError, PolicyFileError
 from ..domain.model import Domain
 from ..readers import parse_json, read_npz
 from ..writers.files import Writer, write_atomic
@@ -185,7 +185,11 @@ def check_overrides(meta: dict, domain: Domain, where: str,
     if changes:  # world knobs only: the rest must be the policy's domain as it was trained
         from ..domain import load_domain
 
-        if load_domain(domain.source, overrides=trained).spec_hash == meta["spec_hash"]:
+        try:
+            as_trained = load_domain(domain.source, overrides=trained).spec_hash
+        except FlexHRLError:  # its overrides no longer apply: the file changed
+            as_trained = None
+        if as_trained == meta["spec_hash"]:
             return tuple(f"{k}={new}" if new is not None else f"{k} as in the file"
                          for k, _, new in changes)
     raise PolicyFileError(

@@ -118,3 +118,14 @@ def test_train_init_names_the_overrides_to_repeat(calm: Path, tmp_path: Path) ->
     result = invoke("train", TAXI, "--init", calm, "--episodes", 3, "-q", "--out", tmp_path / "b",
                     "--set", "learning.alpha=0.2", "--set", CALM[0])
     assert result.exit_code == 0, result.output
+
+
+def test_overrides_that_no_longer_apply_mean_the_file_changed(tmp_path: Path) -> None:
+    """A policy's recorded --set that the file can no longer take (an event since removed):
+    one line saying the file changed, not an error about a --set the user never typed."""
+    folder = tmp_path / "gone"
+    train_and_save(load_domain(TAXI), "flexible", folder, episodes=1, seed=0, evaluate=0,
+                   world="declared", overrides=["events.9.probability=0"])
+    text = one_line(invoke("evaluate", TAXI, "--policy", folder / "policy.npz",
+                           "--dialogues", 2, "--set", "events.0.probability=0.5"))
+    assert "the file changed since" in text and "no such list item" not in text
