@@ -169,7 +169,7 @@ actions:
     precondition: "QuizGame == played"
     effects: [{set: {QuizGame: stopPlaying, GlobalGameScore: unprovided}, user: "Okay.", act: "Acknowledgement"}]
   Provide(GlobalGameScore):
-    say: "Rounds you played with me in this session: {rounds}."
+    say: "In this session you played {rounds} rounds with me."
     precondition: "QuizGame == stopPlaying and GlobalGameScore in [null, unprovided, semi-provided]"
     effects: [{set: {GlobalGameScore: provided}}]
   Request(GameFun):
@@ -231,7 +231,7 @@ actions:
     precondition: "QuizGame == keepPlaying and Asker in [robot, user]"
     effects: [*new-round]
   Provide(GlobalGameScore,SoFar):
-    say: "Rounds played so far: {rounds}."
+    say: "So far we have played {rounds} rounds."
     precondition: "QuizGame in [semiplayed, played] and GlobalGameScore in [null, unprovided]"
     effects: [{set: {GlobalGameScore: semi-provided}}]
   Salutation(Closing,Thanks):
