@@ -46,6 +46,13 @@ def choices_metavar(kind: type[Enum]) -> str:
     return "|".join(member.value for member in kind)
 
 
+WorldSetOption = Annotated[Optional[list[str]], typer.Option(
+    "--set", metavar="KEY=VALUE",
+    help="Override a value of the domain YAML, e.g. --set events.0.probability=0.08 "
+         "(repeatable). Repeat the policy's own --set; event and G-rule probabilities and "
+         "recognition rates may differ from them (a changed world, named in the output).")]
+
+
 class World(str, Enum):
     learnt = "learnt"
     declared = "declared"

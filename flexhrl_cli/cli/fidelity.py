@@ -8,7 +8,7 @@ from typing import Annotated, Optional
 
 import typer
 
-from .common import (POLICY_HELP, ControlOptional, ModelsDomainArgument, SetOption,
+from .common import (POLICY_HELP, ControlOptional, ModelsDomainArgument, WorldSetOption,
                      dialogues_option, guarded, real, seed_option)
 from ..readers import values
 
@@ -42,7 +42,7 @@ def fidelity(
                     "\\[default: the domain's learning.episodes].")] = None,
     json_: Annotated[Optional[Path], typer.Option(
         "--json", metavar="FILE", help="Also write the figures to this JSON file.")] = None,
-    set_: SetOption = None,
+    set_: WorldSetOption = None,
 ) -> None:
     """Run the same policies in the fitted (learnt) and the declared world, side by side."""
     from ..errors import UsageError
@@ -78,6 +78,8 @@ def fidelity(
                overrides=set_ or ())
     out.print(fidelity_table(rows, f"{spec.name}: learnt vs declared world, {dialogues} greedy "
                                    f"dialogues each, seed {seed}"))
+    if set_:
+        out.print(escape(f"every world here with --set {', '.join(set_)}"))
     for line in not_in_corpus_lines(rows):
         err.print(f"[yellow]note:[/] {escape(line)}")
     for row in rows:
@@ -87,7 +89,7 @@ def fidelity(
                       f"support (the declared world's step ran)")
     if json_ is not None:
         write_json_atomic(json_, {"domain": spec.name, "dialogues": dialogues, "seed": seed,
-                                  "rows": [r.as_dict() for r in rows]})
+                                  "set": list(set_ or []), "rows": [r.as_dict() for r in rows]})
 
 
 def _ladder(spec, domain: Path, population: Optional[Path], dialogues: int, seed: int,

@@ -8,8 +8,8 @@ from typing import Annotated, Optional
 import typer
 
 from ..readers import values
-from .common import (POLICY_HELP, ControlOptional, DomainArgument, LayoutOption, SetOption,
-                     PolicyWorldOption, dialogues_option, guarded, seed_option)
+from .common import (POLICY_HELP, ControlOptional, DomainArgument, LayoutOption,
+                     PolicyWorldOption, WorldSetOption, dialogues_option, guarded, seed_option)
 
 DialoguesOption = dialogues_option("Dialogues to simulate.")
 ShowOption = dialogues_option("How many dialogues to print in full.", values.SHOW, "--show")
@@ -31,25 +31,30 @@ def simulate(
     seed: SeedOption = 0,
     world: PolicyWorldOption = None,
     layout: LayoutOption = None,
-    set_: SetOption = None,
+    set_: WorldSetOption = None,
 ) -> None:
     """Print simulated interactions like the paper's Table III, then a summary."""
-    from ..experiment.runs import check_world, simulate_policy
+    from ..experiment.runs import (check_models_folder, check_world, default_world,
+                                   simulate_policy)
     from ..render.console import err, escape, out
-    from ..render.dialogue import conversation_table, dialogue_table, summary_table
+    from ..render.dialogue import (changed_world_line, conversation_table, dialogue_table,
+                                   summary_table)
     from ..domain import load_domain
 
     spec = load_domain(domain, overrides=set_ or ())
     check_world(spec, world.value if world else None)
     if policy is None:
-        chosen = control.value if control else "flexible"
-        err.print(f"[yellow]no --policy given:[/] training a {escape(chosen)} "
+        if (world.value if world else default_world(spec)) == "learnt":
+            check_models_folder(spec)  # its one line before the note below
+        chosen_control = control.value if control else "flexible"
+        err.print(f"[yellow]no --policy given:[/] training a {escape(chosen_control)} "
                   f"policy first ({spec.learning.episodes} episodes, seed {seed}); pass "
                   "--policy runs/.../policy.npz to use a saved one")
     result = simulate_policy(spec, policy, control.value if control else None, dialogues,
                              seed, record=0 if summary_only else show,
                              only_flexible=only_flexible, world=world.value if world else None,
-                             progress=lambda text: err.print(f"[cyan]{text}[/]"))
+                             progress=lambda text: err.print(f"[cyan]{text}[/]"),
+                             overrides=set_ or ())
     chosen = layout.value if layout is not None else spec.layout
     draw = conversation_table if chosen == "conversation" else dialogue_table
     for i, dialogue in enumerate(result.dialogues, 1):
@@ -59,3 +64,5 @@ def simulate(
     out.print(summary_table(result.summary, f"{spec.name}, {result.control} control, "
                                             f"{result.world} world, policy: "
                                             f"{result.policy_label}"))
+    if result.changes:
+        out.print(escape(changed_world_line(result.changes, result.trained_with)))

@@ -69,7 +69,8 @@ def train(
     report = train_and_save(spec, control.value, folder, episodes=episodes, seed=seed,
                             alpha=alpha, evaluate=evaluate, callback=progress,
                             world=world.value if world else None,
-                            progress=lambda text: err.print(f"[cyan]{text}[/]"), init=init)
+                            progress=lambda text: err.print(f"[cyan]{text}[/]"), init=init,
+                            overrides=set_ or ())
     console.print(training_summary(report))
     if hasattr(report.result.world, "support_tally"):  # the learnt world: off its support
         from ..experiment.evaluate import support_dict

@@ -13,7 +13,8 @@ evidence (an unknown system act, say) is summed out, which in this structure jus
 factor.  Its parameters are BDeu-smoothed (pgmpy's
 ``DiscreteBayesianEstimator(prior_type="BDeu")``); it is kept as a
 ``flexhrl_cli.models.bayesnet.FittedNetwork`` (the features are its leaves) and *compiled*:
-the log prior and one log-table per feature go into numpy arrays, so
+the log
+prior and one log-table per feature go into numpy arrays, so
 ``ActRecogniser.recognise`` costs a few tens of microseconds and never touches pgmpy.
 ``ActRecogniser.query_pgmpy`` asks pgmpy's VariableElimination the same question, for checking.
 
@@ -275,7 +276,8 @@ class ActRecogniser:
         docstring) give ``("None", 1.0)``; when some detector fired, "None" is ruled out and
         the probability is renormalised over the other acts (``posterior`` stays the
         network's).  An act the typed text alone hardly supports (``TEXT_SUPPORT``) is "None"
-        too.  ``names`` (known names) and ``choices`` (the current question's choices) help
+        too.
+        ``names`` (known names) and ``choices`` (the current question's choices) help
         the detectors.
         """
         try:

@@ -240,9 +240,9 @@ class SectionsPart(HierarchyPart):
             for value, ws in r.mapping(sl["words"], at + ("words",)).items():
                 for v in variables:
                     self._val(self.variables[v], value, at + ("words", value))
-                said = r.sequence(ws, at + ("words", value))
+                listed_words = r.sequence(ws, at + ("words", value))
                 words.append((value, tuple(r.name(w, at + ("words", value, i), what="a word")
-                                           for i, w in enumerate(said))))
+                                           for i, w in enumerate(listed_words))))
             slots.append(PlaySlot(name, tuple(words), variables))
         return tuple(slots)
 

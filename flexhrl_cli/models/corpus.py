@@ -14,7 +14,8 @@ system action, what the user said back and the observed state before and after i
   exactly when the user said something.
 - ``load_corpus(path, domain)`` also checks the names against a domain: the header's domain and
   variables (the domain's observed variables, in order, then its ``models.logged`` ones),
-  subtask and action names, every state value and the confidence value.
+  subtask
+  and action names, every state value and the confidence value.
 - The first problem found raises :class:`~flexhrl_cli.errors.SpecError` with ``where`` =
   ``"<path>:<line> <field>"`` (``"<path>:<line>:<column>"`` for a line that is not JSON).
 

@@ -2,12 +2,13 @@
 
 from __future__ import annotations
 
+from rich.console import Group
 from rich.table import Table
 from rich.tree import Tree
 
 from ..domain.model import Domain
 from ..world.world import flat_space, subtask_space
-from .console import escape, out
+from .console import err, escape, out
 
 
 def hierarchy_tree(domain: Domain) -> Tree:
@@ -19,7 +20,8 @@ def hierarchy_tree(domain: Domain) -> Tree:
             return f"[bold]{escape(name)}[/]"
         inst = instances[name]
         given = ", ".join(f"{k}={v}" for k, v in inst.binding)
-        return f"[bold]{escape(name)}[/]  [dim](template {escape(inst.template)}: {escape(given)})[/]"
+        return (f"[bold]{escape(name)}[/]  "
+                f"[dim](template {escape(inst.template)}: {escape(given)})[/]")
 
     def add(node: Tree, name: str) -> None:
         sub = domain.subtask(name)
@@ -35,11 +37,12 @@ def hierarchy_tree(domain: Domain) -> Tree:
     return tree
 
 
-def space_table(domain: Domain) -> Table:
+def space_table(domain: Domain) -> Group:
     table = Table(title=f"{escape(domain.name)}: subtasks (Table I)", title_justify="left")
     for col, kw in (("subtask", {"no_wrap": True}), ("variables", {}),
-                    ("|A|", {"justify": "right"}), ("|S×A|", {"justify": "right"}),
-                    ("initial |S|", {"justify": "right"}), ("Q", {})):
+                    ("|A|", {"justify": "right"}), ("full |S×A|", {"justify": "right"}),
+                    ("initial |S|", {"justify": "right"}),
+                    ("initial |S×A|", {"justify": "right"}), ("Q", {})):
         table.add_column(col, **kw)
     total = 0
     for sub in domain.subtasks:
@@ -50,17 +53,37 @@ def space_table(domain: Domain) -> Table:
         table.add_row(escape(sub.name), escape(", ".join(sub.variables)), str(actions),
                       f"{sizes} × {actions} = {states * actions:,}",
                       f"{len(initial):,}" if initial is not None else f"{states:,} (all)",
-                      sub.q.kind)
+                      f"{initial_space(domain, sub):,}", sub.q.kind)
     table.add_section()
-    table.add_row("[bold]total[/]", "", "", f"[bold]{total:,}[/]", "", "")
+    table.add_row("[bold]total[/]", "", "", f"[bold]{total:,}[/]", "",
+                  f"[bold]{initial_total(domain):,}[/]", "")
     fs, fa = flat_space(domain)
     table.add_row("flat MDP", f"all {len(domain.observed_variables)} observed variables",
-                  str(fa), f"{fs:,} × {fa} = {fs * fa:,}", "", "")
-    return table
+                  str(fa), f"{fs:,} × {fa} = {fs * fa:,}", "", "", "")
+    return Group(table, SPACES_NOTE)
+
+
+#: The three sizes of a state-action space, one name each (docs/architecture.md, "Three sizes").
+SPACES_NOTE = ("full |S×A|: every combination of a subtask's variables' values, times its "
+               "actions (Table I); initial |S×A|: the grammar's initial states only, where "
+               "learning starts; |S×A| in use (train, compare): the initial one plus the states "
+               "a flexible learner added as it acted outside it")
+
+
+def initial_space(domain: Domain, sub) -> int:
+    """|S×A| of one subtask over its initial states (all states without a grammar symbol)."""
+    states, actions = subtask_space(domain, sub)
+    initial = domain.initial_states_of(sub.name)
+    return (len(initial) if initial is not None else states) * actions
+
+
+def initial_total(domain: Domain) -> int:
+    """The initial |S×A|: Σ over the subtasks of their initial states × actions."""
+    return sum(initial_space(domain, sub) for sub in domain.subtasks)
 
 
 def totals(domain: Domain) -> tuple[int, int]:
-    """(hierarchical Σ|S×A|, flat |S×A|)."""
+    """(full hierarchical Σ|S×A|, full flat |S×A|)."""
     total = sum(s * a for s, a in (subtask_space(domain, sub) for sub in domain.subtasks))
     fs, fa = flat_space(domain)
     return total, fs * fa
@@ -77,9 +100,27 @@ def print_validation(domain: Domain) -> None:
         counts = ", ".join(f"{n} {len(s):,}" for n, s in domain.initial_states)
         out.print(f"  grammar {escape(_relative(domain.grammar_path))}: initial states "
                   f"{escape(counts)}")
-    out.print(f"  |S×A| hierarchical {total:,}, flat {flat:,}")
+    out.print(f"  full |S×A| {total:,} (a flat MDP's: {flat:,}); initial |S×A| "
+              f"{initial_total(domain):,} (the initial states learning starts from)")
     for line in template_lines(domain):
         out.print(f"  {escape(line)}")
+    for line in silent_events(domain):
+        err.print(f"[yellow]warning:[/] {escape(line)}")
+
+
+def silent_events(domain: Domain) -> list[str]:
+    """The events that can never fire: an event is tried only after a primitive step taken
+    inside one of its ``subtasks`` (docs/domain-spec.md, Events), and none of those takes one."""
+    primitive = {a.name for a in domain.actions}
+    stepping = {s.name for s in domain.subtasks if primitive & set(s.actions)}
+    lines = []
+    for event in domain.events:
+        if event.subtasks is not None and not stepping & set(event.subtasks):
+            lines.append(f"event '{event.name}' can never fire: events are tried only after a "
+                         f"primitive step inside one of their subtasks, and none of "
+                         f"{', '.join(event.subtasks)} has a primitive action (list one that "
+                         f"does: {', '.join(sorted(stepping))})")
+    return lines
 
 
 def template_lines(domain: Domain) -> list[str]:

@@ -27,7 +27,8 @@ the value stayed the same: a score given when the game was already over says "ga
 drawn at a level blind to the state it must still end the game, not leave it running.  A turn
 where nothing changed (the user did not let the act happen) stays "no change".  For a
 *counter* (a variable whose values are the integers 0, 1, 2, … in order) and act a: if the
-corpus shows fewer distinct steps (new − old) than distinct new values, a's changes of it are
+corpus
+shows fewer distinct steps (new − old) than distinct new values, a's changes of it are
 kept as steps (``SHIFT + step``), and drawing the change moves the counter by that step
 (within its values).  So a counter's "one more" drawn at a level that ignores the state (3, 5)
 is still one more, not the value the counter had where the change was seen.
@@ -158,8 +159,7 @@ class ChangeModel:
         heard: dict[tuple[int, int], set[int]] = {}  # the targets act a changes after h
         for a, h, before, after in turns:
             change = change_of([before[i] for i in target_inputs],
-                               [after[i] for i in target_inputs],
-                               stepped[a])
+                               [after[i] for i in target_inputs], stepped[a])
             for j, v in enumerate(change):
                 if v >= 0:
                     heard.setdefault((a, h), set()).add(j)
