@@ -11,6 +11,9 @@ world comes from the environment's one seeded Generator, as in a training run.
 
 An action outside the mask does nothing: the state stays, the step counts, and the reward is the
 domain's for that action leaving the state unchanged (``info["allowed"]`` is False).
+
+SB3's conventions (``action_masks()``, ``info["is_success"]`` at the end,
+``spec.max_episode_steps``) and pickling are ``base.FlexEnv``'s.
 """
 
 from __future__ import annotations
@@ -18,50 +21,36 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Any, Sequence
 
-import gymnasium
 import numpy as np
 from gymnasium import spaces
 
 from ..engine.hierarchy import CONTINUE, GOAL
 from ..engine.randomness import RandomStream
 from ..domain.model import Domain
+from .base import FlexEnv, resolve, world_state
 
 
-class DialogueEnv(gymnasium.Env):
-    """A flexhrl domain, flat: observed variables in, primitive actions out."""
+class DialogueEnv(FlexEnv):
+    """A flexhrl domain, flat: observed variables in, primitive actions out.
 
-    metadata = {"render_modes": ["ansi"], "render_fps": 4}
+    ``fitted``: the learnt world's models already in memory (``world.learnt.FittedModels``);
+    read from the domain's ``models.output`` when not given.
+    """
 
     def __init__(self, domain: str | Path | Domain, world: str | None = None,
-                 overrides: Sequence[str] = (), render_mode: str | None = None) -> None:
-        from ..errors import UsageError
-        from ..experiment.runs import default_world, ensure_models
-        from ..domain import load_domain
-        from ..models.fit import read_fitted
+                 overrides: Sequence[str] = (), render_mode: str | None = None,
+                 fitted=None) -> None:
         from ..world.world import build_flat
 
-        if not isinstance(domain, Domain):
-            domain = load_domain(domain, overrides=tuple(overrides))
-        world = world or default_world(domain)
-        if world not in ("declared", "learnt"):
-            raise UsageError("unknown world", where="world", found=world,
-                             expected="declared or learnt")
-        if world == "learnt":
-            if domain.models is None:
-                raise UsageError("the domain has no 'models:' section, so no learnt world",
-                                 where=f"{domain.source}: models", expected="world='declared'")
-            ensure_models(domain)
-        if render_mode is not None and render_mode not in self.metadata["render_modes"]:
-            raise UsageError("unknown render mode", where="render_mode", found=render_mode,
-                             expected="ansi or None")
-        hierarchy, self._world, _ = build_flat(
-            domain, learnt=world == "learnt",
-            fitted=read_fitted(domain) if world == "learnt" else None)
+        self._check_render_mode(render_mode)
+        domain, world, fitted = resolve(domain, world, overrides, fitted)
+        hierarchy, self._world, _ = build_flat(domain, learnt=world == "learnt", fitted=fitted)
         self.domain, self.world_name, self.render_mode = domain, world, render_mode
+        self._fitted = fitted
         self._task = hierarchy.tasks[0]
         self._vars = list(self._task.state_vars)
         self._names = [domain.variables[v] for v in self._vars]
-        self.max_steps = domain.max_steps
+        self.max_steps = self.episode_bound = domain.max_steps
         self.observation_space = spaces.MultiDiscrete(np.array(self._task.radices,
                                                                dtype=np.int64))
         self.action_space = spaces.Discrete(len(self._task.actions))
@@ -128,5 +117,23 @@ class DialogueEnv(gymnasium.Env):
         return np.array([self._kb[v] for v in self._vars], dtype=np.int64)
 
     def _info(self, allowed: bool) -> dict[str, Any]:
-        return {"action_mask": self.action_mask(), "allowed": allowed,
+        info = {"action_mask": self.action_mask(), "allowed": allowed,
                 "success": bool(self._world.success(self._kb)), "steps": self._steps}
+        if self._done:
+            info["is_success"] = info["success"]
+        return info
+
+    # -- pickling (base.FlexEnv) --------------------------------------------------------------
+    def _arguments(self) -> dict[str, Any]:
+        return {"domain": self.domain, "world": self.world_name,
+                "render_mode": self.render_mode, "fitted": self._fitted}
+
+    def _episode_state(self) -> dict[str, Any]:
+        return {"kb": self._kb, "u": self._u, "steps": self._steps, "done": self._done,
+                "available": self._available, "world": world_state(self._world)}
+
+    def _restore(self, state: dict[str, Any]) -> None:
+        self._kb[:] = state["kb"]
+        self._u, self._steps, self._done = state["u"], state["steps"], state["done"]
+        self._available = state["available"]
+        vars(self._world).update(state["world"])
