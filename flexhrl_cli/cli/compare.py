@@ -42,8 +42,13 @@ BackendOption = Annotated[Backend, typer.Option(
          "(pip install .\\[ray] on every node). The domain, its grammar and fitted models "
          "are read here once and sent with the tasks: no shared disk is needed.")]
 AddressOption = Annotated[Optional[str], typer.Option(
-    help="Ray cluster address for --backend ray, e.g. auto or ray://host:10001 "
-         "\\[default: start a local Ray].")]
+    help="Ray cluster address for --backend ray, e.g. auto or ray://host:10001. Not given: "
+         "ray.init() without an address, which attaches to a Ray already running on this "
+         "machine (ray start, or RAY_ADDRESS set) and else starts a local one for this run.")]
+FormatOption = Annotated[str, typer.Option(
+    "--format", help="Figures as png, svg or pdf (PDF fonts embedded as TrueType).")]
+DpiOption = Annotated[Optional[int], typer.Option(
+    min=50, max=1200, help="Resolution of the figures' raster parts \\[default: 120].")]
 
 
 @guarded
@@ -51,14 +56,20 @@ def compare(domain: DomainArgument = None, controls: ControlsOption = None,
             runs: RunsOption = None, episodes: EpisodesOption = None, jobs: JobsOption = None,
             seed: SeedOption = None, out: OutOption = None, resume: ResumeOption = None,
             backend: BackendOption = Backend.local, address: AddressOption = None,
-            world: WorldOption = None, set_: SetOption = None) -> None:
+            world: WorldOption = None, set_: SetOption = None, format_: FormatOption = "png",
+            dpi: DpiOption = None) -> None:
     """Train each control over many seeds and compare them, like the paper's Fig. 5."""
     from ..experiment.compare import CompareInterrupted, compare as run_compare
     from ..experiment.comparison import CompareRequest, plan
     from ..render.compare import CompareProgress, compare_summary
     from ..render.console import err, escape
     from ..render.console import out as console
-    from ..render.figures import comparison_figures
+    from ..errors import UsageError
+    from ..render.figures import FORMATS, comparison_figures
+
+    if format_.lower() not in FORMATS:
+        raise UsageError("unknown figure format", where="--format", found=format_,
+                         expected="png, svg or pdf")
 
     config, folder = plan(CompareRequest(
         domain=domain, controls=tuple(controls.split(",")) if controls is not None else None,
@@ -79,5 +90,5 @@ def compare(domain: DomainArgument = None, controls: ControlsOption = None,
         raise typer.Exit(130) from None
     finally:
         progress.stop()
-    result.files += comparison_figures(result)
+    result.files += comparison_figures(result, format_.lower(), dpi)
     console.print(compare_summary(result))

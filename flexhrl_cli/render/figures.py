@@ -1,4 +1,9 @@
-"""Fig. 5 in PNG: average reward and |S×A| against training dialogues, one line per control.
+"""Fig. 5: average reward and |S×A| against training dialogues, one line per control.
+
+PNG, SVG or PDF (the file name's suffix), at ``dpi`` for the raster parts. Fit for a paper: a
+PDF embeds its fonts as TrueType (Type 42; matplotlib's default, Type 3, is refused by ACM's
+and IEEE's checkers), the reward axis holds every point drawn, the ±1 std bands stay within the
+range the dialogue rewards were seen in, and a constant |S×A| is drawn flat from zero.
 
 matplotlib (Agg, no display) is imported inside the functions: the CLI's start-up stays light.
 Each figure is written atomically (rendered to memory, then a temporary file and a rename).
@@ -25,6 +30,10 @@ OTHER_STYLES = (":", (0, (5, 1, 1, 1)), (0, (1, 1)))
 OTHER_MARKERS = ("D", "v", "P", "X")
 LABELS = {"flexible": "flexible (FlexHSMQ)", "strict": "strict (HSMQ)", "flat": "flat (Q-learning)"}
 MARKERS_PER_LINE = 8
+FORMATS = ("png", "svg", "pdf")
+DPI = 120
+# TrueType in PDF and PostScript; SVG text as paths (matplotlib's default): no font needed
+PAPER_RC = {"pdf.fonttype": 42, "ps.fonttype": 42, "svg.fonttype": "path"}
 
 
 def style(control: str, i: int) -> dict:
@@ -55,12 +64,16 @@ def _pyplot():
     return plt
 
 
-def _save(fig, path: Path) -> None:
+def _save(fig, path: Path, dpi: int | None = None) -> None:
     import io
+
+    import matplotlib
 
     buffer = io.BytesIO()
     kind = Path(path).suffix.lower().lstrip(".") or "png"  # png, svg or pdf
-    fig.savefig(buffer, format=kind, dpi=120, bbox_inches="tight")
+    with matplotlib.rc_context(PAPER_RC):
+        fig.savefig(buffer, format=kind, dpi=dpi or DPI, bbox_inches="tight",
+                    metadata={"CreationDate": None} if kind == "pdf" else None)
     write_atomic(Path(path), lambda handle: handle.write(buffer.getvalue()))
 
 
@@ -75,12 +88,12 @@ def _style(ax, ylabel: str, title: str, runs: int) -> None:
     ax.legend(loc="best", title=f"mean of {runs} runs", frameon=False)
 
 
-def fitted_limits(lows: list[np.ndarray], highs: list[np.ndarray], skip: int,
+def fitted_limits(lows: list[np.ndarray], highs: list[np.ndarray],
                   margin: float = 0.05) -> tuple[float, float] | None:
-    """y limits that hold every band after the first ``skip`` points (the first smoothing
-    window, where a moving average over a few dialogues swings widely), with a margin."""
-    lo = [float(np.min(v[skip:])) for v in lows if len(v) > skip]
-    hi = [float(np.max(v[skip:])) for v in highs if len(v) > skip]
+    """y limits that hold every point of every band (the lines lie inside them), with a
+    margin: nothing drawn is ever off the axis."""
+    lo = [float(np.min(v)) for v in lows if len(v)]
+    hi = [float(np.max(v)) for v in highs if len(v)]
     if not lo or not hi:
         return None
     low, high = min(lo), max(hi)
@@ -88,40 +101,65 @@ def fitted_limits(lows: list[np.ndarray], highs: list[np.ndarray], skip: int,
     return low - pad, high + pad
 
 
-def first_fitted(episodes: int, window: int) -> int:
-    """The first point of a moving average whose window holds none of the first ``window``
-    dialogues (or, for short curves, the first full window)."""
-    return 2 * window - 1 if episodes > 2 * window else window - 1
+def reward_range(rewards) -> tuple[float, float]:
+    """The range the dialogue rewards were seen in, every run and control: a moving average
+    of them, and its ±1 std band, cannot honestly leave it."""
+    values = [np.asarray(r, dtype=float) for r in rewards]
+    values = [v[np.isfinite(v)] for v in values if v.size]
+    values = [v for v in values if v.size]
+    if not values:
+        return -np.inf, np.inf
+    return min(float(v.min()) for v in values), max(float(v.max()) for v in values)
 
 
-def reward_figure(curves: Curves, path: Path, title: str = "") -> Path:
+def reward_figure(curves: Curves, path: Path, title: str = "", dpi: int | None = None) -> Path:
     """Average dialogue reward (moving average over ~1 % of the episodes), ±1 std over runs.
 
-    The y-axis is fitted to the curves once the first smoothing window of dialogues is out of
-    the moving average: the first dialogues' wide swings do not squeeze the rest."""
+    The y-axis holds every point drawn, the first dialogues' included; the bands are cut to
+    the range the dialogue rewards were seen in (``reward_range``)."""
     plt = _pyplot()
     window = smoothing_window(len(curves.episodes))
     fig, ax = plt.subplots(figsize=(6.4, 4.4))
     runs = 0
     lows, highs = [], []
+    floor, ceiling = reward_range(curves.reward.values())
     for i, (control, reward) in enumerate(curves.reward.items()):
         smooth = moving_average(reward, window)
         mean = smooth.mean(axis=0)
         std = smooth.std(axis=0, ddof=1) if len(smooth) > 1 else np.zeros_like(mean)
+        low, high = np.maximum(mean - std, floor), np.minimum(mean + std, ceiling)
         _line(ax, curves.episodes, mean, control, i)
-        ax.fill_between(curves.episodes, mean - std, mean + std, color=style(control, i)["color"],
+        ax.fill_between(curves.episodes, low, high, color=style(control, i)["color"],
                         alpha=0.15, lw=0)
-        lows.append(mean - std)
-        highs.append(mean + std)
+        lows.append(np.minimum(low, mean))
+        highs.append(np.maximum(high, mean))
         runs = max(runs, len(reward))
-    limits = fitted_limits(lows, highs, first_fitted(len(curves.episodes), window))
+    limits = fitted_limits(lows, highs)
     if limits is not None:
         ax.set_ylim(*limits)
     _style(ax, f"Average dialogue reward (moving average of {window})",
            f"{title}: dialogue reward (±1 std over runs)" if title else "Dialogue reward", runs)
-    _save(fig, path)
+    _save(fig, path, dpi)
     plt.close(fig)
     return Path(path)
+
+
+def _constant(ax, low: float, high: float) -> bool:
+    """A constant |S×A| (the flat learner's static space) is drawn as one level line from
+    zero, on plain ticks, not zoomed into rounding noise (2.90 to 3.15 × 10¹³)."""
+    from matplotlib.ticker import FuncFormatter
+
+    if not (high > 0 and high - low <= 1e-9 * high):
+        return False
+    ax.set_ylim(0.0, high * 1.15)
+    power = int(np.floor(np.log10(high)))
+    if power >= 7:
+        ax.yaxis.set_major_formatter(FuncFormatter(lambda y, _: f"{y / 10 ** power:.2g}"))
+        ax.set_ylabel(f"State–action space size |S×A| (×10$^{{{power}}}$)")
+    else:
+        ax.yaxis.set_major_formatter(FuncFormatter(lambda y, _: f"{y:,.0f}"))
+        ax.set_ylabel("State–action space size |S×A|")
+    return True
 
 
 def _space_panel(ax, curves: Curves, controls: list[str]) -> None:
@@ -135,6 +173,8 @@ def _space_panel(ax, curves: Curves, controls: list[str]) -> None:
         means.append(mean)
     low = min((float(m.min()) for m in means if len(m)), default=0.0)
     high = max((float(m.max()) for m in means if len(m)), default=0.0)
+    if _constant(ax, low, high):
+        return
     if low > 0 and high / low > 100:
         ax.set_yscale("log")
         ax.set_ylabel("State–action space size |S×A| (log scale)")
@@ -147,7 +187,8 @@ def _space_panel(ax, curves: Curves, controls: list[str]) -> None:
         ax.set_ylabel("State–action space size |S×A|")
 
 
-def state_actions_figure(curves: Curves, path: Path, title: str = "") -> Path:
+def state_actions_figure(curves: Curves, path: Path, title: str = "",
+                         dpi: int | None = None) -> Path:
     """State–action space size |S×A| (mean over runs) against training dialogues.
 
     The flat learner's |S×A| (millions, or 10^13 for the quiz) gets its own panel, so that it
@@ -164,22 +205,24 @@ def state_actions_figure(curves: Curves, path: Path, title: str = "") -> Path:
     for k, (ax, group) in enumerate(zip(axes[0], groups)):
         _space_panel(ax, curves, group)
         _style(ax, ax.get_ylabel(), name if k == 0 else "flat learner (own scale)", runs)
-    _save(fig, path)
+    _save(fig, path, dpi)
     plt.close(fig)
     return Path(path)
 
 
-def comparison_figures(result: CompareResult) -> list[Path]:
-    """Both Fig. 5 figures of a finished comparison, in its folder (``FIGURE_FILES``)."""
+def comparison_figures(result: CompareResult, fmt: str = "png",
+                       dpi: int | None = None) -> list[Path]:
+    """Both Fig. 5 figures of a finished comparison, in its folder (``FIGURE_FILES``, with the
+    suffix of ``fmt``)."""
     assert result.curves is not None
     title = f"{result.domain_name} ({result.config.world} world)"
-    reward_png, space_png = (result.folder / name for name in FIGURE_FILES)
-    return [reward_figure(result.curves, reward_png, title=title),
-            state_actions_figure(result.curves, space_png, title=title)]
+    reward, space = (result.folder / Path(name).with_suffix(f".{fmt}") for name in FIGURE_FILES)
+    return [reward_figure(result.curves, reward, title=title, dpi=dpi),
+            state_actions_figure(result.curves, space, title=title, dpi=dpi)]
 
 
 def runs_figure(runs: list[tuple[str, dict[str, np.ndarray]]], path: Path, window: int,
-                title: str = "") -> Path:
+                title: str = "", dpi: int | None = None) -> Path:
     """Single training runs side by side: one column per run, the dialogue reward (each
     dialogue, and a trailing moving average of ``window``) above its |S×A|; shared axes."""
     from matplotlib.ticker import FuncFormatter
@@ -206,8 +249,13 @@ def runs_figure(runs: list[tuple[str, dict[str, np.ndarray]]], path: Path, windo
             top.set_ylabel("Dialogue reward")
             bottom.set_ylabel("State–action space size |S×A|")
             top.legend(loc="best", frameon=False, fontsize=8)
+    sizes = [np.asarray(c["state_actions"], dtype=float) for _, c in runs]
+    sizes = [v for v in sizes if v.size]
+    if sizes:
+        _constant(axes[1][0], min(float(v.min()) for v in sizes),
+                  max(float(v.max()) for v in sizes))
     if title:
         fig.suptitle(title)
-    _save(fig, path)
+    _save(fig, path, dpi)
     plt.close(fig)
     return Path(path)

@@ -13,7 +13,7 @@ from flexhrl_cli.render import figures
 def drawn(monkeypatch):
     """The figures that would be saved, kept open for inspection."""
     kept: list = []
-    monkeypatch.setattr(figures, "_save", lambda fig, path: kept.append(fig))
+    monkeypatch.setattr(figures, "_save", lambda fig, path, dpi=None: kept.append(fig))
     monkeypatch.setattr(figures, "_pyplot", _keep_open(figures._pyplot))
     yield kept
     import matplotlib.pyplot as plt
@@ -63,15 +63,59 @@ def test_each_control_has_its_own_colour_line_style_and_marker(drawn, tmp_path) 
     assert "quiz (learnt world)" in ax.get_title()
 
 
-def test_the_y_axis_is_fitted_after_the_first_smoothing_window(drawn, tmp_path) -> None:
+def test_the_reward_axis_holds_every_point_and_the_bands_stay_in_range(drawn, tmp_path) -> None:
+    """The first dialogues' swing is drawn, not cut off the axis; no band leaves the range the
+    dialogue rewards were seen in."""
     c = curves()
     figures.reward_figure(c, tmp_path / "r.png")
-    low, high = drawn[0].axes[0].get_ylim()
-    assert low > -100, "the first dialogues' swing does not stretch the axis"
+    ax = drawn[0].axes[0]
+    low, high = ax.get_ylim()
     window = smoothing_window(len(c.episodes))
-    skip = 2 * window - 1
-    means = [figures.moving_average(r, window).mean(axis=0)[skip:] for r in c.reward.values()]
+    means = [figures.moving_average(r, window).mean(axis=0) for r in c.reward.values()]
     assert low <= min(m.min() for m in means) and high >= max(m.max() for m in means)
+    floor = min(r.min() for r in c.reward.values())
+    ceiling = max(r.max() for r in c.reward.values())
+    for band in ax.collections:
+        y = np.concatenate([p.vertices[:, 1] for p in band.get_paths()])
+        assert floor - 1e-9 <= y.min() and y.max() <= ceiling + 1e-9
+        assert low <= y.min() and y.max() <= high
+
+
+def test_a_short_run_loses_no_point_off_the_reward_axis(drawn, tmp_path) -> None:
+    c = curves(runs=2, episodes=12)
+    figures.reward_figure(c, tmp_path / "r.png")
+    low, high = drawn[0].axes[0].get_ylim()
+    for line in drawn[0].axes[0].get_lines():
+        y = np.asarray(line.get_ydata(), dtype=float)
+        assert low <= y.min() and y.max() <= high
+
+
+def test_bands_of_a_bounded_reward_stop_at_its_bounds(drawn, tmp_path) -> None:
+    """Success-like rewards (0 or 1): mean ± std would pass 1 and 0; the band does not."""
+    rng = np.random.default_rng(1)
+    x = np.arange(1, 201)
+    reward = {"flexible": (rng.random((5, 200)) < 0.9).astype(float)}
+    space = {"flexible": np.full((5, 200), 100.0)}
+    figures.reward_figure(Curves(x, reward, space, space), tmp_path / "r.png")
+    (band,) = drawn[0].axes[0].collections
+    y = np.concatenate([p.vertices[:, 1] for p in band.get_paths()])
+    assert y.min() >= 0.0 and y.max() <= 1.0
+
+
+def test_a_constant_space_is_drawn_constant(drawn, tmp_path) -> None:
+    x = np.arange(1, 101)
+    flat = np.full((3, 100), 3.0375e13)
+    grow = np.tile(7000.0 + x, (3, 1))
+    figures.state_actions_figure(Curves(x, {"flexible": grow, "flat": flat},
+                                        {"flexible": grow, "flat": flat}, {}), tmp_path / "s.png")
+    right = drawn[0].axes[1]
+    low, high = right.get_ylim()
+    assert low == 0.0 and high == pytest.approx(3.0375e13 * 1.15)
+    labels = [t.get_text() for t in right.get_yticklabels()]
+    assert "3.15" not in labels and "2.90" not in labels
+    columns = {"episode": x, "reward": np.zeros(100), "state_actions": flat[0]}
+    figures.runs_figure([("flat", columns)], tmp_path / "p.png", window=7)
+    assert drawn[1].axes[1].get_ylim()[0] == 0.0
 
 
 def test_flat_has_its_own_panel(drawn, tmp_path) -> None:
@@ -109,7 +153,7 @@ def test_compare_titles_name_the_domain_and_the_world(monkeypatch, tmp_path) -> 
 
     titles: list[str] = []
     for name in ("reward_figure", "state_actions_figure"):
-        monkeypatch.setattr(figures, name, lambda c, path, title="": titles.append(title))
+        monkeypatch.setattr(figures, name, lambda c, path, title="", dpi=None: titles.append(title))
     taxi = Path(__file__).resolve().parents[2] / "domains" / "taxi.yaml"
     config = comparison.make_config(taxi, controls=("strict",), runs=1, episodes=3, world="declared")
     figures.comparison_figures(cmp.compare(config, tmp_path, jobs=1))
