@@ -4,6 +4,10 @@ Success is a proportion: its interval is Wilson's score interval (right at 0 % a
 the normal approximation collapses to a point). The dialogue reward, the length and the flexible
 transitions are means: their intervals are Student t intervals over the dialogues. A threshold
 (``--min-success``) is checked against the point estimate, inclusively. Nothing here prints.
+
+``Evaluation.as_dict`` is what ``evaluate --json`` prints (``flexhrl-evaluation``, version 1):
+its fields are in docs/evaluation-format.md and the JSON Schema shipped beside this module,
+``evaluation.schema.json`` (``SCHEMA``).
 """
 
 from __future__ import annotations
@@ -23,6 +27,8 @@ from ..readers.limits import MAX_NPZ_BYTES
 from ..domain.model import Domain
 
 LEVEL = 0.95
+FORMAT, VERSION = "flexhrl-evaluation", 1
+SCHEMA = Path(__file__).with_name("evaluation.schema.json")
 
 
 def _z(level: float) -> float:
@@ -71,6 +77,7 @@ class Evaluation:
     flexible: list[int]
     min_success: float | None = None
     sha256: str = ""
+    spec_hash: str = ""  # the domain's, as a policy file records it
 
     @property
     def success_rate(self) -> float:
@@ -90,7 +97,9 @@ class Evaluation:
                     "std": round(float(np.std(values, ddof=1)), 6) if len(values) > 1 else 0.0}
 
         return {
-            "flexhrl": __version__, "domain": self.domain, "policy": self.policy,
+            "format": FORMAT, "version": VERSION,
+            "flexhrl": __version__, "domain": self.domain, "spec_hash": self.spec_hash,
+            "policy": self.policy,
             "policy_sha256": self.sha256, "control": self.control, "world": self.world,
             "seed": self.seed, "dialogues": self.dialogues, "level": LEVEL,
             "success": {"rate": round(self.success_rate, 6), "successes": self.successes,
@@ -134,4 +143,4 @@ def evaluate_policy(domain: Domain, policy: Path, *, dialogues: int = 200, seed:
     digest = hashlib.sha256(read_bytes(policy, what="policy file", error=PolicyFileError,
                                        max_bytes=MAX_NPZ_BYTES)).hexdigest()
     return Evaluation(domain.name, str(policy), info.control, world, seed, dialogues, wins,
-                      rewards, lengths, flexible, min_success, digest)
+                      rewards, lengths, flexible, min_success, digest, domain.spec_hash)

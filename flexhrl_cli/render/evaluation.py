@@ -24,7 +24,8 @@ def evaluation_table(data: dict) -> Group:
         m = data[key]
         table.add_row(label, f"{m['mean']:.2f}", f"[{m['low']:.2f}, {m['high']:.2f}]",
                       "Student t")
-    parts: list = [table, f"policy: {escape(data['policy'])}"]
+    parts: list = [table, f"policy: {escape(data['policy'])}; domain spec hash "
+                          f"{escape(data['spec_hash'])}"]
     if data["min_success"] is not None:
         verdict = "[green]passed[/]" if data["passed"] else "[red]failed[/]"
         parts.append(f"{verdict}: success {s['rate']:.1%} "
