@@ -31,8 +31,8 @@ from flexhrl_cli.gym import OPTIONS_ID, Policy
 
 TAXI = Path(__file__).resolve().parents[2] / "domains" / "taxi.yaml"
 LIMIT = 100  # root decisions per dialogue (flexhrl's own root takes about 7)
-COLUMNS = ("algorithm", "root_decisions", "episodes", "greedy_success", "greedy_reward", "greedy_steps",
-           "greedy_decisions", "seconds")
+COLUMNS = ("algorithm", "root_decisions", "episodes", "greedy_success", "greedy_reward",
+           "greedy_steps", "greedy_decisions", "seconds")
 
 
 def flexhrl_policy(folder: Path, seed: int) -> Path:
@@ -114,8 +114,9 @@ def learn(algo: str, policy: Path, args, test_seed: int) -> list[dict]:
 
     train_env, test_env = make(), make()
     kind = MaskablePPO if algo == "maskable" else PPO
-    model = kind("MlpPolicy", train_env, seed=args.seed, n_steps=1024, batch_size=128,
-                 gamma=0.99, ent_coef=0.01, verbose=0)
+    rollout = max(64, min(1024, args.decisions))  # SB3 learns in whole rollouts
+    model = kind("MlpPolicy", train_env, seed=args.seed, n_steps=rollout,
+                 batch_size=min(128, rollout), gamma=0.99, ent_coef=0.01, verbose=0)
     rows: list[dict] = []
     start = time.perf_counter()
 

@@ -311,3 +311,34 @@ def test_maskable_ppo_runs_on_both_envs_without_a_wrapper(policies) -> None:
         masks = get_action_masks(env)
         action, _ = model.predict(obs, action_masks=masks)
         assert masks[int(action)]
+
+
+def test_the_committed_sb3_curve_is_the_documented_run() -> None:
+    import csv
+
+    rows = list(csv.DictReader((ROOT / "docs" / "examples" / "sb3-options-taxi.csv")
+                               .read_text(encoding="utf-8").splitlines()))
+    ppo = [r for r in rows if r["algorithm"] == "ppo"]
+    masked = [r for r in rows if r["algorithm"] == "maskable"]
+    first = next(int(r["root_decisions"]) for r in ppo if float(r["greedy_success"]) >= 0.9)
+    assert first == 25_000 <= 100_000 and float(ppo[-1]["greedy_success"]) == 1.0
+    assert int(ppo[-1]["root_decisions"]) == int(masked[-1]["root_decisions"]) == 100_000
+    assert all(float(r["greedy_success"]) == 1.0 for r in masked)
+    page = (ROOT / "docs" / "gymnasium.md").read_text(encoding="utf-8")
+    assert "| **25,000** | **100 %**" in page
+
+
+def test_the_sb3_example_runs(tmp_path, policies) -> None:
+    pytest.importorskip("sb3_contrib")  # not in the test extra (torch)
+    import subprocess
+    import sys
+
+    script = ROOT / "docs" / "examples" / "sb3_options_taxi.py"
+    done = subprocess.run([sys.executable, str(script), "--policy", str(policies["taxi"]),
+                           "--decisions", "128", "--eval-every", "64", "--eval-dialogues", "3",
+                           "--csv", str(tmp_path / "c.csv"), "--figure", str(tmp_path / "f.png")],
+                          capture_output=True, text=True, timeout=600)
+    assert done.returncode == 0, done.stderr[-2000:]
+    lines = (tmp_path / "c.csv").read_text(encoding="utf-8").splitlines()
+    assert lines[0].startswith("algorithm,root_decisions") and len(lines) == 1 + 2 * 3
+    assert (tmp_path / "f.png").read_bytes().startswith(b"\x89PNG")
