@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import functools
 from enum import Enum
 from pathlib import Path
 from typing import Annotated, Optional
@@ -46,8 +47,16 @@ BackendOption = Annotated[Backend, typer.Option(
          "(pip install .\\[ray] on every node). The domain, its grammar and fitted models "
          "are read here once and sent with the tasks: no shared disk is needed.")]
 AddressOption = Annotated[Optional[str], typer.Option(
-    metavar="ADDRESS", help="Ray cluster address for --backend ray, e.g. auto or "
-                            "ray://host:10001 \\[default: start a local Ray].")]
+    metavar="ADDRESS",
+    help="Ray cluster address for --backend ray, e.g. auto or ray://host:10001. Not given: "
+         "ray.init() without an address, which attaches to a Ray already running on this "
+         "machine (ray start, or RAY_ADDRESS set) and else starts a local one for this run.")]
+FormatOption = Annotated[str, typer.Option(
+    "--format", metavar="png|svg|pdf",
+    help="Figures as png, svg or pdf (PDF fonts embedded as TrueType).")]
+DpiOption = Annotated[Optional[int], typer.Option(
+    "--dpi", metavar="N", parser=whole("--dpi", values.DPI),
+    help="Resolution of the figures' raster parts, from 50 to 1,200 \\[default: 120].")]
 
 
 @guarded
@@ -55,7 +64,8 @@ def compare(domain: DomainArgument = None, controls: ControlsOption = None,
             runs: RunsOption = None, episodes: EpisodesOption = None, jobs: JobsOption = None,
             seed: SeedOption = None, out: OutOption = None, resume: ResumeOption = None,
             backend: BackendOption = Backend.local, address: AddressOption = None,
-            world: WorldOption = None, set_: SetOption = None) -> None:
+            world: WorldOption = None, set_: SetOption = None, format_: FormatOption = "png",
+            dpi: DpiOption = None) -> None:
     """Train each control over many seeds and compare them, like the paper's Fig. 5."""
     from ..experiment.compare import CompareInterrupted, check_backend, compare as run_compare
     from ..experiment.comparison import (CONFIG_FILE, FIGURE_FILES, SUMMARY_FILE,
@@ -64,7 +74,12 @@ def compare(domain: DomainArgument = None, controls: ControlsOption = None,
     from ..render.compare import CompareProgress, compare_summary
     from ..render.console import err, escape
     from ..render.console import out as console
-    from ..render.figures import comparison_figures
+    from ..errors import UsageError
+    from ..render.figures import FORMATS, comparison_figures
+
+    if format_.lower() not in FORMATS:
+        raise UsageError("unknown figure format", where="--format", found=format_,
+                         expected="png, svg or pdf")
 
     config, folder = plan(CompareRequest(
         domain=domain, controls=controls,
@@ -80,7 +95,8 @@ def compare(domain: DomainArgument = None, controls: ControlsOption = None,
                              resume=resume is not None, on_start=progress.on_start,
                              on_run=progress.on_run, on_progress=progress.on_progress,
                              progress=lambda text: err.print(f"[cyan]{escape(text)}[/]"),
-                             figures=comparison_figures)
+                             figures=functools.partial(comparison_figures,
+                                                       fmt=format_.lower(), dpi=dpi))
     except CompareInterrupted as stop:
         progress.stop()
         err.print(f"[yellow]interrupted[/]: {stop.kept} of {stop.total} runs kept in "

@@ -294,7 +294,9 @@ def _prepare(config: CompareConfig, folder: Path, backend: str, resume: bool) ->
     if backend not in ("local", "ray"):
         raise UsageError("unknown backend", where="--backend", found=backend,
                          expected="local or ray")
-    for stale in (SUMMARY_FILE, *FIGURE_FILES):  # results of an earlier start never look current
+    figures_any = tuple(Path(n).with_suffix(f'.{x}').name for n in FIGURE_FILES
+                        for x in ('png', 'svg', 'pdf'))
+    for stale in (SUMMARY_FILE, *figures_any):  # results of an earlier start never look current
         (folder / stale).unlink(missing_ok=True)
     if not resume:
         for spec in run_specs(config):  # a fresh comparison never mixes in an earlier one's curves

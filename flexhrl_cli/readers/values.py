@@ -114,5 +114,6 @@ WINDOW = Whole(1, 1_000_000)        # moving average of a curve
 JOBS = Whole(1, 256)                # worker processes
 SHOW = Whole(0, 10_000)             # dialogues printed in full
 LISTED = Whole(0, 1_000_000)        # states listed
+DPI = Whole(50, 1_200)              # figure resolution
 GRAMMAR_LIMIT = Whole(1, 1_000_000_000)  # initial states a grammar may expand to
 PROBABILITY = Real(0.0, 1.0)        # a rate, a step size, a randomness
