@@ -305,6 +305,3 @@ def questionnaire_of(domain: Any) -> tuple[Item, ...]:
     items = getattr(play, "questionnaire", ()) if play is not None else ()
     return tuple(Item(k, v) for k, v in items) or QUESTIONNAIRE
 
-
-from .table import (ReportRow, ReportTable, Summary, WilcoxonResult,  # noqa: E402,F401
-                    latest_sessions, report, reports_by_domain, summarize, wilcoxon_test)

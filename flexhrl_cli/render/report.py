@@ -5,7 +5,7 @@ from __future__ import annotations
 
 from rich.table import Table
 
-from ..dialogue.questionnaire import ReportRow, ReportTable
+from ..dialogue.table import ReportRow, ReportTable
 from ..readers import shown
 from .console import escape
 

@@ -13,8 +13,9 @@ import pytest
 from scipy.stats import wilcoxon
 
 from flexhrl_cli.dialogue.questionnaire import (
-    QUESTION_IDS, QUESTIONNAIRE, Session, load_session, load_sessions, parse_rating, report,
+    QUESTION_IDS, QUESTIONNAIRE, Session, load_session, load_sessions, parse_rating,
     save_session, sessions_dir)
+from flexhrl_cli.dialogue.table import report
 from flexhrl_cli.errors import SpecError, UsageError
 from flexhrl_cli.writers.files import write_text_atomic
 
