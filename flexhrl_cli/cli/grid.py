@@ -7,7 +7,7 @@ from typing import Annotated, Optional
 
 import typer
 
-from .common import guarded
+from .common import choice, choices_metavar, guarded, optional_seed_option
 from .compare import AddressOption, Backend, JobsOption
 
 GridArgument = Annotated[Optional[Path], typer.Argument(
@@ -16,15 +16,16 @@ GridArgument = Annotated[Optional[Path], typer.Argument(
 QuickOption = Annotated[bool, typer.Option(
     "--quick", help="Run the grid file's quick: preset (a subset of its axes, smaller "
                     "budgets).")]
-SeedOption = Annotated[Optional[int], typer.Option(
-    help="Seed of the training, corpus and evaluation streams (docs/grid.md) \\[default: 0].")]
+SeedOption = optional_seed_option(
+    "Seed of the training, corpus and evaluation streams (docs/grid.md) \\[default: 0].")
 OutOption = Annotated[Optional[Path], typer.Option(
-    help="Folder for grid.json, cells/, work/, table.json, table.csv and grid.png; an earlier "
+    metavar="DIR", help="Folder for grid.json, cells/, work/, table.json, table.csv and grid.png; an earlier "
          "grid there is replaced \\[default: runs/NAME-grid].")]
 ResumeOption = Annotated[Optional[Path], typer.Option(
-    help="Complete the grid in this folder: its finished cells are kept, the others computed "
+    metavar="DIR", help="Complete the grid in this folder: its finished cells are kept, the others computed "
          "(parameters from its grid.json).")]
 GridBackendOption = Annotated[Backend, typer.Option(
+    "--backend", metavar=choices_metavar(Backend), parser=choice("--backend", Backend),
     help="local: worker processes on this machine; ray: one Ray task per cell. The domains "
          "each cell needs are read here and sent with the task: no shared disk is needed.")]
 

@@ -29,8 +29,9 @@ def plot(
         help="Moving average of the reward over this many dialogues \\[default: 1 % of the "
              "longest run, at least 10].")] = None,
     format_: Annotated[Optional[str], typer.Option(
-        "--format", metavar="png|svg|pdf", help="png, svg or pdf (PDF fonts embedded as TrueType) \\[default: the "
-                         "suffix of --out].")] = None,
+        "--format", metavar="png|svg|pdf",
+        help="png, svg or pdf (PDF fonts embedded as TrueType) \\[default: the "
+             "suffix of --out].")] = None,
     dpi: Annotated[Optional[int], typer.Option(
         "--dpi", metavar="N", parser=whole("--dpi", values.DPI),
         help="Resolution of the raster parts, from 50 to 1,200 \\[default: 120].")] = None,

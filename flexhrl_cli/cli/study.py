@@ -14,7 +14,8 @@ from .play import DataDirOption, DomainArgument, SeedOption, _terminal
 @guarded
 def study(domain: DomainArgument,
           policy: Annotated[List[Path], typer.Option(
-              metavar="POLICY", help="The two robots: a flexible and a strict policy.npz of the domain "
+              metavar="POLICY",
+              help="The two robots: a flexible and a strict policy.npz of the domain "
                    "(given twice: condition A, then B).")],
           participant: Annotated[str, typer.Option(
               help="The participant's name or code: both sessions are filed under it.")],

@@ -68,7 +68,7 @@ def check_models_folder(domain: Domain) -> None:
     spec = domain.models
     if spec is None:
         return
-    if not Path(spec.corpus).is_file():
+    if not os.path.lexists(spec.corpus):  # a FIFO or folder is the reader's to refuse
         raise UsageError("the corpus is missing", where=f"{domain.source} models.corpus",
                          found=os.path.relpath(spec.corpus), expected="a corpus file (JSON Lines, "
                          "docs/corpus-format.md), relative to the domain file")

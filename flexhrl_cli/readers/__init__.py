@@ -19,6 +19,6 @@ from .source import KeyPath, SourceMap, format_path
 from .text import not_an_input, open_regular, read_bytes, read_lines, read_text, was_read
 from .yaml import SafeLoader, SpecLoader, parse_yaml, read_yaml
 
-__all__ = ["KeyPath", "SafeLoader", "SourceMap", "SpecLoader", "format_path", "not_an_input", "open_regular",
-           "parse_json", "parse_yaml", "read_bytes", "read_json", "read_lines", "read_npz",
-           "read_text", "read_yaml", "safe_name", "shown", "was_read"]
+__all__ = ["KeyPath", "SafeLoader", "SourceMap", "SpecLoader", "format_path", "not_an_input",
+           "open_regular", "parse_json", "parse_yaml", "read_bytes", "read_json", "read_lines",
+           "read_npz", "read_text", "read_yaml", "safe_name", "shown", "was_read"]

@@ -114,6 +114,9 @@ def test_the_compiled_tables_are_as_documented(folder) -> None:
             assert table.dtype == np.float64
             assert table.shape == (int(np.prod([cards[p] for p in parents])), cards[target])
             assert np.allclose(table.sum(axis=1), 1.0)
+            support = arrays[f"support/{network}/{target}"]
+            assert support.dtype == np.int64 and support.shape == (table.shape[0],)
+            assert support.min() >= 0 and support.sum() > 0
     from pgmpy.readwrite import BIFReader  # the row order: last parent fastest, as the page says
 
     part = manifest["parts"]["subtasks"]
@@ -123,7 +126,8 @@ def test_the_compiled_tables_are_as_documented(folder) -> None:
     axes = [cpd.variables[1:].index(p) + 1 for p in parents]
     ordered = np.transpose(values, [0, *axes]).reshape(values.shape[0], -1).T
     assert np.allclose(ordered, arrays["subtasks/next_m"], atol=1e-9)
-    assert {k.split("/")[0] for k in arrays.files} <= {"transitions", "subtasks", "change"}
+    assert {k.split("/")[0] for k in arrays.files} <= {"transitions", "subtasks", "change",
+                                                        "support"}
 
 
 def test_the_user_file_is_as_documented(folder) -> None:
