@@ -8,34 +8,24 @@ import json
 from pathlib import Path
 
 import pytest
-from typer.testing import CliRunner
 
-from flexhrl_cli.cli.main import app
 from flexhrl_cli.domain import load_domain
 from flexhrl_cli.errors import FlexHRLError, SpecError
 from flexhrl_cli.experiment.population import read_population
 from flexhrl_cli.models.corpus_check import parse_corpus
 
 from . import make
+from .cli import invoke, one_line
 
-runner = CliRunner()
 QUIZ = make.ROOT / "domains" / "quiz.yaml"
 CORPUS = make.ROOT / "domains" / "quiz" / "corpus.jsonl"
 POPULATION = make.ROOT / "domains" / "quiz" / "population.yaml"
 ESCAPES = "\x1b]0;owned\x07\x1b[2J\x1b[8m"
 
 
-def invoke(*args: object):
-    return runner.invoke(app, [str(a) for a in args], env={"COLUMNS": "200"})
-
-
 def one_safe_line(result, *words: str) -> str:
-    assert result.exit_code == 2, result.output
-    text = result.output.strip()
-    assert len(text.splitlines()) == 1 and "Traceback" not in text, text
+    text = one_line(result, *words)
     assert "\x1b" not in text and "\x07" not in text, repr(text)
-    for word in words:
-        assert word in text, (word, text)
     return text
 
 

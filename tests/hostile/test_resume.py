@@ -11,26 +11,11 @@ import shutil
 from pathlib import Path
 
 import pytest
-from typer.testing import CliRunner
 
-from flexhrl_cli.cli.main import app
 
 from . import make
+from .cli import invoke, one_line
 
-runner = CliRunner()
-
-
-def invoke(*args: object):
-    return runner.invoke(app, [str(a) for a in args], env={"COLUMNS": "200"})
-
-
-def one_line(result, *words: str) -> str:
-    assert result.exit_code == 2, result.output
-    text = result.output.strip()
-    assert len(text.splitlines()) == 1 and "Traceback" not in text, text
-    for word in words:
-        assert word in text, (word, text)
-    return text
 
 
 @pytest.fixture(scope="module")

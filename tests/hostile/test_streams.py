@@ -11,31 +11,16 @@ import sys
 from pathlib import Path
 
 import pytest
-from typer.testing import CliRunner
 
-from flexhrl_cli.cli.main import app
 from flexhrl_cli.errors import SpecError
 from flexhrl_cli.readers import read_bytes, read_lines
 from flexhrl_cli.readers.limits import (MAX_CORPUS_BYTES, MAX_CURVE_BYTES, MAX_CURVE_ROWS,
                                         MAX_POLICY_META_BYTES)
 
 from . import make
+from .cli import invoke, one_line
 
-runner = CliRunner()
 QUIZ = make.ROOT / "domains" / "quiz.yaml"
-
-
-def invoke(*args: object):
-    return runner.invoke(app, [str(a) for a in args], env={"COLUMNS": "200"})
-
-
-def one_line(result, *words: str) -> str:
-    assert result.exit_code == 2, result.output
-    text = result.output.strip()
-    assert len(text.splitlines()) == 1 and "Traceback" not in text, text
-    for word in words:
-        assert word in text, (word, text)
-    return text
 
 
 def run_cli(*args: object, timeout: float = 120) -> subprocess.CompletedProcess:
