@@ -19,7 +19,8 @@ QuickOption = Annotated[bool, typer.Option(
 SeedOption = optional_seed_option(
     "Seed of the training, corpus and evaluation streams (docs/grid.md) \\[default: 0].")
 OutOption = Annotated[Optional[Path], typer.Option(
-    metavar="DIR", help="Folder for grid.json, cells/, work/, table.json, table.csv and grid.png; an earlier "
+    metavar="DIR",
+    help="Folder for grid.json, cells/, work/, table.json, table.csv and grid.png; an earlier "
          "grid there is replaced \\[default: runs/NAME-grid].")]
 ResumeOption = Annotated[Optional[Path], typer.Option(
     metavar="DIR", help="Complete the grid in this folder: its finished cells are kept, the others computed "

@@ -16,8 +16,13 @@ runner = CliRunner()
 ROOT = Path(__file__).resolve().parents[2]
 TAXI = ROOT / "domains" / "taxi.yaml"
 QUIZ = ROOT / "domains" / "quiz.yaml"
-COMMANDS = ("validate", "info", "states", "train", "simulate", "fit", "play", "report",
-            "compare", "evaluate", "plot", "fidelity")
+COMMANDS = tuple(c.name for c in app.registered_commands)  # every command, as registered
+
+
+def test_every_command_is_in_the_help_test() -> None:
+    assert set(COMMANDS) >= {"validate", "info", "states", "train", "simulate", "fit", "play",
+                             "report", "study", "compare", "evaluate", "plot", "fidelity",
+                             "grid"}
 
 
 def invoke(*args: object):

@@ -8,11 +8,10 @@ from pathlib import Path
 
 from typer.testing import CliRunner
 
-import flexhrl_cli
 from flexhrl_cli.cli.main import app
 
-#: The domains of the code under test (so a run against another checkout uses its own data).
-ROOT = Path(flexhrl_cli.__file__).resolve().parents[1]
+#: The domains of the checkout these tests belong to (the package may be installed elsewhere).
+ROOT = Path(__file__).resolve().parents[2]
 QUIZ = ROOT / "domains" / "quiz.yaml"
 TAXI = ROOT / "domains" / "taxi.yaml"
 ASKS = "Retrieve(Question)+Provide(Question)+Provide(Answers)+Request(Answer)"

@@ -69,5 +69,7 @@ def test_the_schema_ships_in_the_package() -> None:
 
     data = tomllib.loads((ROOT / "pyproject.toml").read_text(encoding="utf-8"))
     patterns = data["tool"]["setuptools"]["package-data"]["flexhrl_cli"]
-    relative = ev.SCHEMA.relative_to(ROOT / "flexhrl_cli").as_posix()
+    package = Path(ev.__file__).resolve().parents[1]  # the installed flexhrl_cli, or this tree
+    assert ev.SCHEMA.is_file()
+    relative = ev.SCHEMA.resolve().relative_to(package).as_posix()
     assert any(Path(relative).match(p) for p in patterns)
