@@ -23,7 +23,8 @@ OutOption = Annotated[Optional[Path], typer.Option(
     help="Folder for grid.json, cells/, work/, table.json, table.csv and grid.png; an earlier "
          "grid there is replaced \\[default: runs/NAME-grid].")]
 ResumeOption = Annotated[Optional[Path], typer.Option(
-    metavar="DIR", help="Complete the grid in this folder: its finished cells are kept, the others computed "
+    metavar="DIR",
+    help="Complete the grid in this folder: its finished cells are kept, the others computed "
          "(parameters from its grid.json).")]
 GridBackendOption = Annotated[Backend, typer.Option(
     "--backend", metavar=choices_metavar(Backend), parser=choice("--backend", Backend),
