@@ -56,8 +56,8 @@ def _readable(params: Sequence[Any]) -> None:
             param.__class__ = _Option
 
 
-class Command(TyperCommand):
-    """A command whose help names values as a person would (see the module's docstring)."""
+class _Readable:
+    """Help that names values as a person would (see the module's docstring)."""
 
     def __init__(self, *args: Any, **kwargs: Any) -> None:
         super().__init__(*args, **kwargs)
@@ -69,17 +69,12 @@ class Command(TyperCommand):
         return option
 
 
-class Group(TyperGroup):
+class Command(_Readable, TyperCommand):
+    """A command whose help names values as a person would."""
+
+
+class Group(_Readable, TyperGroup):
     """The application: help as :class:`Command`'s, and one line for every usage error."""
-
-    def __init__(self, *args: Any, **kwargs: Any) -> None:
-        super().__init__(*args, **kwargs)
-        _readable(self.params)
-
-    def get_help_option(self, ctx: Any) -> Any:
-        option = super().get_help_option(ctx)
-        _readable([option] if option is not None else [])
-        return option
 
     def main(self, args: Sequence[str] | None = None, prog_name: str | None = None,
              complete_var: str | None = None, standalone_mode: bool = True,

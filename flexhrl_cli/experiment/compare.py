@@ -208,6 +208,24 @@ class _Counts:
         return self.done
 
 
+def start_ray(address: str | None) -> bool:
+    """Ray reached (``address``) or started here; whether this call started it (and so shuts
+    it down when done). Refused in one line when Ray is missing or cannot be reached."""
+    check_backend("ray")
+    import ray
+
+    if ray.is_initialized():
+        return False
+    try:
+        ray.init(address=address or None, include_dashboard=False, log_to_driver=False,
+                 configure_logging=False)
+    except (ConnectionError, ValueError, RuntimeError) as exc:
+        raise BackendUnavailable(f"cannot start or reach Ray: {exc}",
+                                 where=f"--address {address}" if address else "--backend ray"
+                                 ) from None
+    return True
+
+
 def check_backend(backend: str) -> None:
     """The backend can be used here; checked before anything is printed or trained."""
     if backend != "ray":
@@ -223,18 +241,9 @@ def check_backend(backend: str) -> None:
 
 def _run_ray(shipment: Shipment, todo: list[RunSpec], folder: Path, address: str | None,
              done: RunDone, on_progress: Progress | None) -> None:
-    check_backend("ray")
+    started = start_ray(address)  # refuses in one line first when Ray is missing
     import ray
 
-    started = not ray.is_initialized()
-    if started:
-        try:
-            ray.init(address=address or None, include_dashboard=False, log_to_driver=False,
-                     configure_logging=False)
-        except (ConnectionError, ValueError, RuntimeError) as exc:
-            raise BackendUnavailable(f"cannot start or reach Ray: {exc}",
-                                     where=f"--address {address}" if address else "--backend ray"
-                                     ) from None
     task = ray.remote(num_cpus=1, max_retries=0)(run_one)
     pending: dict = {}
     counts = None

@@ -23,7 +23,7 @@ from .. import __version__
 from ..errors import FlexHRLError, SpecError, UsageError
 from ..readers import read_json
 from ..writers.files import (replace_folder, staging_folder, write_atomic, write_json_atomic)
-from .compare import POLL_SECONDS, BackendUnavailable, _init_worker
+from .compare import POLL_SECONDS, _init_worker, start_ray
 from .grid_cell import CELL_FORMAT, CellTask, fit_overrides, needed, run_cell
 from .grid_spec import Budget, Cell, GridSpec, cells, read_grid, seeds
 from .grid_table import TABLE_CSV, TABLE_JSON, rows, write_tables
@@ -146,22 +146,9 @@ def _run_local(tasks: list[CellTask], jobs: int, done: Done) -> None:
 
 
 def _run_ray(tasks: list[CellTask], address: str | None, done: Done) -> None:
-    try:
-        import ray
-    except ImportError:
-        raise BackendUnavailable("the ray backend needs Ray, which is not installed",
-                                 where="--backend ray",
-                                 expected="pip install .[ray] (or pip install 'ray>=2.9')"
-                                 ) from None
-    started = not ray.is_initialized()
-    if started:
-        try:
-            ray.init(address=address or None, include_dashboard=False, log_to_driver=False,
-                     configure_logging=False)
-        except (ConnectionError, ValueError, RuntimeError) as exc:
-            raise BackendUnavailable(f"cannot start or reach Ray: {exc}",
-                                     where=f"--address {address}" if address else "--backend ray"
-                                     ) from None
+    started = start_ray(address)  # refuses in one line first when Ray is missing
+    import ray
+
     remote = ray.remote(num_cpus=1, max_retries=0)(run_cell)
     pending: dict = {}
     try:
