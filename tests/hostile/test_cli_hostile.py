@@ -134,7 +134,9 @@ def _(d):
 
 @case("name-absolute")
 def _(d):
-    return ["train", make.taxi_replacing(d, "name: taxi", 'name: "/tmp/x"')], "name"
+    # an absolute path no other program uses (the check below looks for evil* beside the case)
+    absolute = d.parent / "evil-absolute"
+    return ["train", make.taxi_replacing(d, "name: taxi", f'name: "{absolute}"')], "name"
 
 
 @case("huge-grid")
@@ -361,4 +363,4 @@ def test_hostile_input_gives_one_line_and_exit_2(name, tmp_path, monkeypatch, gu
     assert "Traceback" not in text
     assert len(text.splitlines()) == 1, text
     assert place in text, text
-    assert not list(tmp_path.parent.glob("evil*")) and not Path("/tmp/x").exists()
+    assert not list(tmp_path.parent.glob("evil*"))
