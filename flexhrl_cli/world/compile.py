@@ -3,7 +3,9 @@
 The knowledge base K is a plain ``list[int]`` of value indices, one per variable, in declaration
 order.  Conditions become generated functions ``f(kb) -> bool`` (source built only from validated
 indices and constants, so ``exec`` sees no user text); effects become closures ``f(kb, u)`` where
-``u()`` returns the next uniform draw of the run's one random stream.
+``u()`` returns the next uniform draw of the run's one random stream.  Each keeps what it was
+made from (a predicate its ``source``, an effect its ``table``) for the compiled loop
+(``engine/compiled.py``), which runs the same data in C.
 """
 
 from __future__ import annotations
@@ -63,6 +65,7 @@ class Compiler:
         if source not in self._cache:
             code = f"def _f(kb):\n    return {source}\n"
             self._cache[source] = self.function(code, f"condition {condition.text}")
+            self._cache[source].source = source  # what engine/compiled.py tabulates
         return self._cache[source]
 
     def function(self, code: str, label: str):
@@ -166,11 +169,13 @@ class Compiler:
 
             def apply_one(kb: KB, u: Uniform) -> None:
                 kb[i] = j
+            apply_one.table = ("set", pairs)  # type: ignore[attr-defined]
             return apply_one
 
         def apply(kb: KB, u: Uniform) -> None:
             for i, j in pairs:
                 kb[i] = j
+        apply.table = ("set", pairs)  # type: ignore[attr-defined]
         return apply
 
     def _uniform(self, effect: UniformEffect):
@@ -180,6 +185,7 @@ class Compiler:
         def apply(kb: KB, u: Uniform) -> None:
             for i, choices in draws:
                 kb[i] = choices[int(u() * len(choices))]
+        apply.table = ("uniform", draws)  # type: ignore[attr-defined]
         return apply
 
     def _choose(self, effect: ChooseEffect):
@@ -197,6 +203,7 @@ class Compiler:
                 if x < bound:
                     kb[i] = j
                     return
+        apply.table = ("choose", i, steps)  # type: ignore[attr-defined]
         return apply
 
     def _copy(self, effect: CopyEffect):
@@ -216,6 +223,7 @@ class Compiler:
             else:
                 choices = others[c]
                 kb[t] = choices[int(u() * len(choices))]
+        apply.table = ("copy", t, key, correct, others, p)  # type: ignore[attr-defined]
         return apply
 
     def _correct_table(self, effect: CopyEffect, target_values) -> tuple[int, tuple[int, ...]]:
@@ -242,6 +250,8 @@ class Compiler:
 
         def apply(kb: KB, u: Uniform) -> None:
             kb[i] = value_of_bin[score.sample(u)]
+        # score.sample is bisect_right over its cumulative row, the last bin catching the rest
+        apply.table = ("beta", i, score.cumulative, value_of_bin)  # type: ignore[attr-defined]
         return apply
 
     def _move(self, effect: MoveEffect):
@@ -273,6 +283,7 @@ class Compiler:
             else:
                 choices = others_t[c]
                 kb[t] = choices[int(u() * len(choices))]
+        apply.table = ("move", t, target_t, others_t, p)  # type: ignore[attr-defined]
         return apply
 
 

@@ -35,9 +35,13 @@ class _Rule:
 class DeclaredWorld:
     """Environment whose dynamics, user initiative and G are all declared in the YAML."""
 
+    # why the compiled loop (engine/compiled.py) does not run this world; None: it does
+    uncompiled: str | None = None
+
     def __init__(self, domain: Domain, compiler: Compiler, task_index: dict[str, int],
                  flat: bool = False) -> None:
         self.domain = domain
+        self.compiler = compiler  # its tables, for the compiled loop (engine/compiled.py)
         self.n_vars = len(domain.variables)
         self.names = [v.values for v in domain.variables]
         self.index = dict(compiler.index)
@@ -112,6 +116,26 @@ class DeclaredWorld:
 
     def success(self, kb: KB) -> bool:
         return self._success(kb) if self._success is not None else False
+
+    def loop_tables(self) -> dict | str:
+        """This world as data for the compiled loop (engine/compiled.py), or why it is not.
+
+        Effects are ``(when, table)`` pairs (``compile.py`` keeps each effect's ``table`` and
+        each predicate's ``source``); the rest is the lists the methods above read.
+        """
+        if type(self) is not DeclaredWorld:  # a subclass acts otherwise
+            return self.uncompiled or f"{type(self).__name__}: not compiled"
+
+        def effects(items):
+            return [(e.when, getattr(e.apply, "table", None)) for e in items]
+        return {
+            "compiler": self.compiler, "radices": [len(v) for v in self.names],
+            "start": effects(self._start), "actions": [effects(a) for a in self._actions],
+            "events": [[(e.when, e.probability, effects(e.effects)) for e in events]
+                       for events in self._events],
+            "rules": [[(r.when, r.target, r.probability) for r in rules] for rules in self._rules],
+            "focus_slots": list(self._focus_slots), "success": self._success,
+            "unresponsive": self._unresponsive}
 
     def fill(self, template: str, kb: KB) -> str:
         return fill_template(template, kb, self.names, self.index)

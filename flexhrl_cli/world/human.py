@@ -84,6 +84,8 @@ def _candidates(effect: Effect, values: Sequence[str]) -> Sequence[str]:
 class HumanWorld(DeclaredWorld):
     """The declared world with a person choosing the replies (see the module docstring)."""
 
+    uncompiled = "a person plays the user"
+
     def __init__(self, domain: Domain, compiler: Compiler, task_index: dict[str, int],
                  person: Person, start: Mapping[str, str] | None = None,
                  ends: Callable[[KB], int] | None = None) -> None:

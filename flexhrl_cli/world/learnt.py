@@ -149,6 +149,8 @@ def _check_table(table: np.ndarray, parents: list[str], states: dict, target: st
 class LearntWorld(DeclaredWorld):
     """DeclaredWorld with the user, T and G replaced by fitted models where the spec says so."""
 
+    uncompiled = "learnt world: not compiled yet"
+
     def __init__(self, domain: Domain, compiler: Compiler, task_index: dict[str, int],
                  fitted: FittedModels, flat: bool = False) -> None:
         super().__init__(domain, compiler, task_index, flat)

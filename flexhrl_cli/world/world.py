@@ -110,7 +110,7 @@ def _task(i: int, sub: Subtask, domain: Domain, compiler: Compiler, task_index: 
 
 
 def _available(compiler: Compiler, sub: Subtask, guards, children) -> Callable[[KB], tuple]:
-    lines = ["def _f(kb):", "    out = []"]
+    lines, tests = ["def _f(kb):", "    out = []"], []
     for pos, conds in enumerate(guards):
         parts = []
         pre = conds[0]
@@ -121,35 +121,48 @@ def _available(compiler: Compiler, sub: Subtask, guards, children) -> Callable[[
                 if end is not None:
                     parts.append(f"(not {compiler.source(end)})")
         test = " and ".join(parts) or "True"
+        tests.append(test)
         lines.append(f"    if {test}: out.append({pos})")
     lines.append("    return tuple(out)")
-    return compiler.function("\n".join(lines) + "\n", f"preconditions of {sub.name}")
+    f = compiler.function("\n".join(lines) + "\n", f"preconditions of {sub.name}")
+    f.tests = tuple(tests)  # per action: what engine/compiled.py tabulates
+    return f
 
 
 def _outcome(compiler: Compiler, sub: Subtask) -> Callable[[KB], int]:
     goal = compiler.source(sub.goal) if sub.goal is not None else "False"
     terminal = compiler.source(sub.terminal) if sub.terminal is not None else "False"
     code = f"def _f(kb):\n    return 2 if {goal} else (1 if {terminal} else 0)\n"
-    return compiler.function(code, f"end of {sub.name}")
+    f = compiler.function(code, f"end of {sub.name}")
+    f.sources = (goal, terminal)
+    return f
 
 
 def _reward(compiler: Compiler, sub: Subtask) -> Callable[[int, bool, int, KB], float]:
     rw = sub.rewards
     lines = ["def _f(a, same, outcome, kb):", f"    r = {rw.step!r}"]
+    # the same sum as data (engine/compiled.py): step, (turn actions, turn), same_state, rules
+    plan: list = [rw.step, None, None, []]
     if rw.turn:  # a cost per system turn: the subtask's primitive actions, not its children
         turns = tuple(p for p, name in enumerate(sub.actions)
                       if not compiler.domain.is_subtask(name))
         lines.append(f"    if a in {turns!r}: r += {rw.turn!r}")
+        plan[1] = (turns, rw.turn)
     if rw.same_state:
         lines.append(f"    if same: r += {rw.same_state!r}")
+        plan[2] = rw.same_state
     for rule in rw.rules:
         test = compiler.source(rule.when)
-        if rule.actions is not None:
-            positions = tuple(p for p, name in enumerate(sub.actions) if name in rule.actions)
+        positions = None if rule.actions is None else tuple(
+            p for p, name in enumerate(sub.actions) if name in rule.actions)
+        plan[3].append((positions, test, rule.value))
+        if positions is not None:
             test = f"a in {positions!r} and {test}"
         lines.append(f"    if {test}: r += {rule.value!r}")
     lines.append("    return r")
-    return compiler.function("\n".join(lines) + "\n", f"rewards of {sub.name}")
+    f = compiler.function("\n".join(lines) + "\n", f"rewards of {sub.name}")
+    f.plan = (plan[0], plan[1], plan[2], tuple(plan[3]))
+    return f
 
 
 def describe_state(domain: Domain, variables: Sequence[str], kb: KB) -> str:

@@ -1,0 +1,277 @@
+"""The compiled training loop: ``FlexHSMQ`` with its episodes run in C (``_cloop``).
+
+The pure-Python learner (``learner.py``) stays the reference and the readable form of
+Algorithm 1.  :class:`CompiledLearner` is a ``FlexHSMQ`` whose ``run_episode`` hands the whole
+episode (learner, Q, stack, declared world, random stream) to the extension, which gives for
+the same seed the same episodes, θ and state spaces, byte for byte
+(tests/engine/test_compiled_equal.py).  What it cannot run it leaves to the reference in the
+same object: a traced episode (``simulate``) or a scripted policy.
+
+Shared state stays where the reference keeps it: θ in each ``LinearQ.weights`` (a float64
+array the C loop writes in place), the state spaces in ``StateSpace.unseen`` / ``.switch``
+(the loop reports what it adds), the random stream in ``self.u`` (the block of
+``rng.random(block)`` and the position in it: the loop refills it exactly where
+``RandomStream`` would).  ``_cloop`` is imported only when a compiled learner is made.
+"""
+
+from __future__ import annotations
+
+from collections import deque
+from typing import Sequence
+
+import numpy as np
+
+from .hierarchy import Environment, Hierarchy
+from .learner import (DECISION_LIMIT, GOAL_STATE, INTERRUPTED, NO_ACTION, STEP_LIMIT,
+                      TERMINAL_STATE, Episode, FlexHSMQ)
+from .qfunction import DENSE_LIMIT, LinearQ
+from .randomness import RandomStream
+
+# _cloop_core.h's END_* codes, in order
+ENDS_BY_CODE = (GOAL_STATE, TERMINAL_STATE, INTERRUPTED, NO_ACTION, STEP_LIMIT, DECISION_LIMIT)
+
+
+def _module():
+    from . import _cloop  # the extension; absent where it was not built
+
+    return _cloop
+
+
+def available() -> bool:
+    """Does the compiled extension import (was it built)?"""
+    try:
+        _module()
+    except ImportError:
+        return False
+    return True
+
+
+def unsupported(hierarchy: Hierarchy, env: Environment, *, trace: bool = False) -> str | None:
+    """None if ``CompiledLearner`` runs this hierarchy and world exactly as ``FlexHSMQ`` does;
+    otherwise why not, in a few words.  Cheap: it builds no table."""
+    try:
+        return _why_not(hierarchy, env, trace)
+    except Exception as error:  # a question, never a failure; the reference runs instead
+        return f"not compiled ({type(error).__name__})"
+
+
+def _why_not(hierarchy: Hierarchy, env: Environment, trace: bool) -> str | None:
+    from .compiled_tables import TABLE_LIMIT, table_size
+
+    if trace:
+        return "a trace is recorded"
+    if not available():
+        return "the compiled engine is not built"
+    tables = getattr(env, "loop_tables", None)
+    if tables is None:
+        return "custom Environment"
+    world = tables()
+    if isinstance(world, str):
+        return world
+    radices, tasks = world["radices"], hierarchy.tasks
+    sources = []
+    for task in tasks:
+        tests = getattr(task.available, "tests", None)
+        plan = getattr(task.reward, "plan", None)
+        ends = getattr(task.outcome, "sources", None)
+        if tests is None or plan is None or ends is None:
+            return "custom hierarchy"
+        sources += list(tests) + [" ".join(ends)] + [test for _, test, _ in plan[3]]
+        decision = set(task.decision_vars)
+        if any(v not in decision for t in task.templates for v in t):
+            return "a feature template outside the decision state"
+        size = (1 if task.bias else 0) + len(task.actions) * sum(
+            int(np.prod([radices[v] for v in t], dtype=object)) for t in task.templates)
+        if size > DENSE_LIMIT:
+            return "sparse weights"
+    if _cyclic(tasks):
+        return "a recursive hierarchy"
+    preds = [world["success"], world["unresponsive"]]
+    effects = list(world["start"]) + [e for a in world["actions"] for e in a]
+    for m in range(len(tasks)):
+        preds += [when for when, _, _ in world["rules"][m]]
+        for when, _, items in world["events"][m]:
+            preds.append(when)
+            effects += items
+    preds += [when for when, _ in effects]
+    if any(table is None for _, table in effects):
+        return "an effect the compiled loop does not know"
+    if any(p is not None and getattr(p, "source", None) is None for p in preds):
+        return "a condition without its source"
+    sources += [p.source for p in preds if p is not None]
+    if any(table_size(s, radices) > TABLE_LIMIT for s in sources):
+        return "a condition over too many joint values"
+    return None
+
+
+def _cyclic(tasks) -> bool:
+    """Does a subtask reach itself through its children?"""
+    for start in range(len(tasks)):
+        todo, seen = deque(c for c in tasks[start].children if c >= 0), set()
+        while todo:
+            c = todo.popleft()
+            if c == start:
+                return True
+            if c not in seen:
+                seen.add(c)
+                todo.extend(x for x in tasks[c].children if x >= 0)
+    return False
+
+
+class ArrayStream(RandomStream):
+    """``RandomStream`` as a block and a position, so that the C loop can share it: the same
+    floats in the same order, a new block of ``rng.random(block)`` when one runs out."""
+
+    def __init__(self, rng: np.random.Generator, block: int = 8192) -> None:
+        super().__init__(rng, block)
+        self.buf: np.ndarray | None = None
+        self.pos = 0
+
+    def __call__(self) -> float:
+        if self.buf is None or self.pos >= len(self.buf):
+            self.buf, self.pos = self.rng.random(self.block), 0
+        self.pos += 1
+        return float(self.buf[self.pos - 1])
+
+
+class ArrayQ(LinearQ):
+    """``LinearQ`` whose θ is a float64 array (dense), written in place by the C loop."""
+
+    @property
+    def dense(self) -> bool:
+        return True
+
+    @classmethod
+    def of(cls, q: LinearQ) -> "ArrayQ":
+        out = cls.__new__(cls)
+        out.__dict__.update(q.__dict__)
+        out.weights = np.array(q.weights, dtype=np.float64)
+        return out
+
+
+class CompiledLearner(FlexHSMQ):
+    """``FlexHSMQ`` with its training and greedy episodes run by the compiled loop."""
+
+    def __init__(self, hierarchy: Hierarchy, env: Environment, *, flexible: bool, alpha: float,
+                 rng: np.random.Generator, max_steps: int, kb_radices: Sequence[int]) -> None:
+        super().__init__(hierarchy, env, flexible=flexible, alpha=alpha, rng=rng,
+                         max_steps=max_steps, kb_radices=kb_radices)
+        reason = unsupported(hierarchy, env)
+        if reason is not None:
+            raise ValueError(f"the compiled loop cannot run this: {reason}")
+        from .compiled_tables import Pack
+
+        self.u = ArrayStream(rng)
+        self.q = [ArrayQ.of(q) for q in self.q]
+        world = env.loop_tables()  # type: ignore[attr-defined]
+        compiler = world["compiler"]
+
+        def make(source: str, label: str):
+            return compiler.function(f"def _f(kb):\n    return {source}\n", label)
+        ints, floats, tables = Pack(world["radices"], make).build(hierarchy, world, self)
+        self._loop = _module().Loop(ints, floats, tables, [q.weights for q in self.q],
+                                    float(hierarchy.gamma), float(alpha))
+        self._weights = [q.weights for q in self.q]
+        self._synced = [(-1, -1, -1, -1)] * len(self.tasks)
+
+    def reseed(self, rng: np.random.Generator) -> None:
+        self.u = ArrayStream(rng)
+
+    # -- keeping the C loop and the reference's state the same -------------------------------
+    def _sync_in(self) -> None:
+        """Hand the C loop what changed on the Python side (a loaded policy, a reference run)."""
+        for m, (qf, space) in enumerate(zip(self.q, self.spaces)):
+            if qf.weights is not self._weights[m]:
+                w = qf.weights
+                if not (isinstance(w, np.ndarray) and w.dtype == np.float64
+                        and w.flags.c_contiguous and w.flags.writeable):
+                    w = qf.weights = np.array(list(w) if not hasattr(w, "items") else
+                                              _dense(w, qf.size), dtype=np.float64)
+                self._loop.set_weights(m, w)
+                self._weights[m] = w
+            mark = (id(space.unseen), len(space.unseen), id(space.switch), len(space.switch))
+            if mark != self._synced[m]:
+                self._loop.set_states(m, np.fromiter(space.unseen, np.int64),
+                                      np.fromiter(space.switch, np.int64))
+                self._synced[m] = mark
+
+    def _sync_out(self, state: tuple) -> None:
+        buf, pos, self.decisions, self.options, kb, log = state
+        self.u.buf, self.u.pos = buf, pos
+        self.kb[:] = kb
+        for i in range(0, len(log), 3):
+            space = self.spaces[log[i]]
+            (space.switch if log[i + 2] else space.unseen).add(log[i + 1])
+        if log:
+            self._synced = [(id(s.unseen), len(s.unseen), id(s.switch), len(s.switch))
+                            for s in self.spaces]
+
+    def _compiled(self) -> bool:
+        return self.policy is None and isinstance(self.u, ArrayStream)
+
+    # -- episodes -----------------------------------------------------------------------------
+    def run_episode(self, epsilon: float, *, learn: bool = True, trace=None) -> Episode:
+        if trace is not None or not self._compiled():
+            return super().run_episode(epsilon, learn=learn, trace=trace)
+        self.epsilon, self.learn, self.trace = epsilon, learn, None
+        self._sync_in()
+        u = self.u
+        out, state = self._loop.run(float(epsilon), bool(learn), u.rng, u.buf, u.pos,
+                                    self.decisions, self.options)
+        self._sync_out(state)
+        reward, steps, success, case1, case2, discounted, end = out
+        self.steps = steps
+        episode = self._episode = Episode(reward, steps, bool(success), case1, case2,
+                                          discounted, ENDS_BY_CODE[end])
+        return episode
+
+    def run_episodes(self, epsilons, learn: bool = True) -> dict:
+        """Episodes in a row, one per ε of ``epsilons``: per episode, the fields of ``Episode``
+        and what train.py reads after it (``state_action_size()``, ``unseen_states()``,
+        ``outside_state_actions()``, ``switch_state_actions()``), as arrays; ``end`` a list."""
+        eps = np.ascontiguousarray(epsilons, dtype=np.float64).reshape(-1)
+        n = len(eps)
+        if not self._compiled():
+            return _rows([self._reference_row(float(e), learn) for e in eps])
+        self.learn, self.trace = learn, None
+        self._sync_in()
+        floats, ints = np.zeros((n, 2)), np.zeros((n, 9), dtype=np.int64)
+        u = self.u
+        if n:
+            self._sync_out(self._loop.run_many(eps, bool(learn), u.rng, u.buf, u.pos,
+                                               self.decisions, self.options, floats, ints))
+            self.epsilon, self.steps = float(eps[-1]), int(ints[-1, 0])
+        return {"reward": floats[:, 0].copy(), "discounted_return": floats[:, 1].copy(),
+                "steps": ints[:, 0].copy(), "success": ints[:, 1].copy(),
+                "case1": ints[:, 2].copy(), "case2": ints[:, 3].copy(),
+                "end": [ENDS_BY_CODE[k] for k in ints[:, 4]],
+                "state_actions": ints[:, 5].copy(), "unseen_states": ints[:, 6].copy(),
+                "outside_state_actions": ints[:, 7].copy(),
+                "switch_state_actions": ints[:, 8].copy()}
+
+    def _reference_row(self, epsilon: float, learn: bool) -> dict:
+        ep = self.run_episode(epsilon, learn=learn)
+        return {"reward": ep.reward, "discounted_return": ep.discounted_return,
+                "steps": ep.steps, "success": int(ep.success), "case1": ep.case1,
+                "case2": ep.case2, "end": ep.end, "state_actions": self.state_action_size(),
+                "unseen_states": self.unseen_states(),
+                "outside_state_actions": self.outside_state_actions(),
+                "switch_state_actions": self.switch_state_actions()}
+
+
+def _rows(rows: list[dict]) -> dict:
+    keys = ("reward", "discounted_return", "steps", "success", "case1", "case2", "end",
+            "state_actions", "unseen_states", "outside_state_actions", "switch_state_actions")
+    out: dict = {}
+    for k in keys:
+        values = [r[k] for r in rows]
+        out[k] = values if k == "end" else np.asarray(
+            values, dtype=np.float64 if k in ("reward", "discounted_return") else np.int64)
+    return out
+
+
+def _dense(weights, size: int) -> list[float]:
+    out = [0.0] * size
+    for k, v in weights.items():
+        out[k] = v
+    return out
