@@ -169,7 +169,7 @@ class CompiledLearner(FlexHSMQ):
         def make(source: str, label: str):
             return compiler.function(f"def _f(kb):\n    return {source}\n", label)
         ints, floats, tables = Pack(world["radices"], make).build(hierarchy, world, self)
-        self._loop = _module().Loop(ints, floats, tables, [q.weights for q in self.q],
+        self._cloop = _module().Loop(ints, floats, tables, [q.weights for q in self.q],
                                     float(hierarchy.gamma), float(alpha))
         self._weights = [q.weights for q in self.q]
         self._synced = [(-1, -1, -1, -1)] * len(self.tasks)
@@ -187,11 +187,11 @@ class CompiledLearner(FlexHSMQ):
                         and w.flags.c_contiguous and w.flags.writeable):
                     w = qf.weights = np.array(list(w) if not hasattr(w, "items") else
                                               _dense(w, qf.size), dtype=np.float64)
-                self._loop.set_weights(m, w)
+                self._cloop.set_weights(m, w)
                 self._weights[m] = w
             mark = (id(space.unseen), len(space.unseen), id(space.switch), len(space.switch))
             if mark != self._synced[m]:
-                self._loop.set_states(m, np.fromiter(space.unseen, np.int64),
+                self._cloop.set_states(m, np.fromiter(space.unseen, np.int64),
                                       np.fromiter(space.switch, np.int64))
                 self._synced[m] = mark
 
@@ -216,7 +216,7 @@ class CompiledLearner(FlexHSMQ):
         self.epsilon, self.learn, self.trace = epsilon, learn, None
         self._sync_in()
         u = self.u
-        out, state = self._loop.run(float(epsilon), bool(learn), u.rng, u.buf, u.pos,
+        out, state = self._cloop.run(float(epsilon), bool(learn), u.rng, u.buf, u.pos,
                                     self.decisions, self.options)
         self._sync_out(state)
         reward, steps, success, case1, case2, discounted, end = out
@@ -238,8 +238,9 @@ class CompiledLearner(FlexHSMQ):
         floats, ints = np.zeros((n, 2)), np.zeros((n, 9), dtype=np.int64)
         u = self.u
         if n:
-            self._sync_out(self._loop.run_many(eps, bool(learn), u.rng, u.buf, u.pos,
-                                               self.decisions, self.options, floats, ints))
+            self._sync_out(self._cloop.run_many(eps, bool(learn), u.rng, u.buf, u.pos,
+                                               self.decisions, self.options,
+                                               floats.reshape(-1), ints.reshape(-1)))
             self.epsilon, self.steps = float(eps[-1]), int(ints[-1, 0])
         return {"reward": floats[:, 0].copy(), "discounted_return": floats[:, 1].copy(),
                 "steps": ints[:, 0].copy(), "success": ints[:, 1].copy(),
