@@ -1,0 +1,124 @@
+#!/usr/bin/env python
+"""Deliberate mistakes in the compiled loop, one at a time: do its equality tests catch each?
+
+    python tests/mutation/compiled_mutations.py              # every mistake
+    python tests/mutation/compiled_mutations.py --only tie-last,gamma-tau-plus-one
+
+As tests/mutation/engine_mutations.py does for the reference: for each mistake the script copies
+``flexhrl_cli``, ``tests``, ``domains``, ``grammars`` and ``docs`` to a temporary folder, makes
+the one textual change there (the checkout is never touched), builds ``_cloop`` in the copy
+with the C compiler (``CC``, default ``cc``; the flags of a real build), runs
+tests/engine/test_compiled_*.py with the copy first on the path, and reports "caught" with the
+first failing test, or "NOT CAUGHT" (a test that errors instead of failing catches nothing).
+Exit status: 0 when every mistake was caught, 1 otherwise.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import shutil
+import subprocess
+import sys
+import sysconfig
+import tempfile
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[2]
+E = "flexhrl_cli/engine/"
+LEARNER, WORLD = E + "_cloop_learner.h", E + "_cloop_world.h"
+FLAGS = ["-O2", "-fPIC", "-shared", "-ffp-contract=off", "-fno-fast-math"]
+
+# name: (what the mistake is, file, exact old text, new text)
+MUTATIONS = {
+    "tie-last": ("greedy ties go to the last action", LEARNER,
+                 "        if (q > best_q) {", "        if (q >= best_q) {"),
+    "event-draw": ("an event's draw is taken even when its condition fails", WORLD,
+                   "if (pred(L, ev[0]) && draw(L) < L->d_event[k])",
+                   "if (draw(L) < L->d_event[k] && pred(L, ev[0]))"),
+    "case2-gamma": ("a case-2 return is discounted by γ^(τ+1)", LEARNER,
+                    "*r += pow(L->gamma, (double)*tau) * flex.total;",
+                    "*r += pow(L->gamma, (double)(*tau + 1)) * flex.total;"),
+    "target-gamma": ("the target bootstraps with γ^(τ-1)", LEARNER,
+                     "(r + pseudo) + pow(L->gamma, (double)tau) * future",
+                     "(r + pseudo) + pow(L->gamma, (double)(tau - 1)) * future"),
+    "no-switch": ("switch states are never recorded", LEARNER,
+                  "if (L->landing == m && L->decisions == L->landing_decision)",
+                  "if (0 && L->landing == m)"),
+    "block-end": ("the last float of every block is skipped", WORLD,
+                  "    if (L->pos >= L->buf_n) {", "    if (L->pos >= L->buf_n - 1) {"),
+    "bias-max": ("θ0 is left out of the bootstrap max", LEARNER,
+                 "return best + (t[T_BIAS] ? w[0] : 0.0);", "return best;"),
+    "case2-root": ("after case 2, control stays where it is instead of going to the root",
+                   LEARNER, "    if (flex.why != END_INTERRUPTED) {\n        L->focus = 0;",
+                   "    if (flex.why != END_INTERRUPTED) {\n        L->focus = L->focus;"),
+    "focus-lookahead": ("a child's preconditions are read without its focus value", LEARNER,
+                        "    L->kb[slot[0]] = slot[1];\n    int r = any_available(L, c);",
+                        "    int r = any_available(L, c);"),
+    "step-divisor": ("the Q step is divided by the templates only, θ0 not counted", LEARNER,
+                     "(double)(nt + (t[T_BIAS] ? 1 : 0))", "(double)nt"),
+    "strides": ("condition tables are indexed with their strides reversed",
+                E + "compiled_tables.py", "        strides.reverse()\n", ""),
+    "sets-not-synced": ("state spaces loaded from a policy are not handed to the C loop",
+                        E + "compiled.py", "            if mark != self._synced[m]:",
+                        "            if False:"),
+    "switch-dropped": ("switch states the C loop reports are not kept", E + "compiled.py",
+                       "(space.switch if log[i + 2] else space.unseen).add(log[i + 1])",
+                       "(space.unseen if log[i + 2] else space.unseen).add(log[i + 1])"),
+}
+
+
+def copy_tree(dest: Path) -> None:
+    ignore = shutil.ignore_patterns("__pycache__", "*.so", "*.pyd", "models", "runs")
+    for name in ("flexhrl_cli", "tests", "domains", "docs", "grammars"):
+        shutil.copytree(ROOT / name, dest / name, ignore=ignore)
+
+
+def build(folder: Path) -> subprocess.CompletedProcess:
+    suffix = sysconfig.get_config_var("EXT_SUFFIX")
+    cmd = [os.environ.get("CC", "cc"), *FLAGS, "-I" + sysconfig.get_paths()["include"],
+           str(folder / E / "_cloop.c"), "-o", str(folder / E / f"_cloop{suffix}"), "-lm"]
+    return subprocess.run(cmd, capture_output=True, text=True)
+
+
+def run_tests(folder: Path) -> tuple[int, list[str]]:
+    env = {**os.environ, "PYTHONPATH": str(folder), "PYTHONDONTWRITEBYTECODE": "1"}
+    tests = sorted(str(p) for p in (folder / "tests" / "engine").glob("test_compiled_*.py"))
+    done = subprocess.run([sys.executable, "-m", "pytest", "-q", "-x", "-p", "no:cacheprovider",
+                           *tests], cwd=folder, env=env, capture_output=True, text=True)
+    return done.returncode, [line for line in done.stdout.splitlines()
+                             if line.startswith(("FAILED", "ERROR"))]
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    parser.add_argument("--only", default="", help="comma-separated mistake names")
+    args = parser.parse_args(argv)
+    names = [n for n in args.only.split(",") if n] or list(MUTATIONS)
+    missed = 0
+    for name in names:
+        what, path, old, new = MUTATIONS[name]
+        with tempfile.TemporaryDirectory() as tmp:
+            folder = Path(tmp)
+            copy_tree(folder)
+            source = (folder / path).read_text(encoding="utf-8")
+            if source.count(old) != 1:
+                print(f"{name}: stale (its text is not in {path} once)")
+                missed += 1
+                continue
+            (folder / path).write_text(source.replace(old, new), encoding="utf-8")
+            built = build(folder)
+            if built.returncode != 0:
+                print(f"{name}: the copy does not build\n{built.stderr[-400:]}")
+                return 2
+            status, failed = run_tests(folder)
+        if status != 0 and failed and all(f.startswith("FAILED") for f in failed):
+            print(f"{name}: caught by {failed[0].split(' ')[1]} ({what})")
+        else:
+            missed += 1
+            print(f"{name}: NOT CAUGHT ({what})")
+    return 1 if missed else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
