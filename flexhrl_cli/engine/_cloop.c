@@ -30,7 +30,11 @@ static void loop_dealloc(Loop *L) {
         Py_XDECREF(L->objs[i]);
     Py_XDECREF(L->weights);
     Py_XDECREF(L->buf_obj);
-    if (L->unseen)
+    Py_XDECREF(L->world);
+    Py_XDECREF(L->kb_list);
+    for (int i = 0; i < 6; i++)
+        Py_XDECREF(L->calls[i]);
+    if (L->unseen && L->sw)
         for (int m = 0; m < L->n_tasks; m++) {
             PyMem_Free(L->unseen[m].keys);
             PyMem_Free(L->sw[m].keys);
@@ -172,9 +176,53 @@ static PyObject *py_set_states(Loop *L, PyObject *args) {
     Py_RETURN_NONE;
 }
 
+/* set_world(world, kb list): the world's methods run in Python, on that list */
+static PyObject *py_set_world(Loop *L, PyObject *args) {
+    static const char *names[6] = {"reset", "execute", "react", "focus", "on_focus", "success"};
+    PyObject *world, *kb_list, *calls[6];
+    if (!PyArg_ParseTuple(args, "OO!", &world, &PyList_Type, &kb_list))
+        return NULL;
+    if (PyList_GET_SIZE(kb_list) != L->n_vars)
+        return PyErr_Format(PyExc_ValueError, "a knowledge base of %d values", L->n_vars);
+    for (int i = 0; i < 6; i++) {
+        calls[i] = PyObject_GetAttrString(world, names[i]);
+        if (calls[i] == NULL) {
+            for (int j = 0; j < i; j++)
+                Py_DECREF(calls[j]);
+            return NULL;
+        }
+    }
+    for (int i = 0; i < 6; i++)
+        Py_XSETREF(L->calls[i], calls[i]);
+    Py_XSETREF(L->world, Py_NewRef(world));
+    Py_XSETREF(L->kb_list, Py_NewRef(kb_list));
+    Py_RETURN_NONE;
+}
+
+/* draw(): the next uniform float of the stream, for a world in Python (during a run only) */
+static PyObject *py_draw(Loop *L, PyObject *unused) {
+    if (L->rng == NULL)
+        return PyErr_Format(PyExc_RuntimeError, "the compiled loop's stream is not running");
+    double x = draw(L);
+    if (L->err)
+        return NULL;
+    return PyFloat_FromDouble(x);
+}
+
+/* the end of a run: the stream and the world's u are released */
+static void run_end(Loop *L) {
+    Py_CLEAR(L->rng);
+    Py_CLEAR(L->u_obj);
+}
+
 /* the stream's state in: (rng, block array or None, position) */
 static int stream_in(Loop *L, PyObject *rng, PyObject *buf, Py_ssize_t pos) {
     Py_XSETREF(L->rng, Py_NewRef(rng));
+    if (L->world) {
+        Py_XSETREF(L->u_obj, PyObject_GetAttrString((PyObject *)L, "draw"));
+        if (L->u_obj == NULL)
+            return -1;
+    }
     Py_CLEAR(L->buf_obj);
     L->buf = NULL;
     L->buf_n = 0;
@@ -209,7 +257,7 @@ static PyObject *state_out(Loop *L) {
     PyObject *buf = L->buf_obj ? L->buf_obj : Py_None;
     PyObject *out = Py_BuildValue("(OnLLNN)", buf, (Py_ssize_t)L->pos, L->decisions,
                                   L->options, kb, log);
-    Py_CLEAR(L->rng);
+    run_end(L);
     return out;
 }
 
@@ -224,12 +272,14 @@ static PyObject *py_run(Loop *L, PyObject *args) {
     if (!PyArg_ParseTuple(args, "dpOOnLL", &eps, &learn, &rng, &buf, &pos, &decisions,
                           &options))
         return NULL;
-    if (stream_in(L, rng, buf, pos) < 0)
+    if (stream_in(L, rng, buf, pos) < 0) {
+        run_end(L);
         return NULL;
+    }
     L->decisions = decisions;
     L->options = options;
     if (run_episode(L, eps, learn) < 0) {
-        Py_CLEAR(L->rng);
+        run_end(L);
         return NULL;
     }
     EpisodeOut *e = &L->ep;
@@ -255,15 +305,17 @@ static PyObject *py_run_many(Loop *L, PyObject *args) {
         return NULL;
     if (nf < 2 * n_eps || ni < 9 * n_eps)
         return PyErr_Format(PyExc_ValueError, "output arrays too small");
-    if (stream_in(L, rng, buf, pos) < 0)
+    if (stream_in(L, rng, buf, pos) < 0) {
+        run_end(L);
         return NULL;
+    }
     L->decisions = decisions;
     L->options = options;
     double *f = (double *)fdata;
     i64 *out = (i64 *)idata;
     for (Py_ssize_t k = 0; k < n_eps; k++) {
         if (run_episode(L, ((double *)eps_data)[k], learn) < 0) {
-            Py_CLEAR(L->rng);
+            run_end(L);
             return NULL;
         }
         i64 sa = 0, unseen = 0, outside = 0, sw = 0;
@@ -288,6 +340,8 @@ static PyMethodDef loop_methods[] = {
     {"run_many", (PyCFunction)py_run_many, METH_VARARGS, "Episodes in a row (see _cloop.c)."},
     {"set_weights", (PyCFunction)py_set_weights, METH_VARARGS, "θ of subtask m (float64)."},
     {"set_states", (PyCFunction)py_set_states, METH_VARARGS, "Unseen and switch keys of m."},
+    {"set_world", (PyCFunction)py_set_world, METH_VARARGS, "A world whose methods are called."},
+    {"draw", (PyCFunction)py_draw, METH_NOARGS, "The stream's next float (during a run)."},
     {NULL, NULL, 0, NULL}
 };
 

@@ -74,6 +74,10 @@ typedef struct {
     i64 *kb;
     KeySet *unseen, *sw;
     i64 *log; i64 log_n, log_cap;   /* (task, key, 0 unseen | 1 switch) added this call */
+    /* a world whose methods run in Python (NULL: the tables above): the object, its bound
+       reset, execute, react, focus, on_focus and success, and the knowledge-base list they
+       are given (the C knowledge base is read back from it after every call) */
+    PyObject *world, *calls[6], *kb_list, *u_obj;
     /* the random stream: the current block of rng.random(block) and the next position */
     PyObject *rng, *buf_obj; const double *buf; i64 buf_n, pos;
     int err;

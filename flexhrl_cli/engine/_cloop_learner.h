@@ -353,7 +353,14 @@ static int run_episode(Loop *L, double epsilon, int learn) {
     L->learn = learn;
     for (int i = 0; i < L->n_vars; i++)
         L->kb[i] = 0;
-    run_effects(L, L->I[H_START_OFF], L->I[H_START_N]);  /* env.reset */
+    if (L->world) {  /* env.reset, on the zeroed list */
+        for (int i = 0; i < L->n_vars; i++)
+            if (PyList_SetItem(L->kb_list, i, PyLong_FromLong(0)) < 0)
+                return -1;
+        world_call(L, W_RESET, 0);
+    } else {
+        run_effects(L, L->I[H_START_OFF], L->I[H_START_N]);
+    }
     L->stack_len = 0;
     L->focus = -1;
     L->steps = 0;

@@ -185,8 +185,65 @@ static void run_effects(Loop *L, i64 first, i64 n) {
     }
 }
 
+/* -- a world in Python: call its method, then read the knowledge base back */
+enum { W_RESET, W_EXECUTE, W_REACT, W_FOCUS, W_ON_FOCUS, W_SUCCESS };
+
+static int kb_pull(Loop *L) {
+    PyObject *list = L->kb_list;
+    if (!PyList_Check(list) || PyList_GET_SIZE(list) != L->n_vars) {
+        PyErr_SetString(PyExc_RuntimeError, "the world changed the knowledge base's length");
+        return -1;
+    }
+    for (int i = 0; i < L->n_vars; i++) {
+        i64 v = PyLong_AsLongLong(PyList_GET_ITEM(list, i));
+        if (v == -1 && PyErr_Occurred())
+            return -1;
+        L->kb[i] = v;
+    }
+    return 0;
+}
+
+/* world.<method>(first, kb, u, None) with the arguments its signature takes; -1 on error */
+static i64 world_call(Loop *L, int which, i64 first) {
+    PyObject *args[4] = {NULL, L->kb_list, L->u_obj, Py_None}, *res;
+    size_t n;
+    if (L->err)
+        return -1;
+    if (which == W_RESET || which == W_SUCCESS) {  /* reset(kb, u), success(kb) */
+        res = PyObject_Vectorcall(L->calls[which], args + 1, which == W_RESET ? 2 : 1, NULL);
+    } else {
+        args[0] = PyLong_FromLongLong(first);
+        if (args[0] == NULL) {
+            L->err = 1;
+            return -1;
+        }
+        /* execute(a, kb, u, said), react(m, kb, u, said), focus(m, kb, u), on_focus(m, kb) */
+        n = which == W_ON_FOCUS ? 2 : which == W_FOCUS ? 3 : 4;
+        res = PyObject_Vectorcall(L->calls[which], args, n, NULL);
+        Py_DECREF(args[0]);
+    }
+    i64 out = 0;
+    if (res != NULL && (which == W_FOCUS || which == W_SUCCESS)) {
+        out = which == W_FOCUS ? PyLong_AsLongLong(res) : PyObject_IsTrue(res);
+        if (out == -1 && PyErr_Occurred()) {
+            Py_CLEAR(res);
+        }
+    }
+    if (res == NULL || kb_pull(L) < 0) {
+        Py_XDECREF(res);
+        L->err = 1;
+        return -1;
+    }
+    Py_DECREF(res);
+    return out;
+}
+
 /* -- DeclaredWorld */
 static void env_execute(Loop *L, i64 action) {
+    if (L->world) {
+        world_call(L, W_EXECUTE, action);
+        return;
+    }
     if (L->I[H_UNRESP] >= 0 && pred(L, L->I[H_UNRESP]))
         return;  /* the user does not respond: the act changes nothing */
     const i64 *a = L->actions + ACTIONS_W * action;
@@ -194,6 +251,10 @@ static void env_execute(Loop *L, i64 action) {
 }
 
 static void env_react(Loop *L, i64 m) {
+    if (L->world) {
+        world_call(L, W_REACT, m);
+        return;
+    }
     for (i64 k = L->event_ix[m]; k < L->event_ix[m + 1]; k++) {
         const i64 *ev = L->event + EVENT_W * k;
         if (pred(L, ev[0]) && draw(L) < L->d_event[k])
@@ -202,6 +263,14 @@ static void env_react(Loop *L, i64 m) {
 }
 
 static int env_focus(Loop *L, int m) {  /* G */
+    if (L->world) {
+        i64 target = world_call(L, W_FOCUS, m);
+        if (!L->err && (target < 0 || target >= L->n_tasks)) {
+            PyErr_SetString(PyExc_RuntimeError, "G named no subtask");
+            L->err = 1;
+        }
+        return L->err ? m : (int)target;
+    }
     for (i64 k = L->rule_ix[m]; k < L->rule_ix[m + 1]; k++) {
         const i64 *r = L->rule + RULE_W * k;
         double prob = L->d_rule[k];
@@ -212,12 +281,18 @@ static int env_focus(Loop *L, int m) {  /* G */
 }
 
 static inline void env_on_focus(Loop *L, int m) {
+    if (L->world) {
+        world_call(L, W_ON_FOCUS, m);
+        return;
+    }
     const i64 *slot = L->focus_slot + FOCUS_W * m;
     if (slot[0] >= 0)
         L->kb[slot[0]] = slot[1];
 }
 
-static int env_success(const Loop *L) {
+static int env_success(Loop *L) {
+    if (L->world)
+        return world_call(L, W_SUCCESS, 0) == 1;
     return L->I[H_SUCCESS] >= 0 ? pred(L, L->I[H_SUCCESS]) : 0;
 }
 

@@ -62,10 +62,7 @@ def _why_not(hierarchy: Hierarchy, env: Environment, trace: bool) -> str | None:
         return "a trace is recorded"
     if not available():
         return "the compiled engine is not built"
-    tables = getattr(env, "loop_tables", None)
-    if tables is None:
-        return "custom Environment"
-    world = tables()
+    world = _world(env, len(hierarchy.tasks))
     if isinstance(world, str):
         return world
     radices, tasks = world["radices"], hierarchy.tasks
@@ -102,6 +99,24 @@ def _why_not(hierarchy: Hierarchy, env: Environment, trace: bool) -> str | None:
     if any(table_size(s, radices) > TABLE_LIMIT for s in sources):
         return "a condition over too many joint values"
     return None
+
+
+def _world(env, n_tasks: int) -> dict | str:
+    """The world as tables (``DeclaredWorld.loop_tables``), or as a world whose methods the C
+    loop calls (``loop_calls``: they are a function of the knowledge base, the draws and the
+    world's own state, e.g. the learnt world), or why neither."""
+    tables = getattr(env, "loop_tables", None)
+    if tables is None:
+        return "custom Environment"
+    world = tables()
+    if not isinstance(world, str):
+        return world
+    compiler = getattr(env, "compiler", None)
+    if not getattr(env, "loop_calls", False) or compiler is None:
+        return world
+    return {"compiler": compiler, "radices": [len(v) for v in compiler.values], "calls": True,
+            "start": [], "actions": [], "events": [[]] * n_tasks, "rules": [[]] * n_tasks,
+            "success": None, "unresponsive": None}
 
 
 def _cyclic(tasks) -> bool:
@@ -163,7 +178,8 @@ class CompiledLearner(FlexHSMQ):
 
         self.u = ArrayStream(rng)
         self.q = [ArrayQ.of(q) for q in self.q]
-        world = env.loop_tables()  # type: ignore[attr-defined]
+        world = _world(env, len(self.tasks))
+        assert not isinstance(world, str)
         compiler = world["compiler"]
 
         def make(source: str, label: str):
@@ -171,6 +187,8 @@ class CompiledLearner(FlexHSMQ):
         ints, floats, tables = Pack(world["radices"], make).build(hierarchy, world, self)
         self._cloop = _module().Loop(ints, floats, tables, [q.weights for q in self.q],
                                     float(hierarchy.gamma), float(alpha))
+        if world.get("calls"):  # its methods run in Python, on self.kb
+            self._cloop.set_world(env, self.kb)
         self._weights = [q.weights for q in self.q]
         self._synced = [(-1, -1, -1, -1)] * len(self.tasks)
 

@@ -150,6 +150,9 @@ class LearntWorld(DeclaredWorld):
     """DeclaredWorld with the user, T and G replaced by fitted models where the spec says so."""
 
     uncompiled = "learnt world: not compiled yet"
+    # its methods are a function of the knowledge base, the draws and its own state: the
+    # compiled loop may call them (engine/compiled.py) instead of running tables
+    loop_calls = True
 
     def __init__(self, domain: Domain, compiler: Compiler, task_index: dict[str, int],
                  fitted: FittedModels, flat: bool = False) -> None:

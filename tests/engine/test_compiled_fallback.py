@@ -12,6 +12,7 @@ import pytest
 from flexhrl_cli.engine import FlexHSMQ, Hierarchy
 from flexhrl_cli.engine import compiled
 from flexhrl_cli.world.declared import DeclaredWorld
+from flexhrl_cli.world.human import HumanWorld
 from flexhrl_cli.world.learnt import LearntWorld
 from flexhrl_cli.world.world import build, build_flat
 
@@ -78,9 +79,12 @@ def test_what_it_does_not_run_it_names(taxi):
     other = Other.__new__(Other)
     other.__dict__.update(world.__dict__)
     assert compiled.unsupported(hierarchy, other) == "Other: not compiled"
-    learnt = LearntWorld.__new__(LearntWorld)
+    learnt = LearntWorld.__new__(LearntWorld)  # no tables, but methods it may call
     learnt.__dict__.update(world.__dict__)
-    assert compiled.unsupported(hierarchy, learnt) == "learnt world: not compiled yet"
+    assert compiled.unsupported(hierarchy, learnt) is None
+    human = HumanWorld.__new__(HumanWorld)  # a person: neither
+    human.__dict__.update(world.__dict__)
+    assert compiled.unsupported(hierarchy, human) == "a person plays the user"
     tasks = list(hierarchy.tasks)
     tasks[1] = dataclasses.replace(tasks[1], available=lambda kb: (0,))
     custom = Hierarchy(tasks, hierarchy.gamma)

@@ -1,0 +1,74 @@
+"""The compiled loop over a learnt world (the fitted user, T and G, and the support's declared
+steps), whose methods it calls in Python: byte-identical to the reference, as the declared
+world is (tests/engine/test_compiled_equal.py), for the quiz and the taxi, every control.
+
+Small corpora, fitted in a temporary folder, with the support rule on so that both the fitted
+and the declared steps run."""
+
+from __future__ import annotations
+
+import importlib.util
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+pytest.importorskip("pgmpy")
+
+from flexhrl_cli.domain.loader import load_domain  # noqa: E402
+from flexhrl_cli.engine import FlexHSMQ, Hierarchy  # noqa: E402
+from flexhrl_cli.engine import compiled  # noqa: E402
+from flexhrl_cli.models.corpus import write_corpus  # noqa: E402
+from flexhrl_cli.models.fit import fit_models, read_fitted  # noqa: E402
+from flexhrl_cli.world.world import build, build_flat, kb_radices  # noqa: E402
+
+from .test_compiled_equal import ROOT, episode_key, needs_cloop, state_of, train  # noqa: E402
+
+pytestmark = needs_cloop
+CORPUS = {"quiz": (30, 5, 0.2, 0.3), "taxi": (30, 5, 0.3)}  # make_corpus.generate's arguments
+
+
+def fitted_domain(name: str, folder: Path):
+    spec = importlib.util.spec_from_file_location(f"mc_{name}",
+                                                  ROOT / "domains" / name / "make_corpus.py")
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    header, turns = module.generate(*CORPUS[name])
+    overrides = [f"models.corpus={folder / 'corpus.jsonl'}", f"models.output={folder / 'models'}",
+                 "models.support.min_count=5"]
+    domain = load_domain(ROOT / "domains" / f"{name}.yaml", overrides=overrides)
+    write_corpus(folder / "corpus.jsonl", header, turns, domain=domain)
+    fit_models(domain)
+    return domain, read_fitted(domain)
+
+
+@pytest.fixture(scope="module")
+def learnt(tmp_path_factory):
+    return {name: fitted_domain(name, tmp_path_factory.mktemp(name)) for name in CORPUS}
+
+
+def make(cls, domain, fitted, control: str, seed: int):
+    maker = build_flat if control == "flat" else build
+    hierarchy, env, _ = maker(domain, learnt=True, fitted=fitted)
+    return cls(hierarchy, env, flexible=control == "flexible", alpha=domain.learning.alpha,
+               rng=np.random.default_rng(seed), max_steps=domain.max_steps,
+               kb_radices=kb_radices(domain))
+
+
+@pytest.mark.parametrize("name,control", [(n, c) for n in ("quiz", "taxi")
+                                          for c in ("strict", "flexible", "flat")
+                                          if (n, c) != ("quiz", "flat")])
+def test_training_and_evaluation_over_the_learnt_world_are_identical(learnt, name, control):
+    domain, fitted = learnt[name]
+    hierarchy, world, _ = build(domain, learnt=True, fitted=fitted)
+    assert compiled.unsupported(Hierarchy(hierarchy.tasks, hierarchy.gamma), world) is None
+    out = []
+    for cls in (FlexHSMQ, compiled.CompiledLearner):
+        learner = make(cls, domain, fitted, control, seed=4)
+        rows, keys = train(learner, domain, control, 150)
+        learner.reseed(np.random.default_rng(9))
+        greedy = [episode_key(learner.run_episode(0.0, learn=False)) for _ in range(30)]
+        out.append((rows, keys, greedy, state_of(learner), learner.env.support_tally()))
+    assert out[0] == out[1]
+    steps, off = out[0][4]
+    assert 0 < off < steps  # both the fitted and the declared steps ran
