@@ -5,6 +5,7 @@ Gymnasium's Taxi textbook Q-learning loop, interleaved in one process.
 A benchmark, not a test: it prints figures and asserts nothing about time.
 
     python bench/compiled_loop.py [--domain domains/taxi.yaml] [--episodes 4000] [--repeats 3]
+    python bench/compiled_loop.py --domain domains/quiz.yaml --world learnt --gym-steps 0
 
 Each engine trains the same seeded run the way experiment/train.py does (a curve row after each
 episode); the compiled engine both one episode per call (``run_episode``) and in batches
@@ -33,10 +34,12 @@ def parse_args(argv=None) -> argparse.Namespace:
     p.add_argument("--batch", type=int, default=500, help="episodes per run_episodes call")
     p.add_argument("--gym-steps", type=int, default=100_000, help="0: no Gymnasium loop")
     p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--world", choices=("declared", "learnt"), default="declared",
+                   help="learnt: the fitted models (fitted first when missing or stale)")
     return p.parse_args(argv)
 
 
-def run(domain, control: str, episodes: int, seed: int, how: str, batch: int):
+def run(domain, control: str, episodes: int, seed: int, how: str, batch: int, fitted=None):
     """(primitive steps, seconds of the loop, the curve) of one training run."""
     import numpy as np
 
@@ -46,7 +49,8 @@ def run(domain, control: str, episodes: int, seed: int, how: str, batch: int):
     from flexhrl_cli.world.world import build, build_flat, kb_radices
 
     config = TrainConfig(control=control, episodes=episodes, seed=seed).resolved(domain)
-    hierarchy, env, _ = (build_flat if control == "flat" else build)(domain)
+    hierarchy, env, _ = (build_flat if control == "flat" else build)(
+        domain, learnt=fitted is not None, fitted=fitted)
     cls = FlexHSMQ if how == "python" else CompiledLearner
     learner = cls(hierarchy, env, flexible=control == "flexible", alpha=domain.learning.alpha,
                   rng=np.random.default_rng(seed), max_steps=domain.max_steps,
@@ -88,6 +92,13 @@ def main(argv=None) -> int:
         print("the compiled engine is not built (flexhrl_cli.engine._cloop)")
         return 1
     domain = load_domain(args.domain)
+    fitted = None
+    if args.world == "learnt":
+        from flexhrl_cli.experiment.runs import ensure_models
+        from flexhrl_cli.models.fit import read_fitted
+
+        ensure_models(domain, print)
+        fitted = read_fitted(domain)
     gym = None
     if args.gym_steps:
         import gymnasium
@@ -105,14 +116,14 @@ def main(argv=None) -> int:
             curves = {}
             for how in ("python", "compiled", "batch"):
                 steps, seconds, curve = run(domain, control, args.episodes, args.seed, how,
-                                            args.batch)
+                                            args.batch, fitted)
                 rates.setdefault(f"{control}/{how}", []).append(steps / seconds)
                 curves[how] = curve
             if not curves["python"] == curves["compiled"] == curves["batch"]:
                 print(f"{control}: the engines' curves differ; no figures")
                 return 1
-    print(f"{args.domain.name}, {args.episodes} episodes, best (median) of {args.repeats}, "
-          "primitive steps/s; the machine may be loaded")
+    print(f"{args.domain.name} ({args.world} world), {args.episodes} episodes, best (median) "
+          f"of {args.repeats}, primitive steps/s; the machine may be loaded")
     best = {k: max(v) for k, v in rates.items()}
     for name, values in rates.items():
         print(f"  {name:20s} {max(values):>12,.0f} ({statistics.median(values):,.0f})")
