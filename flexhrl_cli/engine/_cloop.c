@@ -255,11 +255,12 @@ static PyObject *state_out(Loop *L) {
     for (i64 i = 0; i < L->log_n; i++)
         PyList_SET_ITEM(log, i, PyLong_FromLongLong(L->log[i]));
     PyObject *buf = L->buf_obj ? L->buf_obj : Py_None;
-    PyObject *out = Py_BuildValue("(OnLLNN)", buf, (Py_ssize_t)L->pos, L->decisions,
-                                  L->options, kb, log);
-    run_end(L);
-    return out;
+    return Py_BuildValue("(OnLLNN)", buf, (Py_ssize_t)L->pos, L->decisions, L->options, kb,
+                         log);
 }
+
+/* state(): state_out of the last run, e.g. after it raised (a world in Python failed) */
+static PyObject *py_state(Loop *L, PyObject *unused) { return state_out(L); }
 
 /* run(epsilon, learn, rng, block, position, decisions, options)
    -> ((reward, steps, success, case1, case2, discounted return, end), state_out) */
@@ -283,6 +284,7 @@ static PyObject *py_run(Loop *L, PyObject *args) {
         return NULL;
     }
     EpisodeOut *e = &L->ep;
+    run_end(L);
     return Py_BuildValue("((dLiLLdi)N)", e->reward, e->steps, e->success, e->case1, e->case2,
                          e->discounted_return, e->end, state_out(L));
 }
@@ -314,7 +316,7 @@ static PyObject *py_run_many(Loop *L, PyObject *args) {
     double *f = (double *)fdata;
     i64 *out = (i64 *)idata;
     for (Py_ssize_t k = 0; k < n_eps; k++) {
-        if (run_episode(L, ((double *)eps_data)[k], learn) < 0) {
+        if ((k && PyErr_CheckSignals() < 0) || run_episode(L, ((double *)eps_data)[k], learn) < 0) {
             run_end(L);
             return NULL;
         }
@@ -332,6 +334,7 @@ static PyObject *py_run_many(Loop *L, PyObject *args) {
         i64 row[9] = {e->steps, e->success, e->case1, e->case2, e->end, sa, unseen, outside, sw};
         memcpy(out + 9 * k, row, sizeof(row));
     }
+    run_end(L);
     return state_out(L);
 }
 
@@ -342,6 +345,7 @@ static PyMethodDef loop_methods[] = {
     {"set_states", (PyCFunction)py_set_states, METH_VARARGS, "Unseen and switch keys of m."},
     {"set_world", (PyCFunction)py_set_world, METH_VARARGS, "A world whose methods are called."},
     {"draw", (PyCFunction)py_draw, METH_NOARGS, "The stream's next float (during a run)."},
+    {"state", (PyCFunction)py_state, METH_NOARGS, "What the last run changed besides θ."},
     {NULL, NULL, 0, NULL}
 };
 

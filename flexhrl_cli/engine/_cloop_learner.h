@@ -192,6 +192,8 @@ static void flexible_transition(Loop *L, int target, double *r, i64 *tau) {
     L->landing = target;
     L->landing_decision = L->decisions + 1;
     RunOut flex = run_task(L, target);
+    if (L->err)
+        return;
     *r += pow(L->gamma, (double)*tau) * flex.total;
     *tau += flex.tau;
     if (flex.why != END_INTERRUPTED) {
@@ -256,8 +258,11 @@ static int loop_task(Loop *L, int m, int depth, double *total_out, double *pseud
         } else {  /* line 7 */
             env_execute(L, act[ACT_W * a + 1]);
             L->steps++;
-            env_react(L, m);
+            if (!L->err)
+                env_react(L, m);
         }
+        if (L->err)  /* a world in Python raised: stop here, as the reference does */
+            return -1;
         n_nxt = observe(L, m, nxt_avail, nxt_offs, &nxt_state, &nxt_outside);
         nxt_outcome = outcome_of(L, m);
         double own = reward_of(L, m, a, nxt_state == state);  /* line 16 */
@@ -265,6 +270,8 @@ static int loop_task(Loop *L, int m, int depth, double *total_out, double *pseud
         r += own;
         if (L->flexible && L->focus == depth) {  /* line 8 */
             int target = env_focus(L, m);
+            if (L->err)
+                return -1;
             if (target != m) {  /* lines 9-14 */
                 flexible_transition(L, target, &r, &tau);
                 if (L->err)
@@ -318,6 +325,8 @@ static RunOut run_task(Loop *L, int m) {
     }
     int depth = push(L, m);
     announce(L, m);
+    if (L->err)
+        return out;
     int n_choices = loop_task(L, m, depth, &out.total, &with_pseudo, &out.tau, &outcome);
     if (n_choices < 0 || L->err) {
         L->err = 1;
@@ -357,7 +366,8 @@ static int run_episode(Loop *L, double epsilon, int learn) {
         for (int i = 0; i < L->n_vars; i++)
             if (PyList_SetItem(L->kb_list, i, PyLong_FromLong(0)) < 0)
                 return -1;
-        world_call(L, W_RESET, 0);
+        if (world_call(L, W_RESET, 0) < 0)
+            return -1;
     } else {
         run_effects(L, L->I[H_START_OFF], L->I[H_START_N]);
     }
@@ -378,7 +388,7 @@ static int run_episode(Loop *L, double epsilon, int learn) {
     }
     L->ep.steps = L->steps;
     L->ep.success = env_success(L);
-    return 0;
+    return L->err ? -1 : 0;
 }
 
 #endif

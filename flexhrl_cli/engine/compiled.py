@@ -234,8 +234,12 @@ class CompiledLearner(FlexHSMQ):
         self.epsilon, self.learn, self.trace = epsilon, learn, None
         self._sync_in()
         u = self.u
-        out, state = self._cloop.run(float(epsilon), bool(learn), u.rng, u.buf, u.pos,
-                                    self.decisions, self.options)
+        try:
+            out, state = self._cloop.run(float(epsilon), bool(learn), u.rng, u.buf, u.pos,
+                                         self.decisions, self.options)
+        except BaseException:  # a world in Python raised: keep what the run did up to there
+            self._sync_out(self._cloop.state())
+            raise
         self._sync_out(state)
         reward, steps, success, case1, case2, discounted, end = out
         self.steps = steps
@@ -256,9 +260,14 @@ class CompiledLearner(FlexHSMQ):
         floats, ints = np.zeros((n, 2)), np.zeros((n, 9), dtype=np.int64)
         u = self.u
         if n:
-            self._sync_out(self._cloop.run_many(eps, bool(learn), u.rng, u.buf, u.pos,
-                                               self.decisions, self.options,
-                                               floats.reshape(-1), ints.reshape(-1)))
+            try:
+                state = self._cloop.run_many(eps, bool(learn), u.rng, u.buf, u.pos,
+                                             self.decisions, self.options,
+                                             floats.reshape(-1), ints.reshape(-1))
+            except BaseException:
+                self._sync_out(self._cloop.state())
+                raise
+            self._sync_out(state)
             self.epsilon, self.steps = float(eps[-1]), int(ints[-1, 0])
         return {"reward": floats[:, 0].copy(), "discounted_return": floats[:, 1].copy(),
                 "steps": ints[:, 0].copy(), "success": ints[:, 1].copy(),

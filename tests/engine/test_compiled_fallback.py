@@ -112,3 +112,60 @@ def test_without_the_extension_it_says_so_and_never_raises(taxi, monkeypatch):
     hierarchy, world, _ = build(taxi)
     assert compiled.unsupported(hierarchy, world) == "the compiled engine is not built"
     assert compiled.unsupported(None, None) is not None  # a question, never a failure
+
+
+class Called(DeclaredWorld):
+    """The declared world, run through its Python methods (as the learnt world is); it raises
+    at its ``fail``-th primitive step when ``fail`` is set."""
+
+    loop_calls = True
+    fail = 0
+
+    def execute(self, action, kb, u, said):
+        self.fail -= 1
+        if self.fail == 0:
+            raise KeyError("the world failed")
+        super().execute(action, kb, u, said)
+
+
+def called(domain, control: str):
+    hierarchy, world, _ = (build_flat if control == "flat" else build)(domain)
+    mine = Called.__new__(Called)
+    mine.__dict__.update(world.__dict__)
+    return hierarchy, mine
+
+
+@needs_cloop
+@pytest.mark.parametrize("control", ["strict", "flexible", "flat"])
+def test_a_world_whose_methods_are_called_gives_the_same_run(taxi, control):
+    """The C loop calling the world's Python methods (the learnt world's way), against the
+    reference and against the tables."""
+    out = []
+    for cls, how in ((FlexHSMQ, "methods"), (compiled.CompiledLearner, "methods"),
+                     (compiled.CompiledLearner, "tables")):
+        hierarchy, world = called(taxi, control)
+        if how == "tables":
+            world = (build_flat if control == "flat" else build)(taxi)[1]
+        learner = cls(hierarchy, world, flexible=control == "flexible", alpha=0.1,
+                      rng=np.random.default_rng(2), max_steps=taxi.max_steps,
+                      kb_radices=[len(v) for v in world.names])
+        rows, keys = train(learner, taxi, control, 120)
+        out.append((rows, keys, state_of(learner)))
+    assert out[0] == out[1] == out[2]
+
+
+@needs_cloop
+@pytest.mark.parametrize("control", ["strict", "flexible"])
+def test_when_the_world_raises_the_run_stops_where_the_reference_stops(taxi, control):
+    states = []
+    for cls in (FlexHSMQ, compiled.CompiledLearner):
+        hierarchy, world = called(taxi, control)
+        learner = cls(hierarchy, world, flexible=control == "flexible", alpha=0.1,
+                      rng=np.random.default_rng(2), max_steps=taxi.max_steps,
+                      kb_radices=[len(v) for v in world.names])
+        train(learner, taxi, control, 20)
+        world.fail = 37
+        with pytest.raises(KeyError, match="the world failed"):
+            train(learner, taxi, control, 20)
+        states.append(state_of(learner))  # θ, spaces, counters, kb, the stream's position
+    assert states[0] == states[1]
