@@ -65,6 +65,12 @@ MUTATIONS = {
     "switch-dropped": ("switch states the C loop reports are not kept", E + "compiled.py",
                        "(space.switch if log[i + 2] else space.unseen).add(log[i + 1])",
                        "(space.unseen if log[i + 2] else space.unseen).add(log[i + 1])"),
+    "world-kb-unread": ("the knowledge base is not read back after a world's react()", WORLD,
+                        "if (res == NULL || kb_pull(L) < 0) {",
+                        "if (res == NULL || (which != W_REACT && kb_pull(L) < 0)) {"),
+    "raise-late": ("a world that raised still gets its step's update", LEARNER,
+                   "        if (L->err)  /* a world in Python raised: stop here, as the reference "
+                   "does */\n            return -1;\n", ""),
 }
 
 
