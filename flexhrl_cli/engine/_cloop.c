@@ -6,6 +6,7 @@
  * the one Python does, in the same order.
  */
 #include "_cloop_learner.h"
+#include "_cloop_evidence.h"
 
 /* a C-contiguous buffer of `itemsize` bytes per item ("q" int64, "d" float64, "B" uint8) */
 static int get_array(PyObject *obj, Py_ssize_t itemsize, int writable, void **data,
@@ -367,12 +368,13 @@ static struct PyModuleDef cloop_module = {
 };
 
 PyMODINIT_FUNC PyInit__cloop(void) {
-    if (PyType_Ready(&LoopType) < 0)
+    if (PyType_Ready(&LoopType) < 0 || PyType_Ready(&EvidenceType) < 0)
         return NULL;
     PyObject *mod = PyModule_Create(&cloop_module);
     if (mod == NULL)
         return NULL;
     if (PyModule_AddObjectRef(mod, "Loop", (PyObject *)&LoopType) < 0 ||
+        PyModule_AddObjectRef(mod, "Evidence", (PyObject *)&EvidenceType) < 0 ||
         PyModule_AddIntConstant(mod, "HEADER", H_LEN) < 0 ||
         PyModule_AddIntConstant(mod, "TASK_W", TASK_W) < 0) {
         Py_DECREF(mod);

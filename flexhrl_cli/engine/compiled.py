@@ -189,6 +189,9 @@ class CompiledLearner(FlexHSMQ):
                                     float(hierarchy.gamma), float(alpha))
         if world.get("calls"):  # its methods run in Python, on self.kb
             self._cloop.set_world(env, self.kb)
+            replace = getattr(env, "replace_evidence", None)
+            if replace is not None:  # the support's evidence, the costliest of its parts
+                replace(_evidence)
         self._weights = [q.weights for q in self.q]
         self._synced = [(-1, -1, -1, -1)] * len(self.tasks)
 
@@ -285,6 +288,20 @@ class CompiledLearner(FlexHSMQ):
                 "unseen_states": self.unseen_states(),
                 "outside_state_actions": self.outside_state_actions(),
                 "switch_state_actions": self.switch_state_actions()}
+
+
+def _evidence(evidence):
+    """``_cloop.Evidence``: world/learnt.py's Evidence (``tables``: per target, its parents
+    as (kind, index, stride) and its counts) with ``least`` in C."""
+    sources, first, counts, starts = [], [0], [], [0]
+    for parents, row in evidence.tables:
+        for triple in parents:
+            sources += [int(x) for x in triple]
+        first.append(len(sources) // 3)
+        counts += [int(c) for c in row]
+        starts.append(len(counts))
+    return _module().Evidence(*(np.asarray(x, dtype=np.int64) for x in
+                                (sources or [0, 0, 0], first, counts or [0], starts)))
 
 
 def _rows(rows: list[dict]) -> dict:

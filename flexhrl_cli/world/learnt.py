@@ -219,6 +219,14 @@ class LearntWorld(DeclaredWorld):
         self._steps = 0
         self._off = 0
 
+    def replace_evidence(self, make: Callable[[Evidence], Evidence]) -> None:
+        """Use ``make(evidence)`` for T's and G's evidence: one that answers ``least`` as the
+        given one does, faster (the compiled loop's, engine/compiled.py)."""
+        if self._t_evidence is not None:
+            self._t_evidence = make(self._t_evidence)
+        if self._g_evidence is not None:
+            self._g_evidence = make(self._g_evidence)
+
     def support_tally(self) -> tuple[int, int]:
         """(steps taken, steps taken off the corpus's support) since construction or the last
         :meth:`reset_support_tally`."""

@@ -72,3 +72,19 @@ def test_training_and_evaluation_over_the_learnt_world_are_identical(learnt, nam
     assert out[0] == out[1]
     steps, off = out[0][4]
     assert 0 < off < steps  # both the fitted and the declared steps ran
+
+
+def test_the_compiled_evidence_answers_as_the_reference(learnt):
+    """Evidence.least in C against the Python one, on the fitted T and G, at random steps."""
+    rng = np.random.default_rng(0)
+    for name, (domain, fitted) in learnt.items():
+        hierarchy, world, _ = build(domain, learnt=True, fitted=fitted)
+        radices = kb_radices(domain)
+        for evidence in (world._t_evidence, world._g_evidence):
+            fast = compiled._evidence(evidence)
+            for _ in range(300):
+                before = [int(rng.integers(r)) for r in radices]
+                after = [int(rng.integers(r)) for r in radices]
+                a, h = int(rng.integers(len(world.action_names))), int(rng.integers(3))
+                m = int(rng.integers(len(hierarchy.tasks)))
+                assert fast.least(before, after, a, h, m) == evidence.least(before, after, a, h, m)
