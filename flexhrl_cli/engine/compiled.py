@@ -187,7 +187,9 @@ class CompiledLearner(FlexHSMQ):
         ints, floats, tables = Pack(world["radices"], make).build(hierarchy, world, self)
         self._cloop = _module().Loop(ints, floats, tables, [q.weights for q in self.q],
                                     float(hierarchy.gamma), float(alpha))
-        if world.get("calls"):  # its methods run in Python, on self.kb
+        self._calls = bool(world.get("calls"))
+        self._kb_bound = self.kb
+        if self._calls:  # its methods run in Python, on self.kb
             self._cloop.set_world(env, self.kb)
             replace = getattr(env, "replace_evidence", None)
             if replace is not None:  # the support's evidence, the costliest of its parts
@@ -201,6 +203,9 @@ class CompiledLearner(FlexHSMQ):
     # -- keeping the C loop and the reference's state the same -------------------------------
     def _sync_in(self) -> None:
         """Hand the C loop what changed on the Python side (a loaded policy, a reference run)."""
+        if self._calls and self.kb is not self._kb_bound:  # a new knowledge-base list
+            self._cloop.set_world(self.env, self.kb)
+            self._kb_bound = self.kb
         for m, (qf, space) in enumerate(zip(self.q, self.spaces)):
             if qf.weights is not self._weights[m]:
                 w = qf.weights
