@@ -169,4 +169,3 @@ def test_when_the_world_raises_the_run_stops_where_the_reference_stops(taxi, con
             train(learner, taxi, control, 20)
         states.append(state_of(learner))  # θ, spaces, counters, kb, the stream's position
     assert states[0] == states[1]
-
