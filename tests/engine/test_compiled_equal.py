@@ -165,3 +165,18 @@ def test_a_batch_of_episodes_is_the_same_as_one_at_a_time(domains, name, control
          for row in rows]
     assert state_of(reference) == state_of(fast)
     assert fast.run_episodes([])["end"] == []
+
+
+@pytest.mark.parametrize("name,override", [("taxi", "transitions.0.probability=0.5"),
+                                           ("quiz", "transitions.1.probability=0.3")])
+def test_a_rule_of_g_that_holds_with_a_probability_draws_alike(name, override):
+    """No bundled rule of G has a probability below 1: with one, G spends a draw."""
+    domain = load_domain(DOMAINS[name], overrides=[override])
+    assert any(0 < t.probability < 1 for t in domain.transitions)
+    out = []
+    for cls in (FlexHSMQ, compiled.CompiledLearner):
+        learner = make(cls, domain, "flexible", seed=13)
+        rows, keys = train(learner, domain, "flexible", 150)
+        out.append((rows, keys, state_of(learner)))
+    assert out[0] == out[1]
+    assert any(r.case1 + r.case2 for r in out[0][0])
