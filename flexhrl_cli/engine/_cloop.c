@@ -93,7 +93,7 @@ static int loop_init(Loop *L, PyObject *args, PyObject *kw) {
     L->rule_ix = I + I[S_RULE_IX]; L->rule = I + I[S_RULE]; L->focus_slot = I + I[S_FOCUS];
     L->task = I + I[S_TASK]; L->act = I + I[S_ACT]; L->tmpl = I + I[S_TMPL];
     L->tvar = I + I[S_TVAR]; L->svar = I + I[S_SVAR]; L->init = I + I[S_INIT];
-    L->rrule = I + I[S_RRULE]; L->rpos = I + I[S_RPOS];
+    L->rrule = I + I[S_RRULE]; L->rpos = I + I[S_RPOS]; L->radix = I + I[S_RADIX];
     L->d_eff = L->D + I[SD_EFF]; L->d_event = L->D + I[SD_EVENT]; L->d_rule = L->D + I[SD_RULE];
     L->d_task = L->D + I[SD_TASK]; L->d_rrule = L->D + I[SD_RRULE];
     L->n_vars = (int)I[H_N_VARS];

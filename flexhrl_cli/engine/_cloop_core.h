@@ -21,7 +21,7 @@ enum {
     H_SUCCESS, H_MAX_ACTIONS, H_MAX_TEMPLATES,
     /* offsets of the sections of I */
     S_PRED, S_PVAR, S_EFF, S_ACTIONS, S_EVENT_IX, S_EVENT, S_RULE_IX, S_RULE, S_FOCUS, S_TASK,
-    S_ACT, S_TMPL, S_TVAR, S_SVAR, S_INIT, S_RRULE, S_RPOS,
+    S_ACT, S_TMPL, S_TVAR, S_SVAR, S_INIT, S_RRULE, S_RPOS, S_RADIX,
     /* offsets of the sections of D */
     SD_GLOBAL, SD_EFF, SD_EVENT, SD_RULE, SD_TASK, SD_RRULE,
     H_LEN
@@ -65,7 +65,7 @@ typedef struct {
     PyObject *weights;          /* list of float64 arrays, one per task */
     const i64 *I; const double *D; const unsigned char *B;
     const i64 *pred, *pvar, *eff, *actions, *event_ix, *event, *rule_ix, *rule, *focus_slot,
-        *task, *act, *tmpl, *tvar, *svar, *init, *rrule, *rpos;
+        *task, *act, *tmpl, *tvar, *svar, *init, *rrule, *rpos, *radix;
     const double *d_eff, *d_event, *d_rule, *d_task, *d_rrule;
     double **w;
     int n_vars, n_tasks, max_actions, max_templates, flexible;

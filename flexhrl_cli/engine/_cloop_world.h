@@ -198,6 +198,11 @@ static int kb_pull(Loop *L) {
         i64 v = PyLong_AsLongLong(PyList_GET_ITEM(list, i));
         if (v == -1 && PyErr_Occurred())
             return -1;
+        if (v < 0 || v >= L->radix[i]) {  /* the tables would be read out of bounds */
+            PyErr_Format(PyExc_ValueError, "the world wrote value %lld of variable %d, which "
+                         "has %lld values", v, i, L->radix[i]);
+            return -1;
+        }
         L->kb[i] = v;
     }
     return 0;

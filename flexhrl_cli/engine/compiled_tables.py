@@ -24,7 +24,7 @@ _KB = re.compile(r"kb\[(\d+)\]")  # generated code reads the knowledge base only
 HEADER = ("n_vars", "n_tasks", "max_steps", "flexible", "block", "start_off", "start_n",
           "unresponsive", "success", "max_actions", "max_templates")
 SECTIONS = ("pred", "pvar", "eff", "actions", "event_ix", "event", "rule_ix", "rule", "focus",
-            "task", "act", "tmpl", "tvar", "svar", "init", "rrule", "rpos")
+            "task", "act", "tmpl", "tvar", "svar", "init", "rrule", "rpos", "radix")
 FLOAT_SECTIONS = ("global", "eff", "event", "rule", "task", "rrule")
 TASK_FIELDS = ("na", "composite", "bias", "ntmpl", "tmpl", "act", "svar", "nsvar", "init",
                "ninit", "outcome", "rrule", "nrrule", "has_turn", "has_same", "size0", "wsize")
@@ -182,6 +182,7 @@ class Pack:
             ints["focus"] += [var, value]
         for m, task in enumerate(tasks):
             self._task(m, task, learner)
+        ints["radix"] += self.radices
         floats["global"] += [float(hierarchy.gamma), float(learner.alpha)]
         header = [len(self.radices), len(tasks), learner.max_steps, int(learner.flexible),
                   learner.u.block, start[0], start[1], self.predicate(world["unresponsive"]),

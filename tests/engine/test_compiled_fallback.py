@@ -169,3 +169,23 @@ def test_when_the_world_raises_the_run_stops_where_the_reference_stops(taxi, con
             train(learner, taxi, control, 20)
         states.append(state_of(learner))  # θ, spaces, counters, kb, the stream's position
     assert states[0] == states[1]
+
+
+class Scribbler(Called):
+    """Writes a value its variable does not have: the C loop refuses it (memory safety)."""
+
+    def execute(self, action, kb, u, said):
+        super().execute(action, kb, u, said)
+        kb[0] = 10_000
+
+
+@needs_cloop
+def test_a_world_in_python_that_writes_an_impossible_value_is_refused(taxi):
+    hierarchy, world = called(taxi, "strict")
+    bad = Scribbler.__new__(Scribbler)
+    bad.__dict__.update(world.__dict__)
+    learner = compiled.CompiledLearner(hierarchy, bad, flexible=False, alpha=0.1,
+                                       rng=np.random.default_rng(0), max_steps=taxi.max_steps,
+                                       kb_radices=[len(v) for v in world.names])
+    with pytest.raises(ValueError, match="the world wrote value 10000 of variable 0"):
+        learner.run_episode(0.5)
