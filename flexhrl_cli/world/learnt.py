@@ -149,6 +149,11 @@ def _check_table(table: np.ndarray, parents: list[str], states: dict, target: st
 class LearntWorld(DeclaredWorld):
     """DeclaredWorld with the user, T and G replaced by fitted models where the spec says so."""
 
+    uncompiled = "learnt world: not compiled yet"
+    # its methods are a function of the knowledge base, the draws and its own state: the
+    # compiled loop may call them (engine/compiled.py) instead of running tables
+    loop_calls = True
+
     def __init__(self, domain: Domain, compiler: Compiler, task_index: dict[str, int],
                  fitted: FittedModels, flat: bool = False) -> None:
         super().__init__(domain, compiler, task_index, flat)
@@ -213,6 +218,14 @@ class LearntWorld(DeclaredWorld):
             if self.min_support else ({}, [[] for _ in task_index])
         self._steps = 0
         self._off = 0
+
+    def replace_evidence(self, make: Callable[[Evidence], Evidence]) -> None:
+        """Use ``make(evidence)`` for T's and G's evidence: one that answers ``least`` as the
+        given one does, faster (the compiled loop's, engine/compiled.py)."""
+        if self._t_evidence is not None:
+            self._t_evidence = make(self._t_evidence)
+        if self._g_evidence is not None:
+            self._g_evidence = make(self._g_evidence)
 
     def support_tally(self) -> tuple[int, int]:
         """(steps taken, steps taken off the corpus's support) since construction or the last
