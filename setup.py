@@ -8,6 +8,7 @@ info` says which engine runs).  ``FLEXHRL_REQUIRE_COMPILED=1`` makes such a fail
 
 from __future__ import annotations
 
+import glob
 import os
 import subprocess
 import sys
@@ -23,10 +24,14 @@ UNIX_FLAGS = ["-O2", "-ffp-contract=off", "-fno-fast-math"]
 
 
 def extensions() -> list[Extension]:
-    return [
-        Extension("flexhrl_cli.engine._cloop_probe", [f"{ENGINE}/_cloop_probe.c"],
-                  optional=True),
-    ]
+    """The probe (was any C build possible?) and the compiled loop, a C API extension."""
+    found = [Extension("flexhrl_cli.engine._cloop_probe", [f"{ENGINE}/_cloop_probe.c"],
+                       optional=True)]
+    if os.path.exists(f"{ENGINE}/_cloop.c"):  # one translation unit and the headers it includes
+        found.append(Extension("flexhrl_cli.engine._cloop", [f"{ENGINE}/_cloop.c"],
+                               depends=sorted(glob.glob(f"{ENGINE}/_cloop_*.h")),
+                               libraries=["m"] if os.name == "posix" else [], optional=True))
+    return found
 
 
 def _reason(exc: BaseException) -> str:

@@ -236,7 +236,8 @@ def _learner(domain, policy, control, rng, templates, recogniser, questions, pro
     if policy is not None:
         load_policy(policy, learner, domain)
     else:  # a policy learnt now, in the declared world, with the domain's budget
-        trained = train(domain, TrainConfig(control=control, world="declared", seed=0)).learner
+        trained = train(domain, TrainConfig(control=control, world="declared", seed=0),
+                        reference=True).learner
         for mine, theirs in zip(learner.q, trained.q):
             mine.weights = theirs.weights
     learner.policy = play_rules(learner, world, person, domain)

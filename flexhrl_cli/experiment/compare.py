@@ -66,6 +66,8 @@ _SLOTS = None  # in a pool worker: the shared array of episodes done per run slo
 class _Report:
     """Training callback that tells the driver how many episodes a run has done."""
 
+    may_stop = False  # never stops a run: the compiled loop may run its episodes in batches
+
     def __init__(self, send: Callable[[int], None], every: int) -> None:
         self.send, self.every, self.done = send, every, 0
 

@@ -235,7 +235,8 @@ def simulate_policy(domain: Domain, policy: Path | None, control: str | None, co
         world = world or info.meta.get("world") or default_world(domain)
         if world == "learnt":
             ensure_models(domain, progress)
-        learner, _ = make_learner(domain, control, np.random.default_rng(seed), world=world)
+        learner, _ = make_learner(domain, control, np.random.default_rng(seed), world=world,
+                                  reference=True)  # traces are the reference engine's
         changes = load_policy(policy, learner, domain, overrides=overrides).changes
         label = str(policy)
     else:
@@ -243,7 +244,8 @@ def simulate_policy(domain: Domain, policy: Path | None, control: str | None, co
         world = world or default_world(domain)
         if world == "learnt":
             ensure_models(domain, progress)
-        result = train(domain, TrainConfig(control=control, world=world, seed=seeds(seed)[0]))
+        result = train(domain, TrainConfig(control=control, world=world, seed=seeds(seed)[0]),
+                       reference=True)
         learner = result.learner
         learner.reseed(np.random.default_rng(seed))
         label = f"trained now ({result.config.episodes} episodes)"

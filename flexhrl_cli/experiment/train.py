@@ -8,7 +8,7 @@ from typing import Protocol
 
 import numpy as np
 
-from ..engine import FlexHSMQ
+from ..engine import FlexHSMQ, engines
 from ..domain.model import Domain
 from ..models.fit import read_fitted
 from ..world.declared import DeclaredWorld
@@ -72,6 +72,10 @@ CURVE_COLUMNS = tuple(CurveRow.__dataclass_fields__)
 
 
 class TrainCallback(Protocol):
+    """Progress of a training run.  A callback whose class sets ``may_stop = False`` promises
+    that ``on_episode`` never stops training, which lets the compiled loop run its episodes in
+    batches (``BATCH``); any other callback sees each row as soon as its episode ends."""
+
     def on_start(self, episodes: int) -> None: ...
     def on_episode(self, row: CurveRow) -> bool: ...  # False stops training early
     def on_end(self) -> None: ...
@@ -91,12 +95,14 @@ class TrainResult:
 
 
 def make_learner(domain: Domain, control: str, rng: np.random.Generator,
-                 alpha: float | None = None, world: str = "declared", fitted=None
-                 ) -> tuple[FlexHSMQ, DeclaredWorld]:
+                 alpha: float | None = None, world: str = "declared", fitted=None, *,
+                 reference: bool = False) -> tuple[FlexHSMQ, DeclaredWorld]:
     """The learner for ``control`` ('flexible' or 'strict') over ``domain``'s hierarchy.
 
     ``fitted``: the learnt world's models already in memory (``world.learnt.FittedModels``);
-    read now when not given.
+    read now when not given.  The engine is ``FLEXHRL_ENGINE``'s choice (``engine.engines``):
+    the compiled loop where it runs this exactly, else ``FlexHSMQ``; ``reference=True`` always
+    gives ``FlexHSMQ``, for traces and for callers that drive it a step at a time.
     """
     if control not in CONTROLS:
         raise ValueError(f"control must be one of {CONTROLS}, not {control!r}")
@@ -104,24 +110,82 @@ def make_learner(domain: Domain, control: str, rng: np.random.Generator,
         fitted = read_fitted(domain)
     maker = build_flat if control == "flat" else build
     hierarchy, env, _ = maker(domain, learnt=world == "learnt", fitted=fitted)
-    learner = FlexHSMQ(hierarchy, env, flexible=control == "flexible",
-                       alpha=domain.learning.alpha if alpha is None else alpha, rng=rng,
-                       max_steps=domain.max_steps, kb_radices=kb_radices(domain))
+    learner = engines.make_learner(hierarchy, env, reference=reference,
+                                   flexible=control == "flexible",
+                                   alpha=domain.learning.alpha if alpha is None else alpha,
+                                   rng=rng, max_steps=domain.max_steps,
+                                   kb_radices=kb_radices(domain))
     return learner, env
 
 
+def engine_for(domain: Domain) -> str:
+    """Which engine training ``domain`` would use, and why, in each world it can train in.
+
+    Never raises for the engine: a ``FLEXHRL_ENGINE`` training would refuse is said as such.
+    """
+    from ..errors import FlexHRLError, UsageError
+
+    worlds = ["declared"] + (["learnt"] if domain.models is not None else [])
+    default = domain.models.world if domain.models is not None else "declared"
+    said = []
+    for world in worlds:
+        label = f"{world} world" + (" (the default)" if world == default and len(worlds) > 1
+                                    else "")
+        try:
+            fitted = read_fitted(domain) if world == "learnt" else None
+        except FlexHRLError:
+            said.append(f"{label}: not known before its models are fitted")
+            continue
+        hierarchy, env, _ = build(domain, learnt=world == "learnt", fitted=fitted)
+        try:
+            said.append(f"{label}: {engines.engine_name(hierarchy, env)}")
+        except UsageError as exc:
+            said.append(f"{label}: none, training stops: {exc.line()}")
+    return "; ".join(said)
+
+
+BATCH = 256  # episodes per call of the compiled loop's run_episodes
+
+
+def _episodes(learner, config: TrainConfig, batched: bool):
+    """The curve row of each episode, in order; ``batched``: ``BATCH`` episodes a call."""
+    assert config.episodes is not None
+    if not batched:
+        for episode in range(config.episodes):
+            eps = epsilon_at(episode, config)
+            ep = learner.run_episode(eps)
+            yield CurveRow(episode + 1, round(ep.reward, 6), ep.steps, int(ep.success),
+                           round(eps, 6), learner.state_action_size(), learner.unseen_states(),
+                           ep.case1, ep.case2, round(ep.discounted_return, 6),
+                           learner.outside_state_actions(), learner.switch_state_actions())
+        return
+    for first in range(0, config.episodes, BATCH):
+        epsilons = [epsilon_at(e, config) for e in range(first, min(config.episodes,
+                                                                    first + BATCH))]
+        out = {k: v.tolist() if hasattr(v, "tolist") else list(v)  # Python ints and floats
+               for k, v in learner.run_episodes(epsilons).items()}
+        for i, eps in enumerate(epsilons):
+            yield CurveRow(first + i + 1, round(out["reward"][i], 6), out["steps"][i],
+                           int(out["success"][i]), round(eps, 6), out["state_actions"][i],
+                           out["unseen_states"][i], out["case1"][i], out["case2"][i],
+                           round(out["discounted_return"][i], 6),
+                           out["outside_state_actions"][i], out["switch_state_actions"][i])
+
+
 def train(domain: Domain, config: TrainConfig, callback: TrainCallback | None = None,
-          record_every: int = 1, fitted=None, init=None) -> TrainResult:
+          record_every: int = 1, fitted=None, init=None, *, reference: bool = False
+          ) -> TrainResult:
     """Train a hierarchy of Q-functions; one seeded Generator drives every draw of the run.
 
     ``init``: a saved policy (path) of the same domain and control to continue from: its θ
     and grown state spaces are the starting point (``runs.check_init`` checks it first).
+    ``reference``: train with ``FlexHSMQ`` whatever ``FLEXHRL_ENGINE`` says (``make_learner``).
     """
     config = config.resolved(domain)
     assert config.episodes is not None
     rng = np.random.default_rng(config.seed)
     learner, world = make_learner(domain, config.control, rng, config.alpha, config.world,
-                                  fitted)
+                                  fitted, reference=reference)
     if init is not None:
         from .policy import load_policy
 
@@ -130,16 +194,12 @@ def train(domain: Domain, config: TrainConfig, callback: TrainCallback | None = 
     if callback is not None:
         callback.on_start(config.episodes)
     start = time.perf_counter()
+    batched = hasattr(learner, "run_episodes") and (
+        callback is None or getattr(callback, "may_stop", True) is False)
     try:
-        for episode in range(config.episodes):
-            eps = epsilon_at(episode, config)
-            ep = learner.run_episode(eps)
-            result.primitive_steps += ep.steps
-            row = CurveRow(episode + 1, round(ep.reward, 6), ep.steps, int(ep.success),
-                           round(eps, 6), learner.state_action_size(), learner.unseen_states(),
-                           ep.case1, ep.case2, round(ep.discounted_return, 6),
-                           learner.outside_state_actions(), learner.switch_state_actions())
-            if episode % record_every == 0 or episode == config.episodes - 1:
+        for row in _episodes(learner, config, batched):
+            result.primitive_steps += row.steps
+            if (row.episode - 1) % record_every == 0 or row.episode == config.episodes:
                 result.curve.append(row)
             if callback is not None and callback.on_episode(row) is False:
                 break

@@ -47,7 +47,7 @@ class Policy:
                              expected="flat for flexhrl/Dialogue-v0, flexible or strict for "
                                       "flexhrl/Options-v0")
         learner, _ = make_learner(inner.domain, info.control, np.random.default_rng(0),
-                                  world=inner.world_name, fitted=inner._fitted)
+                                  world=inner.world_name, fitted=inner._fitted, reference=True)
         load_policy(Path(path), learner, inner.domain)
         subtask = 0 if flat else inner.subtask
         task = learner.tasks[subtask]

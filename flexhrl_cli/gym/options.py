@@ -79,7 +79,7 @@ class OptionsEnv(FlexEnv):
             raise UsageError("not a probability", where="epsilon", found=epsilon,
                              expected="a number from 0 to 1")
         learner, self._world = make_learner(domain, control, np.random.default_rng(0), alpha,
-                                            world=world, fitted=fitted)
+                                            world=world, fitted=fitted, reference=True)
         names = [t.name for t in learner.tasks]
         subtask = subtask or names[0]
         if subtask not in names:

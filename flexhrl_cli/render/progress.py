@@ -12,6 +12,8 @@ from .console import err
 class TrainProgress:
     """Shows episodes done, the mean reward and success of the last 100, and |S×A| growth."""
 
+    may_stop = False  # never stops training: the compiled loop may run episodes in batches
+
     def __init__(self, label: str, window: int = 100, refresh_every: int = 25) -> None:
         self.label = label
         self.rewards: deque[float] = deque(maxlen=window)
