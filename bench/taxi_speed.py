@@ -7,6 +7,11 @@ A benchmark, not a test: it prints figures and asserts nothing about time.
     python bench/taxi_speed.py [--episodes 4000] [--gym-steps 600000] [--repeats 3] [--seed 0]
     python bench/taxi_speed.py --json        # only the JSON line
     python bench/taxi_speed.py --baseline /path/to/other/checkout   # this tree against another
+    python bench/taxi_speed.py --engines python   # one engine only (default: python,compiled)
+
+Each engine of flexhrl (FLEXHRL_ENGINE: the compiled loop and the pure-Python reference) runs,
+interleaved with the other and with Gymnasium, and the table gets the ratio between them; where
+the compiled loop is not built it says "compiled: not built" and runs the reference alone.
 
 The two sides do different work (see bench/README.md): flexhrl runs the *interactive* taxi
 (7 observed variables, a hierarchy of 9 subtasks with linear/tabular Q, a simulated passenger),
@@ -51,6 +56,9 @@ def parse_args(argv: list[str] | None = None) -> argparse.Namespace:
                    help="comma-separated flexhrl controls to run (default: strict,flexible)")
     p.add_argument("--domain", type=Path, default=TAXI_YAML,
                    help=f"flexhrl domain file (default: {TAXI_YAML.relative_to(REPO_ROOT)})")
+    p.add_argument("--engines", default="python,compiled",
+                   help="flexhrl engines to run, interleaved (default: python,compiled; "
+                        "compiled is left out, and said so, where it is not built)")
     p.add_argument("--json", action="store_true", help="print only the JSON line")
     p.add_argument("--baseline", type=Path, default=None,
                    help="another source tree of flexhrl (e.g. a checkout of main): its training "
@@ -100,11 +108,20 @@ def run_gym(env, np, steps: int, seed: int, alpha: float, gamma: float, eps: flo
     return {"steps": total, "seconds": seconds, "episodes": episodes}
 
 
-def run_flexhrl(domain, control: str, episodes: int, seed: int) -> dict:
+def run_flexhrl(domain, control: str, episodes: int, seed: int, engine: str | None = None
+                ) -> dict:
+    """One training run; ``engine``: FLEXHRL_ENGINE for it (None: as the environment says)."""
     from flexhrl_cli.experiment.train import TrainConfig, train
 
     wall = time.perf_counter()
-    result = train(domain, TrainConfig(control=control, episodes=episodes, seed=seed))
+    if engine is None:
+        result = train(domain, TrainConfig(control=control, episodes=episodes, seed=seed))
+    else:
+        from engines import check_ran, engine as using
+
+        with using(engine):
+            result = train(domain, TrainConfig(control=control, episodes=episodes, seed=seed))
+        check_ran(engine, result.learner)
     wall = time.perf_counter() - wall
     return {"steps": result.primitive_steps, "seconds": result.seconds,
             "episodes": len(result.curve), "setup_seconds": wall - result.seconds,
@@ -113,7 +130,7 @@ def run_flexhrl(domain, control: str, episodes: int, seed: int) -> dict:
 
 
 def run_flexhrl_from(source: Path, domain_path: Path, control: str, episodes: int,
-                     seed: int) -> dict:
+                     seed: int, engine: str | None = None) -> dict:
     """``run_flexhrl`` with the flexhrl_cli package of ``source``, in a fresh interpreter."""
     import subprocess
 
@@ -122,11 +139,13 @@ def run_flexhrl_from(source: Path, domain_path: Path, control: str, episodes: in
             "from flexhrl_cli.domain import load_domain\n"
             "import flexhrl_cli; assert flexhrl_cli.__file__.startswith(sys.argv[1]), "
             "flexhrl_cli.__file__\n"
+            "engine = sys.argv[7] or None\n"
             "print(json.dumps(taxi_speed.run_flexhrl(load_domain(sys.argv[3]), sys.argv[4], "
-            "int(sys.argv[5]), int(sys.argv[6]))))\n")
+            "int(sys.argv[5]), int(sys.argv[6]), engine)))\n")
     out = subprocess.run([sys.executable, "-c", code, str(source.resolve()),
                           str(Path(__file__).resolve().parent), str(domain_path), control,
-                          str(episodes), str(seed)], check=True, capture_output=True, text=True,
+                          str(episodes), str(seed), engine or ""], check=True,
+                         capture_output=True, text=True,
                          env={**os.environ, "PYTHONPATH": ""})
     return json.loads(out.stdout.strip().splitlines()[-1])
 
@@ -189,8 +208,8 @@ def print_table(rows: list[dict], meta: dict) -> None:
           f"({meta['gym_env']})")
     print(f"flexhrl: {meta['episodes']} episodes of {meta['domain']}, seed {meta['seed']}; "
           f"setup (build + learner) not timed: "
-          + ", ".join(f"{r['control']} {r['setup_seconds']:.3f}s" for r in rows
-                      if r["implementation"] == "flexhrl"))
+          + ", ".join(f"{r['implementation'][8:]} {r['control']} {r['setup_seconds']:.3f}s"
+                      for r in rows if r["implementation"].startswith("flexhrl")))
     print(f"gymnasium: ≥{meta['gym_steps']:,} steps, α={meta['gym_alpha']}, "
           f"γ={meta['gym_gamma']}, ε={meta['gym_epsilon']}, seed {meta['seed']}")
 
@@ -209,6 +228,11 @@ def main(argv: list[str] | None = None) -> int:
     from flexhrl_cli.domain import load_domain
 
     controls = [c.strip() for c in args.controls.split(",") if c.strip()]
+    from engines import parse, runnable
+
+    engine_names, skipped = runnable(parse(args.engines))
+    for name, why in skipped.items():
+        print(f"{name}: {why}", file=sys.stderr)
     say = (lambda *a: None) if args.json else (lambda *a: print(*a, file=sys.stderr, flush=True))
 
     t = time.perf_counter()
@@ -218,21 +242,25 @@ def main(argv: list[str] | None = None) -> int:
     if note:
         print(note, file=sys.stderr)
 
-    flex_runs: dict[str, list[dict]] = {c: [] for c in controls}
+    flex_runs: dict[tuple[str, str], list[dict]] = {(e, c): [] for e in engine_names
+                                                     for c in controls}
     base_runs: dict[str, list[dict]] = {c: [] for c in controls}
     gym_runs: list[dict] = []
     # Interleave the implementations so drifts of the machine (thermal, neighbours) hit them alike.
     for rep in range(args.repeats):
         for c in controls:
-            say(f"[{rep + 1}/{args.repeats}] flexhrl {c}: {args.episodes} episodes ...")
-            if args.baseline is None:
-                flex_runs[c].append(run_flexhrl(domain, c, args.episodes, args.seed))
-                continue
-            # both sides in fresh processes, the order alternating from one repeat to the next
-            sides = [(flex_runs, REPO_ROOT), (base_runs, args.baseline)]
-            for runs, source in sides if rep % 2 == 0 else sides[::-1]:
-                runs[c].append(run_flexhrl_from(source, args.domain, c, args.episodes,
-                                                args.seed))
+            # the engines' order alternates from one repeat to the next
+            for e in engine_names if rep % 2 == 0 else engine_names[::-1]:
+                say(f"[{rep + 1}/{args.repeats}] flexhrl {e} {c}: {args.episodes} episodes ...")
+                if args.baseline is None:
+                    flex_runs[e, c].append(run_flexhrl(domain, c, args.episodes, args.seed, e))
+                    continue
+                flex_runs[e, c].append(run_flexhrl_from(REPO_ROOT, args.domain, c,
+                                                        args.episodes, args.seed, e))
+            if args.baseline is not None:  # in a fresh process too, after this tree's engines
+                say(f"[{rep + 1}/{args.repeats}] baseline {c}: {args.episodes} episodes ...")
+                base_runs[c].append(run_flexhrl_from(args.baseline, args.domain, c,
+                                                     args.episodes, args.seed))
         say(f"[{rep + 1}/{args.repeats}] gymnasium {gym_id}: {args.gym_steps:,} steps ...")
         gym_runs.append(run_gym(env, np, args.gym_steps, args.seed, args.gym_alpha,
                                 args.gym_gamma, args.gym_epsilon))
@@ -242,21 +270,29 @@ def main(argv: list[str] | None = None) -> int:
     rows = []
     baseline = ([(f"baseline {args.baseline}", c, base_runs[c]) for c in controls]
                 if args.baseline is not None else [])
-    for impl, control, runs in ([("flexhrl", c, flex_runs[c]) for c in controls] + baseline
+    mine = [(f"flexhrl {e}", c, flex_runs[e, c]) for c in controls for e in engine_names]
+    for impl, control, runs in (mine + baseline
                                 + [(f"gymnasium {gym_id}", "flat tabular Q", gym_runs)]):
         s = summarise(runs)
         s.update(implementation=impl, control=control,
                  ratio_best=s["steps_per_s_best"] / gym["steps_per_s_best"],
                  ratio_median=s["steps_per_s_median"] / gym["steps_per_s_median"])
-        if impl == "flexhrl" or impl.startswith("baseline"):
+        if impl.startswith(("flexhrl", "baseline")):
             s["setup_seconds"] = statistics.median(r["setup_seconds"] for r in runs)
-        if impl == "flexhrl" and args.baseline is not None:
+        if impl.startswith("flexhrl") and args.baseline is not None:
             base = summarise(base_runs[control])
             s["vs_baseline_median"] = s["steps_per_s_median"] / base["steps_per_s_median"]
             # per repeat: this tree's speed over the baseline's run next to it
             s["vs_baseline_per_repeat"] = [
                 (a["steps"] / a["seconds"]) / (b["steps"] / b["seconds"])
                 for a, b in zip(runs, base_runs[control])]
+        if impl == "flexhrl compiled" and "python" in engine_names:
+            ref = flex_runs["python", control]
+            s["vs_python_best"] = s["steps_per_s_best"] / summarise(ref)["steps_per_s_best"]
+            s["vs_python_per_repeat"] = [  # each compiled run over the python run next to it
+                (a["steps"] / a["seconds"]) / (b["steps"] / b["seconds"])
+                for a, b in zip(runs, ref)]
+            s["vs_python_median"] = statistics.median(s["vs_python_per_repeat"])
         rows.append(s)
 
     try:
@@ -272,7 +308,8 @@ def main(argv: list[str] | None = None) -> int:
             "gym_steps": args.gym_steps, "gym_alpha": args.gym_alpha,
             "gym_gamma": args.gym_gamma, "gym_epsilon": args.gym_epsilon,
             "repeats": args.repeats, "seed": args.seed,
-            "baseline": str(args.baseline) if args.baseline is not None else None}
+            "baseline": str(args.baseline) if args.baseline is not None else None,
+            "engines": engine_names, "engines_skipped": skipped}
     if not args.json:
         print_table(rows, meta)
         for r in rows:
@@ -280,6 +317,13 @@ def main(argv: list[str] | None = None) -> int:
                 print(f"{r['control']}: this tree / baseline, median steps/s "
                       f"{r['vs_baseline_median']:.3f}; per repeat "
                       + ", ".join(f"{x:.3f}" for x in r["vs_baseline_per_repeat"]))
+        for r in rows:
+            if "vs_python_median" in r:
+                print(f"{r['control']}: compiled / python, steps/s best {r['vs_python_best']:.2f}"
+                      f"; per repeat (median {r['vs_python_median']:.2f}) "
+                      + ", ".join(f"{x:.2f}" for x in r["vs_python_per_repeat"]))
+        for name, why in skipped.items():
+            print(f"{name}: {why}")
     out = dict(meta)
     out["results"] = [{k: (round(v, 6) if isinstance(v, float) else v) for k, v in r.items()}
                       for r in rows]

@@ -47,6 +47,12 @@ def _adaptor() -> tuple[Any, str]:
     return None, _why_not_built()
 
 
+def unavailable() -> str | None:
+    """None when the compiled loop is built and loads here, else why not (whatever is asked)."""
+    compiled, why = _adaptor()
+    return None if compiled is not None else why
+
+
 def _why_not_built() -> str:
     """Why ``_cloop`` does not import: never built (no compiler?), or built and not loading."""
     if find_spec(f"{__package__}._cloop") is not None:
