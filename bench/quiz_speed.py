@@ -5,13 +5,16 @@ A benchmark, not a test: it prints figures and asserts nothing about time.
 
     python bench/quiz_speed.py [--episodes 1500] [--repeats 3] [--seed 0] [--target NAME]
     python bench/quiz_speed.py --json        # only the JSON line (progress goes to stderr)
+    python bench/quiz_speed.py --engines python   # one engine (default: python,compiled)
 
 Part 1 trains the quiz robot (domains/quiz.yaml, Cuayáhuitl et al. 2014, section 5) with
 strict and flexible control in both worlds, ``declared`` (the YAML's effects, events and G
 rules) and ``learnt`` (Witten-Bell user, T and G sampled from the tables ``flexhrl fit``
 compiled into domains/quiz/models/compiled.npz), and reports simulated system turns per second
 (``result.primitive_steps / result.seconds``; best and median of ``--repeats``) against the
-project's target of 10,000 turns/s on one core.
+project's target of 10,000 turns/s on one core.  Each engine (FLEXHRL_ENGINE: the compiled loop
+and the pure-Python reference) trains every configuration, interleaved, with the ratio between
+them; where the compiled loop is not built the table says "compiled: not built".
 
 Part 2 loads the *fitted* state transition network (domains/quiz/models/transitions.bif), takes
 one evidence row from the corpus (a user turn chosen with ``--seed``: the state before the
@@ -62,6 +65,9 @@ def parse_args(argv: list[str] | None = None) -> argparse.Namespace:
                         "evidence (default: 0)")
     p.add_argument("--target", default=None,
                    help="T network target to time (default: the one with the largest table)")
+    p.add_argument("--engines", default="python,compiled",
+                   help="flexhrl engines to train with, interleaved (default: python,compiled; "
+                        "compiled is left out, and said so, where it is not built)")
     p.add_argument("--json", action="store_true", help="print only the JSON line")
     args = p.parse_args(argv)
     if args.episodes < 1 or args.repeats < 1:
@@ -92,30 +98,37 @@ def machine() -> dict:
 
 # -- part 1: turns per second ----------------------------------------------------------------------
 def bench_training(domain, args, say) -> list[dict]:
+    from engines import check_ran, engine as using, parse, runnable
     from flexhrl_cli.experiment.train import TrainConfig, train
 
-    runs: dict[tuple[str, str], list] = {(w, c): [] for w in WORLDS for c in CONTROLS}
+    names, skipped = runnable(parse(args.engines))
+    runs: dict[tuple[str, str, str], list] = {(e, w, c): [] for w in WORLDS for c in CONTROLS
+                                              for e in names}
     for rep in range(args.repeats):
-        # interleaved, so that a drift of the machine hits every configuration alike
+        # interleaved, so that a drift of the machine hits every configuration alike; the
+        # engines' order alternates from one repeat to the next
         for world in WORLDS:
             for control in CONTROLS:
-                started = time.perf_counter()
-                r = train(domain, TrainConfig(control=control, world=world,
-                                              episodes=args.episodes, seed=args.seed))
-                wall = time.perf_counter() - started
-                tail = r.curve[-100:]
-                runs[world, control].append({
-                    "steps": r.primitive_steps, "seconds": r.seconds,
-                    "setup": wall - r.seconds,
-                    "success_last100": sum(row.success for row in tail) / max(1, len(tail))})
-                print(f"  repeat {rep + 1}/{args.repeats} {world:8} {control:8} "
-                      f"{r.primitive_steps:8,d} turns {r.seconds:7.3f} s "
-                      f"{r.primitive_steps / r.seconds:9,.0f} turns/s", file=sys.stderr)
+                for name in names if rep % 2 == 0 else names[::-1]:
+                    started = time.perf_counter()
+                    with using(name):
+                        r = train(domain, TrainConfig(control=control, world=world,
+                                                      episodes=args.episodes, seed=args.seed))
+                    check_ran(name, r.learner)
+                    wall = time.perf_counter() - started
+                    tail = r.curve[-100:]
+                    runs[name, world, control].append({
+                        "steps": r.primitive_steps, "seconds": r.seconds,
+                        "setup": wall - r.seconds, "curve": r.curve_dicts(),
+                        "success_last100": sum(row.success for row in tail) / max(1, len(tail))})
+                    print(f"  repeat {rep + 1}/{args.repeats} {name:8} {world:8} {control:8} "
+                          f"{r.primitive_steps:8,d} turns {r.seconds:7.3f} s "
+                          f"{r.primitive_steps / r.seconds:9,.0f} turns/s", file=sys.stderr)
     rows = []
-    for (world, control), rs in runs.items():
+    for (name, world, control), rs in runs.items():
         rates = [x["steps"] / x["seconds"] for x in rs]
         rows.append({
-            "world": world, "control": control, "episodes": args.episodes,
+            "engine": name, "world": world, "control": control, "episodes": args.episodes,
             "steps": [x["steps"] for x in rs],
             "seconds": [round(x["seconds"], 4) for x in rs],
             "setup_s": round(statistics.median(x["setup"] for x in rs), 4),
@@ -124,20 +137,35 @@ def bench_training(domain, args, say) -> list[dict]:
             "meets_target_best": max(rates) >= TURNS_TARGET,
             "meets_target_median": statistics.median(rates) >= TURNS_TARGET,
             "success_last100": round(statistics.median(x["success_last100"] for x in rs), 3)})
+        if name == "compiled" and "python" in names:
+            ref = runs["python", world, control]
+            per = [(a["steps"] / a["seconds"]) / (b["steps"] / b["seconds"])
+                   for a, b in zip(rs, ref)]  # each compiled run over the python run next to it
+            rows[-1].update(vs_python_per_repeat=[round(x, 3) for x in per],
+                            vs_python_median=round(statistics.median(per), 3),
+                            same_curves=all(a["curve"] == b["curve"] for a, b in zip(rs, ref)))
     say(f"quiz training, {args.episodes} episodes a run, seed {args.seed}, "
         f"{args.repeats} repeat(s); target ≥ {TURNS_TARGET:,} turns/s on one core")
     say("")
-    say(f"{'world':8} {'control':8} {'turns':>9} {'s median':>9} {'setup s':>8} "
+    say(f"{'engine':8} {'world':8} {'control':8} {'turns':>9} {'s median':>9} {'setup s':>8} "
         f"{'turns/s best':>12} {'turns/s median':>14} {'target (median)':>15} "
-        f"{'success':>7}")
+        f"{'success':>7} {'× python':>8}")
     for row in rows:
-        say(f"{row['world']:8} {row['control']:8} {statistics.median(row['steps']):9,.0f} "
+        ratio = f"{row['vs_python_median']:8.2f}" if "vs_python_median" in row else ""
+        say(f"{row['engine']:8} {row['world']:8} {row['control']:8} "
+            f"{statistics.median(row['steps']):9,.0f} "
             f"{statistics.median(row['seconds']):9.3f} {row['setup_s']:8.3f} "
             f"{row['turns_per_s_best']:12,d} {row['turns_per_s_median']:14,d} "
             f"{'met' if row['meets_target_median'] else 'NOT met':>15} "
-            f"{row['success_last100']:7.2f}")
+            f"{row['success_last100']:7.2f} {ratio}")
     say("(turns: primitive steps of a run, median of the repeats; success: share of the last 100 "
-        "training episodes that succeeded, for information)")
+        "training episodes that succeeded, for information; × python: median over the repeats "
+        "of a compiled run's turns/s over the python run's next to it)")
+    for row in rows:
+        if row.get("same_curves") is False:
+            say(f"WARNING: {row['world']} {row['control']}: the engines' curves differ")
+    for name, why in skipped.items():
+        say(f"{name}: {why}")
     return rows
 
 

@@ -231,7 +231,7 @@ def test_compiled_trains_the_taxi_byte_for_byte(monkeypatch, taxi, tmp_path, con
         monkeypatch.setenv(engines.VARIABLE, engine)
         result = train(taxi, TrainConfig(control=control, episodes=300, seed=5))
         path = tmp_path / f"{engine}.npz"
-        save_policy(path, result.learner, taxi, control=control, seed=5)
+        save_policy(path, result.learner, taxi, control=control, seed=5, episodes=300)
         runs.setdefault(engine, []).append((result.curve_dicts(), path.read_bytes(),
                                             policy_bytes(result.learner)))
     assert type(result.learner) is not FlexHSMQ
