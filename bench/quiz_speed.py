@@ -361,7 +361,8 @@ def main(argv: list[str] | None = None) -> int:
         say("WARNING: the fitted models changed during the run; rerun")
     print(json.dumps({**info, "episodes": args.episodes, "repeats": args.repeats,
                       "seed": args.seed, "refitted": reason,
-                      "models_sha256": fingerprint, "models_changed_during_run": changed, "training": training,
+                      "models_sha256": fingerprint, "models_changed_during_run": changed,
+                      "training": training,
                       "sampling": sampling}))
     return 0
 

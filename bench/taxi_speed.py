@@ -43,13 +43,15 @@ def parse_args(argv: list[str] | None = None) -> argparse.Namespace:
                    help="flexhrl training episodes per run (default: 4000)")
     p.add_argument("--gym-steps", type=int, default=150_000,
                    help="primitive steps of the Gymnasium Q-learning loop per run; the episode "
-                        "in progress is finished, so a run may take a few more (default: 150000, a few seconds: Gymnasium's Taxi does ~15-20k steps/s on a 2-core VM)")
+                        "in progress is finished, so a run may take a few more (default: 150000, "
+                        "a few seconds: Gymnasium's Taxi does ~15-20k steps/s on a 2-core VM)")
     p.add_argument("--repeats", type=int, default=3,
                    help="runs of each implementation; the best and the median are reported "
                         "(default: 3)")
     p.add_argument("--seed", type=int, default=0, help="seed of every run (default: 0)")
     p.add_argument("--gym-alpha", type=float, default=0.1, help="Gymnasium loop α (default: 0.1)")
-    p.add_argument("--gym-gamma", type=float, default=0.99, help="Gymnasium loop γ (default: 0.99)")
+    p.add_argument("--gym-gamma", type=float, default=0.99,
+                   help="Gymnasium loop γ (default: 0.99)")
     p.add_argument("--gym-epsilon", type=float, default=0.1,
                    help="Gymnasium loop ε, constant (default: 0.1)")
     p.add_argument("--controls", default="strict,flexible",
