@@ -8,8 +8,9 @@ A benchmark, not a test: it prints figures and asserts nothing about time.
     python bench/compare_engines.py --json                # only the JSON line
 
 Each round runs `flexhrl compare DOMAIN --runs N` once with FLEXHRL_ENGINE=python and once with
-FLEXHRL_ENGINE=compiled (the order alternating from one round to the next), each in a fresh
-process and folder, and times the whole command as a user would see it (reading the domain,
+FLEXHRL_ENGINE=auto, the compiled loop wherever it runs the case (a comparison's flat control
+or learnt world may be one it leaves to the reference; `flexhrl info` says which), the order
+alternating from one round to the next, each in a fresh process and folder, and times the whole command as a user would see it (reading the domain,
 fitting no model: the learnt world's models are fitted before the first timed run).  Then
 it checks that every run's compare.json, runs/*.csv and summary.json are byte for byte the same
 under both engines.  Where the compiled loop is not built it says "compiled: not built" and
@@ -82,6 +83,7 @@ def main(argv: list[str] | None = None) -> int:
     from engines import runnable
 
     names, skipped = runnable(["python", "compiled"])
+    names = ["auto" if n == "compiled" else n for n in names]  # compiled wherever it runs
     for name, why in skipped.items():
         say(f"{name}: {why}")
     subprocess.run([flexhrl(), "fit", str(DOMAINS["quiz"])], cwd=REPO_ROOT, check=False,
@@ -101,18 +103,24 @@ def main(argv: list[str] | None = None) -> int:
                     got = outputs(out)
                     first.setdefault("any", got)
                     same = same and got == first["any"]
+            info = subprocess.run([flexhrl(), "info", str(DOMAINS[name])], cwd=REPO_ROOT,
+                                  capture_output=True, text=True,
+                                  env={**os.environ, "FLEXHRL_ENGINE": "auto"})
+            engine_line = (info.stdout.strip().splitlines() or [""])[-1]
+            say(f"{name}: {engine_line} (flexhrl info, FLEXHRL_ENGINE=auto)")
             row = {"domain": name, "runs": args.runs, "jobs": args.jobs, "rounds": args.rounds,
+                   "engine_line": engine_line,
                    "seconds": {e: [round(t, 3) for t in ts] for e, ts in times.items()},
                    "identical_outputs": same, "files_compared": sorted(first["any"])}
-            if "compiled" in times and "python" in times:
-                row["python_over_compiled_per_round"] = [
-                    round(p / c, 2) for p, c in zip(times["python"], times["compiled"])]
+            if "auto" in times and "python" in times:
+                row["python_over_auto_per_round"] = [
+                    round(p / c, 2) for p, c in zip(times["python"], times["auto"])]
             results.append(row)
             say(f"{name}: " + "; ".join(
                 f"{e} {', '.join(f'{t:.2f}' for t in ts)} s (median {statistics.median(ts):.2f})"
                 for e, ts in times.items())
-                + (f"; python/compiled per round {row['python_over_compiled_per_round']}"
-                   if "python_over_compiled_per_round" in row else "")
+                + (f"; python/auto per round {row['python_over_auto_per_round']}"
+                   if "python_over_auto_per_round" in row else "")
                 + f"; outputs {'identical' if same else 'DIFFER'} "
                   f"({len(first['any'])} files: compare.json, summary.json, runs/*.csv)")
     print(json.dumps({"cpus": os.cpu_count(), "skipped": skipped, "results": results}))

@@ -119,7 +119,8 @@ def make_learner(domain: Domain, control: str, rng: np.random.Generator,
 
 
 def engine_for(domain: Domain) -> str:
-    """Which engine training ``domain`` would use, and why, in each world it can train in.
+    """Which engine training ``domain`` would use, and why, in each world it can train in (and
+    for flat control where that differs).
 
     Never raises for the engine: a ``FLEXHRL_ENGINE`` training would refuse is said as such.
     """
@@ -136,11 +137,15 @@ def engine_for(domain: Domain) -> str:
         except FlexHRLError:
             said.append(f"{label}: not known before its models are fitted")
             continue
-        hierarchy, env, _ = build(domain, learnt=world == "learnt", fitted=fitted)
-        try:
-            said.append(f"{label}: {engines.engine_name(hierarchy, env)}")
-        except UsageError as exc:
-            said.append(f"{label}: none, training stops: {exc.line()}")
+        named = []
+        for maker in (build, build_flat):  # strict and flexible control, then flat control
+            hierarchy, env, _ = maker(domain, learnt=world == "learnt", fitted=fitted)
+            try:
+                named.append(engines.engine_name(hierarchy, env))
+            except UsageError as exc:
+                named.append(f"none, training stops: {exc.line()}")
+        said.append(f"{label}: {named[0]}" + ("" if named[1] == named[0]
+                                               else f", flat control: {named[1]}"))
     return "; ".join(said)
 
 

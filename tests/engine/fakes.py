@@ -14,10 +14,12 @@ class FakeCompiled(FlexHSMQ):
 
 
 def fake_adaptor(monkeypatch, *, available=True, unsupported=None):
-    """A stand-in ``engine.compiled`` module, found and imported as the real one would be."""
+    """A stand-in ``engine.compiled`` module, found and imported as the real one would be;
+    ``unsupported``: its answer, or a function of (hierarchy, env) giving it."""
     mod = types.ModuleType(f"{engine_pkg.__name__}.compiled")
     mod.available = lambda: available
-    mod.unsupported = lambda hierarchy, env, *, trace=False: unsupported
+    mod.unsupported = lambda hierarchy, env, *, trace=False: (
+        unsupported(hierarchy, env) if callable(unsupported) else unsupported)
     mod.CompiledLearner = FakeCompiled
     monkeypatch.setitem(sys.modules, mod.__name__, mod)
     monkeypatch.setattr(engine_pkg, "compiled", mod, raising=False)

@@ -67,6 +67,15 @@ def test_info_says_why_not(monkeypatch, taxi) -> None:
                                                "(a scripted policy: not compiled)")
 
 
+def test_info_names_flat_control_apart_where_it_differs(monkeypatch, taxi) -> None:
+    fake_adaptor(monkeypatch, unsupported=lambda h, env: "sparse weights" if len(h.tasks) == 1
+                 else None)  # the flat baseline is one task
+    monkeypatch.delenv(engines.VARIABLE, raising=False)
+    line = last_line(invoke("info", taxi))
+    assert line.startswith("engine: declared world: compiled (C")
+    assert line.endswith(", flat control: pure Python (sparse weights)")
+
+
 def test_info_names_a_learnt_world_it_cannot_know_yet(monkeypatch, tmp_path) -> None:
     monkeypatch.setenv(engines.VARIABLE, "python")
     data = yaml.safe_load(TAXI.read_text(encoding="utf-8"))
