@@ -111,7 +111,7 @@ def main(argv: list[str] | None = None) -> int:
             row = {"domain": name, "runs": args.runs, "jobs": args.jobs, "rounds": args.rounds,
                    "engine_line": engine_line,
                    "seconds": {e: [round(t, 3) for t in ts] for e, ts in times.items()},
-                   "identical_outputs": same, "files_compared": sorted(first["any"])}
+                   "identical_outputs": same, "files_compared": len(first["any"])}
             if "auto" in times and "python" in times:
                 row["python_over_auto_per_round"] = [
                     round(p / c, 2) for p, c in zip(times["python"], times["auto"])]
