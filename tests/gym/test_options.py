@@ -11,10 +11,10 @@ import pytest
 
 import flexhrl_cli.gym  # noqa: F401  (registers the environments)
 from flexhrl_cli.domain import load_domain
-from flexhrl_cli.engine.learner import FlexHSMQ
 from flexhrl_cli.errors import FlexHRLError
 from flexhrl_cli.experiment.evaluate import evaluate_policy
 from flexhrl_cli.experiment.policy import save_policy
+from flexhrl_cli.experiment import train as train_module
 from flexhrl_cli.experiment.train import TrainConfig, train
 from flexhrl_cli.gym import ENV_ID, OPTIONS_ID, Policy
 
@@ -69,18 +69,25 @@ def play(env, agent, seed: int, dialogues: int):
 
 
 def evaluated(domain, policy: Path, seed: int, dialogues: int, world="declared"):
-    """``flexhrl evaluate``'s own dialogues, one record each."""
-    records, original = [], FlexHSMQ.run_episode
+    """``flexhrl evaluate``'s own dialogues, one record each, from whichever engine it runs
+    (the learner ``make_learner`` gives: the compiled loop's or the reference's)."""
+    records, original = [], train_module.make_learner
 
-    def recording(self, *args, **kwargs):
-        episode = original(self, *args, **kwargs)
-        records.append((episode.reward, episode.steps, episode.success))
-        return episode
-    FlexHSMQ.run_episode = recording
+    def making(*args, **kwargs):
+        learner, env = original(*args, **kwargs)
+        run = learner.run_episode
+
+        def recording(*a, **kw):
+            episode = run(*a, **kw)
+            records.append((episode.reward, episode.steps, episode.success))
+            return episode
+        learner.run_episode = recording
+        return learner, env
+    train_module.make_learner = making
     try:
         evaluation = evaluate_policy(domain, policy, dialogues=dialogues, seed=seed, world=world)
     finally:
-        FlexHSMQ.run_episode = original
+        train_module.make_learner = original
     return evaluation, records
 
 
