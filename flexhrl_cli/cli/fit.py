@@ -41,8 +41,17 @@ def _warn_support(spec) -> None:
               f"support ({CHECK_DIALOGUES} dialogues per control)")
     worst = max(check, key=lambda c: check[c]["share"])
     if check[worst]["share"] > WARN_SHARE:
-        err.print(f"[yellow]warning: the corpus leaves much of what a policy may do "
-                  f"unsupported: more than {WARN_SHARE:.0%} of a random {worst} policy's steps; "
-                  f"there the fitted world runs the declared world's step, so its verdict on "
-                  f"such policies is the YAML's rather than the corpus's (more dialogues, or "
-                  f"dialogues where the wizard does what the policy does, would cover it)[/]")
+        err.print(f"[yellow]{support_warning(worst, check[worst]['share'])}[/]")
+
+
+def support_warning(control: str, share: float) -> str:
+    """What a share off the support above ``WARN_SHARE`` means for the fitted world's figures."""
+    from ..experiment.ladder import WARN_SHARE
+
+    return (f"warning: the corpus leaves much of what a policy may do unsupported: a random "
+            f"{control} policy spends {share:.1%} of its steps off the support (more than "
+            f"{WARN_SHARE:.0%}). There the fitted world runs the declared world's step, the "
+            f"YAML's person rather than the people who made the corpus, so its rewards for "
+            f"such policies are the YAML's person's and may be far from theirs (docs/grid.md). "
+            f"More dialogues, or dialogues where the wizard does what the policy does, would "
+            f"cover it.")

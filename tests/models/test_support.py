@@ -338,3 +338,46 @@ def test_train_and_evaluate_print_the_share_off_the_support(tiny, tmp_path):
     support = json.loads(result.stdout)["support"]
     assert support["steps"] > 0 and 0 < support["off_support"] <= support["steps"]
     assert support["share"] == pytest.approx(support["off_support"] / support["steps"], abs=1e-6)
+
+
+def test_fit_prints_the_random_policys_share_and_warns_above_ten_percent(tiny, tmp_path):
+    """``flexhrl fit`` on the 6-dialogue corpus: both controls' shares, and the warning that off
+    the support the rewards are the YAML's person's; with the rule off, neither line."""
+    from typer.testing import CliRunner
+
+    from flexhrl_cli.cli.main import app
+
+    domain, _, _ = tiny
+    sets = ["--set", f"models.corpus={domain.models.corpus}",
+            "--set", f"models.output={tmp_path / 'models'}"]
+    result = CliRunner().invoke(app, ["fit", str(QUIZ), *sets])
+    assert result.exit_code == 0, result.output
+    text = " ".join(result.output.split())
+    assert "the uniformly random policy spends strict " in text and ", flexible " in text
+    assert "warning: the corpus leaves much of what a policy may do unsupported" in text
+    assert "the YAML's person rather than the people who made the corpus" in text
+    off = CliRunner().invoke(app, ["fit", str(QUIZ), *sets, "--set", "models.support.min_count=0"])
+    assert off.exit_code == 0, off.output
+    assert "uniformly random" not in off.output and "warning" not in off.output
+
+
+@pytest.mark.parametrize(("strict", "flexible", "warned"), [
+    (0.10, 0.02, None), (0.101, 0.02, "strict"), (0.03, 0.25, "flexible")])
+def test_the_support_warning_fires_above_ten_percent_and_names_the_worse_control(
+        tiny, monkeypatch, capsys, strict, flexible, warned):
+    from flexhrl_cli.cli.fit import _warn_support
+    from flexhrl_cli.experiment import ladder
+
+    domain, _, _ = tiny
+    monkeypatch.setattr(ladder, "support_check", lambda spec: {
+        "strict": {"steps": 1000, "off_support": int(strict * 1000), "share": strict},
+        "flexible": {"steps": 1000, "off_support": int(flexible * 1000), "share": flexible}})
+    _warn_support(domain)
+    text = " ".join(capsys.readouterr().err.split())
+    assert f"strict {strict:.1%}, flexible {flexible:.1%}" in text
+    if warned is None:
+        assert "warning" not in text
+    else:
+        share = strict if warned == "strict" else flexible
+        assert f"a random {warned} policy spends {share:.1%} of its steps off the support" in text
+        assert "its rewards for such policies are the YAML's person's" in text
