@@ -42,8 +42,9 @@ def test_help_and_version() -> None:
 def test_startup_imports_nothing_heavy() -> None:
     code = ("import sys; from typer.testing import CliRunner; from flexhrl_cli.cli.main import app;"
             "CliRunner().invoke(app, ['--help']); CliRunner().invoke(app, ['--version']);"
-            "print(sorted(m for m in ('pgmpy', 'pandas', 'scipy', 'matplotlib', 'ray')"
-            " if m in sys.modules))")
+            "print(sorted(m for m in sys.modules if m.split('.')[0] in"
+            " ('pgmpy', 'pandas', 'scipy', 'matplotlib', 'ray') or '_cloop' in m"
+            " or m.endswith('.compiled') or m.endswith('.engines')))")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     assert out.stdout.strip() == "[]"
 

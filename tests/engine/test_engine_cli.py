@@ -3,8 +3,6 @@
 
 from __future__ import annotations
 
-import subprocess
-import sys
 from pathlib import Path
 
 import pytest
@@ -117,11 +115,3 @@ def test_training_refuses_an_unknown_engine(monkeypatch, taxi, tmp_path) -> None
         "error: FLEXHRL_ENGINE: unknown engine (found 'turbo', expected auto, python or "
         "compiled)")
 
-
-def test_help_loads_no_compiled_code() -> None:
-    code = ("import sys; from typer.testing import CliRunner; from flexhrl_cli.cli.main import app;"
-            "CliRunner().invoke(app, ['--help']); CliRunner().invoke(app, ['--version']);"
-            "print(sorted(m for m in sys.modules if '_cloop' in m or m.endswith('.compiled')"
-            " or m.endswith('.engines')))")
-    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
-    assert out.stdout.strip() == "[]"
