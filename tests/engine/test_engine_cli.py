@@ -1,5 +1,6 @@
 """The engine seen from the command line: `flexhrl info`'s engine line, FLEXHRL_ENGINE's errors
-(one line, exit 2) in the commands that train, and a --help that loads no compiled code."""
+(one line, exit 2) in the commands that train (tests/cli/test_cli.py checks that --help loads no
+compiled code)."""
 
 from __future__ import annotations
 
