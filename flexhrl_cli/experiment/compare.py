@@ -186,13 +186,7 @@ def _run_local(shipment: Shipment, todo: list[RunSpec], folder: Path, jobs: int,
             if on_progress is not None:
                 on_progress({spec.name: int(slots[slot]) for slot, spec in pending.values()})
     except BaseException:
-        processes = list((getattr(executor, "_processes", None) or {}).values())
-        executor.shutdown(wait=False, cancel_futures=True)
-        for process in processes:  # stop the runs in progress now, not when they finish
-            if process.is_alive():
-                process.terminate()
-        for process in processes:
-            process.join(timeout=5)
+        stop_pool(executor)
         raise
     executor.shutdown(wait=True)
 
@@ -208,6 +202,18 @@ class _Counts:
 
     def get(self) -> list[int]:
         return self.done
+
+
+def stop_pool(executor) -> None:
+    """Shut ``executor`` down at once: pending work cancelled, the runs in progress stopped now,
+    not when they finish (after an error or Ctrl-C)."""
+    processes = list((getattr(executor, "_processes", None) or {}).values())
+    executor.shutdown(wait=False, cancel_futures=True)
+    for process in processes:
+        if process.is_alive():
+            process.terminate()
+    for process in processes:
+        process.join(timeout=5)
 
 
 def start_ray(address: str | None) -> bool:

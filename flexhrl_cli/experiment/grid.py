@@ -23,7 +23,7 @@ from .. import __version__
 from ..errors import FlexHRLError, SpecError, UsageError
 from ..readers import read_json
 from ..writers.files import (replace_folder, staging_folder, write_atomic, write_json_atomic)
-from .compare import POLL_SECONDS, _init_worker, start_ray
+from .compare import POLL_SECONDS, _init_worker, start_ray, stop_pool
 from .grid_cell import CELL_FORMAT, CellTask, fit_overrides, needed, run_cell
 from .grid_spec import Budget, Cell, GridSpec, cells, read_grid, seeds
 from .grid_table import TABLE_CSV, TABLE_JSON, rows, write_tables
@@ -134,13 +134,7 @@ def _run_local(tasks: list[CellTask], jobs: int, done: Done) -> None:
             for future in finished:
                 done(pending.pop(future), future.result())
     except BaseException:
-        processes = list((getattr(executor, "_processes", None) or {}).values())
-        executor.shutdown(wait=False, cancel_futures=True)
-        for process in processes:
-            if process.is_alive():
-                process.terminate()
-        for process in processes:
-            process.join(timeout=5)
+        stop_pool(executor)
         raise
     executor.shutdown(wait=True)
 
