@@ -519,8 +519,10 @@ transitions:
 models:
   corpus: quiz/corpus.jsonl
   output: quiz/models
-  user: context                 # user acts: Witten-Bell over (a_sys, the user's last act),
-  #                               backing off to the paper's bigram P(a_usr | a_sys) (user: bigram)
+  user: state                   # user acts: per system act, the state variable BIC picks, else
+  #                               Witten-Bell over (a_sys, the user's last act) (user: context),
+  #                               backing off to the paper's bigram P(a_usr | a_sys) (user: bigram);
+  #                               chosen by docs/user-model-selection.md's rule over the grid
   memory: pending               # ... the last act kept through insisting: the request still pending
   transitions: corpus           # T: one joint change per (a_sys, a_usr, state), Witten-Bell
   #                               backoff to a Bayesian network over {f_i, a_sys, a_usr, f'_i}

@@ -23,7 +23,7 @@ PAGE = Path(__file__).resolve().parents[2] / "docs" / "models-format.md"
 def folder(tmp_path_factory) -> tuple[Path, object]:
     directory = tmp_path_factory.mktemp("models-format")
     header, turns = import_make_corpus().generate(8, 3, 0.2, 0.3)
-    domain = load_quiz(directory)
+    domain = load_quiz(directory, **{"models.user": "context"})  # the format page's file
     write_corpus(directory / "corpus.jsonl", header, turns, domain=domain)
     fit_models(domain)
     return directory / "models", domain

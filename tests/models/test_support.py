@@ -52,21 +52,33 @@ def test_the_user_models_evidence_by_hand():
     assert state.evidence(1, 1, [0]) == 1  # no variable for Tell: the context model's count
 
 
-@pytest.fixture(scope="module")
-def tiny(tmp_path_factory):
-    """A corpus of 6 dialogues, fitted with the rule at min_count 5 (in-degree 3, so that some
-    of T's targets have an earlier target as a parent)."""
-    directory = tmp_path_factory.mktemp("quiz-support")
+def _fit_tiny(tmp_path_factory, user: str):
+    directory = tmp_path_factory.mktemp(f"quiz-support-{user}")
     spec = importlib.util.spec_from_file_location("mc", ROOT / "domains/quiz/make_corpus.py")
     module = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(module)
     header, turns = module.generate(6, 5, 0.2, 0.3)
     overrides = [f"models.corpus={directory / 'corpus.jsonl'}",
-                 f"models.output={directory / 'models'}", "models.support.min_count=5"]
+                 f"models.output={directory / 'models'}", "models.support.min_count=5",
+                 f"models.user={user}"]
     domain = load_domain(QUIZ, overrides=overrides)
     write_corpus(directory / "corpus.jsonl", header, turns, domain=domain)
     manifest = fit_models(domain)
     return domain, manifest, read_fitted(domain)
+
+
+@pytest.fixture(scope="module")
+def tiny(tmp_path_factory):
+    """A corpus of 6 dialogues, fitted with the rule at min_count 5 (in-degree 3, so that some
+    of T's targets have an earlier target as a parent), the user model ``context``: the tests
+    of a (system act, memory) context's support."""
+    return _fit_tiny(tmp_path_factory, "context")
+
+
+@pytest.fixture(scope="module", params=["context", "state"])
+def tiny_each(request, tmp_path_factory):
+    """The same corpus with each user model that has a support of its own."""
+    return _fit_tiny(tmp_path_factory, request.param)
 
 
 def test_the_fitted_counts_are_the_corpus_turns_per_configuration(tiny):
@@ -249,13 +261,13 @@ def test_without_the_rule_nothing_is_off_the_support_but_unknown_acts(tiny):
     assert t_inputs(domain) and user_triples  # the fit's helpers stay importable
 
 
-def test_every_corpus_turn_is_on_its_own_support(tiny):
+def test_every_corpus_turn_is_on_its_own_support(tiny_each):
     """Each turn of the corpus is evidence for the configurations it shows: replayed in the
     fitted world (state before, its act, what was heard, the state after), T's and G's least
     count is at least 1, and the user context's count at least 1."""
     from flexhrl_cli.models.corpus import load_corpus
 
-    domain, manifest, fitted = tiny
+    domain, manifest, fitted = tiny_each
     parents = manifest["parts"]["transitions"]["parents"]
     assert any(p.startswith("next_") for ps in parents.values() for p in ps)
     learnt, _ = _worlds(domain, fitted)
@@ -279,7 +291,7 @@ def test_every_corpus_turn_is_on_its_own_support(tiny):
         focus = index[domain.focus_variable]
         g_state[focus] = before[focus]  # G sees the focus before the turn moved it
         assert learnt._g_evidence.least(g_state, g_state, a, h, tasks[turn.subtask]) >= 1
-        assert learnt.user.evidence(a, memory) >= 1
+        assert learnt.user.evidence(a, memory, before) >= 1  # state: its x before the turn
         spoken = learnt._act_index[turn.user_act]
         if spoken and spoken not in learnt._repeats:
             memory = spoken
