@@ -268,6 +268,9 @@ play:
         set: {wantedDest: "{places}", heardDest: "{places}"}
   acts:
     repeat: ["Request(Repeat)"]
+    # the greeting expects only this: Enter is it, and anything understood counts as it ("blue"
+    # at the greeting is the destination, kept for "where to?")
+    acknowledge: ["Salutation(Greet)"]
     # "No, the red one" gives the place for the taxi's next "where to?": it is not asked again
     later: ["Provide(Destination)"]
   repeat_limit: 3                # the taxi's words: never one line more than three times in a row

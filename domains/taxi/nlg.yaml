@@ -7,11 +7,20 @@
 # `lines:` are the taxi's own words outside its actions (see domains/quiz/nlg.yaml).
 format: 1
 templates:
-  # told once done: {taxiLoc} is where the taxi was, {now_taxiLoc} where it is (it may slip)
-  north: ["[heads north from {taxiLoc}, now at {now_taxiLoc}]"]
-  south: ["[heads south from {taxiLoc}, now at {now_taxiLoc}]"]
-  east: ["[heads east from {taxiLoc}, now at {now_taxiLoc}]"]
-  west: ["[heads west from {taxiLoc}, now at {now_taxiLoc}]"]
+  # told once done: {taxiLoc} is where the taxi was, {now_taxiLoc} where it is; when it
+  # slipped, {meant_taxiLoc} is where it meant to go (and only then is that variation said)
+  north:
+    - "[heads north from {taxiLoc}, now at {now_taxiLoc}]"
+    - "[meant to head north from {taxiLoc} to {meant_taxiLoc}, but slipped: now at {now_taxiLoc}]"
+  south:
+    - "[heads south from {taxiLoc}, now at {now_taxiLoc}]"
+    - "[meant to head south from {taxiLoc} to {meant_taxiLoc}, but slipped: now at {now_taxiLoc}]"
+  east:
+    - "[heads east from {taxiLoc}, now at {now_taxiLoc}]"
+    - "[meant to head east from {taxiLoc} to {meant_taxiLoc}, but slipped: now at {now_taxiLoc}]"
+  west:
+    - "[heads west from {taxiLoc}, now at {now_taxiLoc}]"
+    - "[meant to head west from {taxiLoc} to {meant_taxiLoc}, but slipped: now at {now_taxiLoc}]"
   pickup:
     - "[stops at {passengerLoc} and picks you up]"
   putdown:
@@ -60,6 +69,9 @@ lines:
   way_on:
     - "Just tell me a stand (red, green, blue or yellow), say 'here you go' to pay, or type {options}. {said}"
     - "If you are stuck: name a stand, say 'here you go' to pay, or type {options}. {said}"
+  go_on:                          # the way on where only "go on" is expected (the greeting)
+    - "If you are stuck: press Enter or say hello, and I'll come for you, or type {options}. {said}"
+    - "Just press Enter (or say hello) to let me come and get you, or type {options}. {said}"
   interject:
     - "(While we drive, press Enter to ride on, or speak to change where we go.)"
   closing:

@@ -9,6 +9,8 @@ roles of its dialogue acts (``acts:``), the words of its slots (``slots:``) and 
 It acts only on what it understood.  A reply that is empty, unintelligible, recognised with low
 confidence, not one the system act allows, or an answer that names no choice gets a
 clarification (the templates' ``lines: clarify``) and the robot asks again; nothing is made up.
+Where only an acknowledgement is expected, Enter and any understood act let the robot go on, and
+a request the words alone say is logged as that request and kept for its point.
 A whole line "bye", "goodbye", "quit", "exit" or "stop" ends the conversation at any prompt.
 """
 
@@ -125,12 +127,19 @@ class TerminalPerson:
             return dict(slot.words).get(value, (value,))[0]
         return value
 
-    def narrate(self, action: str, task: str, before: KB, after: KB) -> None:
-        """The robot's own act, told once done: ``{Var}`` as it was, ``{now_Var}`` as it is
-        ("[heads west from 6,1, now at 7,1]": the taxi slipped)."""
-        self.speak(action, task, before, now=after)
+    def narrate(self, action: str, task: str, before: KB, after: KB,
+                meant: KB | None = None) -> None:
+        """The robot's own act, told once done: ``{Var}`` as it was, ``{now_Var}`` as it is and,
+        only when it went otherwise, ``{meant_Var}`` as meant ("[meant to head west from 6,1 to
+        5,1, but slipped: now at 7,1]")."""
+        self.speak(action, task, before, now=after,
+                   meant=meant if meant is not None and list(meant) != list(after) else None)
 
-    def speak(self, action: str, task: str, kb: KB, now: KB | None = None) -> None:
+    def speak(self, action: str, task: str, kb: KB, now: KB | None = None,
+              meant: KB | None = None) -> None:
+        if self._announce:  # a request kept at a go-on point, not done at once: "will do"
+            self._announce = False
+            self.say(self.line("later", {"said": ""}), "Later", task, again=False)
         variations = self.templates.variations.get(action, ())
         if self.questions and any("{question}" in v for v in variations) and self.closed:
             self._next_question()
@@ -138,9 +147,10 @@ class TerminalPerson:
             self._pick()  # the robot answers the person's question
         q = self.question
         values: dict[str, str] = {v.name: self._value(kb, v.name) for v in self.domain.variables}
-        if now is not None:
-            values.update({f"now_{v.name}": self._value(now, v.name)
-                           for v in self.domain.variables})
+        for prefix, state in (("now_", now), ("meant_", meant)):  # after an act, as meant
+            if state is not None:
+                values.update({prefix + v.name: self._value(state, v.name)
+                               for v in self.domain.variables})
         values.update({"name": self.name, "choice": self.choice,
                        "score": f"{self.right} out of {self.answered}" if self.answered else ""})
         if self.their_question:  # the person's own question, choices and answer
@@ -237,17 +247,17 @@ class TerminalPerson:
         it could not use, the conversation ends (and is saved).
         """
         failures = 0
+        go_on = self._acknowledged(expects)
         while True:
             text = self._read()
-            ack = self.roles.get("acknowledge", frozenset())
-            if not text and allowed is None and expects and set(expects) <= ack:
-                act = next(iter(expects))  # Enter: "go on"
-                self.session.add_turn("user", text, act, task)
+            if not text and go_on:
+                self.session.add_turn("user", text, go_on, task)  # Enter: "go on"
                 self.lost = 0
-                return Reply(act, 1.0)
+                return Reply(go_on, 1.0)
             reply = self.understand(text, action, task, allowed, needs or {}, expects)
             if reply is not None:
                 self.lost = 0
+                self._announce = self._kept  # said unless the next point does it at once
                 if reply.act in self.roles.get("name", ()) and self.name:
                     self._known_name(task)
                 return reply
@@ -259,14 +269,21 @@ class TerminalPerson:
             if self.lost >= MAX_LOST_LINES:
                 raise EndOfConversation("nothing understood")
             failures += 1
-            kinds = ["later"] if self._later else ["way_on", "clarify"] \
-                if failures > WAY_ON_AFTER else ["clarify", "way_on"]
+            way = "go_on" if go_on else "way_on"
+            kinds = ["later"] if self._later else [way, "clarify"] \
+                if failures > WAY_ON_AFTER else ["clarify", way]
             for kind in kinds:  # never one line four times in a row: then the other kind
                 text = self.line(kind, {"said": self.last_line,
                                         "options": self._ways_on(allowed)})
                 if self.said_run(text) < 3:
                     break
             self.say(text, _OWN[kind], task, again=False)
+
+    def _acknowledged(self, expects: Collection[str]) -> str:
+        """The act a point expecting only acknowledgements expects, else "": Enter is it there,
+        and any understood act is taken for it (docs/domain-spec.md, "go-on points")."""
+        ack = self.roles.get("acknowledge", frozenset())
+        return min(expects) if expects and set(expects) <= ack else ""
 
     def _ways_on(self, allowed: Collection[str] | None) -> str:
         """What the person can type to move on from here: choices by number, 'skip', ..."""
@@ -308,7 +325,7 @@ class TerminalPerson:
         cannot take effect here but names a later step of the robot's is kept (``pending``)
         and done at the next point where it can; the robot says so (``lines: later``).
         """
-        self._repeat_asked, self._later = False, False
+        self._repeat_asked, self._later, self._kept = False, False, False
         meant = corrected(text)
         reply, act = self._meaning(meant, action, task, allowed, needs, expects)
         self.session.add_turn("user", text, act if reply is not None or self._repeat_asked
@@ -322,12 +339,21 @@ class TerminalPerson:
         choices = (*q.choices, *self._slot_words) if q else tuple(self._slot_words)
         names = (self.name,) if self.name else ()
         act, p = self.recogniser.recognise(text, action, task, names=names, choices=choices)
+        go_on = self._acknowledged(expects)
+        if go_on and act in expects:  # the context expects only "go on": what do the words say?
+            alone, p_alone = self.recogniser.recognise(text, names=names, choices=choices)
+            if alone in self._later_acts | self.roles.get("repeat", frozenset()) and \
+                    p_alone >= MIN_CONFIDENCE:  # a request (kept), or "say that again"
+                act, p = alone, p_alone
         if act in self.roles.get("repeat", ()) and (allowed is None or act not in allowed):
             self._repeat_asked = True  # the domain gives it no meaning: the robot says it again
             return None, act
         if act == NO_ACT or p < MIN_CONFIDENCE:
             return None, act
         later = act in self._later_acts and act != action
+        taken = bool(go_on) and allowed is not None and act not in allowed
+        if taken:  # understood where only "go on" is expected: it is that (a request is kept)
+            allowed = None
         if allowed is not None and act not in allowed:
             if later:  # understood, but it can only be done later: it is, and the robot says so
                 self.pending, self.pending_steps, self._later = act, PENDING_STEPS, True
@@ -346,6 +372,8 @@ class TerminalPerson:
         if later or rest in self._later_acts:
             self.pending, self.pending_steps = act if later else rest, PENDING_STEPS
             self.pending_slots = dict(reply.slots)
+        if taken:
+            reply.act, self._kept = go_on, later
         return reply, act
 
     def take_pending(self, acts: Collection[str]) -> Reply | None:
@@ -355,7 +383,7 @@ class TerminalPerson:
         want = _params(self.pending)
         for act in sorted(acts):
             if self.pending and (act == self.pending or (want and _params(act) == want)):
-                self.pending = ""
+                self.pending, self._announce = "", False
                 return Reply(act, 1.0, slots=dict(self.pending_slots))
         return None
 
@@ -445,9 +473,7 @@ class TerminalPerson:
             self.say(self.line("namesake", {"name": self.name, "filed": self.filed_as}),
                      "Inform(Namesake)", task, again=False)
 
-    _repeat_asked = False
-    _later = False
-    _hinted = False
+    _repeat_asked = _later = _kept = _announce = _hinted = False
 
     def _slots(self, text: str) -> dict[str, str]:
         """slot -> the value whose words ``text`` names (only when exactly one is named)."""
@@ -461,7 +487,7 @@ class TerminalPerson:
         return found
 
 
-_OWN = {"later": "Later", "way_on": "WayOn", "clarify": "Clarify"}
+_OWN = {"later": "Later", "way_on": "WayOn", "go_on": "WayOn", "clarify": "Clarify"}
 
 
 def _params(act: str) -> frozenset[tuple[str, str]]:

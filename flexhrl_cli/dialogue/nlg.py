@@ -51,7 +51,7 @@ PLACEHOLDERS: dict[str, str] = {
     "rounds": "rounds played in this session",
     "score": "the session's score so far, e.g. '4 out of 6'",
     "said": "(in lines:) what the robot said last",
-    "options": "(in lines: way_on) what the person can type to move on",
+    "options": "(in lines: way_on, go_on) what the person can type to move on",
     "filed": "(in lines: namesake) the name a namesake's session is filed under",
 }
 #: Besides these, every variable of the domain is a placeholder: its value, said with the
@@ -64,6 +64,7 @@ LINES: dict[str, str] = {
     "closing": "Okay, let's stop here. Thank you, {name}. Bye!",
     "interject": "(Press Enter to let me go on, or speak.)",
     "way_on": "You can type {options}. {said}",
+    "go_on": "Press Enter to let me go on, or type {options}. {said}",
     "later": "Okay, I will do that as soon as we get there. {said}",
     "welcome_back": "Good to see you again, {name}!",
     "same_person": "{name}, have we played together before?",
@@ -71,6 +72,9 @@ LINES: dict[str, str] = {
     "lost": "I am having trouble understanding you, so let's stop here. Bye!",
 }
 
+#: ``{meant_Var}``: the value a system act meant to give, given only when it gave another one
+#: (a taxi that slipped); a variation naming one is then said rather than the others.
+MEANT = "meant_"
 _PLACEHOLDER = re.compile(r"\{([A-Za-z_][A-Za-z0-9_]*)\}")
 _TOP_KEYS = ("format", "templates", "lines")
 
@@ -122,7 +126,8 @@ class Templates:
 
         actions = {a.name: a for a in domain.actions}
         known = (*PLACEHOLDERS, *(v.name for v in domain.variables),
-                 *(f"now_{v.name}" for v in domain.variables))
+                 *(f"now_{v.name}" for v in domain.variables),
+                 *(f"meant_{v.name}" for v in domain.variables))
         lines = data.get("lines") or {}
         if not isinstance(lines, dict):
             fail("'lines' must be a mapping", ("lines",), found=type(lines).__name__,
@@ -182,12 +187,16 @@ class Templates:
         """One variation for ``action`` with its placeholders filled from ``values``.
 
         Only variations whose placeholders all have a value are said; when none has, the
-        ``unsure`` line is (nothing is made up, and no "{choice}" shows).
+        ``unsure`` line is (nothing is made up, and no "{choice}" shows).  Given a
+        ``{meant_Var}`` (the act did not go as meant), those that name one are said.
         """
         options = self._options(action)
         usable = [i for i, t in enumerate(options) if all(p in values for p in placeholders(t))]
         if not usable:
             return self.line("unsure", values, u)
+        told = [i for i in usable if any(p.startswith(MEANT) for p in placeholders(options[i]))]
+        if told:  # it did not go as meant: a variation that says so
+            usable = told
         if len(usable) == len(options):
             return fill(options[self.choose(action, u)], values)
         if len(usable) > 1 and self._last.get(action) in usable:  # not the same twice in a row

@@ -52,13 +52,16 @@ class Person(Protocol):
     def reply(self, action: str, task: str, kb: KB, allowed: Collection[str] | None,
               needs: Mapping[str, Collection[str]], expects: Collection[str] = ()) -> Reply:
         """The person's understood answer to ``action`` (one of ``allowed``, naming the slots
-        ``needs`` lists for it; ``expects``: the acts its effects carry); asks again until
-        there is one, or raises to end.
+        ``needs`` lists for it; ``expects``: the acts its effects carry and those the
+        `play: replies` give a meaning after ``action``); asks again until there is one, or
+        raises to end.
 
         A person may also have ``take_pending(acts)`` (the reply, made earlier, that answers
-        this question: then it is not asked), ``step()`` (called at every system step) and
-        ``narrate(action, task, before, after)`` (the system's own act told after its effects,
-        so that what happened is said, e.g. a taxi that slipped)."""
+        this question: then it is not asked), ``step()`` (called at every system act that
+        expects a reply) and ``narrate(action, task, before, after, meant)`` (the system's own
+        act told after its effects, so that what happened is said; ``meant``: the state had
+        every effect with a ``p`` taken its declared branch, e.g. where a taxi that slipped
+        meant to go)."""
 
     def interject(self, action: str, task: str, kb: KB, allowed: Collection[str],
                   needs: Mapping[str, Collection[str]]) -> Reply | None:
@@ -162,19 +165,20 @@ class HumanWorld(DeclaredWorld):
         task = self.task_names.get(self.task, "")
         self.run = self.run + 1 if name == self.last_action else 1
         self.last_action = name
-        step = getattr(self.person, "step", None)
-        if step is not None:
-            step()
         if not self._expects[action]:  # the system's own doing (e.g. a move): as declared
             narrate = getattr(self.person, "narrate", None)
             if narrate is None:
                 self.person.speak(name, task, kb)
                 run_effects(self._actions[action], kb, u)
                 return
-            before = list(kb)
+            before, meant = list(kb), list(kb)
+            run_effects(self._actions[action], meant, lambda: 0.0)  # each `p` as declared
             run_effects(self._actions[action], kb, u)
-            narrate(name, task, before, kb)  # what happened, e.g. a taxi that slipped
+            narrate(name, task, before, kb, meant)  # what happened, e.g. a taxi that slipped
             return
+        step = getattr(self.person, "step", None)
+        if step is not None:  # a turn of the person's: an old request ages
+            step()
         labels = {e.act for e in self._spec[action] if e.act}
         meanings = self._replies.get(name, {})
         if len(labels) == 1 and not meanings and self._ends is not None:
@@ -197,7 +201,7 @@ class HumanWorld(DeclaredWorld):
             self.person.speak(name, task, kb)
             reply = self.person.reply(name, task, kb, allowed,
                                       _needs(meanings.values(), self.compiler.index),
-                                      expects=labels)
+                                      expects=labels | set(meanings))
         if reply.act in initiative:
             event, compiled = self._initiative[reply.act]
             self._run_event(event, compiled, kb, u, reply, None)

@@ -16,7 +16,7 @@ from flexhrl_cli.experiment.runs import train_and_save  # noqa: E402
 from .scripted import TAXI, Person, piped, sessions, transcript  # noqa: E402
 
 MOVES = ("north", "south", "east", "west")
-MOVE = re.compile(r"from (\d,\d), now at (\d,\d)")
+MOVE = re.compile(r"from (\d,\d)\b.*?now at (\d,\d)")
 
 
 @pytest.fixture(scope="module")
@@ -103,3 +103,68 @@ def test_junk_at_the_fare_never_gets_one_line_four_times(taxi, tmp_path):
     for i in range(len(robot) - 3):
         assert len(set(robot[i:i + 4])) > 1, robot[i:i + 4]
     assert any(t.get("act") == "WayOn" for t in log)
+
+
+# -- the taxi's greeting (found in tmux on e9aa906) -------------------------------------------
+def _greeting(log) -> int:
+    return next(i for i, t in enumerate(log) if t["act"] == "hello")
+
+
+def test_enter_at_the_greeting_lets_the_taxi_go_on(taxi, tmp_path):
+    log = ride(taxi, tmp_path, Person(passenger(hello=""), stop_after=60), 0)
+    at = _greeting(log)
+    reply = log[at + 1]
+    assert (reply["speaker"], reply["text"]) == ("user", ""), transcript(log)
+    assert reply["act"] == "Salutation(Greet)"  # Enter is the acknowledgement expected here
+    assert not any(t["act"] in ("Clarify", "WayOn", "Later") for t in log), transcript(log)
+    assert any(t["act"] == "putdown" for t in log), transcript(log)
+
+
+@pytest.mark.parametrize("said", ["take me to the blue stand", "blue"])
+def test_a_destination_said_at_the_greeting_is_the_destination(taxi, tmp_path, said):
+    person = Person(passenger(hello=said, askDestination="to the red stand please",
+                              rejectDestination="the red stand"), stop_after=60)
+    log = ride(taxi, tmp_path, person, 0)
+    at = _greeting(log)
+    assert "blue" not in log[at]["text"]  # the passenger waits elsewhere
+    assert (log[at + 1]["text"], log[at + 1]["act"]) == (said, "Provide(Destination)"), \
+        transcript(log)
+    assert not any(t["act"] == "Salutation(Greet)" for t in log)  # never a wrong label
+    # the taxi goes on (no clarification, no second greeting) and never asks where to
+    assert not any(t["act"] in ("Clarify", "WayOn", "hello") for t in log[at + 1:]), \
+        transcript(log)
+    assert not any(t["act"] in ("askDestination", "rejectDestination") for t in log), \
+        transcript(log)
+    heard = [t for t in log if t["act"] in ("confirmDestination", "acknowledgeDestination")]
+    assert heard and all("blue stand" in t["text"] for t in heard), transcript(log)
+    out = next(t for t in log if t.get("act") == "putdown")
+    assert "blue stand" in out["text"], transcript(log)
+
+
+def test_the_way_on_at_the_greeting_says_how_to_go_on(taxi, tmp_path):
+    junk = ["qwpr zzxv"] * 3
+    person = Person(passenger(hello=[*junk, ""]), stop_after=60)
+    log = ride(taxi, tmp_path, person, 0)
+    at = _greeting(log)
+    way = next(t for t in log[at:] if t["act"] == "WayOn")
+    assert "Enter" in way["text"] and "pay" not in way["text"], transcript(log)
+    went_on = next(i for i, t in enumerate(log) if t["speaker"] == "user" and t["text"] == "")
+    assert log[went_on]["act"] == "Salutation(Greet)"
+    assert log[went_on + 1]["act"] not in ("Clarify", "WayOn"), transcript(log)
+
+
+def test_a_slip_is_told_in_words(taxi, tmp_path):
+    slips = 0
+    step = {"north": (0, 1), "south": (0, -1), "east": (1, 0), "west": (-1, 0)}
+    for seed in range(4):
+        log = ride(taxi, tmp_path / str(seed), Person(passenger(), stop_after=60), seed)
+        for t in (t for t in log if t.get("act") in MOVES):
+            w = MOVE.search(t["text"])
+            assert w, t["text"]
+            (x0, y0), (x1, y1) = (map(int, w.group(k).split(",")) for k in (1, 2))
+            dx, dy = step[t["act"]]
+            meant = (min(max(x0 + dx, 0), 9), min(max(y0 + dy, 0), 4))
+            slipped = (x1, y1) != meant
+            slips += slipped
+            assert ("slipped" in t["text"]) == slipped, t["text"]
+    assert slips > 0
