@@ -1,5 +1,6 @@
 """Issue 21: the taxi as a passenger would see it, through a pipe: the narration says what
-happened (a slip too), "sorry, how much?" gets the fare again, "no, the red one" corrects."""
+happened (a slip in words too), "sorry, how much?" gets the fare again, "no, the red one"
+corrects; at the greeting Enter goes on and a destination said there is the destination."""
 
 from __future__ import annotations
 
@@ -9,9 +10,15 @@ import pytest
 
 pytest.importorskip("pgmpy")
 
+import numpy as np  # noqa: E402
+
+from flexhrl_cli.dialogue.conversation import Reply  # noqa: E402
+from flexhrl_cli.dialogue.nlg import Templates  # noqa: E402
 from flexhrl_cli.dialogue.play import play, recogniser_for  # noqa: E402
 from flexhrl_cli.domain import load_domain  # noqa: E402
 from flexhrl_cli.experiment.runs import train_and_save  # noqa: E402
+from flexhrl_cli.world.human import HumanWorld  # noqa: E402
+from flexhrl_cli.world.world import build  # noqa: E402
 
 from .scripted import TAXI, Person, piped, sessions, transcript  # noqa: E402
 
@@ -135,6 +142,8 @@ def test_a_destination_said_at_the_greeting_is_the_destination(taxi, tmp_path, s
         transcript(log)
     assert not any(t["act"] in ("askDestination", "rejectDestination") for t in log), \
         transcript(log)
+    if log[at + 2]["act"] == "Later":  # "I'll do that when we get there": not if done at once
+        assert log[at + 3]["act"] not in ("confirmDestination", "acknowledgeDestination")
     heard = [t for t in log if t["act"] in ("confirmDestination", "acknowledgeDestination")]
     assert heard and all("blue stand" in t["text"] for t in heard), transcript(log)
     out = next(t for t in log if t.get("act") == "putdown")
@@ -168,3 +177,50 @@ def test_a_slip_is_told_in_words(taxi, tmp_path):
             slips += slipped
             assert ("slipped" in t["text"]) == slipped, t["text"]
     assert slips > 0
+
+
+def test_a_slip_is_told_every_time_not_in_turn_with_the_plain_line():
+    domain = load_domain(TAXI)
+    templates = Templates.load(domain.play.templates, domain)
+    draws = iter(np.random.default_rng(0).random(100))
+    slipped = {"taxiLoc": "6,1", "now_taxiLoc": "7,1", "meant_taxiLoc": "5,1"}
+    said = [templates.say("west", slipped, lambda: float(next(draws))) for _ in range(6)]
+    assert all("slipped" in s and "5,1" in s for s in said), said
+    plain = templates.say("west", {"taxiLoc": "6,1", "now_taxiLoc": "5,1"}, lambda: 0.5)
+    assert plain == "[heads west from 6,1, now at 5,1]"
+
+
+class _Counting:
+    """A person who counts the steps that age a kept request."""
+
+    def __init__(self) -> None:
+        self.steps = 0
+
+    def step(self) -> None:
+        self.steps += 1
+
+    def speak(self, *args) -> None:
+        pass
+
+    def narrate(self, *args) -> None:
+        pass
+
+    def reply(self, *args, **kw) -> Reply:
+        return Reply("Salutation(Greet)", 1.0)
+
+
+def test_the_taxis_own_moves_do_not_age_a_kept_request():
+    domain = load_domain(TAXI)
+    _, _, compiler = build(domain)
+    person = _Counting()
+    world = HumanWorld(domain, compiler, {s.name: i for i, s in enumerate(domain.subtasks)},
+                       person)
+    kb = [0] * len(domain.variables)
+    u = np.random.default_rng(0).random
+    world.reset(kb, lambda: float(u()))
+    names = [a.name for a in domain.actions]
+    for move in ("west", "north", "east", "south") * 3:  # a long drive to the passenger
+        world.execute(names.index(move), kb, lambda: float(u()), None)
+    assert person.steps == 0
+    world.execute(names.index("hello"), kb, lambda: float(u()), None)  # a turn of the person's
+    assert person.steps == 1
