@@ -45,6 +45,9 @@ def main(
                                           help="Show the version and exit.")] = False,
 ) -> None:
     """flexhrl: non-strict hierarchical RL for interactive systems and robots."""
+    from ..readers.text import forget_reads
+
+    forget_reads()  # one command's inputs (a test runs many commands in one process)
 
 
 def run() -> None:

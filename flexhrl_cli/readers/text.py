@@ -11,11 +11,17 @@ from ..errors import FlexHRLError, SpecError, UsageError
 from .limits import MAX_LINE_BYTES, MAX_TEXT_BYTES
 
 
-_READ: set[tuple[int, int]] = set()  # (device, inode) of every file this process opened to read
+_READ: set[tuple[int, int]] = set()  # (device, inode) of every file this command opened to read
+
+
+def forget_reads() -> None:
+    """A new command starts: what earlier commands in this process read is not its input (their
+    files may be gone, and a new file may have been given one of their inode numbers)."""
+    _READ.clear()
 
 
 def was_read(path: str | os.PathLike) -> bool:
-    """Whether this process has read ``path`` (the file itself, by any name or link)."""
+    """Whether this command has read ``path`` (the file itself, by any name or link)."""
     try:
         status = os.stat(path)
     except OSError:

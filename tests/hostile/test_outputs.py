@@ -3,6 +3,7 @@ command writes over a file it has read."""
 
 from __future__ import annotations
 
+import os
 import shutil
 from pathlib import Path
 
@@ -52,6 +53,21 @@ def test_train_does_not_replace_the_policy_it_continues_from(run: Path, tmp_path
     one_line(invoke("train", taxi, "--episodes", 5, "--quiet", "--init", copy / "policy.npz",
                     "--out", copy), "--out", "--init")
     assert (copy / "policy.npz").read_bytes() == before
+
+
+def test_what_an_earlier_command_read_is_not_this_commands_input(tmp_path: Path) -> None:
+    """A file an earlier command of the same process read, and a new file that has its inode
+    (as one made after it was deleted may get), are not inputs of the next command."""
+    earlier = tmp_path / "earlier.csv"
+    earlier.write_text("x")
+    read_text(earlier)
+    out = tmp_path / "run"
+    out.mkdir()
+    os.link(earlier, out / "curve.csv")  # the same inode, as a reused one would be
+    result = invoke("train", make.small_taxi(tmp_path), "--episodes", 2, "--evaluate", 0,
+                    "--quiet", "--out", out)
+    assert result.exit_code == 0, result.output
+    assert (out / "policy.npz").is_file() and earlier.read_text() == "x"
 
 
 def test_compare_does_not_write_over_its_domain(tmp_path: Path) -> None:
