@@ -74,7 +74,18 @@ class Command(_Readable, TyperCommand):
 
 
 class Group(_Readable, TyperGroup):
-    """The application: help as :class:`Command`'s, and one line for every usage error."""
+    """The application: help as :class:`Command`'s, and one line for every usage error.
+
+    Its own help is drawn by ``cli/group_help.py`` (typer's drawing, without the imports of
+    ``typer.rich_utils``) whenever that drawing covers it."""
+
+    def format_help(self, ctx: Any, formatter: Any) -> None:
+        from .group_help import drawable, print_help
+
+        if drawable(self, ctx):
+            print_help(self, ctx)
+        else:
+            super().format_help(ctx, formatter)
 
     def main(self, args: Sequence[str] | None = None, prog_name: str | None = None,
              complete_var: str | None = None, standalone_mode: bool = True,

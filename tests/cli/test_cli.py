@@ -39,14 +39,32 @@ def test_help_and_version() -> None:
         assert invoke(command, "--help").exit_code == 0
 
 
-def test_startup_imports_nothing_heavy() -> None:
+HEAVY = ("numpy", "yaml", "pgmpy", "pandas", "scipy", "matplotlib", "ray", "markdown_it",
+         "pygments")
+
+
+@pytest.mark.parametrize("args", [["--help"], [], ["--version"]], ids=["help", "none", "version"])
+def test_startup_imports_nothing_heavy(args) -> None:
+    """``flexhrl --help`` (and ``flexhrl`` alone, ``--version``): no numpy or yaml (the readers
+    load them when a name is asked for), no typer.rich_utils (cli/group_help.py draws the help),
+    no compiled engine."""
     code = ("import sys; from typer.testing import CliRunner; from flexhrl_cli.cli.main import app;"
-            "CliRunner().invoke(app, ['--help']); CliRunner().invoke(app, ['--version']);"
+            f"r = CliRunner().invoke(app, {args!r}); assert r.exit_code == 0, r.output;"
             "print(sorted(m for m in sys.modules if m.split('.')[0] in"
-            " ('pgmpy', 'pandas', 'scipy', 'matplotlib', 'ray') or '_cloop' in m"
+            f" {HEAVY!r} or '_cloop' in m or m in ('typer.rich_utils', 'rich.markdown')"
             " or m.endswith('.compiled') or m.endswith('.engines')))")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     assert out.stdout.strip() == "[]"
+
+
+def test_the_readers_give_every_name_they_list() -> None:
+    import flexhrl_cli.readers as readers
+
+    for name in readers.__all__:
+        assert callable(getattr(readers, name)), name
+    assert set(readers.__all__) <= set(dir(readers))
+    with pytest.raises(AttributeError):
+        readers.read_everything  # noqa: B018
 
 
 def test_info_shows_table_one(taxi_path: Path) -> None:
@@ -98,7 +116,8 @@ def test_same_seed_same_files(taxi_path: Path, tmp_path: Path) -> None:
     for name in ("a", "b"):
         invoke("train", taxi_path, "--episodes", "40", "--evaluate", "3", "--quiet", "--out",
                tmp_path / name, "--seed", "5")
-    assert (tmp_path / "a" / "curve.csv").read_bytes() == (tmp_path / "b" / "curve.csv").read_bytes()
+    curves = [(tmp_path / name / "curve.csv").read_bytes() for name in ("a", "b")]
+    assert curves[0] == curves[1]
     with np.load(tmp_path / "a" / "policy.npz") as a, np.load(tmp_path / "b" / "policy.npz") as b:
         assert a.files == b.files
         for key in a.files:
