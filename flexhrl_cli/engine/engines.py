@@ -36,12 +36,8 @@ def requested() -> str:
 
 def _adaptor() -> tuple[Any, str]:
     """The adaptor module when the extension loads, else ``(None, why not)``."""
-    if find_spec(f"{__package__}.compiled") is None:  # a version without the adaptor
-        return None, "this version has no compiled engine"
-    try:
-        from . import compiled
-    except ImportError:  # the adaptor imports the extension, and that failed
-        return None, _why_not_built()
+    from . import compiled  # pure Python: it imports the extension only when asked
+
     if compiled.available():
         return compiled, ""
     return None, _why_not_built()
@@ -101,7 +97,8 @@ def choose(hierarchy=None, env=None, *, reference: bool = False) -> tuple[str, s
 
 
 def engine_name(hierarchy=None, env=None) -> str:
-    """One phrase for the engine training would use, e.g. ``compiled (C, Cython 3.3.0, …)``."""
+    """One phrase for the engine training would use: ``compiled (C, gcc 12.2.0)`` (the C
+    extension ``_cloop``, hand-written, and the compiler that built it) or ``pure Python (why)``."""
     kind, why = choose(hierarchy, env)
     return f"compiled ({why})" if kind == "compiled" else f"{PYTHON} ({why})"
 
