@@ -43,6 +43,7 @@ static void loop_dealloc(Loop *L) {
     PyMem_Free(L->unseen);
     PyMem_Free(L->sw);
     PyMem_Free(L->w);
+    sparse_free(L);
     PyMem_Free(L->kb);
     PyMem_Free(L->stack);
     PyMem_Free(L->frames);
@@ -53,6 +54,8 @@ static void loop_dealloc(Loop *L) {
 static int set_weights(Loop *L, int m, PyObject *arr) {
     void *data;
     Py_ssize_t n;
+    if (PyDict_Check(arr))  /* sparse θ: {index: value} (_cloop_sparse.h) */
+        return sparse_set(L, m, arr) < 0 ? -1 : PyList_SetItem(L->weights, m, Py_NewRef(arr));
     if (get_array(arr, 8, 1, &data, &n) < 0)
         return -1;
     if (n != L->task[TASK_W * m + T_WSIZE]) {
@@ -62,6 +65,8 @@ static int set_weights(Loop *L, int m, PyObject *arr) {
     if (PyList_SetItem(L->weights, m, Py_NewRef(arr)) < 0)
         return -1;
     L->w[m] = (double *)data;
+    if (L->sparse)
+        sq_free(&L->sparse[m]);
     return 0;
 }
 
@@ -245,6 +250,8 @@ static int stream_in(Loop *L, PyObject *rng, PyObject *buf, Py_ssize_t pos) {
 
 /* what changed besides θ: (block, position, decisions, options, kb, log of new states) */
 static PyObject *state_out(Loop *L) {
+    if (sparse_out(L) < 0)  /* sparse θ into its dicts */
+        return NULL;
     PyObject *kb = PyList_New(L->n_vars), *log = PyList_New(L->log_n);
     if (kb == NULL || log == NULL) {
         Py_XDECREF(kb);

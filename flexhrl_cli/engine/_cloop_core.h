@@ -68,6 +68,7 @@ typedef struct {
         *task, *act, *tmpl, *tvar, *svar, *init, *rrule, *rpos, *radix;
     const double *d_eff, *d_event, *d_rule, *d_task, *d_rrule;
     double **w;
+    struct SparseQ *sparse;      /* per subtask; NULL, or .dict NULL: dense (_cloop_sparse.h) */
     int n_vars, n_tasks, max_actions, max_templates, flexible;
     i64 max_steps, max_decisions, block;
     double gamma, alpha;

@@ -9,6 +9,7 @@
 #define FLEXHRL_CLOOP_LEARNER_H
 
 #include "_cloop_world.h"
+#include "_cloop_sparse.h"
 
 typedef struct { double total; i64 tau; int why; } RunOut;
 
@@ -90,7 +91,11 @@ static inline int outcome_of(const Loop *L, int m) {
 }
 
 /* -- LinearQ */
-static i64 q_greedy(const Loop *L, int m, const i64 *offs, const i64 *ch, int n) {
+#define SPARSE(L, m) ((L)->sparse != NULL && (L)->sparse[m].dict != NULL)
+
+static i64 q_greedy(Loop *L, int m, const i64 *offs, const i64 *ch, int n) {
+    if (SPARSE(L, m))
+        return sq_greedy(L, m, offs, ch, n);
     const double *w = L->w[m];
     i64 nt = L->task[TASK_W * m + T_NTMPL], best = ch[0];
     double best_q = -1e300;
@@ -106,7 +111,9 @@ static i64 q_greedy(const Loop *L, int m, const i64 *offs, const i64 *ch, int n)
     return best;
 }
 
-static double q_best(const Loop *L, int m, const i64 *offs, const i64 *ch, int n) {
+static double q_best(Loop *L, int m, const i64 *offs, const i64 *ch, int n) {
+    if (SPARSE(L, m))
+        return sq_best(L, m, offs, ch, n);
     const double *w = L->w[m];
     const i64 *t = L->task + TASK_W * m;
     double best = -1e300;
@@ -121,6 +128,8 @@ static double q_best(const Loop *L, int m, const i64 *offs, const i64 *ch, int n
 }
 
 static void q_update(Loop *L, int m, const i64 *offs, i64 a, double target) {
+    if (SPARSE(L, m))
+        return sq_update(L, m, offs, a, target);
     double *w = L->w[m];
     const i64 *t = L->task + TASK_W * m;
     i64 nt = t[T_NTMPL];

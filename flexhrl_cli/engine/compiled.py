@@ -24,9 +24,10 @@ import numpy as np
 from .hierarchy import Environment, Hierarchy
 from .learner import (DECISION_LIMIT, GOAL_STATE, INTERRUPTED, NO_ACTION, STEP_LIMIT,
                       TERMINAL_STATE, Episode, FlexHSMQ)
-from .qfunction import DENSE_LIMIT, LinearQ
+from .qfunction import LinearQ
 from .randomness import RandomStream
 
+SPARSE_LIMIT = 2 ** 62  # sparse θ (_cloop_sparse.h): weight indices are int64
 # _cloop_core.h's END_* codes, in order
 ENDS_BY_CODE = (GOAL_STATE, TERMINAL_STATE, INTERRUPTED, NO_ACTION, STEP_LIMIT, DECISION_LIMIT)
 
@@ -79,8 +80,8 @@ def _why_not(hierarchy: Hierarchy, env: Environment, trace: bool) -> str | None:
             return "a feature template outside the decision state"
         size = (1 if task.bias else 0) + len(task.actions) * sum(
             int(np.prod([radices[v] for v in t], dtype=object)) for t in task.templates)
-        if size > DENSE_LIMIT:
-            return "sparse weights"
+        if size >= SPARSE_LIMIT:
+            return "more weights than 64-bit indices number"
     if _cyclic(tasks):
         return "a recursive hierarchy"
     preds = [world["success"], world["unresponsive"]]
@@ -177,7 +178,9 @@ class CompiledLearner(FlexHSMQ):
         from .compiled_tables import Pack
 
         self.u = ArrayStream(rng)
-        self.q = [ArrayQ.of(q) for q in self.q]
+        # dense θ: a float64 array shared with C; sparse: the defaultdict, which the loop's
+        # hash map (_cloop_sparse.h) writes back into after every call
+        self.q = [ArrayQ.of(q) if q.dense else q for q in self.q]
         world = _world(env, len(self.tasks))
         assert not isinstance(world, str)
         compiler = world["compiler"]
@@ -207,7 +210,12 @@ class CompiledLearner(FlexHSMQ):
             self._cloop.set_world(self.env, self.kb)
             self._kb_bound = self.kb
         for m, (qf, space) in enumerate(zip(self.q, self.spaces)):
-            if qf.weights is not self._weights[m]:
+            if qf.weights is not self._weights[m] and not qf.dense:  # sparse: a dict
+                if not isinstance(qf.weights, dict):
+                    raise TypeError(f"sparse weights of subtask {m} are not a dict")
+                self._cloop.set_weights(m, qf.weights)  # loaded into the loop's map
+                self._weights[m] = qf.weights
+            elif qf.weights is not self._weights[m]:
                 w = qf.weights
                 if not (isinstance(w, np.ndarray) and w.dtype == np.float64
                         and w.flags.c_contiguous and w.flags.writeable):
@@ -238,7 +246,11 @@ class CompiledLearner(FlexHSMQ):
     # -- episodes -----------------------------------------------------------------------------
     def run_episode(self, epsilon: float, *, learn: bool = True, trace=None) -> Episode:
         if trace is not None or not self._compiled():
-            return super().run_episode(epsilon, learn=learn, trace=trace)
+            try:
+                return super().run_episode(epsilon, learn=learn, trace=trace)
+            finally:  # the reference changed sparse θ in its dict: the loop reloads it
+                self._weights = [None if not q.dense else w for q, w in zip(self.q,
+                                                                           self._weights)]
         self.epsilon, self.learn, self.trace = epsilon, learn, None
         self._sync_in()
         u = self.u
