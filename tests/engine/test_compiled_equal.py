@@ -23,10 +23,10 @@ from flexhrl_cli.world.world import build, build_flat, kb_radices
 ROOT = Path(__file__).resolve().parents[2]
 DOMAINS = {name: ROOT / "domains" / f"{name}.yaml" for name in ("taxi", "quiz", "booking")}
 EPISODES = {"taxi": 300, "quiz": 200, "booking": 200, "tutorial": 200}
-# every (domain, control) the compiled loop runs; the quiz's flat learner is tabular over
-# more weights than a dense list holds (sparse), which stays the reference's
+# every (domain, control); the quiz's flat learner is tabular over more weights than a dense
+# list holds: its θ is sparse (a defaultdict; _cloop_sparse.h in the compiled loop)
 CASES = [(d, c) for d in ("taxi", "quiz", "booking", "tutorial")
-         for c in ("strict", "flexible", "flat") if (d, c) != ("quiz", "flat")]
+         for c in ("strict", "flexible", "flat")]
 
 needs_cloop = pytest.mark.skipif(not compiled.available(), reason="_cloop was not built")
 pytestmark = needs_cloop
@@ -85,11 +85,13 @@ def train(learner, domain, control: str, episodes: int, seed: int = 0):
 
 
 def state_of(learner) -> tuple:
-    """What must agree besides the curve: θ, the spaces, counters, the knowledge base, and
-    where the random stream stands (its next three draws; they are spent)."""
+    """What must agree besides the curve: θ (a sparse one's keys in their order too), the
+    spaces, counters, the knowledge base, and where the random stream stands (its next three
+    draws; they are spent)."""
     spaces = [(sorted(s.unseen), sorted(s.switch)) for s in learner.spaces]
-    return (policy_bytes(learner), spaces, learner.decisions, learner.options, list(learner.kb),
-            learner.branching_factor(), [learner.u() for _ in range(3)])
+    sparse = [list(q.weights.items()) for q in learner.q if not q.dense]
+    return (policy_bytes(learner), sparse, spaces, learner.decisions, learner.options,
+            list(learner.kb), learner.branching_factor(), [learner.u() for _ in range(3)])
 
 
 def saved(learner, domain, control: str, path: Path) -> bytes:
@@ -102,7 +104,7 @@ def test_training_is_byte_identical(domains, name, control, tmp_path):
     domain = domains[name]
     reference = make(FlexHSMQ, domain, control, seed=3)
     fast = make(compiled.CompiledLearner, domain, control, seed=3)
-    assert compiled.unsupported(*build(domain)[:2]) is None
+    assert compiled.unsupported(*(build_flat if control == "flat" else build)(domain)[:2]) is None
     rows_ref, keys_ref = train(reference, domain, control, EPISODES[name])
     rows_fast, keys_fast = train(fast, domain, control, EPISODES[name])
     for i, (a, b) in enumerate(zip(rows_ref, rows_fast)):  # the first row that differs
@@ -130,12 +132,26 @@ def test_greedy_evaluation_and_continued_training_are_identical(domains, name, c
         learner = make(cls, domain, control, seed=11)
         load_policy(policy, learner, domain)
         greedy = [episode_key(learner.run_episode(0.0, learn=False)) for _ in range(60)]
-        before = policy_bytes(learner)
+        before = nonzero(learner)
         learner.reseed(np.random.default_rng(12))
         rows, _ = train(learner, domain, control, 60)
         learners.append((greedy, before, rows, state_of(learner)))
     assert learners[0] == learners[1]
-    assert learners[0][1] == policy_bytes(trainer)  # greedy runs changed nothing kept
+    # greedy runs changed no weight (a sparse θ's reads add 0.0 keys, in both engines)
+    assert learners[0][1] == nonzero(trainer)
+
+
+def nonzero(learner) -> list[list[tuple[int, float]]]:
+    """θ's nonzero weights, (index, value) by index, per subtask."""
+    out = []
+    for q in learner.q:
+        if q.dense:
+            w = np.asarray(q.weights, dtype=np.float64)
+            index = np.flatnonzero(w)
+            out.append(list(zip(index.tolist(), w[index].tolist())))
+        else:
+            out.append(sorted((k, v) for k, v in q.weights.items() if v))
+    return out
 
 
 @pytest.mark.parametrize("name,control", [("taxi", "flexible"), ("quiz", "strict"),

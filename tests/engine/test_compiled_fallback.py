@@ -96,12 +96,16 @@ def test_what_it_does_not_run_it_names(taxi):
 
 
 @needs_cloop
-def test_the_quiz_flat_learner_is_sparse_and_stays_the_reference():
+def test_the_quiz_flat_learner_is_sparse_and_compiled_up_to_64_bit_indices(monkeypatch):
     from flexhrl_cli.domain.loader import load_domain
 
     quiz = load_domain(DOMAINS["quiz"])
-    assert compiled.unsupported(*build_flat(quiz)[:2]) == "sparse weights"
+    assert compiled.unsupported(*build_flat(quiz)[:2]) is None
+    assert not make(compiled.CompiledLearner, quiz, "flat", seed=0).q[0].dense
     assert compiled.unsupported(*build(quiz)[:2]) is None
+    monkeypatch.setattr(compiled, "SPARSE_LIMIT", 10**12)
+    assert compiled.unsupported(*build_flat(quiz)[:2]) == \
+        "more weights than 64-bit indices number"
 
 
 def test_without_the_extension_it_says_so_and_never_raises(taxi, monkeypatch):

@@ -17,7 +17,7 @@ pytest.importorskip("pgmpy")
 
 from flexhrl_cli.domain.loader import load_domain  # noqa: E402
 from flexhrl_cli.engine import FlexHSMQ, Hierarchy  # noqa: E402
-from flexhrl_cli.engine import compiled  # noqa: E402
+from flexhrl_cli.engine import compiled, qfunction  # noqa: E402
 from flexhrl_cli.models.corpus import write_corpus  # noqa: E402
 from flexhrl_cli.models.fit import fit_models, read_fitted  # noqa: E402
 from flexhrl_cli.world.world import build, build_flat, kb_radices  # noqa: E402
@@ -55,10 +55,14 @@ def make(cls, domain, fitted, control: str, seed: int):
                kb_radices=kb_radices(domain))
 
 
-@pytest.mark.parametrize("name,control", [(n, c) for n in ("quiz", "taxi")
-                                          for c in ("strict", "flexible", "flat")
-                                          if (n, c) != ("quiz", "flat")])
-def test_training_and_evaluation_over_the_learnt_world_are_identical(learnt, name, control):
+@pytest.mark.parametrize("name,control,sparse", [(n, c, False) for n in ("quiz", "taxi")
+                                                 for c in ("strict", "flexible", "flat")]
+                         + [("quiz", "flexible", True), ("taxi", "flat", True)])
+def test_training_and_evaluation_over_the_learnt_world_are_identical(learnt, name, control,
+                                                                     sparse, monkeypatch):
+    """``sparse``: every subtask's θ sparse (as the quiz's flat learner's is anyway)."""
+    if sparse:
+        monkeypatch.setattr(qfunction, "DENSE_LIMIT", 0)
     domain, fitted = learnt[name]
     hierarchy, world, _ = build(domain, learnt=True, fitted=fitted)
     assert compiled.unsupported(Hierarchy(hierarchy.tasks, hierarchy.gamma), world) is None
@@ -69,6 +73,7 @@ def test_training_and_evaluation_over_the_learnt_world_are_identical(learnt, nam
         learner.reseed(np.random.default_rng(9))
         greedy = [episode_key(learner.run_episode(0.0, learn=False)) for _ in range(30)]
         out.append((rows, keys, greedy, state_of(learner), learner.env.support_tally()))
+        assert not sparse or all(not q.dense for q in learner.q)
     assert out[0] == out[1]
     steps, off = out[0][4]
     assert 0 < off < steps  # both the fitted and the declared steps ran
