@@ -8,10 +8,11 @@ A benchmark, not a test: it prints figures and asserts nothing about time.
     python bench/compare_engines.py --json                # only the JSON line
 
 Each round runs `flexhrl compare DOMAIN --runs N` once with FLEXHRL_ENGINE=python and once with
-FLEXHRL_ENGINE=auto, the compiled loop wherever it runs the case (a comparison's flat control
-or learnt world may be one it leaves to the reference; `flexhrl info` says which), the order
-alternating from one round to the next, each in a fresh process and folder, and times the whole command as a user would see it (reading the domain,
-fitting no model: the learnt world's models are fitted before the first timed run).  Then
+FLEXHRL_ENGINE=auto, the compiled loop wherever it runs the case (`flexhrl info` says which
+control and world it leaves to the reference, if any), the order alternating from one round
+to the next, each in a fresh process and folder, and times the whole command as a user would
+see it (reading the domain, fitting no model: the learnt world's models are fitted before the
+first timed run).  Then
 it checks that every run's compare.json, runs/*.csv and summary.json are byte for byte the same
 under both engines.  Where the compiled loop is not built it says "compiled: not built" and
 times the reference alone.

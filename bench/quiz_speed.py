@@ -8,7 +8,8 @@ A benchmark, not a test: it prints figures and asserts nothing about time.
     python bench/quiz_speed.py --engines python   # one engine (default: python,compiled)
 
 Part 1 trains the quiz robot (domains/quiz.yaml, Cuayáhuitl et al. 2014, section 5) with
-strict and flexible control in both worlds, ``declared`` (the YAML's effects, events and G
+strict, flexible and flat control (``--controls``; flat: one tabular learner over every
+variable, its θ sparse) in both worlds, ``declared`` (the YAML's effects, events and G
 rules) and ``learnt`` (Witten-Bell user, T and G sampled from the tables ``flexhrl fit``
 compiled into domains/quiz/models/compiled.npz), and reports simulated system turns per second
 (``result.primitive_steps / result.seconds``; best and median of ``--repeats``) against the
@@ -49,7 +50,7 @@ QUIZ_YAML = REPO_ROOT / "domains" / "quiz.yaml"
 TURNS_TARGET = 10_000
 RATIO_TARGET = 100
 WORLDS = ("declared", "learnt")
-CONTROLS = ("strict", "flexible")
+CONTROLS = ("strict", "flexible", "flat")
 
 
 def parse_args(argv: list[str] | None = None) -> argparse.Namespace:
@@ -68,8 +69,13 @@ def parse_args(argv: list[str] | None = None) -> argparse.Namespace:
     p.add_argument("--engines", default="python,compiled",
                    help="flexhrl engines to train with, interleaved (default: python,compiled; "
                         "compiled is left out, and said so, where it is not built)")
+    p.add_argument("--controls", default=",".join(CONTROLS),
+                   help="controls to train, comma-separated (default: strict,flexible,flat)")
     p.add_argument("--json", action="store_true", help="print only the JSON line")
     args = p.parse_args(argv)
+    args.controls = [c.strip() for c in args.controls.split(",") if c.strip()]
+    if not args.controls or set(args.controls) - set(CONTROLS):
+        p.error(f"--controls: expected some of {','.join(CONTROLS)}")
     if args.episodes < 1 or args.repeats < 1:
         p.error("--episodes and --repeats must be positive")
     return args
@@ -102,13 +108,14 @@ def bench_training(domain, args, say) -> list[dict]:
     from flexhrl_cli.experiment.train import TrainConfig, train
 
     names, skipped = runnable(parse(args.engines))
-    runs: dict[tuple[str, str, str], list] = {(e, w, c): [] for w in WORLDS for c in CONTROLS
+    runs: dict[tuple[str, str, str], list] = {(e, w, c): [] for w in WORLDS
+                                              for c in args.controls
                                               for e in names}
     for rep in range(args.repeats):
         # interleaved, so that a drift of the machine hits every configuration alike; the
         # engines' order alternates from one repeat to the next
         for world in WORLDS:
-            for control in CONTROLS:
+            for control in args.controls:
                 for name in names if rep % 2 == 0 else names[::-1]:
                     started = time.perf_counter()
                     with using(name):

@@ -26,7 +26,7 @@ from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[2]
 E = "flexhrl_cli/engine/"
-LEARNER, WORLD = E + "_cloop_learner.h", E + "_cloop_world.h"
+LEARNER, WORLD, SPARSE = E + "_cloop_learner.h", E + "_cloop_world.h", E + "_cloop_sparse.h"
 FLAGS = ["-O2", "-fPIC", "-shared", "-ffp-contract=off", "-fno-fast-math"]
 
 # name: (what the mistake is, file, exact old text, new text)
@@ -74,6 +74,26 @@ MUTATIONS = {
     "raise-late": ("a world that raised still gets its step's update", LEARNER,
                    "        if (L->err)  /* a world in Python raised: stop here, as the reference "
                    "does */\n            return -1;\n", ""),
+    # sparse θ (_cloop_sparse.h, the defaultdict of a subtask with more than DENSE_LIMIT weights)
+    "sparse-read-unsaid": ("a weight a read inserted is not written back into the dict", SPARSE,
+                           "    s->n++;\n    if (sq_touch(s, j) < 0)\n        goto oom;",
+                           "    s->n++;\n    if (0)\n        goto oom;"),
+    "sparse-write-unsaid": ("a weight written is not marked for the write-back", SPARSE,
+                            "    s->vals[j] += step;\n    if (sq_touch(s, j) < 0) {",
+                            "    s->vals[j] += step;\n    if (0) {"),
+    "sparse-bias-max": ("θ0 is left out of the sparse bootstrap max", SPARSE,
+                        "return best + (t[T_BIAS] ? sq_get(L, s, 0) : 0.0);", "return best;"),
+    "sparse-tie-last": ("sparse greedy ties go to the last action", SPARSE,
+                        "        if (q > best_q) {", "        if (q >= best_q) {"),
+    "sparse-load-zero": ("a dict loaded into the map (a policy) loses its values", SPARSE,
+                         "        fresh.vals[j] = x;", "        fresh.vals[j] = 0.0;"),
+    "sparse-order": ("the write-back puts new keys into the dict in reverse order", SPARSE,
+                     "i64 key = s->order[i], j", "i64 key = s->order[s->order_n - 1 - i], j"),
+    "sparse-no-out": ("the runs' sparse θ is never written back", E + "_cloop.c",
+                      "    if (sparse_out(L) < 0)", "    if (0)"),
+    "sparse-stale": ("after a reference episode the loop keeps its own (stale) map",
+                     E + "compiled.py", "                self._weights = [None if not q.dense",
+                     "                self._weights = [w if not q.dense"),
 }
 
 
