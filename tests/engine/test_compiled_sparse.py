@@ -53,7 +53,7 @@ def test_sparse_training_is_byte_identical(domains, all_sparse, name, control, t
                     state_of(learner)))
     assert out[0] == out[1]
     assert len(out[0][3][1][0]) > 1
-    if (name, control) == ("quiz", "flat"):  # greedy reads every choice's weight: 0.0 keys the file lists
+    if (name, control) == ("quiz", "flat"):  # greedy reads add 0.0 keys, which the file lists
         assert any(v == 0.0 for v in dict(out[0][3][1][0]).values())
 
 
