@@ -25,6 +25,7 @@ from rich.panel import Panel
 from rich.table import Table
 from rich.text import Text
 from rich.theme import Theme
+import typer.core
 from typer.core import TyperArgument, TyperOption
 
 
@@ -52,7 +53,9 @@ _THEME = {"option": "bold cyan", "switch": "bold green", "negative_option": "bol
 
 def drawable(group: Any, ctx: Any) -> bool:
     """Whether :func:`print_help` draws ``group``'s help exactly as typer would."""
-    if getattr(group, "rich_markup_mode", None) != "rich" or group.epilog or group.deprecated:
+    if not typer.core.HAS_RICH or getattr(group, "rich_markup_mode", None) != "rich":
+        return False  # typer draws with click then (TYPER_USE_RICH=0, no markup mode)
+    if group.epilog or group.deprecated:
         return False
     if getattr(ctx, "auto_envvar_prefix", None) is not None:
         return False

@@ -68,6 +68,12 @@ def test_what_it_does_not_draw_typer_draws() -> None:
     assert "go" in result.output and "Go somewhere." in result.output
 
 
+def test_without_rich_typer_draws_with_click(monkeypatch) -> None:
+    monkeypatch.setattr(typer.core, "HAS_RICH", False)
+    result = CliRunner().invoke(_app(), ["--help"])
+    assert result.exit_code == 0 and "╭" not in result.output and "Go somewhere." in result.output
+
+
 def test_a_plain_group_is_drawn_here(monkeypatch) -> None:
     from flexhrl_cli.cli import group_help
 
