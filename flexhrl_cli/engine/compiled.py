@@ -8,7 +8,8 @@ the same seed the same episodes, θ and state spaces, byte for byte
 same object: a traced episode (``simulate``) or a scripted policy.
 
 Shared state stays where the reference keeps it: θ in each ``LinearQ.weights`` (a float64
-array the C loop writes in place), the state spaces in ``StateSpace.unseen`` / ``.switch``
+array the C loop writes in place; a sparse θ's defaultdict, which it writes back into after
+every call, _cloop_sparse.h), the state spaces in ``StateSpace.unseen`` / ``.switch``
 (the loop reports what it adds), the random stream in ``self.u`` (the block of
 ``rng.random(block)`` and the position in it: the loop refills it exactly where
 ``RandomStream`` would).  ``_cloop`` is imported only when a compiled learner is made.
