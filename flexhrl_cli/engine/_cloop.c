@@ -7,6 +7,7 @@
  */
 #include "_cloop_learner.h"
 #include "_cloop_evidence.h"
+#include "_cloop_learnt_step.h"
 
 /* a C-contiguous buffer of `itemsize` bytes per item ("q" int64, "d" float64, "B" uint8) */
 static int get_array(PyObject *obj, Py_ssize_t itemsize, int writable, void **data,
@@ -33,6 +34,7 @@ static void loop_dealloc(Loop *L) {
     Py_XDECREF(L->buf_obj);
     Py_XDECREF(L->world);
     Py_XDECREF(L->kb_list);
+    Py_XDECREF(L->learnt);
     for (int i = 0; i < 6; i++)
         Py_XDECREF(L->calls[i]);
     if (L->unseen && L->sw)
@@ -200,6 +202,17 @@ static PyObject *py_set_world(Loop *L, PyObject *args) {
     Py_RETURN_NONE;
 }
 
+/* set_learnt(Learnt or None): a learnt world's step in C (_cloop_learnt_step.h) */
+static PyObject *py_set_learnt(Loop *L, PyObject *arg) {
+    if (arg != Py_None && !PyObject_TypeCheck(arg, &LearntType))
+        return PyErr_Format(PyExc_TypeError, "a _cloop.Learnt or None");
+    if (arg != Py_None && (LW_OF(arg)->I[LS_N_VARS] != L->n_vars ||
+                           LW_OF(arg)->I[LS_N_TASKS] != L->n_tasks))
+        return PyErr_Format(PyExc_ValueError, "a learnt world of another shape");
+    Py_XSETREF(L->learnt, arg == Py_None ? NULL : Py_NewRef(arg));
+    Py_RETURN_NONE;
+}
+
 /* draw(): the next uniform float of the stream, for a world in Python (during a run only) */
 static PyObject *py_draw(Loop *L, PyObject *unused) {
     if (L->rng == NULL)
@@ -345,6 +358,7 @@ static PyMethodDef loop_methods[] = {
     {"set_weights", (PyCFunction)py_set_weights, METH_VARARGS, "θ of subtask m (float64)."},
     {"set_states", (PyCFunction)py_set_states, METH_VARARGS, "Unseen and switch keys of m."},
     {"set_world", (PyCFunction)py_set_world, METH_VARARGS, "A world whose methods are called."},
+    {"set_learnt", (PyCFunction)py_set_learnt, METH_O, "A learnt world's step in C."},
     {"draw", (PyCFunction)py_draw, METH_NOARGS, "The stream's next float (during a run)."},
     {"state", (PyCFunction)py_state, METH_NOARGS, "What the last run changed besides θ."},
     {NULL, NULL, 0, NULL}
@@ -368,13 +382,15 @@ static struct PyModuleDef cloop_module = {
 };
 
 PyMODINIT_FUNC PyInit__cloop(void) {
-    if (PyType_Ready(&LoopType) < 0 || PyType_Ready(&EvidenceType) < 0)
+    if (PyType_Ready(&LoopType) < 0 || PyType_Ready(&EvidenceType) < 0 ||
+        PyType_Ready(&LearntType) < 0)
         return NULL;
     PyObject *mod = PyModule_Create(&cloop_module);
     if (mod == NULL)
         return NULL;
     if (PyModule_AddObjectRef(mod, "Loop", (PyObject *)&LoopType) < 0 ||
         PyModule_AddObjectRef(mod, "Evidence", (PyObject *)&EvidenceType) < 0 ||
+        PyModule_AddObjectRef(mod, "Learnt", (PyObject *)&LearntType) < 0 ||
         PyModule_AddIntConstant(mod, "HEADER", H_LEN) < 0 ||
         PyModule_AddIntConstant(mod, "TASK_W", TASK_W) < 0) {
         Py_DECREF(mod);

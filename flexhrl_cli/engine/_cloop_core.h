@@ -78,6 +78,7 @@ typedef struct {
        reset, execute, react, focus, on_focus and success, and the knowledge-base list they
        are given (the C knowledge base is read back from it after every call) */
     PyObject *world, *calls[6], *kb_list, *u_obj;
+    PyObject *learnt;  /* a learnt world's step in C (_cloop_learnt.h's Learnt), or NULL */
     /* the random stream: the current block of rng.random(block) and the next position */
     PyObject *rng, *buf_obj; const double *buf; i64 buf_n, pos;
     int err;

@@ -370,6 +370,8 @@ static int run_episode(Loop *L, double epsilon, int learn) {
             return -1;
     } else {
         run_effects(L, L->I[H_START_OFF], L->I[H_START_N]);
+        if (L->learnt)
+            lw_reset(L);
     }
     L->stack_len = 0;
     L->focus = -1;

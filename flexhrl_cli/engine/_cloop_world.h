@@ -243,8 +243,18 @@ static i64 world_call(Loop *L, int which, i64 first) {
     return out;
 }
 
+/* -- a learnt world's step in C (_cloop_learnt_step.h), where L->learnt is set */
+static void lw_execute(Loop *L, i64 action);
+static void lw_react(Loop *L, i64 m);
+static int lw_focus(Loop *L, int m);
+static void lw_reset(Loop *L);
+
 /* -- DeclaredWorld */
 static void env_execute(Loop *L, i64 action) {
+    if (L->learnt) {
+        lw_execute(L, action);
+        return;
+    }
     if (L->world) {
         world_call(L, W_EXECUTE, action);
         return;
@@ -256,6 +266,10 @@ static void env_execute(Loop *L, i64 action) {
 }
 
 static void env_react(Loop *L, i64 m) {
+    if (L->learnt) {
+        lw_react(L, m);
+        return;
+    }
     if (L->world) {
         world_call(L, W_REACT, m);
         return;
@@ -268,6 +282,8 @@ static void env_react(Loop *L, i64 m) {
 }
 
 static int env_focus(Loop *L, int m) {  /* G */
+    if (L->learnt)
+        return lw_focus(L, m);
     if (L->world) {
         i64 target = world_call(L, W_FOCUS, m);
         if (!L->err && (target < 0 || target >= L->n_tasks)) {

@@ -114,6 +114,11 @@ def _world(env, n_tasks: int) -> dict | str:
     compiler = getattr(env, "compiler", None)
     if not getattr(env, "loop_calls", False) or compiler is None:
         return world
+    from .compiled_learnt import declared_tables
+
+    learnt = declared_tables(env)  # its step in C (compiled_learnt.py), or why not
+    if not isinstance(learnt, str):
+        return learnt
     return {"compiler": compiler, "radices": [len(v) for v in compiler.values], "calls": True,
             "start": [], "actions": [], "events": [[]] * n_tasks, "rules": [[]] * n_tasks,
             "success": None, "unresponsive": None}
@@ -188,6 +193,12 @@ class CompiledLearner(FlexHSMQ):
         self._cloop = _module().Loop(ints, floats, tables, [q.weights for q in self.q],
                                     float(hierarchy.gamma), float(alpha))
         self._calls = bool(world.get("calls"))
+        self._learnt = None
+        if world.get("learnt"):  # the learnt world's step in C, or its methods in Python
+            from .compiled_learnt import attach
+
+            self._learnt = attach(self._cloop, env, ints, len(self.tasks))
+            self._calls = self._learnt is None
         self._kb_bound = self.kb
         if self._calls:  # its methods run in Python, on self.kb
             self._cloop.set_world(env, self.kb)
@@ -203,6 +214,8 @@ class CompiledLearner(FlexHSMQ):
     # -- keeping the C loop and the reference's state the same -------------------------------
     def _sync_in(self) -> None:
         """Hand the C loop what changed on the Python side (a loaded policy, a reference run)."""
+        if self._learnt is not None:
+            self._learnt.set_state(_learnt().state_in(self.env))
         if self._calls and self.kb is not self._kb_bound:  # a new knowledge-base list
             self._cloop.set_world(self.env, self.kb)
             self._kb_bound = self.kb
@@ -223,6 +236,8 @@ class CompiledLearner(FlexHSMQ):
 
     def _sync_out(self, state: tuple) -> None:
         buf, pos, self.decisions, self.options, kb, log = state
+        if self._learnt is not None:
+            _learnt().state_out(self.env, self._learnt.state())
         self.u.buf, self.u.pos = buf, pos
         self.kb[:] = kb
         for i in range(0, len(log), 3):
@@ -293,6 +308,12 @@ class CompiledLearner(FlexHSMQ):
                 "unseen_states": self.unseen_states(),
                 "outside_state_actions": self.outside_state_actions(),
                 "switch_state_actions": self.switch_state_actions()}
+
+
+def _learnt():
+    from . import compiled_learnt
+
+    return compiled_learnt
 
 
 def _evidence(evidence):

@@ -399,8 +399,9 @@ class JointSampler:
         cumulative[-1] = 1.0
         return cumulative, outcomes
 
-    def step(self, kb: list[int], a: int, h: int, m: int, u: Uniform,
-             _bisect=bisect_right) -> None:
+    def lookup(self, kb: Sequence[int], a: int, h: int) -> tuple[list[float], list]:
+        """The context's entry (:meth:`entry`'s form), kept: a function of (a, h, the inputs)
+        alone (the compiled loop keeps it by them, engine/compiled_learnt.py)."""
         key = (a, h, self._state(kb))
         entry = self._memo.get(key)
         if entry is None:
@@ -413,7 +414,11 @@ class JointSampler:
                     entry = self._compile(*self.model.mixture_relevant(a, h, rkey[2]))
                     if len(self._memo_relevant) < self._limit:
                         self._memo_relevant[rkey] = entry
-        cumulative, outcomes = entry
+        return entry
+
+    def step(self, kb: list[int], a: int, h: int, m: int, u: Uniform,
+             _bisect=bisect_right) -> None:
+        cumulative, outcomes = self.lookup(kb, a, h)
         k = _bisect(cumulative, u())
         change = outcomes[k if k < len(outcomes) else len(outcomes) - 1]
         if change is None:

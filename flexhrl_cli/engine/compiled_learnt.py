@@ -1,0 +1,312 @@
+"""The learnt world (world/learnt.py) as tables for the compiled loop's step in C.
+
+``declared_tables(env)`` gives the world's declared part in the form of
+``DeclaredWorld.loop_tables`` (the support's declared steps run it) and ``pack(env, world)``
+the fitted part: the user model's cumulative rows and evidence per (system act, the user's
+memory) or per state value, the recognition's families and rates, the person map, T's changes,
+T's and G's networks (cumulative rows) and evidence, the bookkeeping events, and each declared
+effect's user act (what ``LearntWorld._remember`` keeps).  T's mixture per context stays
+Python's: the C loop asks ``JointSampler.lookup`` once per (a, h, inputs) and keeps the answer.
+``_cloop_learnt.h`` runs the step and must read these sections in this order.
+
+Nothing here knows a domain.  Where a world has a part these tables cannot say,
+``declared_tables`` returns why (``attach`` None), and the compiled loop calls the world's
+methods in Python instead.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+SCALARS = ("n_sys", "n_acts", "min_support", "has_g", "unresp_id", "n_in", "n_changes",
+           "tnet_n", "gnet_n", "tev_n", "gev_n", "has_tev", "has_gev", "has_tnet", "n_vars",
+           "n_tasks")
+SECTIONS = ("donly", "keep", "where", "crow", "cev", "soff", "srow", "sev", "urow", "rec",
+            "recoth", "person", "pairs", "input", "instride", "chg", "chgdata", "tnet", "gnet",
+            "src", "tev", "gev", "counts", "bkix", "bk", "aeff", "eeff", "effact")
+FLOAT_SECTIONS = ("rate", "rows")
+KEY_LIMIT = 1 << 62  # (inputs' code, h, a) packed into one key of T's table of entries
+
+
+def declared_tables(env) -> dict | str:
+    """The declared part of learnt world ``env`` as ``loop_tables`` gives it (with
+    ``"learnt": True``), or why its step cannot run in C.  Cheap: it builds no table."""
+    from ..world.stateuser import StateUser
+    from ..world.usersim import ContextUser, WittenBellBigram
+
+    if env.user is None or env.t is None:
+        return "a learnt world without a fitted user or T"
+    if type(env.user) not in (ContextUser, StateUser, WittenBellBigram):
+        return "a user model of another kind"
+    for evidence in (env._t_evidence, env._g_evidence):
+        if evidence is not None and not hasattr(evidence, "tables"):
+            return "evidence already replaced"
+
+    def effects(items):
+        return [(e.when, getattr(e.apply, "table", None)) for e in items]
+    every = list(env._start) + [e for a in env._actions for e in a]
+    every += [e for events in env._events for ev in events for e in ev.effects]
+    if any(getattr(e.apply, "table", None) is None for e in every):
+        return "an effect the compiled loop does not know"
+    return {
+        "compiler": env.compiler, "radices": [len(v) for v in env.names],
+        "start": effects(env._start), "actions": [effects(a) for a in env._actions],
+        "events": [[(e.when, e.probability, effects(e.effects)) for e in events]
+                   for events in env._events],
+        "rules": [[(r.when, r.target, r.probability) for r in rules] for rules in env._rules],
+        "focus_slots": list(env._focus_slots), "success": env._success,
+        "unresponsive": env._unresponsive, "learnt": True}
+
+
+class _Pack:
+    def __init__(self) -> None:
+        self.ints: dict[str, list[int]] = {k: [] for k in SECTIONS}
+        self.floats: dict[str, list[float]] = {k: [] for k in FLOAT_SECTIONS}
+
+    def network(self, key: str, sampler, radices) -> int:
+        """Per table: n_sources, first source, n_states, first row (in rows), n_rows, write."""
+        if sampler is None:
+            return 0
+        for (sources, rows), write in zip(sampler.tables, sampler.targets):
+            n_states = len(rows[0]) if rows else 0
+            if not rows or any(len(r) != n_states for r in rows):
+                raise ValueError("a network table of another shape")
+            if key == "tnet":  # its draws are written (-1: the last value, as in Python)
+                if not -len(radices) <= write < len(radices) or n_states > radices[write]:
+                    raise ValueError("a network target with more states than its variable")
+                write %= len(radices)
+            self.ints[key] += [len(sources), len(self.ints["src"]) // 3, n_states,
+                               len(self.floats["rows"]), len(rows), write]
+            for kind, i, stride in sources:
+                earlier = len(self.ints[key]) // 6 - 1  # the tables before this one
+                if kind == 0 and not 0 <= i < len(radices) or kind == 4 and not 0 <= i < earlier:
+                    raise ValueError("a network parent the tables lack")
+                self.ints["src"] += [int(kind), int(i), int(stride)]
+            for r in rows:
+                self.floats["rows"] += [float(x) for x in r]
+        return len(sampler.tables)
+
+    def evidence(self, key: str, evidence, n_vars: int) -> int:
+        """Per table: n_sources, first source, n_counts, first count."""
+        if evidence is None:
+            return 0
+        for sources, counts in evidence.tables:
+            self.ints[key] += [len(sources), len(self.ints["src"]) // 3, len(counts),
+                               len(self.ints["counts"])]
+            for kind, i, stride in sources:  # a KB index -1 reads the last value, as in Python
+                if kind in (0, 4) and not -n_vars <= i < n_vars:
+                    raise ValueError("evidence of a variable the KB lacks")
+                self.ints["src"] += [int(kind), int(i) % n_vars if kind in (0, 4) else int(i),
+                                     int(stride)]
+            self.ints["counts"] += [int(c) for c in counts]
+        return len(evidence.tables)
+
+
+def _rows_of(user, a: int, m: int):
+    """The cumulative row the user model draws from after ``a`` with memory ``m``."""
+    from ..world.usersim import ContextUser, WittenBellBigram
+
+    if isinstance(user, WittenBellBigram):
+        return user.cumulative[a]
+    assert isinstance(user, ContextUser)
+    row = user._rows.get(a * user._n + m)
+    return row if row is not None else user.bigram.cumulative[a]
+
+
+def pack(env, world: dict, event_first: list[int]) -> tuple[np.ndarray, np.ndarray]:
+    """(LI, LD) of learnt world ``env``; ``event_first[m]``: the first of task m's events in
+    the packed event table (``_cloop_core.h``'s event_ix).  ValueError: not packable."""
+    from ..world.stateuser import StateUser
+
+    p = _Pack()
+    ints = p.ints
+    radices = world["radices"]
+    n_vars, n_sys, n_acts = len(radices), len(env.action_names), len(env.acts)
+    user = env.user
+    context = user.context if isinstance(user, StateUser) else user
+    if len(user.events) != n_acts or len(user.bigram.contexts) < n_sys:
+        raise ValueError("a user model over other acts")
+    ints["donly"] = [int(a in env.declared_only) for a in range(n_sys)]
+    ints["keep"] = [int(j != 0 and j not in env._repeats) for j in range(n_acts)]
+    rows: dict[int, int] = {}  # id of a cumulative row -> its number
+    keep: list = []  # the rows stay alive while their ids are used
+
+    def row_id(row) -> int:
+        if id(row) not in rows:
+            if len(row) != n_acts:
+                raise ValueError("a user row of another length")
+            rows[id(row)] = len(ints["urow"])
+            ints["urow"].append(len(p.floats["rows"]))
+            p.floats["rows"].extend(float(x) for x in row)
+            keep.append(row)
+        return rows[id(row)]
+    for a in range(n_sys):
+        where = user._where[a] if isinstance(user, StateUser) else -1
+        ints["where"].append(where)
+        for m in range(n_acts):
+            ints["crow"].append(row_id(_rows_of(context, a, m)))
+            ints["cev"].append(int(context.evidence(a, m)))
+        if where >= 0:
+            ints["soff"].append(len(ints["srow"]))
+            for x in range(radices[where]):
+                ints["srow"].append(row_id(user._rows[a][x]))
+                ints["sev"].append(int(user._evidence[a][x]))
+        else:
+            ints["soff"].append(-1)
+    rec = env.recognition
+    for j in range(n_acts):
+        others, rate = rec.rows[j]
+        if any(not 0 <= o < n_acts for o in others):
+            raise ValueError("a recognition family outside the acts")
+        ints["rec"] += [len(ints["recoth"]), len(others)]
+        ints["recoth"] += list(others)
+        p.floats["rate"].append(float(rate))
+    for j in range(n_acts):
+        pairs = env._person.get(j, ())
+        ints["person"] += [len(ints["pairs"]) // 2, len(pairs)]
+        for i, v in pairs:
+            ints["pairs"] += [i, v]
+    t = env.t
+    ints["input"] = list(t.input_kb)
+    stride, strides = 1, []
+    for i in reversed(t.input_kb):
+        strides.append(stride)
+        stride *= radices[i]
+    ints["instride"] = strides[::-1]
+    if stride * n_acts * n_sys >= KEY_LIMIT:
+        raise ValueError("too many joint inputs for T's keys")
+    for sets, steps in t._sets:
+        ints["chg"].append(len(ints["chgdata"]))
+        ints["chgdata"].append(len(sets))
+        for i, v in sets:
+            if not 0 <= v < radices[i]:
+                raise ValueError("a change to a value the variable lacks")
+            ints["chgdata"] += [i, v]
+        ints["chgdata"].append(len(steps))
+        for i, d, top in steps:
+            if not 0 <= top < radices[i]:
+                raise ValueError("a step beyond the variable's values")
+            ints["chgdata"] += [i, d, top]
+    counts = {"tnet_n": p.network("tnet", t.network, radices),
+              "gnet_n": p.network("gnet", env.g, radices),
+              "tev_n": p.evidence("tev", env._t_evidence, n_vars),
+              "gev_n": p.evidence("gev", env._g_evidence, n_vars)}
+    _bookkeeping(env, ints, event_first)
+    ints["aeff"], ints["eeff"] = [], []
+    act_of = env._act_index
+
+    def said(items) -> None:
+        for effect in items:
+            j = act_of.get(effect.act) if effect.act else None
+            ints["effact"].append(j if j and j not in env._repeats else 0)
+    for items in env._actions:
+        ints["aeff"].append(len(ints["effact"]))
+        said(items)
+    for events in env._events:
+        for event in events:
+            ints["eeff"].append(len(ints["effact"]))
+            said(event.effects)
+    unresp = 0
+    if env._unresponsive_act and (env._unresponsive_user or env._unresponsive_act):
+        j = act_of.get(env._unresponsive_act)
+        unresp = j if j and j not in env._repeats else 0
+    scalars = {"n_sys": n_sys, "n_acts": n_acts, "min_support": int(env.min_support),
+               "has_g": int(env.g is not None), "unresp_id": unresp, "n_in": len(t.input_kb),
+               "n_changes": len(t._sets), "has_tev": int(env._t_evidence is not None),
+               "has_gev": int(env._g_evidence is not None),
+               "has_tnet": int(t.network is not None), "n_vars": n_vars,
+               "n_tasks": len(env._events), **counts}
+    head = [scalars[k] for k in SCALARS] + [0] * len(SECTIONS) + [0] * len(FLOAT_SECTIONS)
+    out = list(head)
+    for k, name in enumerate(SECTIONS):
+        out[len(SCALARS) + k] = len(out)
+        out += ints[name]
+    floats: list[float] = []
+    for k, name in enumerate(FLOAT_SECTIONS):
+        out[len(SCALARS) + len(SECTIONS) + k] = len(floats)
+        floats += p.floats[name]
+    return np.asarray(out, dtype=np.int64), np.asarray(floats + [0.0], dtype=np.float64)
+
+
+def _bookkeeping(env, ints: dict, event_first: list[int]) -> None:
+    """Per task, the packed events that are its bookkeeping (``LearntWorld._bookkeeping[m]``,
+    a subsequence of its declared events ``_events[m]``, matched in order)."""
+    for m, books in enumerate(env._bookkeeping):
+        ints["bkix"].append(len(ints["bk"]))
+        events, j = env._events[m], 0
+        for book in books:
+            while j < len(events) and not _same_event(events[j], book):
+                j += 1
+            if j == len(events):
+                raise ValueError("a bookkeeping event not among the declared ones")
+            ints["bk"].append(event_first[m] + j)
+            j += 1
+    ints["bkix"].append(len(ints["bk"]))
+
+
+def _same_event(a, b) -> bool:
+    return (a.name == b.name and a.probability == b.probability
+            and getattr(a.when, "source", None) == getattr(b.when, "source", None)
+            and [getattr(e.apply, "table", None) for e in a.effects]
+            == [getattr(e.apply, "table", None) for e in b.effects]
+            and [getattr(e.when, "source", None) for e in a.effects]
+            == [getattr(e.when, "source", None) for e in b.effects])
+
+
+def attach(loop, env, ints: np.ndarray, n_tasks: int):
+    """A ``_cloop.Learnt`` for learnt world ``env``, given to ``loop`` (a ``_cloop.Loop`` over
+    its declared tables ``ints``); None where the tables cannot say it (the loop then calls
+    the world's methods)."""
+    from . import _cloop
+    from .compiled_tables import HEADER, SECTIONS as LOOP_SECTIONS
+
+    at = int(ints[len(HEADER) + LOOP_SECTIONS.index("event_ix")])
+    world = declared_tables(env)
+    if isinstance(world, str):
+        return None
+    try:
+        li, ld = pack(env, world, [int(x) for x in ints[at:at + n_tasks]])
+    except (ValueError, KeyError, IndexError, TypeError, AttributeError):
+        return None
+    learnt = _cloop.Learnt(li, ld, miss(env.t))
+    loop.set_learnt(learnt)
+    return learnt
+
+
+def miss(t):
+    """T's entry for the C loop: ``JointSampler.lookup`` with each outcome as its change's
+    number (-1 the network, -2 nothing)."""
+    ids = {id(s): k for k, s in enumerate(t._sets)}
+
+    def entry(kb: list, a: int, h: int):
+        cumulative, outcomes = t.lookup(kb, a, h)
+        out = []
+        for o in outcomes:
+            if o is None:
+                out.append(-1)
+            elif id(o) in ids:
+                out.append(ids[id(o)])
+            elif o == ((), ()):
+                out.append(-2)
+            else:
+                raise ValueError("an outcome of T that is no change of its model")
+        return list(cumulative), out
+    return entry
+
+
+STATE = ("_steps", "_off", "_memory", "_declared_step", "_fresh")
+
+
+def state_in(env) -> tuple:
+    """The world's state the C step carries: the support tallies, memory, flags, last."""
+    a, h = env._last
+    return tuple(int(getattr(env, k)) for k in STATE) + (int(a), int(h))
+
+
+def state_out(env, state: tuple) -> None:
+    steps, off, memory, declared, fresh, a, h = state
+    env._steps, env._off, env._memory = steps, off, memory
+    env._declared_step, env._fresh, env._last = bool(declared), bool(fresh), (a, h)
+
+
+__all__ = ["declared_tables", "attach", "pack", "miss", "state_in", "state_out"]
