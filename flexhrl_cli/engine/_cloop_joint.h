@@ -2,8 +2,9 @@
  *
  * A context's entry (cumulative probabilities and, per outcome, a change of the model, the
  * network or nothing) is a function of (a, h, the inputs' values) alone: the first time a
- * context occurs the loop asks Python's JointSampler.lookup (engine/compiled_learnt.py's miss)
- * and keeps the answer, under one key, the inputs' mixed-radix code with h and a.
+ * context occurs the loop computes it (_cloop_mixture.h) or, for a model the tables cannot say,
+ * asks Python's JointSampler.lookup (engine/compiled_learnt.py's miss), and keeps it under one
+ * key: the inputs' mixed-radix code with h and a.
  * Included by _cloop_learnt.h.
  */
 #ifndef FLEXHRL_CLOOP_JOINT_H
@@ -136,7 +137,7 @@ static int t_step(Loop *L, i64 a, i64 h) {
         first = W->mval[2 * slot];
         n = W->mval[2 * slot + 1];
     } else {
-        first = entry_miss(L, W, a, h, &n);
+        first = W->I[LS_N_LEVELS] ? mixture_entry(L, W, a, h, &n) : entry_miss(L, W, a, h, &n);
         if (first < 0)
             return -1;
         kept = W->pool_n + n <= ENTRY_CAP;

@@ -16,23 +16,28 @@
 enum {
     LS_N_SYS, LS_N_ACTS, LS_MIN_SUPPORT, LS_HAS_G, LS_UNRESP_ID, LS_N_IN, LS_N_CHANGES,
     LS_TNET_N, LS_GNET_N, LS_TEV_N, LS_GEV_N, LS_HAS_TEV, LS_HAS_GEV, LS_HAS_TNET, LS_N_VARS,
-    LS_N_TASKS,
+    LS_N_TASKS, LS_N_LEVELS,
     LO_DONLY, LO_KEEP, LO_WHERE, LO_CROW, LO_CEV, LO_SOFF, LO_SROW, LO_SEV, LO_UROW, LO_REC,
     LO_RECOTH, LO_PERSON, LO_PAIRS, LO_INPUT, LO_INSTRIDE, LO_CHG, LO_CHGDATA, LO_TNET, LO_GNET,
     LO_SRC, LO_TEV, LO_GEV, LO_COUNTS, LO_BKIX, LO_BK, LO_AEFF, LO_EEFF, LO_EFFACT,
-    LD_RATE, LD_ROWS,
+    LO_REL, LO_RELDATA, LO_MIXLEV, LO_MIXKEY, LO_MIXK,
+    LD_RATE, LD_ROWS, LD_MIXLAM, LD_MIXP,
     L_LEN
 };
 #define NET_W 6  /* n_sources, first source, n_states, first row (in rows), n_rows, write */
 #define EV_W 4   /* n_sources, first source, n_counts, first count */
 #define ENTRY_CAP (1LL << 22)  /* outcomes kept over all of T's entries */
+#define MAX_LEVELS 8           /* of T's model (world/change.py's LEVELS) */
 
 typedef struct {
     PyObject_HEAD
     PyObject *objs[2], *miss;
     const i64 *I; const double *D;
     const i64 *s[L_LEN];  /* the int sections, by LO_* (the others unused) */
-    const double *rate, *rows;
+    const double *rate, *rows, *mixlam, *mixp;
+    /* T's model per level: context key -> its entry in mixkey (open addressing, -1 empty) */
+    i64 *lkeys[MAX_LEVELS], *lval[MAX_LEVELS], lcap[MAX_LEVELS];
+    double *acc; unsigned char *touched; i64 *klist;  /* scratch of one mixture */
     /* LearntWorld's own state */
     i64 memory, last_a, last_h, steps, off;
     int declared, fresh;
@@ -59,6 +64,13 @@ static void learnt_dealloc(Learnt *W) {
     PyMem_Free(W->outs);
     PyMem_Free(W->before);
     PyMem_Free(W->drawn);
+    for (int l = 0; l < MAX_LEVELS; l++) {
+        PyMem_Free(W->lkeys[l]);
+        PyMem_Free(W->lval[l]);
+    }
+    PyMem_Free(W->acc);
+    PyMem_Free(W->touched);
+    PyMem_Free(W->klist);
     Py_TYPE(W)->tp_free((PyObject *)W);
 }
 
@@ -75,6 +87,8 @@ static int map_init(Learnt *W, i64 cap) {
     W->mn = 0;
     return 0;
 }
+
+static int levels_init(Learnt *W);
 
 /* Learnt(LI, LD, miss) */
 static int learnt_init(Learnt *W, PyObject *args, PyObject *kw) {
@@ -95,7 +109,7 @@ static int learnt_init(Learnt *W, PyObject *args, PyObject *kw) {
         PyErr_SetString(PyExc_ValueError, "the learnt world's tables lack their header");
         return -1;
     }
-    for (int k = LO_DONLY; k <= LO_EFFACT; k++) {
+    for (int k = LO_DONLY; k <= LO_MIXK; k++) {
         if (W->I[k] < L_LEN || W->I[k] > n[0]) {
             PyErr_SetString(PyExc_ValueError, "a section outside the learnt world's tables");
             return -1;
@@ -104,6 +118,8 @@ static int learnt_init(Learnt *W, PyObject *args, PyObject *kw) {
     }
     W->rate = W->D + W->I[LD_RATE];
     W->rows = W->D + W->I[LD_ROWS];
+    W->mixlam = W->D + W->I[LD_MIXLAM];
+    W->mixp = W->D + W->I[LD_MIXP];
     i64 nets = W->I[LS_TNET_N] > W->I[LS_GNET_N] ? W->I[LS_TNET_N] : W->I[LS_GNET_N];
     PyMem_Free(W->before);
     PyMem_Free(W->drawn);
@@ -114,7 +130,7 @@ static int learnt_init(Learnt *W, PyObject *args, PyObject *kw) {
         return -1;
     }
     W->pool_n = 0;
-    return 0;
+    return levels_init(W);
 }
 
 /* bisect_right(row[0:n], x), then the last index for a draw past the end */
@@ -225,6 +241,7 @@ static int net_draw(Loop *L, int which, i64 a, i64 h, i64 m) {
     return 0;
 }
 
+#include "_cloop_mixture.h"
 #include "_cloop_joint.h"
 
 #endif

@@ -20,11 +20,11 @@ import numpy as np
 
 SCALARS = ("n_sys", "n_acts", "min_support", "has_g", "unresp_id", "n_in", "n_changes",
            "tnet_n", "gnet_n", "tev_n", "gev_n", "has_tev", "has_gev", "has_tnet", "n_vars",
-           "n_tasks")
+           "n_tasks", "n_levels")
 SECTIONS = ("donly", "keep", "where", "crow", "cev", "soff", "srow", "sev", "urow", "rec",
             "recoth", "person", "pairs", "input", "instride", "chg", "chgdata", "tnet", "gnet",
-            "src", "tev", "gev", "counts", "bkix", "bk", "aeff", "eeff", "effact")
-FLOAT_SECTIONS = ("rate", "rows")
+            "src", "tev", "gev", "counts", "bkix", "bk", "aeff", "eeff", "effact", "rel", "reldata", "mixlev", "mixkey", "mixk")
+FLOAT_SECTIONS = ("rate", "rows", "mixlam", "mixp")
 KEY_LIMIT = 1 << 62  # (inputs' code, h, a) packed into one key of T's table of entries
 
 
@@ -173,7 +173,7 @@ def pack(env, world: dict, event_first: list[int]) -> tuple[np.ndarray, np.ndarr
         strides.append(stride)
         stride *= radices[i]
     ints["instride"] = strides[::-1]
-    if stride * n_acts * n_sys >= KEY_LIMIT:
+    if stride * (n_acts + 1) * n_sys >= KEY_LIMIT:
         raise ValueError("too many joint inputs for T's keys")
     for sets, steps in t._sets:
         ints["chg"].append(len(ints["chgdata"]))
@@ -187,7 +187,8 @@ def pack(env, world: dict, event_first: list[int]) -> tuple[np.ndarray, np.ndarr
             if not 0 <= top < radices[i]:
                 raise ValueError("a step beyond the variable's values")
             ints["chgdata"] += [i, d, top]
-    counts = {"tnet_n": p.network("tnet", t.network, radices),
+    n_levels = _mixture(p, t, radices, n_sys, n_acts)
+    counts = {"n_levels": n_levels, "tnet_n": p.network("tnet", t.network, radices),
               "gnet_n": p.network("gnet", env.g, radices),
               "tev_n": p.evidence("tev", env._t_evidence, n_vars),
               "gev_n": p.evidence("gev", env._g_evidence, n_vars)}
@@ -226,6 +227,51 @@ def pack(env, world: dict, event_first: list[int]) -> tuple[np.ndarray, np.ndarr
         out[len(SCALARS) + len(SECTIONS) + k] = len(floats)
         floats += p.floats[name]
     return np.asarray(out, dtype=np.int64), np.asarray(floats + [0.0], dtype=np.float64)
+
+
+def _mixture(p: _Pack, t, radices, n_sys: int, n_acts: int) -> int:
+    """T's model (``ChangeModel._rows``: per level and context, λ and the changes' shares) for
+    ``ChangeModel._mixture`` in C; each context as one key, (code · (n_acts + 1) + h + 1) ·
+    n_sys + a, its code the mixed-radix value of the level's inputs.  0 levels: the C loop
+    asks ``JointSampler.lookup`` instead."""
+    from ..world.change import LEVELS
+
+    model, ints = t.model, p.ints
+    if len(model.relevant) < n_sys or len(model._rows) != len(LEVELS):
+        return 0
+    strides = []  # per act: (KB index, stride) of its relevant inputs
+    for a in range(n_sys):
+        pairs, stride = [], 1
+        for pos in reversed(model.relevant[a]):
+            pairs.append((t.input_kb[pos], stride))
+            stride *= radices[t.input_kb[pos]]
+        ints["rel"] += [len(ints["reldata"]) // 2, len(pairs)]
+        ints["reldata"] += [x for pair in reversed(pairs) for x in pair]
+        strides.append([s for _, s in reversed(pairs)])
+    full = ints["instride"]
+    for rows, (_, keep, which) in zip(model._rows, LEVELS):
+        ints["mixlev"] += [int(keep), ("all", "relevant", "none").index(which),
+                           len(ints["mixkey"]) // 3, 0]
+        for (a, h, values), (lam, row) in rows.items():
+            if not (0 <= a < n_sys and -1 <= h < n_acts and (h >= 0) == bool(keep)):
+                continue
+            positions = (range(len(t.input_kb)) if which == "all" else
+                         model.relevant[a] if which == "relevant" else ())
+            if len(values) != len(positions) or any(
+                    not 0 <= v < radices[t.input_kb[q]] for v, q in zip(values, positions)):
+                continue  # a context no knowledge base can be in
+            mult = full if which == "all" else strides[a] if which == "relevant" else ()
+            code = sum(v * m for v, m in zip(values, mult))
+            ints["mixkey"] += [(code * (n_acts + 1) + h + 1) * n_sys + a,
+                               len(ints["mixk"]), len(row)]
+            p.floats["mixlam"].append(float(lam))
+            for k, share in row:
+                if not 0 <= k < len(t._sets):
+                    raise ValueError("a share of a change the model lacks")
+                ints["mixk"].append(int(k))
+                p.floats["mixp"].append(float(share))
+        ints["mixlev"][-1] = len(ints["mixkey"]) // 3 - ints["mixlev"][-2]
+    return len(LEVELS)
 
 
 def _bookkeeping(env, ints: dict, event_first: list[int]) -> None:
