@@ -62,6 +62,17 @@ class _Pack:
     def __init__(self) -> None:
         self.ints: dict[str, list[int]] = {k: [] for k in SECTIONS}
         self.floats: dict[str, list[float]] = {k: [] for k in FLOAT_SECTIONS}
+        self.rows: list[np.ndarray] = []  # the "rows" section, in chunks
+        self.n_rows = 0
+
+    def add_rows(self, rows) -> int:
+        """Append cumulative rows (a list of equal-length lists) to "rows"; their offset."""
+        chunk = np.asarray(rows, dtype=np.float64)
+        if chunk.ndim not in (1, 2):
+            raise ValueError("rows of another shape")
+        self.rows.append(chunk.reshape(-1))
+        self.n_rows += chunk.size
+        return self.n_rows - chunk.size
 
     def network(self, key: str, sampler, radices) -> int:
         """Per table: n_sources, first source, n_states, first row (in rows), n_rows, write."""
@@ -69,21 +80,20 @@ class _Pack:
             return 0
         for (sources, rows), write in zip(sampler.tables, sampler.targets):
             n_states = len(rows[0]) if rows else 0
-            if not rows or any(len(r) != n_states for r in rows):
+            chunk = np.asarray(rows, dtype=np.float64) if rows else None
+            if chunk is None or chunk.ndim != 2 or n_states < 1:
                 raise ValueError("a network table of another shape")
             if key == "tnet":  # its draws are written (-1: the last value, as in Python)
                 if not -len(radices) <= write < len(radices) or n_states > radices[write]:
                     raise ValueError("a network target with more states than its variable")
                 write %= len(radices)
             self.ints[key] += [len(sources), len(self.ints["src"]) // 3, n_states,
-                               len(self.floats["rows"]), len(rows), write]
+                               self.add_rows(chunk), len(rows), write]
             for kind, i, stride in sources:
                 earlier = len(self.ints[key]) // 6 - 1  # the tables before this one
                 if kind == 0 and not 0 <= i < len(radices) or kind == 4 and not 0 <= i < earlier:
                     raise ValueError("a network parent the tables lack")
                 self.ints["src"] += [int(kind), int(i), int(stride)]
-            for r in rows:
-                self.floats["rows"] += [float(x) for x in r]
         return len(sampler.tables)
 
     def evidence(self, key: str, evidence, n_vars: int) -> int:
@@ -136,8 +146,7 @@ def pack(env, world: dict, event_first: list[int]) -> tuple[np.ndarray, np.ndarr
             if len(row) != n_acts:
                 raise ValueError("a user row of another length")
             rows[id(row)] = len(ints["urow"])
-            ints["urow"].append(len(p.floats["rows"]))
-            p.floats["rows"].extend(float(x) for x in row)
+            ints["urow"].append(p.add_rows(row))
             keep.append(row)
         return rows[id(row)]
     for a in range(n_sys):
@@ -222,11 +231,14 @@ def pack(env, world: dict, event_first: list[int]) -> tuple[np.ndarray, np.ndarr
     for k, name in enumerate(SECTIONS):
         out[len(SCALARS) + k] = len(out)
         out += ints[name]
-    floats: list[float] = []
+    chunks, n = [], 0
     for k, name in enumerate(FLOAT_SECTIONS):
-        out[len(SCALARS) + len(SECTIONS) + k] = len(floats)
-        floats += p.floats[name]
-    return np.asarray(out, dtype=np.int64), np.asarray(floats + [0.0], dtype=np.float64)
+        out[len(SCALARS) + len(SECTIONS) + k] = n
+        part = p.rows if name == "rows" else [np.asarray(p.floats[name], dtype=np.float64)]
+        chunks += part
+        n += sum(c.size for c in part)
+    floats = np.concatenate(chunks + [np.zeros(1)])
+    return np.asarray(out, dtype=np.int64), floats
 
 
 def _mixture(p: _Pack, t, radices, n_sys: int, n_acts: int) -> int:
