@@ -140,7 +140,7 @@ static int t_step(Loop *L, i64 a, i64 h) {
         first = W->I[LS_N_LEVELS] ? mixture_entry(L, W, a, h, &n) : entry_miss(L, W, a, h, &n);
         if (first < 0)
             return -1;
-        kept = W->pool_n + n <= ENTRY_CAP;
+        kept = W->pool_n + n <= W->keep_cap;
         if (kept) {
             W->pool_n += n;
             if (map_put(W, key, first, n) < 0) {

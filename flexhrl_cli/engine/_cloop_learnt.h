@@ -43,7 +43,7 @@ typedef struct {
     int declared, fresh;
     /* T's entries: key -> (first outcome, n) in cum/outs */
     i64 *mkeys, *mval, mcap, mn;
-    double *cum; i64 *outs, pool_n, pool_cap;
+    double *cum; i64 *outs, pool_n, pool_cap, keep_cap;
     i64 *before, *drawn;
 } Learnt;
 
@@ -90,13 +90,15 @@ static int map_init(Learnt *W, i64 cap) {
 
 static int levels_init(Learnt *W);
 
-/* Learnt(LI, LD, miss) */
+/* Learnt(LI, LD, miss[, keep]): keep, the outcomes kept over T's entries (ENTRY_CAP) */
 static int learnt_init(Learnt *W, PyObject *args, PyObject *kw) {
     PyObject *objs[2], *miss;
     void *data[2];
     Py_ssize_t n[2];
-    if (!PyArg_ParseTuple(args, "OOO", &objs[0], &objs[1], &miss))
+    long long keep = ENTRY_CAP;
+    if (!PyArg_ParseTuple(args, "OOO|L", &objs[0], &objs[1], &miss, &keep))
         return -1;
+    W->keep_cap = keep < 0 ? 0 : keep;
     for (int i = 0; i < 2; i++) {
         if (get_array(objs[i], 8, 0, &data[i], &n[i]) < 0)
             return -1;

@@ -134,7 +134,8 @@ def pack(env, world: dict, event_first: list[int]) -> tuple[np.ndarray, np.ndarr
     n_vars, n_sys, n_acts = len(radices), len(env.action_names), len(env.acts)
     user = env.user
     context = user.context if isinstance(user, StateUser) else user
-    if len(user.events) != n_acts or len(user.bigram.contexts) < n_sys:
+    bigram = getattr(user, "bigram", user)  # a WittenBellBigram is its own
+    if len(user.events) != n_acts or len(bigram.contexts) < n_sys:
         raise ValueError("a user model over other acts")
     ints["donly"] = [int(a in env.declared_only) for a in range(n_sys)]
     ints["keep"] = [int(j != 0 and j not in env._repeats) for j in range(n_acts)]
@@ -311,6 +312,9 @@ def _same_event(a, b) -> bool:
             == [getattr(e.when, "source", None) for e in b.effects])
 
 
+KEEP = None  # outcomes kept over T's entries (None: _cloop_learnt.h's ENTRY_CAP; for tests)
+
+
 def attach(loop, env, ints: np.ndarray, n_tasks: int):
     """A ``_cloop.Learnt`` for learnt world ``env``, given to ``loop`` (a ``_cloop.Loop`` over
     its declared tables ``ints``); None where the tables cannot say it (the loop then calls
@@ -326,7 +330,7 @@ def attach(loop, env, ints: np.ndarray, n_tasks: int):
         li, ld = pack(env, world, [int(x) for x in ints[at:at + n_tasks]])
     except (ValueError, KeyError, IndexError, TypeError, AttributeError):
         return None
-    learnt = _cloop.Learnt(li, ld, miss(env.t))
+    learnt = _cloop.Learnt(li, ld, miss(env.t), *(() if KEEP is None else (KEEP,)))
     loop.set_learnt(learnt)
     return learnt
 

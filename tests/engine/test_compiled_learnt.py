@@ -1,5 +1,5 @@
 """The compiled loop over a learnt world (the fitted user, T and G, and the support's declared
-steps), whose methods it calls in Python: byte-identical to the reference, as the declared
+steps), whose step runs in C (engine/compiled_learnt.py): byte-identical to the reference, as the declared
 world is (tests/engine/test_compiled_equal.py), for the quiz and the taxi, every control.
 
 Small corpora, fitted in a temporary folder, with the support rule on so that both the fitted
@@ -65,6 +65,8 @@ def test_training_and_evaluation_over_the_learnt_world_are_identical(learnt, nam
     out = []
     for cls in (FlexHSMQ, compiled.CompiledLearner):
         learner = make(cls, domain, fitted, control, seed=4)
+        if cls is not FlexHSMQ:  # the world's step runs in C (compiled_learnt.py)
+            assert learner._learnt is not None and not learner._calls
         rows, keys = train(learner, domain, control, 150)
         learner.reseed(np.random.default_rng(9))
         greedy = [episode_key(learner.run_episode(0.0, learn=False)) for _ in range(30)]
