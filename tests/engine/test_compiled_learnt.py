@@ -1,6 +1,7 @@
 """The compiled loop over a learnt world (the fitted user, T and G, and the support's declared
-steps), whose step runs in C (engine/compiled_learnt.py): byte-identical to the reference, as the declared
-world is (tests/engine/test_compiled_equal.py), for the quiz and the taxi, every control.
+steps), whose step runs in C (engine/compiled_learnt.py): byte-identical to the reference, as
+the declared world is (tests/engine/test_compiled_equal.py), for the quiz and the taxi, every
+control.
 
 Small corpora, fitted in a temporary folder, with the support rule on so that both the fitted
 and the declared steps run."""
