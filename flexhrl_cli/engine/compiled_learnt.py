@@ -140,14 +140,15 @@ def pack(env, world: dict, event_first: list[int]) -> tuple[np.ndarray, np.ndarr
     ints["donly"] = [int(a in env.declared_only) for a in range(n_sys)]
     ints["keep"] = [int(j != 0 and j not in env._repeats) for j in range(n_acts)]
     rows: dict[int, int] = {}  # id of a cumulative row -> its number
-    keep: list = []  # the rows stay alive while their ids are used
+    keep: list = []  # the rows, alive while their ids are used; then packed at once
+    base = p.n_rows
 
     def row_id(row) -> int:
         if id(row) not in rows:
             if len(row) != n_acts:
                 raise ValueError("a user row of another length")
             rows[id(row)] = len(ints["urow"])
-            ints["urow"].append(p.add_rows(row))
+            ints["urow"].append(base + n_acts * len(keep))
             keep.append(row)
         return rows[id(row)]
     for a in range(n_sys):
@@ -163,6 +164,8 @@ def pack(env, world: dict, event_first: list[int]) -> tuple[np.ndarray, np.ndarr
                 ints["sev"].append(int(user._evidence[a][x]))
         else:
             ints["soff"].append(-1)
+    if keep and p.add_rows(keep) != base:
+        raise ValueError("the user's rows out of place")
     rec = env.recognition
     for j in range(n_acts):
         others, rate = rec.rows[j]
@@ -262,29 +265,58 @@ def _mixture(p: _Pack, t, radices, n_sys: int, n_acts: int) -> int:
         ints["reldata"] += [x for pair in reversed(pairs) for x in pair]
         strides.append([s for _, s in reversed(pairs)])
     full = ints["instride"]
+    n_changes = len(t._sets)
     for rows, (_, keep, which) in zip(model._rows, LEVELS):
         ints["mixlev"] += [int(keep), ("all", "relevant", "none").index(which),
                            len(ints["mixkey"]) // 3, 0]
-        for (a, h, values), (lam, row) in rows.items():
-            if not (0 <= a < n_sys and -1 <= h < n_acts and (h >= 0) == bool(keep)):
-                continue
+        entries = [(key, found) for key, found in rows.items()
+                   if 0 <= key[0] < n_sys and -1 <= key[1] < n_acts and
+                   (key[1] >= 0) == bool(keep)]
+        codes = [0] * len(entries)
+        groups: dict[int, list[int]] = {}  # per act (or all: -1), its entries
+        for j, ((a, _, _), _) in enumerate(entries):
+            groups.setdefault(a if which == "relevant" else -1, []).append(j)
+        for a, members in groups.items():
             positions = (range(len(t.input_kb)) if which == "all" else
                          model.relevant[a] if which == "relevant" else ())
-            if len(values) != len(positions) or any(
-                    not 0 <= v < radices[t.input_kb[q]] for v, q in zip(values, positions)):
+            limits = [radices[t.input_kb[q]] for q in positions]
+            mult = full if which == "all" else strides[a] if which == "relevant" else []
+            found = _codes([entries[j][0][2] for j in members], limits, mult)
+            for j, code in zip(members, found):
+                codes[j] = code
+        for ((a, h, _), (lam, row)), code in zip(entries, codes):
+            if code < 0:
                 continue  # a context no knowledge base can be in
-            mult = full if which == "all" else strides[a] if which == "relevant" else ()
-            code = sum(v * m for v, m in zip(values, mult))
-            ints["mixkey"] += [(code * (n_acts + 1) + h + 1) * n_sys + a,
+            ints["mixkey"] += [(int(code) * (n_acts + 1) + h + 1) * n_sys + a,
                                len(ints["mixk"]), len(row)]
             p.floats["mixlam"].append(float(lam))
-            for k, share in row:
-                if not 0 <= k < len(t._sets):
-                    raise ValueError("a share of a change the model lacks")
-                ints["mixk"].append(int(k))
-                p.floats["mixp"].append(float(share))
+            ks = [k for k, _ in row]
+            if any(not 0 <= k < n_changes for k in ks):
+                raise ValueError("a share of a change the model lacks")
+            ints["mixk"] += ks
+            p.floats["mixp"] += [float(share) for _, share in row]
         ints["mixlev"][-1] = len(ints["mixkey"]) // 3 - ints["mixlev"][-2]
     return len(LEVELS)
+
+
+def _codes(values: list, limits: list[int], mult: list[int]) -> list[int]:
+    """The mixed-radix code of each tuple of ``values`` (digits below ``limits``, weights
+    ``mult``), -1 for one no knowledge base can hold."""
+    def one(v) -> int:
+        if len(v) != len(limits) or any(not 0 <= x < r for x, r in zip(v, limits)):
+            return -1
+        return sum(x * m for x, m in zip(v, mult))
+    if not limits or len(values) < 8:
+        return [one(v) for v in values]
+    try:
+        table = np.array(values, dtype=np.int64)
+    except (ValueError, OverflowError, TypeError):
+        return [one(v) for v in values]
+    if table.ndim != 2 or table.shape[1] != len(limits):
+        return [one(v) for v in values]
+    ok = ((table >= 0) & (table < np.asarray(limits, dtype=np.int64))).all(axis=1)
+    codes = table @ np.asarray(mult, dtype=np.int64)
+    return np.where(ok, codes, -1).tolist()
 
 
 def _bookkeeping(env, ints: dict, event_first: list[int]) -> None:

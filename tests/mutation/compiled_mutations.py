@@ -3,6 +3,7 @@
 
     python tests/mutation/compiled_mutations.py              # every mistake
     python tests/mutation/compiled_mutations.py --only tie-last,gamma-tau-plus-one
+    python tests/mutation/compiled_mutations.py --only user-stride --tests learnt
 
 As tests/mutation/engine_mutations.py does for the reference: for each mistake the script copies
 ``flexhrl_cli``, ``tests``, ``domains``, ``grammars`` and ``docs`` to a temporary folder, makes
@@ -27,6 +28,8 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[2]
 E = "flexhrl_cli/engine/"
 LEARNER, WORLD = E + "_cloop_learner.h", E + "_cloop_world.h"
+LEARNT, STEP, JOINT = E + "_cloop_learnt.h", E + "_cloop_learnt_step.h", E + "_cloop_joint.h"
+MIXTURE, PACK = E + "_cloop_mixture.h", E + "compiled_learnt.py"
 FLAGS = ["-O2", "-fPIC", "-shared", "-ffp-contract=off", "-fno-fast-math"]
 
 # name: (what the mistake is, file, exact old text, new text)
@@ -74,6 +77,37 @@ MUTATIONS = {
     "raise-late": ("a world that raised still gets its step's update", LEARNER,
                    "        if (L->err)  /* a world in Python raised: stop here, as the reference "
                    "does */\n            return -1;\n", ""),
+    # the learnt world's step in C (compiled_learnt.py, _cloop_learnt*.h)
+    "user-stride": ("the user's rows are indexed a·(n-1)+m, not a·n+m", LEARNT,
+                    "return a * W->I[LS_N_ACTS] + W->memory;",
+                    "return a * (W->I[LS_N_ACTS] - 1) + W->memory;"),
+    "confidence-undrawn": ("recognition skips the confidence's draw", LEARNT,
+                           "    draw(L);  /* BetaConfidence.sample: one draw */\n", ""),
+    "tally-unwritten": ("the steps off the support are not written back to the world", PACK,
+                        "env._steps, env._off, env._memory = steps, off, memory",
+                        "env._steps, env._memory = steps, memory"),
+    "repeats-kept": ("the user's memory keeps the acts it should skip", PACK,
+                     "int(j != 0 and j not in env._repeats)", "int(j != 0)"),
+    "mixture-unsorted": ("T's mixture is summed in the order found, not by change", MIXTURE,
+                         "for (i64 i = 1; i < nk; i++) {  /* sorted(mixture) */",
+                         "for (i64 i = nk; i < nk; i++) {"),
+    "lambda-left": ("the probability left after a level is multiplied by λ, not 1 − λ",
+                    MIXTURE, "left *= 1.0 - lam;", "left *= lam;"),
+    "person-skipped": ("the person map is not applied after a fitted step", STEP,
+                       "for (i64 q = 0; q < person[1]; q++)", "for (i64 q = 0; q < 0; q++)"),
+    "t-evidence-before": ("T's evidence reads the KB before the step for its new values", STEP,
+                          "least(L, 0, W->before, L->kb, action, heard, 0)",
+                          "least(L, 0, W->before, W->before, action, heard, 0)"),
+    "bookkeeping-skipped": ("the declared person's bookkeeping never runs", STEP,
+                            "for (i64 j = ix[m]; j < ix[m + 1]; j++) {",
+                            "for (i64 j = ix[m]; j < ix[m]; j++) {"),
+    "declared-acts-forgotten": ("the acts of a declared step's effects are not remembered",
+                                STEP, "            if (acts[k] > 0)", "            if (0)"),
+    "g-stays-fresh": ("G is asked again after a step it already followed", STEP,
+                      "        return m;\n    W->fresh = 0;", "        return m;"),
+    "entry-key-h": ("T's entries are kept without the recognised act in their key", JOINT,
+                    "i64 key = (code * W->I[LS_N_ACTS] + h) * W->I[LS_N_SYS] + a;",
+                    "i64 key = code * W->I[LS_N_SYS] + a;"),
 }
 
 
@@ -90,9 +124,10 @@ def build(folder: Path) -> subprocess.CompletedProcess:
     return subprocess.run(cmd, capture_output=True, text=True)
 
 
-def run_tests(folder: Path) -> tuple[int, list[str]]:
+def run_tests(folder: Path, which: str = "") -> tuple[int, list[str]]:
     env = {**os.environ, "PYTHONPATH": str(folder), "PYTHONDONTWRITEBYTECODE": "1"}
-    tests = sorted(str(p) for p in (folder / "tests" / "engine").glob("test_compiled_*.py"))
+    tests = sorted(str(p) for p in (folder / "tests" / "engine").glob(
+        f"test_compiled_{which}*.py"))
     done = subprocess.run([sys.executable, "-m", "pytest", "-q", "-x", "-p", "no:cacheprovider",
                            *tests], cwd=folder, env=env, capture_output=True, text=True)
     return done.returncode, [line for line in done.stdout.splitlines()
@@ -102,6 +137,8 @@ def run_tests(folder: Path) -> tuple[int, list[str]]:
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--only", default="", help="comma-separated mistake names")
+    parser.add_argument("--tests", default="", help="only tests/engine/test_compiled_TESTS*.py "
+                        "(e.g. learnt; default: every one)")
     args = parser.parse_args(argv)
     names = [n for n in args.only.split(",") if n] or list(MUTATIONS)
     missed = 0
@@ -120,7 +157,7 @@ def main(argv: list[str] | None = None) -> int:
             if built.returncode != 0:
                 print(f"{name}: the copy does not build\n{built.stderr[-400:]}")
                 return 2
-            status, failed = run_tests(folder)
+            status, failed = run_tests(folder, args.tests)
         if status != 0 and failed and all(f.startswith("FAILED") for f in failed):
             print(f"{name}: caught by {failed[0].split(' ')[1]} ({what})")
         else:
