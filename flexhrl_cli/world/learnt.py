@@ -100,8 +100,7 @@ def _network(data, manifest: dict, name: str, index: dict[str, int], out: Path
         # from the last state of non-zero probability on, exactly 1.0: a draw can
         # neither land past the end nor on a state of probability 0 (as in bayesnet)
         last = table.shape[1] - 1 - np.argmax(table[:, ::-1] > 0, axis=1)
-        for r, k in enumerate(last):
-            cumulative[r, k:] = 1.0
+        cumulative[np.arange(table.shape[1])[None, :] >= last[:, None]] = 1.0  # [r, last[r]:]
         tables.append((sources, cumulative.tolist()))
         evidence.append((tuple(seen), counts.astype(np.int64).tolist()))
         var = target[len("next_"):]
