@@ -31,9 +31,12 @@ KEY_LIMIT = 1 << 62  # (inputs' code, h, a) packed into one key of T's table of 
 def declared_tables(env) -> dict | str:
     """The declared part of learnt world ``env`` as ``loop_tables`` gives it (with
     ``"learnt": True``), or why its step cannot run in C.  Cheap: it builds no table."""
+    from ..world.learnt import LearntWorld
     from ..world.stateuser import StateUser
     from ..world.usersim import ContextUser, WittenBellBigram
 
+    if type(env) is not LearntWorld:  # another world, or one that acts otherwise
+        return f"{type(env).__name__}: its methods are called"
     if env.user is None or env.t is None:
         return "a learnt world without a fitted user or T"
     if type(env.user) not in (ContextUser, StateUser, WittenBellBigram):

@@ -129,3 +129,25 @@ def test_a_run_that_switches_engines_keeps_the_world_state(quiz):
                     state_of(learner)))
     assert out[0] == out[1]
     assert out[0][1][1] > 0 and out[0][2]  # steps off the support ran; the trace saw some
+
+
+def test_a_world_that_acts_otherwise_has_its_methods_called(quiz):
+    """A LearntWorld subclass may act otherwise than the tables say: its methods are called."""
+    from flexhrl_cli.world.learnt import LearntWorld
+    from flexhrl_cli.world.world import build, kb_radices
+
+    class Mine(LearntWorld):
+        pass
+    domain, fitted = domain_of(quiz, "context", 5)
+    out = []
+    for cls in (FlexHSMQ, compiled.CompiledLearner):
+        hierarchy, world, _ = build(domain, learnt=True, fitted=fitted)
+        world.__class__ = Mine
+        learner = cls(hierarchy, world, flexible=False, alpha=domain.learning.alpha,
+                      rng=np.random.default_rng(7), max_steps=domain.max_steps,
+                      kb_radices=kb_radices(domain))
+        if cls is not FlexHSMQ:
+            assert learner._learnt is None and learner._calls
+        rows, keys = train(learner, domain, "strict", 40)
+        out.append((rows, keys, state_of(learner), world_state(world)))
+    assert out[0] == out[1]
