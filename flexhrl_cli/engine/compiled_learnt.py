@@ -37,11 +37,11 @@ def declared_tables(env) -> dict | str:
 
     if type(env) is not LearntWorld:  # another world, or one that acts otherwise
         return f"{type(env).__name__}: its methods are called"
-    if env.user is None or env.t is None:
+    if getattr(env, "user", None) is None or getattr(env, "t", None) is None:
         return "a learnt world without a fitted user or T"
     if type(env.user) not in (ContextUser, StateUser, WittenBellBigram):
         return "a user model of another kind"
-    for evidence in (env._t_evidence, env._g_evidence):
+    for evidence in (getattr(env, "_t_evidence", None), getattr(env, "_g_evidence", None)):
         if evidence is not None and not hasattr(evidence, "tables"):
             return "evidence already replaced"
 
