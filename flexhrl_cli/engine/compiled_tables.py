@@ -31,6 +31,12 @@ TASK_FIELDS = ("na", "composite", "bias", "ntmpl", "tmpl", "act", "svar", "nsvar
 E_SET, E_UNIFORM, E_CHOOSE, E_COPY, E_MOVE, E_BETA = range(6)
 
 
+# a condition's truth table by (its source, the radices of the variables it reads): a function
+# of them alone, so one process (a worker of `compare`, many runs) fills each once
+_TRUTH: dict[tuple, bytes] = {}
+_TRUTH_LIMIT = 1 << 24  # bytes kept over all of them
+
+
 class Unsupported(Exception):
     """What the compiled loop cannot run (its message is ``unsupported()``'s reason)."""
 
@@ -85,12 +91,18 @@ class Pack:
             strides.append(acc)
             acc *= r
         strides.reverse()
-        kb = [0] * len(self.radices)
         offset = len(self.tables)
-        for values in itertools.product(*(range(r) for r in radices)):  # first var slowest
-            for v, x in zip(variables, values):
-                kb[v] = x
-            self.tables.append(int(kind(fn(kb))))
+        known = (key[1], tuple(variables), tuple(radices)) if key[0] == "p" else None
+        if known is not None and known in _TRUTH:
+            self.tables += _TRUTH[known]
+        else:
+            kb = [0] * len(self.radices)
+            for values in itertools.product(*(range(r) for r in radices)):  # first var slowest
+                for v, x in zip(variables, values):
+                    kb[v] = x
+                self.tables.append(int(kind(fn(kb))))
+            if known is not None and sum(map(len, _TRUTH.values())) < _TRUTH_LIMIT:
+                _TRUTH[known] = bytes(self.tables[offset:])
         rows = self.ints["pred"]
         pid = len(rows) // 3
         rows += [len(variables), len(self.ints["pvar"]) // 2, offset]

@@ -108,6 +108,14 @@ MUTATIONS = {
     "entry-key-h": ("T's entries are kept without the recognised act in their key", JOINT,
                     "i64 key = (code * W->I[LS_N_ACTS] + h) * W->I[LS_N_SYS] + a;",
                     "i64 key = code * W->I[LS_N_SYS] + a;"),
+    "acc-stale": ("a change's share is added to what the last mixture left there", MIXTURE,
+                  "                W->acc[k] = 0.0;\n", ""),
+    "state-not-read": ("the world's tallies and memory are not handed to the C step",
+                       E + "compiled.py",
+                       "            self._learnt.set_state(_learnt().state_in(self.env))",
+                       "            pass"),
+    "bisect-left": ("draws are placed with bisect_left, not bisect_right", LEARNT,
+                    "        if (x < row[mid])", "        if (x <= row[mid])"),
 }
 
 
