@@ -392,6 +392,7 @@ PyMODINIT_FUNC PyInit__cloop(void) {
         PyModule_AddObjectRef(mod, "Evidence", (PyObject *)&EvidenceType) < 0 ||
         PyModule_AddObjectRef(mod, "Learnt", (PyObject *)&LearntType) < 0 ||
         PyModule_AddIntConstant(mod, "HEADER", H_LEN) < 0 ||
+        PyModule_AddIntConstant(mod, "LEARNT_HEADER", L_LEN) < 0 ||
         PyModule_AddIntConstant(mod, "TASK_W", TASK_W) < 0) {
         Py_DECREF(mod);
         return NULL;

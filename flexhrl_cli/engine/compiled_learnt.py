@@ -23,7 +23,8 @@ SCALARS = ("n_sys", "n_acts", "min_support", "has_g", "unresp_id", "n_in", "n_ch
            "n_tasks", "n_levels")
 SECTIONS = ("donly", "keep", "where", "crow", "cev", "soff", "srow", "sev", "urow", "rec",
             "recoth", "person", "pairs", "input", "instride", "chg", "chgdata", "tnet", "gnet",
-            "src", "tev", "gev", "counts", "bkix", "bk", "aeff", "eeff", "effact", "rel", "reldata", "mixlev", "mixkey", "mixk")
+            "src", "tev", "gev", "counts", "bkix", "bk", "aeff", "eeff", "effact", "rel",
+            "reldata", "mixlev", "mixkey", "mixk")
 FLOAT_SECTIONS = ("rate", "rows", "mixlam", "mixp")
 KEY_LIMIT = 1 << 62  # (inputs' code, h, a) packed into one key of T's table of entries
 
@@ -357,6 +358,8 @@ def attach(loop, env, ints: np.ndarray, n_tasks: int):
     from . import _cloop
     from .compiled_tables import HEADER, SECTIONS as LOOP_SECTIONS
 
+    if len(SCALARS) + len(SECTIONS) + len(FLOAT_SECTIONS) != _cloop.LEARNT_HEADER:
+        raise RuntimeError("compiled_learnt.py and _cloop_learnt.h disagree on the layout")
     at = int(ints[len(HEADER) + LOOP_SECTIONS.index("event_ix")])
     world = declared_tables(env)
     if isinstance(world, str):
