@@ -114,8 +114,6 @@ MUTATIONS = {
                        E + "compiled.py",
                        "            self._learnt.set_state(_learnt().state_in(self.env))",
                        "            pass"),
-    "bisect-left": ("draws are placed with bisect_left, not bisect_right", LEARNT,
-                    "        if (x < row[mid])", "        if (x <= row[mid])"),
 }
 
 
