@@ -358,6 +358,8 @@ def attach(loop, env, ints: np.ndarray, n_tasks: int):
     from . import _cloop
     from .compiled_tables import HEADER, SECTIONS as LOOP_SECTIONS
 
+    if not hasattr(_cloop, "Learnt"):  # an extension built before the step was in C
+        return None
     if len(SCALARS) + len(SECTIONS) + len(FLOAT_SECTIONS) != _cloop.LEARNT_HEADER:
         raise RuntimeError("compiled_learnt.py and _cloop_learnt.h disagree on the layout")
     at = int(ints[len(HEADER) + LOOP_SECTIONS.index("event_ix")])
