@@ -32,15 +32,11 @@ KEY_LIMIT = 1 << 62  # (inputs' code, h, a) packed into one key of T's table of 
 def declared_tables(env) -> dict | str:
     """The declared part of learnt world ``env`` as ``loop_tables`` gives it (with
     ``"learnt": True``), or why its step cannot run in C.  Cheap: it builds no table."""
-    from ..world.learnt import LearntWorld
-    from ..world.stateuser import StateUser
-    from ..world.usersim import ContextUser, WittenBellBigram
-
-    if type(env) is not LearntWorld:  # another world, or one that acts otherwise
-        return f"{type(env).__name__}: its methods are called"
+    if not type(env).__dict__.get("loop_step", False):  # not LearntWorld itself (a world
+        return f"{type(env).__name__}: its methods are called"  # of another kind, a subclass)
     if getattr(env, "user", None) is None or getattr(env, "t", None) is None:
         return "a learnt world without a fitted user or T"
-    if type(env.user) not in (ContextUser, StateUser, WittenBellBigram):
+    if _kind(env.user) is None or _kind(getattr(env.user, "context", env.user)) is None:
         return "a user model of another kind"
     for evidence in (getattr(env, "_t_evidence", None), getattr(env, "_g_evidence", None)):
         if evidence is not None and not hasattr(evidence, "tables"):
@@ -116,13 +112,21 @@ class _Pack:
         return len(evidence.tables)
 
 
+# a user model's class (world/usersim.py, stateuser.py) by its own FORMAT: a subclass, which
+# may draw otherwise, has none of its own (engine does not import world: the layers)
+KINDS = {"flexhrl-witten-bell-bigram": "bigram", "flexhrl-witten-bell-context": "context",
+         "flexhrl-witten-bell-state": "state"}
+
+
+def _kind(user) -> str | None:
+    return KINDS.get(type(user).__dict__.get("FORMAT"))
+
+
 def _rows_of(user, a: int, m: int):
     """The cumulative row the user model draws from after ``a`` with memory ``m``."""
-    from ..world.usersim import ContextUser, WittenBellBigram
-
-    if isinstance(user, WittenBellBigram):
+    if _kind(user) == "bigram":
         return user.cumulative[a]
-    assert isinstance(user, ContextUser)
+    assert _kind(user) == "context"
     row = user._rows.get(a * user._n + m)
     return row if row is not None else user.bigram.cumulative[a]
 
@@ -130,14 +134,13 @@ def _rows_of(user, a: int, m: int):
 def pack(env, world: dict, event_first: list[int]) -> tuple[np.ndarray, np.ndarray]:
     """(LI, LD) of learnt world ``env``; ``event_first[m]``: the first of task m's events in
     the packed event table (``_cloop_core.h``'s event_ix).  ValueError: not packable."""
-    from ..world.stateuser import StateUser
-
     p = _Pack()
     ints = p.ints
     radices = world["radices"]
     n_vars, n_sys, n_acts = len(radices), len(env.action_names), len(env.acts)
     user = env.user
-    context = user.context if isinstance(user, StateUser) else user
+    state = _kind(user) == "state"
+    context = user.context if state else user
     bigram = getattr(user, "bigram", user)  # a WittenBellBigram is its own
     if len(user.events) != n_acts or len(bigram.contexts) < n_sys:
         raise ValueError("a user model over other acts")
@@ -156,7 +159,7 @@ def pack(env, world: dict, event_first: list[int]) -> tuple[np.ndarray, np.ndarr
             keep.append(row)
         return rows[id(row)]
     for a in range(n_sys):
-        where = user._where[a] if isinstance(user, StateUser) else -1
+        where = user._where[a] if state else -1
         ints["where"].append(where)
         for m in range(n_acts):
             ints["crow"].append(row_id(_rows_of(context, a, m)))
@@ -254,10 +257,9 @@ def _mixture(p: _Pack, t, radices, n_sys: int, n_acts: int) -> int:
     ``ChangeModel._mixture`` in C; each context as one key, (code · (n_acts + 1) + h + 1) ·
     n_sys + a, its code the mixed-radix value of the level's inputs.  0 levels: the C loop
     asks ``JointSampler.lookup`` instead."""
-    from ..world.change import LEVELS
-
     model, ints = t.model, p.ints
-    if len(model.relevant) < n_sys or len(model._rows) != len(LEVELS):
+    levels = getattr(model, "LEVELS", None)  # world/change.py's, with the model
+    if levels is None or len(model.relevant) < n_sys or len(model._rows) != len(levels):
         return 0
     strides = []  # per act: (KB index, stride) of its relevant inputs
     for a in range(n_sys):
@@ -270,7 +272,7 @@ def _mixture(p: _Pack, t, radices, n_sys: int, n_acts: int) -> int:
         strides.append([s for _, s in reversed(pairs)])
     full = ints["instride"]
     n_changes = len(t._sets)
-    for rows, (_, keep, which) in zip(model._rows, LEVELS):
+    for rows, (_, keep, which) in zip(model._rows, levels):
         ints["mixlev"] += [int(keep), ("all", "relevant", "none").index(which),
                            len(ints["mixkey"]) // 3, 0]
         entries = [(key, found) for key, found in rows.items()
@@ -300,7 +302,7 @@ def _mixture(p: _Pack, t, radices, n_sys: int, n_acts: int) -> int:
             ints["mixk"] += ks
             p.floats["mixp"] += [float(share) for _, share in row]
         ints["mixlev"][-1] = len(ints["mixkey"]) // 3 - ints["mixlev"][-2]
-    return len(LEVELS)
+    return len(levels)
 
 
 def _codes(values: list, limits: list[int], mult: list[int]) -> list[int]:

@@ -121,6 +121,8 @@ class ChangeModel:
     level ignores it, ``values`` as ``LEVELS`` says).
     """
 
+    LEVELS = LEVELS  # for the compiled loop (engine/compiled_learnt.py), which may not import it
+
     def __init__(self, target_inputs: Sequence[int], relevant: Sequence[Sequence[int]],
                  changes: Sequence[tuple[int, ...]],
                  levels: Sequence[Mapping[Key, Mapping[int, int]]],

@@ -152,6 +152,9 @@ class LearntWorld(DeclaredWorld):
     # its methods are a function of the knowledge base, the draws and its own state: the
     # compiled loop may call them (engine/compiled.py) instead of running tables
     loop_calls = True
+    # ... and this class's step is what engine/compiled_learnt.py packs for the loop to run in
+    # C (a subclass, which may act otherwise, has its methods called)
+    loop_step = True
 
     def __init__(self, domain: Domain, compiler: Compiler, task_index: dict[str, int],
                  fitted: FittedModels, flat: bool = False) -> None:
