@@ -100,8 +100,7 @@ def _network(data, manifest: dict, name: str, index: dict[str, int], out: Path
         # from the last state of non-zero probability on, exactly 1.0: a draw can
         # neither land past the end nor on a state of probability 0 (as in bayesnet)
         last = table.shape[1] - 1 - np.argmax(table[:, ::-1] > 0, axis=1)
-        for r, k in enumerate(last):
-            cumulative[r, k:] = 1.0
+        cumulative[np.arange(table.shape[1])[None, :] >= last[:, None]] = 1.0  # [r, last[r]:]
         tables.append((sources, cumulative.tolist()))
         evidence.append((tuple(seen), counts.astype(np.int64).tolist()))
         var = target[len("next_"):]
@@ -153,6 +152,9 @@ class LearntWorld(DeclaredWorld):
     # its methods are a function of the knowledge base, the draws and its own state: the
     # compiled loop may call them (engine/compiled.py) instead of running tables
     loop_calls = True
+    # ... and this class's step is what engine/compiled_learnt.py packs for the loop to run in
+    # C (a subclass, which may act otherwise, has its methods called)
+    loop_step = True
 
     def __init__(self, domain: Domain, compiler: Compiler, task_index: dict[str, int],
                  fitted: FittedModels, flat: bool = False) -> None:
