@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import time
-from dataclasses import asdict, dataclass, field
+from dataclasses import dataclass, field
 from typing import Protocol
 
 import numpy as np
@@ -91,7 +91,8 @@ class TrainResult:
     primitive_steps: int = 0
 
     def curve_dicts(self) -> list[dict]:
-        return [asdict(r) for r in self.curve]
+        # asdict's deep copy, for rows of numbers: 3,000 rows took longer than the training
+        return [{name: getattr(r, name) for name in CURVE_COLUMNS} for r in self.curve]
 
 
 def make_learner(domain: Domain, control: str, rng: np.random.Generator,
