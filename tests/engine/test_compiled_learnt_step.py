@@ -151,3 +151,22 @@ def test_a_world_that_acts_otherwise_has_its_methods_called(quiz):
         rows, keys = train(learner, domain, "strict", 40)
         out.append((rows, keys, state_of(learner), world_state(world)))
     assert out[0] == out[1]
+
+
+FAMILY_OF_FOUR = ["models.recognition.families.0=[Confirm(yes), Confirm(no), "
+                  "Confirm(PlayGame=yes), Confirm(PlayGame=no)]",
+                  "models.recognition.families.1=[Provide(Asker=robot)]",
+                  "models.recognition.families.2=[Provide(Asker=user)]"]
+
+
+@pytest.mark.parametrize("control", ["strict", "flexible"])
+def test_a_family_of_more_than_two_acts_is_the_reference(quiz, control):
+    """A misheard act becomes one of its family's others: the bundled families have two acts
+    each (one other), so which other it becomes is seen only with a larger family."""
+    domain = load_domain(ROOT / "domains" / "quiz.yaml", overrides=quiz["context"] + [
+        "models.support.min_count=5", *FAMILY_OF_FOUR])
+    fitted = read_fitted(domain)
+    _, reference = run(FlexHSMQ, domain, fitted, control, episodes=200)
+    fast, out = run(compiled.CompiledLearner, domain, fitted, control, episodes=200)
+    assert fast._learnt is not None and not fast._calls  # the step ran in C
+    assert out == reference
