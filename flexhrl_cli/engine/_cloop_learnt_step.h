@@ -30,17 +30,6 @@ static void tables_execute(Loop *L, i64 action) {
     run_effects(L, a[0], a[1]);
 }
 
-/* DeclaredWorld.focus */
-static int tables_focus(Loop *L, int m) {
-    for (i64 k = L->rule_ix[m]; k < L->rule_ix[m + 1]; k++) {
-        const i64 *r = L->rule + RULE_W * k;
-        double prob = L->d_rule[k];
-        if (r[1] != m && pred(L, r[0]) && (prob >= 1.0 || draw(L) < prob))
-            return (int)r[1];
-    }
-    return m;
-}
-
 /* LearntWorld._declare: the declared world's effects of `action` */
 static void lw_declare(Loop *L, i64 action) {
     Learnt *W = LW(L);

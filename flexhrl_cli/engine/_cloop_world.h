@@ -281,6 +281,18 @@ static void env_react(Loop *L, i64 m) {
     }
 }
 
+/* DeclaredWorld.focus: the first declared G rule that fires (the learnt world's declared
+   steps ask it too) */
+static int tables_focus(Loop *L, int m) {
+    for (i64 k = L->rule_ix[m]; k < L->rule_ix[m + 1]; k++) {
+        const i64 *r = L->rule + RULE_W * k;
+        double prob = L->d_rule[k];
+        if (r[1] != m && pred(L, r[0]) && (prob >= 1.0 || draw(L) < prob))
+            return (int)r[1];
+    }
+    return m;
+}
+
 static int env_focus(Loop *L, int m) {  /* G */
     if (L->learnt)
         return lw_focus(L, m);
@@ -292,13 +304,7 @@ static int env_focus(Loop *L, int m) {  /* G */
         }
         return L->err ? m : (int)target;
     }
-    for (i64 k = L->rule_ix[m]; k < L->rule_ix[m + 1]; k++) {
-        const i64 *r = L->rule + RULE_W * k;
-        double prob = L->d_rule[k];
-        if (r[1] != m && pred(L, r[0]) && (prob >= 1.0 || draw(L) < prob))
-            return (int)r[1];
-    }
-    return m;
+    return tables_focus(L, m);
 }
 
 static inline void env_on_focus(Loop *L, int m) {
