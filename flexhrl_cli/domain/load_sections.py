@@ -20,6 +20,9 @@ from .yamlsource import KeyPath
 
 
 
+MAX_KINDS = 16  # models.kinds: more kinds than this would each see a handful of dialogues
+
+
 class SectionsPart(HierarchyPart):
     path: Path
     def _models(self) -> ModelsSpec | None:
@@ -29,7 +32,7 @@ class SectionsPart(HierarchyPart):
         r, path = self.r, ("models",)
         spec = r.mapping(raw, path, required=("corpus", "output"), allowed=(
             "corpus", "output", "user", "transitions", "subtask_transitions", "recognition",
-            "structure", "logged", "world", "memory", "support"))
+            "structure", "logged", "world", "memory", "support", "kinds"))
         memory = spec.get("memory", "last")
         if memory not in ("last", "pending"):
             raise r.fail(path + ("memory",), "unknown user memory", found=memory,
@@ -40,6 +43,7 @@ class SectionsPart(HierarchyPart):
             raise r.fail(path + ("world",), "unknown default world", found=world,
                          expected="learnt (the fitted models) or declared (the YAML's own)")
         parts, user_model = self._model_parts(spec, path)
+        kinds = self._kinds(spec, path, user_model)
         logged = self._logged(spec.get("logged", []), path + ("logged",))
         base = self.path.parent
         rec = r.mapping(spec.get("recognition"), path + ("recognition",),
@@ -60,7 +64,7 @@ class SectionsPart(HierarchyPart):
         min_support = r.integer(support.get("min_count", 5), path + ("support", "min_count"),
                                 low=0)
         return ModelsSpec(
-            min_support=min_support,
+            min_support=min_support, kinds=kinds,
             corpus=str((base / r.name(spec["corpus"], path + ("corpus",))).resolve()),
             output=str((base / r.name(spec["output"], path + ("output",))).resolve()),
             error_rate=error_rate, user_model=user_model, logged=logged, memory=memory,
@@ -77,10 +81,11 @@ class SectionsPart(HierarchyPart):
         """Which parts the corpus fits (``user``, ``transitions``, ...), and the user model."""
         r, parts = self.r, {}
         user = spec.get("user", "context")
-        if user not in ("state", "context", "bigram", "corpus", "declared"):
+        if user not in ("state", "context", "bigram", "latent", "corpus", "declared"):
             raise r.fail(path + ("user",), "unknown user model", found=user,
-                         expected="context (with memory), state (sees the state), bigram (the "
-                                  "paper's) or declared")
+                         expected="context (with memory), state (sees the state), latent "
+                                  "(kinds of person, models.kinds), bigram (the paper's) or "
+                                  "declared")
         parts["user"] = user != "declared"
         for key in ("transitions", "subtask_transitions"):
             value = spec.get(key, "corpus")
@@ -88,7 +93,25 @@ class SectionsPart(HierarchyPart):
                 raise r.fail(path + (key,), "unknown source", found=value,
                              expected="corpus (fitted) or declared (the YAML's own)")
             parts[key] = value == "corpus"
-        return parts, {"bigram": "bigram", "state": "state"}.get(user, "context")
+        return parts, {"bigram": "bigram", "state": "state", "latent": "latent"}.get(user,
+                                                                                   "context")
+
+    def _kinds(self, spec: dict, path: KeyPath, user_model: str) -> int:
+        """``kinds:``: how many kinds of person the latent user model has (its user only)."""
+        r = self.r
+        if user_model != "latent":
+            if "kinds" in spec:
+                raise r.fail(path + ("kinds",), "kinds is for the latent user model only",
+                             found=spec["kinds"], expected="models.user: latent, or no kinds")
+            return 1
+        if "kinds" not in spec:
+            raise r.fail(path + ("kinds",), "the latent user model needs its number of kinds",
+                         found="nothing", expected=f"an integer from 1 to {MAX_KINDS}")
+        value = spec["kinds"]
+        if isinstance(value, bool) or not isinstance(value, int) or not 1 <= value <= MAX_KINDS:
+            raise r.fail(path + ("kinds",), "bad number of kinds of person", found=value,
+                         expected=f"an integer from 1 to {MAX_KINDS}")
+        return value
 
     def _logged(self, raw: Any, path: KeyPath) -> tuple[str, ...]:
         logged = []

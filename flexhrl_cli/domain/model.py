@@ -222,7 +222,8 @@ class ModelsSpec:
     equivalent_sample_size: float = 5.0
     user_model: str = "context"      # "context": Witten-Bell over (a_sys, previous user act);
     #                                  "state": over (a_sys, a state variable chosen per a_sys),
-    #                                  else context; both back off to "bigram": P(a_usr | a_sys)
+    #                                  else context; both back off to "bigram": P(a_usr | a_sys);
+    #                                  "latent": `kinds` state models, one kind per dialogue
     logged: tuple[str, ...] = ()     # hidden variables the system keeps and the corpus logs
     memory: str = "last"             # the context user's memory: "last" act, or "pending":
     #                                  kept through the acts that change nothing (insisting)
@@ -230,6 +231,7 @@ class ModelsSpec:
     world: str = "learnt"            # the default --world: learnt, or declared (models.world)
     min_support: int = 5             # models.support.min_count: the corpus turns a context
     #                                  needs to be on the support (0: every context is)
+    kinds: int = 1                   # models.kinds: kinds of person of the "latent" user model
 
 
 @dataclass(frozen=True)

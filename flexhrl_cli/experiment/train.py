@@ -142,12 +142,22 @@ def engine_for(domain: Domain) -> str:
         for maker in (build, build_flat):  # strict and flexible control, then flat control
             hierarchy, env, _ = maker(domain, learnt=world == "learnt", fitted=fitted)
             try:
-                named.append(engines.engine_name(hierarchy, env))
+                named.append(engines.engine_name(hierarchy, env) + _learnt_step(env))
             except UsageError as exc:
                 named.append(f"none, training stops: {exc.line()}")
         said.append(f"{label}: {named[0]}" + ("" if named[1] == named[0]
                                                else f", flat control: {named[1]}"))
     return "; ".join(said)
+
+
+def _learnt_step(env) -> str:
+    """For a learnt world the compiled loop cannot run in C: which part runs in Python."""
+    if not getattr(env, "loop_step", False) or getattr(env, "user", None) is None:
+        return ""
+    from ..engine.compiled_learnt import declared_tables
+
+    why = declared_tables(env)
+    return f" (the learnt world's step in Python: {why})" if isinstance(why, str) else ""
 
 
 BATCH = 256  # episodes per call of the compiled loop's run_episodes

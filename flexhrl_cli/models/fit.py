@@ -311,6 +311,11 @@ class _Fitting:
         spec = self.domain.models
         assert spec is not None
         kind = spec.user_model
+        if kind == "latent":
+            from .latent_fit import fit_latent_user
+
+            fit_latent_user(self, spec)
+            return
         self.say(f"user simulation: Witten-Bell, {kind} (P(a_usr | a_sys"
                  + {"state": ", a state variable per a_sys or the previous user act",
                     "context": ", previous user act"}.get(kind, "")
@@ -341,8 +346,10 @@ class _Fitting:
             self.manifest["fidelity"]["user"]["state_variables"] = dict(sorted(chosen.items()))
         else:
             model = ContextUser.fit(user_triples(turns, repeats), systems, acts, repeats)
-        write_json_atomic(self.out / "user.json", model.bigram.to_dict() if kind == "bigram"
-                          else model.to_dict())
+        self.write_user(model.bigram.to_dict() if kind == "bigram" else model.to_dict())
+
+    def write_user(self, data: dict) -> None:
+        write_json_atomic(self.out / "user.json", data)
         self.manifest["parts"]["user"] = "user.json"
 
     def networks(self) -> list[tuple]:

@@ -38,7 +38,9 @@ def inputs_hash(domain: Domain) -> str:
                                                  spec.subtask_transitions, spec.confidence,
                                                  spec.max_indegree, spec.equivalent_sample_size,
                                                  spec.user_model, list(spec.logged),
-                                                 spec.memory]}
+                                                 spec.memory]
+                                                + ([spec.kinds] if spec.user_model == "latent"
+                                                   else [])}
     return hashlib.sha256(json.dumps(data, sort_keys=True).encode()).hexdigest()[:16]
 
 

@@ -26,7 +26,10 @@ def fit_summary(domain: Domain, manifest: dict) -> Table:
         chosen = manifest.get("fidelity", {}).get("user", {}).get("state_variables", {})
         kind = {"context": "Witten-Bell over (a_sys, previous user act), backing off to bigrams",
                 "state": f"Witten-Bell over (a_sys, a state variable) for {len(chosen)} system "
-                         f"acts, (a_sys, previous user act) for the rest, backing off to bigrams"
+                         f"acts, (a_sys, previous user act) for the rest, backing off to bigrams",
+                "latent": f"{spec.kinds} latent kinds of person per dialogue (EM, weights "
+                          f"{manifest.get('fidelity', {}).get('user', {}).get('weights')}), "
+                          f"each the state model over {len(chosen)} system acts' variables"
                 }.get(spec.user_model, "Witten-Bell bigrams")
         table.add_row("user", f"{kind} over {len(manifest['states']['a_usr'])} user "
                       f"acts × {len(manifest['states']['a_sys'])} system acts → {parts['user']}")

@@ -38,6 +38,7 @@ from ..errors import SpecError
 from ..domain.model import Domain, SetEffect
 from .change import ChangeModel, JointSampler, NetworkSampler
 from .compile import Compiler, run_effects
+from .latentuser import LatentUser
 from .stateuser import StateUser, load_user_model
 from .usersim import Recognition
 from .declared import DeclaredWorld, _Event
@@ -166,7 +167,7 @@ class LearntWorld(DeclaredWorld):
         if spec.user and fitted.user is not None:
             try:
                 self.user = load_user_model(fitted.user)
-                if isinstance(self.user, StateUser):
+                if isinstance(self.user, (StateUser, LatentUser)):
                     self.user.bind(compiler.index, compiler.values)
             except (ValueError, KeyError, TypeError) as exc:
                 raise SpecError(f"fitted user model is unreadable: {exc}",
@@ -206,7 +207,10 @@ class LearntWorld(DeclaredWorld):
         self._last = (0, 0)
         self._fresh = False
         self._memory = 0  # the user's last spoken act (0: nothing yet)
-        self._sees_state = isinstance(self.user, StateUser)
+        self._sees_state = isinstance(self.user, StateUser) or (
+            isinstance(self.user, LatentUser) and self.user.base == "state")
+        # a latent user model's kind of person is drawn once per dialogue (reset)
+        self._latent = isinstance(self.user, LatentUser)
         self._repeats = getattr(self.user, "repeats", frozenset())  # acts the memory skips
         # the support (docs/corpus-format.md): contexts with fewer corpus turns than this run
         # the declared world's step instead of the fitted models' (0: every context is on it)
@@ -239,6 +243,8 @@ class LearntWorld(DeclaredWorld):
 
     def reset(self, kb: KB, u: Uniform) -> None:
         super().reset(kb, u)
+        if self._latent:  # this dialogue's person: one kind, kept to its end
+            self.user.start(u)  # type: ignore[union-attr]
         self._memory = 0
         self._declared_step = self._fresh = False
 

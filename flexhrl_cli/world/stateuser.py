@@ -11,11 +11,11 @@ from __future__ import annotations
 
 import math
 from bisect import bisect_right
-from numbers import Integral
 from typing import Any, Iterable, Mapping, Sequence
 
 from .draw import Uniform, _cumulative
-from .usersim import ContextUser, WittenBellBigram, check_header, interpolate
+from .usersim import (ContextUser, WittenBellBigram, _number, check_header, count_value,
+                      interpolate)
 
 __all__ = ["StateUser", "choose_variables", "load_user_model"]
 
@@ -42,7 +42,7 @@ class StateUser:
         self.events = context.events
         self.repeats = context.repeats
         self.variables = dict(variables)  # system act index -> variable name
-        self.counts = {k: {w: int(c) for w, c in row.items() if c}
+        self.counts = {k: {w: _number(c) for w, c in row.items() if c}
                        for k, row in counts.items() if any(row.values())}
         self._probabilities = {key: interpolate(row, self.bigram._table[key[0]])
                                for key, row in self.counts.items()}
@@ -115,9 +115,9 @@ class StateUser:
                 "counts": counts}
 
     @classmethod
-    def from_dict(cls, data: Mapping[str, Any]) -> "StateUser":
+    def from_dict(cls, data: Mapping[str, Any], weighted: bool = False) -> "StateUser":
         check_header(data, cls.FORMAT, cls.VERSION)
-        context = ContextUser.from_dict(data["context"])
+        context = ContextUser.from_dict(data["context"], weighted)
         bigram = context.bigram
         variables, counts = {}, {}
         try:
@@ -131,9 +131,8 @@ class StateUser:
                     raise ValueError(f"counts for {a}, which has no variable")
                 for x, row in dict(by_value).items():
                     for w, c in dict(row).items():
-                        if not isinstance(c, Integral) or isinstance(c, bool) or c < 0:
-                            raise ValueError(f"bad count for ({a}, {x}, {w}): {c!r}")
-                        counts.setdefault((ai, str(x)), {})[bigram.event_index(w)] = int(c)
+                        counts.setdefault((ai, str(x)), {})[bigram.event_index(w)] = \
+                            count_value(c, f"({a}, {x}, {w})", weighted)
         except KeyError as exc:
             raise ValueError(f"unknown name in the state user model: {exc.args[0]}") from None
         return cls(context, variables, counts)
@@ -179,8 +178,12 @@ def _bic(pairs: Sequence[tuple[Any, str]], n: int) -> float:
     return ll - 0.5 * k * math.log(n)
 
 
-def load_user_model(data: Mapping[str, Any]) -> WittenBellBigram | ContextUser | StateUser:
-    """The user model saved in ``data`` (``user.json``), whichever of the three kinds it is."""
+def load_user_model(data: Mapping[str, Any]) -> Any:
+    """The user model saved in ``data`` (``user.json``), whichever of the four kinds it is."""
+    from .latentuser import LatentUser  # it builds on this module's models
+
+    if data.get("format") == LatentUser.FORMAT:
+        return LatentUser.from_dict(data)
     if data.get("format") == StateUser.FORMAT:
         return StateUser.from_dict(data)
     if data.get("format") == ContextUser.FORMAT:

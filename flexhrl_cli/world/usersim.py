@@ -21,7 +21,7 @@ and the one-draw tables in :mod:`.draw`; both are re-exported here.
 from __future__ import annotations
 
 from bisect import bisect_right
-from numbers import Integral
+from numbers import Integral, Real
 from typing import Any, Iterable, Mapping, Sequence
 
 import numpy as np
@@ -68,6 +68,21 @@ def interpolate(row: Mapping[int, int], base: Sequence[float]) -> tuple[float, .
     return tuple((row.get(w, 0) + types * b) / (total + types) for w, b in enumerate(base))
 
 
+def count_value(c: Any, what: str, weighted: bool = False) -> int | float:
+    """A saved count: a whole number >= 0, or with ``weighted`` (the latent user model's
+    responsibility-weighted counts, world/latentuser.py) any finite real >= 0; ValueError
+    naming ``what`` otherwise."""
+    if isinstance(c, bool) or not isinstance(c, Real) or not c >= 0 or c == float("inf") \
+            or (not weighted and not isinstance(c, Integral)):
+        raise ValueError(f"bad count for {what}: {c!r}")
+    return int(c) if isinstance(c, Integral) else float(c)
+
+
+def _number(c: Any) -> int | float:
+    """A count as the models keep it: an int, or a float when it is a weighted count."""
+    return float(c) if isinstance(c, float) else int(c)
+
+
 def check_header(data: Mapping[str, Any], format_: str, version: int,
                  missing_format_ok: bool = False) -> None:
     """A user model file's ``format`` and ``version``, or one ``ValueError`` naming them."""
@@ -112,7 +127,7 @@ class WittenBellBigram:
         self.events = _vocabulary(events, "events")
         if not self.events:
             raise ValueError("the event vocabulary must not be empty")
-        rows = [tuple(int(c) for c in row) for row in counts]
+        rows = [tuple(_number(c) for c in row) for row in counts]
         if len(rows) != len(self.contexts) or any(len(r) != len(self.events) for r in rows):
             raise ValueError(f"counts must have shape ({len(self.contexts)}, {len(self.events)})")
         if any(c < 0 for r in rows for c in r):
@@ -247,8 +262,9 @@ class WittenBellBigram:
                 "contexts": list(self.contexts), "events": list(self.events), "counts": counts}
 
     @classmethod
-    def from_dict(cls, data: Mapping[str, Any]) -> "WittenBellBigram":
-        """Inverse of :meth:`to_dict`; ``ValueError`` on a wrong format/version or bad names."""
+    def from_dict(cls, data: Mapping[str, Any], weighted: bool = False) -> "WittenBellBigram":
+        """Inverse of :meth:`to_dict`; ``ValueError`` on a wrong format/version or bad names
+        (``weighted``: real counts allowed, see :func:`count_value`)."""
         check_header(data, cls.FORMAT, cls.VERSION, missing_format_ok=True)
         contexts = _vocabulary(data["contexts"], "contexts")
         events = _vocabulary(data["events"], "events")
@@ -264,9 +280,8 @@ class WittenBellBigram:
                 if event not in ei:
                     unknown.add(f"event {event}")
                     continue
-                if not isinstance(n, Integral) or isinstance(n, bool) or n < 0:
-                    raise ValueError(f"bad count for ({context}, {event}): {n!r}")
-                counts[ci[context]][ei[event]] = int(n)
+                counts[ci[context]][ei[event]] = count_value(n, f"({context}, {event})",
+                                                             weighted)
         if unknown:
             raise ValueError("unknown names in counts: " + ", ".join(sorted(unknown)))
         return cls(contexts, events, counts)
@@ -300,7 +315,7 @@ class ContextUser:
         self.events = bigram.events
         self.repeats = frozenset(int(j) for j in repeats)  # event indices kept out of memory
         n = len(self.events)
-        self.counts = {k: {w: int(c) for w, c in row.items() if c}
+        self.counts = {k: {w: _number(c) for w, c in row.items() if c}
                        for k, row in counts.items() if any(row.values())}
         self._rows: dict[int, tuple[float, ...]] = {}
         self._probabilities: dict[int, tuple[float, ...]] = {}
@@ -355,18 +370,17 @@ class ContextUser:
                 "counts": counts, "repeats": [events[j] for j in sorted(self.repeats)]}
 
     @classmethod
-    def from_dict(cls, data: Mapping[str, Any]) -> "ContextUser":
+    def from_dict(cls, data: Mapping[str, Any], weighted: bool = False) -> "ContextUser":
         check_header(data, cls.FORMAT, cls.VERSION)
-        bigram = WittenBellBigram.from_dict(data["bigram"])
+        bigram = WittenBellBigram.from_dict(data["bigram"], weighted)
         counts: dict[tuple[int, int], dict[int, int]] = {}
         try:
             for a, by_memory in data.get("counts", {}).items():
                 for m, row in by_memory.items():
                     key = (bigram.context_index(a), bigram.event_index(m))
                     for w, c in row.items():
-                        if not isinstance(c, Integral) or isinstance(c, bool) or c < 0:
-                            raise ValueError(f"bad count for ({a}, {m}, {w}): {c!r}")
-                        counts.setdefault(key, {})[bigram.event_index(w)] = int(c)
+                        counts.setdefault(key, {})[bigram.event_index(w)] = count_value(
+                            c, f"({a}, {m}, {w})", weighted)
         except KeyError as exc:
             raise ValueError(f"unknown name in counts: {exc.args[0]}") from None
         raw = data.get("repeats", [])
