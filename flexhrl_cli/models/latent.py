@@ -40,7 +40,8 @@ ITERATIONS = 100
 TOLERANCE = 1e-6
 PRUNE = 1e-6
 
-__all__ = ["fit_latent", "weighted_model", "mixture_log_likelihood", "dialogue_log_likelihoods"]
+__all__ = ["fit_latent", "weighted_model", "mixture_log_likelihood", "dialogue_log_likelihoods",
+           "posterior"]
 
 # one user turn, encoded: (system act index, memory index, user act index, the state before)
 Turn = tuple[int, int, int, Mapping[str, str]]
@@ -147,6 +148,14 @@ def fit_latent(dialogues: Sequence[Sequence[Turn]], k: int, systems: Sequence[st
           "rounds": rounds, "max_rounds": ITERATIONS, "tolerance": TOLERANCE, "prune": PRUNE,
           "dialogues": len(dialogues), "log_likelihood_per_turn": round(ll / n_turns, 6)}
     return LatentUser([kinds[j] for j in order], (weights / weights.sum()).tolist(), pooled, em)
+
+
+def posterior(model: LatentUser, dialogues: Sequence[Sequence[Turn]]) -> np.ndarray:
+    """Each dialogue's responsibilities over the model's kinds (the E step; rows sum to 1)."""
+    log_l = np.stack([dialogue_log_likelihoods(m, dialogues, model.base) for m in model.kinds],
+                     axis=1)
+    with np.errstate(divide="ignore"):
+        return _responsibilities(np.log(np.asarray(model.weights))[None, :] + log_l)[0]
 
 
 def mixture_log_likelihood(model: LatentUser, dialogues: Sequence[Sequence[Turn]]) -> float:
