@@ -50,6 +50,7 @@ from ..world.stateuser import StateUser, choose_variables
 from ..world.usersim import ContextUser, Recognition
 from .corpus import Corpus, Turn, load_corpus
 from .heldout import HOLD_OUT, held_out_dialogues, t_figures, user_figures
+from .latent_fit import fit_latent_user
 from .fitted import (FORMAT, MANIFEST, VERSION, file_hash, inputs_hash, models_status,
                      read_fitted, read_manifest, user_act_names)
 
@@ -311,10 +312,11 @@ class _Fitting:
         spec = self.domain.models
         assert spec is not None
         kind = spec.user_model
-        if kind == "latent":
-            from .latent_fit import fit_latent_user
-
-            fit_latent_user(self, spec)
+        if kind == "latent":  # as for state: repeats and variables without the held-out part
+            repeats = repeat_acts(self.train, spec.confidence) if spec.memory == "pending" \
+                else []
+            chosen = choose_variables(user_quads(self.train, repeats), t_inputs(self.domain))
+            fit_latent_user(self, spec, repeats, chosen, user_quads)
             return
         self.say(f"user simulation: Witten-Bell, {kind} (P(a_usr | a_sys"
                  + {"state": ", a state variable per a_sys or the previous user act",

@@ -3,7 +3,7 @@
 
 from __future__ import annotations
 
-from typing import Any
+from typing import Any, Callable
 
 import numpy as np
 
@@ -25,20 +25,16 @@ def _dialogues(turns, repeats, systems, acts, quads_of) -> list[list[tuple]]:
     return out
 
 
-def fit_latent_user(fitting: Any, spec: Any) -> None:
-    """Fit the latent user model of ``spec.kinds`` kinds (base: the state model); write
-    user.json and the manifest's ``fidelity.user``."""
-    from .fit import repeat_acts, t_inputs, user_quads
-    from ..world.stateuser import choose_variables
-
+def fit_latent_user(fitting: Any, spec: Any, repeats: list[str], chosen: dict[str, str],
+                    user_quads: Callable) -> None:
+    """Fit the latent user model of ``spec.kinds`` kinds (base: the state model, its
+    ``repeats`` and state variables ``chosen`` on the training dialogues; ``user_quads`` is
+    fit.py's); write user.json and the manifest's ``fidelity.user``."""
     k = spec.kinds
     fitting.say(f"user simulation: {k} latent kinds of person per dialogue (EM), each "
                 f"Witten-Bell over a state variable per a_sys or the previous user act")
     systems, acts = fitting.vocab.states[SYSTEM], fitting.vocab.states[USER]
     train, test = fitting.train, fitting.test
-    # as for the state model: the repeats and the state variables without the held-out part
-    repeats = repeat_acts(train, spec.confidence) if spec.memory == "pending" else []
-    chosen = choose_variables(user_quads(train, repeats), t_inputs(fitting.domain))
     variables = {systems.index(a): v for a, v in chosen.items()}
     repeat_ix = [acts.index(w) for w in repeats]
     rng = np.random.default_rng(SEED)  # the fit's one Generator: both EM fits draw from it

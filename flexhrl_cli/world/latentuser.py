@@ -19,10 +19,10 @@ from bisect import bisect_right
 from typing import Any, Mapping, Sequence
 
 from .draw import Uniform, _cumulative
-from .stateuser import StateUser
+from .stateuser import StateUser, load_user_model
 from .usersim import ContextUser, check_header
 
-__all__ = ["LatentUser"]
+__all__ = ["LatentUser", "load_any"]
 
 _BASES = {"state": StateUser, "context": ContextUser}
 
@@ -123,3 +123,10 @@ class LatentUser:
 
     def __repr__(self) -> str:
         return f"LatentUser({len(self.kinds)} kinds of {self.base}, weights {self.weights})"
+
+
+def load_any(data: Mapping[str, Any]) -> Any:
+    """The user model saved in ``data`` (``user.json``), whichever of the four kinds it is."""
+    if data.get("format") == LatentUser.FORMAT:
+        return LatentUser.from_dict(data)
+    return load_user_model(data)

@@ -38,8 +38,8 @@ from ..errors import SpecError
 from ..domain.model import Domain, SetEffect
 from .change import ChangeModel, JointSampler, NetworkSampler
 from .compile import Compiler, run_effects
-from .latentuser import LatentUser
-from .stateuser import StateUser, load_user_model
+from .latentuser import LatentUser, load_any
+from .stateuser import StateUser
 from .usersim import Recognition
 from .declared import DeclaredWorld, _Event
 
@@ -166,7 +166,7 @@ class LearntWorld(DeclaredWorld):
         self.user = None
         if spec.user and fitted.user is not None:
             try:
-                self.user = load_user_model(fitted.user)
+                self.user = load_any(fitted.user)
                 if isinstance(self.user, (StateUser, LatentUser)):
                     self.user.bind(compiler.index, compiler.values)
             except (ValueError, KeyError, TypeError) as exc:

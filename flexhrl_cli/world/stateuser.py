@@ -178,12 +178,9 @@ def _bic(pairs: Sequence[tuple[Any, str]], n: int) -> float:
     return ll - 0.5 * k * math.log(n)
 
 
-def load_user_model(data: Mapping[str, Any]) -> Any:
-    """The user model saved in ``data`` (``user.json``), whichever of the four kinds it is."""
-    from .latentuser import LatentUser  # it builds on this module's models
-
-    if data.get("format") == LatentUser.FORMAT:
-        return LatentUser.from_dict(data)
+def load_user_model(data: Mapping[str, Any]) -> WittenBellBigram | ContextUser | StateUser:
+    """The user model saved in ``data`` (``user.json``), whichever of the three kinds it is
+    (``latentuser.load_any`` reads the latent one too)."""
     if data.get("format") == StateUser.FORMAT:
         return StateUser.from_dict(data)
     if data.get("format") == ContextUser.FORMAT:

@@ -15,8 +15,8 @@ from flexhrl_cli.engine.randomness import RandomStream
 from flexhrl_cli.models.latent import (_responsibilities, fit_latent, mixture_log_likelihood,
                                       posterior, weighted_model)
 from flexhrl_cli.models.heldout import user_figures
-from flexhrl_cli.world.latentuser import LatentUser
-from flexhrl_cli.world.stateuser import StateUser, load_user_model
+from flexhrl_cli.world.latentuser import LatentUser, load_any
+from flexhrl_cli.world.stateuser import StateUser
 from flexhrl_cli.world.usersim import ContextUser
 
 SYSTEMS = ("Greet", "Ask")
@@ -161,7 +161,7 @@ def test_fitting_is_deterministic_and_the_file_round_trips():
     a, b = fit(2), fit(2)
     assert a.to_dict() == b.to_dict()
     data = a.to_dict()
-    back = load_user_model(data)
+    back = load_any(data)
     assert isinstance(back, LatentUser) and back.to_dict() == data
     assert back.weights == a.weights
 
