@@ -50,6 +50,8 @@ USER_MODELS = {  # the grid's name -> the --set overrides of the domain's models
     "context-last": ("models.user=context", "models.memory=last"),
     "context-pending": ("models.user=context", "models.memory=pending"),
     "state": ("models.user=state",),
+    # measured after the rule of docs/user-model-selection.md was fixed (its last section)
+    "latent-2": ("models.user=latent", "models.kinds=2"),
 }
 
 __all__ = ["AXES", "Budget", "Cell", "GridSpec", "USER_MODELS", "cells", "read_grid", "seeds"]
