@@ -95,6 +95,10 @@ def test_responsibilities_are_normalised_after_the_tiny_ones_go():
     assert r[0].tolist() == pytest.approx([0.75, 0.25, 0.0], abs=1e-12) and r[0, 2] == 0.0
     assert r[1].tolist() == pytest.approx([1 / 3] * 3, abs=1e-12)
     assert ll == pytest.approx(math.log(0.4 + 1e-9) + math.log(0.6))
+    # a long dialogue: every kind's likelihood far under the pruning threshold, yet the
+    # posterior is its ratio (normalised before pruning)
+    r, _ = _responsibilities(np.array([[-300.0, -301.0]]))
+    assert r[0].tolist() == pytest.approx([1 / (1 + math.exp(-1)), 1 - 1 / (1 + math.exp(-1))])
 
 
 def test_the_mixture_likelihood_by_hand():
