@@ -20,7 +20,7 @@ from flexhrl_cli.experiment.train import TrainConfig, engine_for, train  # noqa:
 from flexhrl_cli.models.corpus import write_corpus  # noqa: E402
 from flexhrl_cli.models.fit import fit_models, read_fitted  # noqa: E402
 from flexhrl_cli.world.latentuser import LatentUser  # noqa: E402
-from tests.models.test_fit import QUIZ, import_make_corpus, load_quiz  # noqa: E402
+from .test_fit import QUIZ, import_make_corpus, load_quiz  # noqa: E402
 
 runner = CliRunner()
 
