@@ -273,6 +273,10 @@ play:
     acknowledge: ["Salutation(Greet)"]
     # "No, the red one" gives the place for the taxi's next "where to?": it is not asked again
     later: ["Provide(Destination)"]
+  # at the greeting (it expects only "go on"), words that say another act at 0.9 or more from
+  # the words alone are that act, not the greeting: "here you go" is a payment (the taxi says
+  # why not yet); 0.9 by docs/domain-spec.md's rule (go-on points), held out at 12/12 right
+  words_alone: 0.9
   repeat_limit: 3                # the taxi's words: never one line more than three times in a row
   questionnaire:                 # rated 1-5 after the ride (Table VI's questions, for a taxi)
     Q1: "Was the taxi easy to understand?"

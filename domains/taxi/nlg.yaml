@@ -72,6 +72,8 @@ lines:
   go_on:                          # the way on where only "go on" is expected (the greeting)
     - "If you are stuck: press Enter or say hello, and I'll come for you, or type {options}. {said}"
     - "Just press Enter (or say hello) to let me come and get you, or type {options}. {said}"
+  not_now:                        # why an act said clearly at the greeting does nothing there
+    - "No need to pay yet: you pay when we get there."   # ("here you go"); then the taxi goes on
   interject:
     - "(While we drive, press Enter to ride on, or speak to change where we go.)"
   closing:

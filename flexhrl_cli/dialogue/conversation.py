@@ -81,9 +81,7 @@ class TerminalPerson:
         self.questions = list(questions)
         self.profile = profile
         self.session = session
-        self.read = read
-        self.write = write
-        self.u = u
+        self.read, self.write, self.u = read, write, u
         self.answer_variable = play.answer_variable
         self.roles = {role: frozenset(acts) for role, acts in play.acts}
         self.slots = {s.name: s for s in play.slots}
@@ -107,6 +105,7 @@ class TerminalPerson:
         self.pending, self.pending_steps = "", 0  # a request to be done at its point
         self.pending_slots: dict[str, str] = {}
         self._later_acts = self.roles.get("later", frozenset())
+        self._alone = 2.0 if play.words_alone is None else play.words_alone  # none: never
         self._system_acts = frozenset(a.name for a in domain.actions)
         # who the person is: ``lookup(name)`` reads a known person's profile (play sets it);
         # a returning person's profile replaces ``profile`` (``before``: as it was read)
@@ -258,6 +257,8 @@ class TerminalPerson:
             if reply is not None:
                 self.lost = 0
                 self._announce = self._kept  # said unless the next point does it at once
+                if self._not_now and reply.act == go_on:
+                    self.say(self.line("not_now", {"said": ""}), "NotNow", task, again=False)
                 if reply.act in self.roles.get("name", ()) and self.name:
                     self._known_name(task)
                 return reply
@@ -325,7 +326,7 @@ class TerminalPerson:
         cannot take effect here but names a later step of the robot's is kept (``pending``)
         and done at the next point where it can; the robot says so (``lines: later``).
         """
-        self._repeat_asked, self._later, self._kept = False, False, False
+        self._repeat_asked, self._later, self._kept, self._not_now = False, False, False, False
         meant = corrected(text)
         reply, act = self._meaning(meant, action, task, allowed, needs, expects)
         self.session.add_turn("user", text, act if reply is not None or self._repeat_asked
@@ -343,8 +344,9 @@ class TerminalPerson:
         if go_on and act in expects:  # the context expects only "go on": what do the words say?
             alone, p_alone = self.recogniser.recognise(text, names=names, choices=choices)
             if alone in self._later_acts | self.roles.get("repeat", frozenset()) and \
-                    p_alone >= MIN_CONFIDENCE:  # a request (kept), or "say that again"
-                act, p = alone, p_alone
+                    p_alone >= MIN_CONFIDENCE or alone not in (*expects, NO_ACT) and \
+                    p_alone >= self._alone:  # a request (kept), "say that again", another act
+                act, p, self._not_now = alone, p_alone, True
         if act in self.roles.get("repeat", ()) and (allowed is None or act not in allowed):
             self._repeat_asked = True  # the domain gives it no meaning: the robot says it again
             return None, act
@@ -372,8 +374,8 @@ class TerminalPerson:
         if later or rest in self._later_acts:
             self.pending, self.pending_steps = act if later else rest, PENDING_STEPS
             self.pending_slots = dict(reply.slots)
-        if taken:
-            reply.act, self._kept = go_on, later
+        if taken:  # an act the words alone say, of no use here nor kept: the robot says why not
+            reply.act, self._kept, self._not_now = go_on, later, self._not_now and not later
         return reply, act
 
     def take_pending(self, acts: Collection[str]) -> Reply | None:
@@ -473,7 +475,7 @@ class TerminalPerson:
             self.say(self.line("namesake", {"name": self.name, "filed": self.filed_as}),
                      "Inform(Namesake)", task, again=False)
 
-    _repeat_asked = _later = _kept = _announce = _hinted = False
+    _repeat_asked = _later = _kept = _announce = _hinted = _not_now = False
 
     def _slots(self, text: str) -> dict[str, str]:
         """slot -> the value whose words ``text`` names (only when exactly one is named)."""

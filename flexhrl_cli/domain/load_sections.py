@@ -153,7 +153,7 @@ class SectionsPart(HierarchyPart):
         spec = r.mapping(raw, path, allowed=(
             "templates", "utterances", "questions", "answer_variable", "returning_user",
             "speaker", "acts", "repeat_limit", "reveal", "confidence", "slots", "replies",
-            "interject", "questionnaire"))
+            "interject", "questionnaire", "words_alone"))
         files = {}
         for key in ("templates", "utterances", "questions"):
             if key in spec:
@@ -172,6 +172,8 @@ class SectionsPart(HierarchyPart):
                      for role, v in r.mapping(spec.get("acts"), path + ("acts",)).items())
         limit = None if spec.get("repeat_limit") is None else r.integer(
             spec["repeat_limit"], path + ("repeat_limit",), low=1)
+        alone = None if spec.get("words_alone") is None else r.number(
+            spec["words_alone"], path + ("words_alone",), low=0.5, high=1.0)
         reveal = None
         if spec.get("reveal") is not None:
             rv = r.mapping(spec["reveal"], path + ("reveal",), allowed=("action", "after"),
@@ -197,6 +199,7 @@ class SectionsPart(HierarchyPart):
                         questionnaire=questionnaire,
                         speaker=r.name(spec.get("speaker", "robot"), path + ("speaker",)),
                         acts=acts, repeat_limit=limit, reveal=reveal, confidence=confidence,
+                        words_alone=alone,
                         slots=slots, replies=replies, interject_subtasks=where,
                         interjections=interjections, **files)
 

@@ -268,6 +268,7 @@ class PlaySpec:
     repeat_limit: int | None = None   # one system act at most this many times in a row
     reveal: tuple[str, int] | None = None  # (action, after K wrong answers) reveals the answer
     confidence: tuple[str, tuple[tuple[str, float], ...]] | None = None  # variable, levels
+    words_alone: float | None = None  # go-on points: the words alone say another act at p >=
     slots: tuple[PlaySlot, ...] = ()
     replies: tuple[tuple[str, tuple[PlayReply, ...]], ...] = ()  # system action -> replies
     interject_subtasks: tuple[str, ...] = ()  # where the person may speak between steps

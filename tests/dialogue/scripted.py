@@ -16,8 +16,8 @@ QUIZ = ROOT / "domains" / "quiz.yaml"
 TAXI = ROOT / "domains" / "taxi.yaml"
 ASKS = "Retrieve(Question)+Provide(Question)+Provide(Answers)+Request(Answer)"
 #: The robot's words outside its acts: the act asked before them still stands.
-OWN = {"Clarify", "Repeat", "Interject", "Closing", "WayOn", "Later", "Request(SamePerson)",
-       "Inform(Namesake)"}
+OWN = {"Clarify", "Repeat", "Interject", "Closing", "WayOn", "Later", "NotNow",
+       "Request(SamePerson)", "Inform(Namesake)"}
 
 
 class Person:

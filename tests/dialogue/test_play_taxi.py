@@ -150,6 +150,35 @@ def test_a_destination_said_at_the_greeting_is_the_destination(taxi, tmp_path, s
     assert "blue stand" in out["text"], transcript(log)
 
 
+def test_here_you_go_at_the_greeting_is_a_payment_and_the_taxi_says_why_not(taxi, tmp_path):
+    # "here you go" is Provide(Payment) from the words alone (0.914 >= the taxi's declared
+    # play: words_alone 0.9); before any ride it has no effect, and the taxi says why not
+    person = Person(passenger(hello="here you go"), stop_after=60)
+    log = ride(taxi, tmp_path, person, 0)
+    at = _greeting(log)
+    assert (log[at + 1]["text"], log[at + 1]["act"]) == ("here you go", "Provide(Payment)"), \
+        transcript(log)
+    assert not any(t["act"] == "Salutation(Greet)" for t in log)  # never a wrong label
+    why = log[at + 2]
+    assert why["speaker"] == "robot" and why["act"] == "NotNow", transcript(log)
+    assert re.search(r"\bpay", why["text"]) and "understand" not in why["text"]
+    # no clarification, no second greeting: the taxi goes on, and the fare is asked at the end
+    assert not any(t["act"] in ("Clarify", "WayOn", "hello") for t in log[at + 1:]), \
+        transcript(log)
+    out = next(i for i, t in enumerate(log) if t.get("act") == "putdown")
+    assert any(t["act"] == "askPayment" for t in log[out:]), transcript(log)
+    assert not any(t["act"] == "askPayment" for t in log[:out])
+
+
+@pytest.mark.parametrize("said", ["hi", "ok, thanks"])
+def test_a_greeting_at_the_greeting_is_still_the_greeting(taxi, tmp_path, said):
+    log = ride(taxi, tmp_path, Person(passenger(hello=said), stop_after=60), 0)
+    at = _greeting(log)
+    assert (log[at + 1]["text"], log[at + 1]["act"]) == (said, "Salutation(Greet)"), \
+        transcript(log)
+    assert log[at + 2]["act"] not in ("Clarify", "WayOn", "NotNow", "hello"), transcript(log)
+
+
 def test_the_way_on_at_the_greeting_says_how_to_go_on(taxi, tmp_path):
     junk = ["qwpr zzxv"] * 3
     person = Person(passenger(hello=[*junk, ""]), stop_after=60)
