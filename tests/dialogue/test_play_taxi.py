@@ -123,7 +123,8 @@ def test_enter_at_the_greeting_lets_the_taxi_go_on(taxi, tmp_path):
     reply = log[at + 1]
     assert (reply["speaker"], reply["text"]) == ("user", ""), transcript(log)
     assert reply["act"] == "Salutation(Greet)"  # Enter is the acknowledgement expected here
-    assert not any(t["act"] in ("Clarify", "WayOn", "Later") for t in log), transcript(log)
+    assert not any(t["act"] in ("Clarify", "WayOn", "Later", "NotNow") for t in log), \
+        transcript(log)
     assert any(t["act"] == "putdown" for t in log), transcript(log)
 
 
@@ -137,8 +138,8 @@ def test_a_destination_said_at_the_greeting_is_the_destination(taxi, tmp_path, s
     assert (log[at + 1]["text"], log[at + 1]["act"]) == (said, "Provide(Destination)"), \
         transcript(log)
     assert not any(t["act"] == "Salutation(Greet)" for t in log)  # never a wrong label
-    # the taxi goes on (no clarification, no second greeting) and never asks where to
-    assert not any(t["act"] in ("Clarify", "WayOn", "hello") for t in log[at + 1:]), \
+    # the taxi goes on (no clarification, no second greeting, no "why not") and never asks
+    assert not any(t["act"] in ("Clarify", "WayOn", "hello", "NotNow") for t in log[at + 1:]), \
         transcript(log)
     assert not any(t["act"] in ("askDestination", "rejectDestination") for t in log), \
         transcript(log)
