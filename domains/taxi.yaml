@@ -273,6 +273,8 @@ play:
     acknowledge: ["Salutation(Greet)"]
     # "No, the red one" gives the place for the taxi's next "where to?": it is not asked again
     later: ["Provide(Destination)"]
+    # "here you go" before the ride: no effect there, and the taxi says why (lines: not_now)
+    not_now: ["Provide(Payment)"]
   # at the greeting (it expects only "go on"), words that say another act at 0.9 or more from
   # the words alone are that act, not the greeting: "here you go" is a payment (the taxi says
   # why not yet); 0.9 by docs/domain-spec.md's rule (go-on points), held out at 12/12 right

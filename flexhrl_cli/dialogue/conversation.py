@@ -76,8 +76,7 @@ class TerminalPerson:
         assert domain.play is not None
         play = domain.play
         self.domain = domain
-        self.templates = templates
-        self.recogniser = recogniser
+        self.templates, self.recogniser = templates, recogniser
         self.questions = list(questions)
         self.profile = profile
         self.session = session
@@ -374,8 +373,9 @@ class TerminalPerson:
         if later or rest in self._later_acts:
             self.pending, self.pending_steps = act if later else rest, PENDING_STEPS
             self.pending_slots = dict(reply.slots)
-        if taken:  # an act the words alone say, of no use here nor kept: the robot says why not
-            reply.act, self._kept, self._not_now = go_on, later, self._not_now and not later
+        if taken:  # a `not_now` act the words alone say, of no use here nor kept: why not
+            reply.act, self._kept = go_on, later
+            self._not_now = self._not_now and not later and act in self.roles.get("not_now", ())
         return reply, act
 
     def take_pending(self, acts: Collection[str]) -> Reply | None:

@@ -171,12 +171,14 @@ def test_here_you_go_at_the_greeting_is_a_payment_and_the_taxi_says_why_not(taxi
     assert not any(t["act"] == "askPayment" for t in log[:out])
 
 
-@pytest.mark.parametrize("said", ["hi", "ok, thanks"])
-def test_a_greeting_at_the_greeting_is_still_the_greeting(taxi, tmp_path, said):
+@pytest.mark.parametrize("said, act", [("hi", "Salutation(Greet)"),
+                                       ("ok, thanks", "Salutation(Greet)"),  # 0.812: under 0.9
+                                       ("yes, that's right", "Confirm(yes)")])  # 0.981
+def test_other_words_at_the_greeting_let_the_taxi_go_on(taxi, tmp_path, said, act):
     log = ride(taxi, tmp_path, Person(passenger(hello=said), stop_after=60), 0)
     at = _greeting(log)
-    assert (log[at + 1]["text"], log[at + 1]["act"]) == (said, "Salutation(Greet)"), \
-        transcript(log)
+    assert (log[at + 1]["text"], log[at + 1]["act"]) == (said, act), transcript(log)
+    # no clarification, no second greeting, no "no need to pay yet": the taxi just goes on
     assert log[at + 2]["act"] not in ("Clarify", "WayOn", "NotNow", "hello"), transcript(log)
 
 
