@@ -61,6 +61,11 @@ CONTEXT_SAMPLE_SIZE = 5.0
 #: best act's is not taken, however likely the context makes it: the text says something else
 #: ("I want to stop" is not "I liked it", issue 21).
 TEXT_SUPPORT = 0.003
+#: Typed text in which no detector fires and no word is one of the training texts' says nothing
+#: the network can hear: the context's guess is taken only at this confidence or more ("yo" at
+#: a greeting, 1.0), else it is "None" ("banana" after "Did you say the blue stand?" is not a
+#: yes at 0.62).  The same bar as the words alone over the context (the taxi's `words_alone`).
+CONTEXT_ALONE = 0.9
 SIDECAR_FORMAT = "flexhrl-nlu"
 SIDECAR_VERSION = 1
 
@@ -276,7 +281,7 @@ class ActRecogniser:
         docstring) give ``("None", 1.0)``; when some detector fired, "None" is ruled out and
         the probability is renormalised over the other acts (``posterior`` stays the
         network's).  An act the typed text alone hardly supports (``TEXT_SUPPORT``) is "None"
-        too.
+        too, and so is one that only the context supports, below ``CONTEXT_ALONE``.
         ``names`` (known names) and ``choices`` (the current question's choices) help
         the detectors.
         """
@@ -300,6 +305,9 @@ class ActRecogniser:
             support = self._text_support(evidence)
             if support[k] < TEXT_SUPPORT * support.max():
                 return NO_ACT, 1.0  # the context alone chose it: what was typed does not say it
+            if p[k] < CONTEXT_ALONE and not any(evidence[f] for f in BINARY_FEATURES) and \
+                    not any(w in self.lexicon for w in words_of(text)):
+                return NO_ACT, 1.0  # nothing typed says anything, and the context is unsure
             return self.acts[k], float(p[k])
         except Exception:  # noqa: BLE001 - a recogniser that raises would crash the chat
             return NO_ACT, 1.0

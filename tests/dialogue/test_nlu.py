@@ -278,3 +278,27 @@ def test_the_context_alone_does_not_choose_the_act():
     for text in ("I want to stop", "no more", "enough"):
         assert r.recognise(text, "Request(GameFun)", "root")[0] != "Provide(GameFun=yes)"
     assert r.recognise("yes", "Request(GameFun)", "root")[0] == "Provide(GameFun=yes)"
+
+
+# -- the context's guess alone (issue 21: "banana" was a yes to "Did you say the blue stand?") --
+@pytest.fixture(scope="module")
+def taxi_recogniser():
+    pytest.importorskip("pgmpy")
+    from flexhrl_cli.dialogue.play import recogniser_for, slot_words
+
+    taxi = load_domain(Path(__file__).resolve().parents[2] / "domains" / "taxi.yaml")
+    return recogniser_for(taxi), slot_words(taxi)
+
+
+@pytest.mark.parametrize("text, last, subtask, act", [
+    ("banana", "confirmDestination", "where", "None"),   # Confirm(yes) 0.62 from the context
+    ("banana", "askPayment", "pay", "None"),             # Provide(Payment) 0.67, the same
+    ("here you are", "askPayment", "pay", "Provide(Payment)"),  # 0.67, but words it knows
+    ("sorry?", "confirmDestination", "where", "Request(Repeat)"),  # 0.81, a detector fired
+    ("yup", "confirmPayment", "pay", "Confirm(yes)"),    # 0.79, a new word, but a detector fired
+    ("banana", "hello", "root", "Salutation(Greet)"),     # the context is sure (0.99)
+])
+def test_the_contexts_guess_alone_needs_a_sure_context(taxi_recogniser, text, last, subtask,
+                                                       act):
+    recogniser, words = taxi_recogniser
+    assert recogniser.recognise(text, last, subtask, choices=words)[0] == act

@@ -94,6 +94,18 @@ def test_no_the_red_one_corrects_the_destination(taxi, tmp_path):
     assert "red stand" in out["text"]
 
 
+@pytest.mark.parametrize("at, first", [("confirmDestination", "banana"),
+                                       ("askPayment", "whatever"), ("confirmPayment", "hmm")])
+def test_a_word_that_says_nothing_is_not_understood(taxi, tmp_path, at, first):
+    # found in tmux and probed: "banana" at "Did you say the blue stand?" was Confirm(yes)
+    # (0.622), "whatever" at the fare Provide(Payment): the context's guess, not the words'
+    person = Person(passenger(**{at: [first, passenger()[at]]}), stop_after=60)
+    log = ride(taxi, tmp_path, person, 0)
+    i = next(i for i, t in enumerate(log) if t["text"] == first)
+    assert log[i]["act"] == "None", transcript(log)
+    assert log[i + 1]["act"] == "Clarify", transcript(log)
+
+
 def test_the_taxi_asks_its_own_questionnaire(taxi, tmp_path):
     log = ride(taxi, tmp_path, Person(passenger(), stop_after=60), 0)
     code, output = piped(["report", str(tmp_path / "cli" / "sessions"), "--domain", "taxi"], [])
