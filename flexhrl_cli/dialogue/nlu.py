@@ -136,6 +136,9 @@ class ActRecogniser:
     #: system acts after which a lone word is taken for the person's name (the domain's
     #: ``play: acts: name_request``)
     name_requests: frozenset[str] = frozenset()
+    #: binary features never on in the training utterances: text that fires one says what
+    #: none of them said (the taxi's "no idea": hasIDontKnow), so it is "None"
+    unheard: frozenset[str] = frozenset()
     network: Any = field(default=None, repr=False)
     _sys_index: dict[str, int] = field(init=False, repr=False)
     _sub_index: dict[str, int] = field(init=False, repr=False)
@@ -173,6 +176,7 @@ class ActRecogniser:
                   "subtask": state_tokens(subtasks)}
         rows = []
         lexicon: set[str] = set()
+        heard: set[str] = set()
         for i, ex in enumerate(examples):
             u = ex if isinstance(ex, Utterance) else Utterance(
                 str(ex.get("text") or ""), str(ex["last_system_act"]), str(ex["subtask"]),
@@ -191,6 +195,7 @@ class ActRecogniser:
                                     choices=choices)
             row.update({f: str(v) for f, v in feats.items()})
             rows.append(row)
+            heard.update(f for f in BINARY_FEATURES if feats[f])
             if u.act != NO_ACT:
                 lexicon.update(words_of(u.text))
         if not rows:
@@ -204,13 +209,14 @@ class ActRecogniser:
         network = fit_naive_bayes(rows, states, ACT, FEATURES, ess)
         return cls._compile(network, acts, system_acts, subtasks, lexicon=frozenset(lexicon),
                             names=tuple(names), ess=equivalent_sample_size,
-                            context_ess=context_sample_size, name_requests=name_requests)
+                            context_ess=context_sample_size, name_requests=name_requests,
+                            unheard=frozenset(BINARY_FEATURES) - heard)
 
     @classmethod
     def _compile(cls, network: Any, acts: tuple[str, ...], system_acts: tuple[str, ...],
                  subtasks: tuple[str, ...], *, lexicon: frozenset[str], names: tuple[str, ...],
-                 ess: float, context_ess: float,
-                 name_requests: frozenset[str] = frozenset()) -> ActRecogniser:
+                 ess: float, context_ess: float, name_requests: frozenset[str] = frozenset(),
+                 unheard: frozenset[str] = frozenset()) -> ActRecogniser:
         """The numpy tables of a fitted naive-Bayes network whose states are tokens."""
         act_states = network.states[ACT]
         if len(act_states) != len(acts):
@@ -232,7 +238,7 @@ class ActRecogniser:
                    log_prior=np.log(prior), log_context=context, log_binary=binary,
                    lexicon=lexicon, names=names, equivalent_sample_size=ess,
                    context_sample_size=context_ess, name_requests=name_requests,
-                   network=network)
+                   unheard=unheard, network=network)
 
     # ---------------------------------------------------------------------- recognition
 
@@ -281,7 +287,8 @@ class ActRecogniser:
         docstring) give ``("None", 1.0)``; when some detector fired, "None" is ruled out and
         the probability is renormalised over the other acts (``posterior`` stays the
         network's).  An act the typed text alone hardly supports (``TEXT_SUPPORT``) is "None"
-        too, and so is one that only the context supports, below ``CONTEXT_ALONE``.
+        too, and so is one that only the context supports, below ``CONTEXT_ALONE``, and text
+        that fires a feature no training utterance fired (``unheard``).
         ``names`` (known names) and ``choices`` (the current question's choices) help
         the detectors.
         """
@@ -295,6 +302,8 @@ class ActRecogniser:
                     w not in self.lexicon and w not in COMMON_WORDS and looks_like_gibberish(w)
                     for w in s.split()):
                 return NO_ACT, 1.0
+            if any(evidence[f] for f in self.unheard):
+                return NO_ACT, 1.0  # the words say what no training utterance said
             p = self.posterior(evidence)
             if NO_ACT in self.acts and any(evidence[f] for f in BINARY_FEATURES):
                 # something was understood: not "None" (P renormalised over the other acts)
@@ -367,7 +376,7 @@ class ActRecogniser:
             "equivalent_sample_size": self.equivalent_sample_size,
             "context_sample_size": self.context_sample_size,
             "names": list(self.names), "lexicon": sorted(self.lexicon),
-            "name_requests": sorted(self.name_requests)})
+            "name_requests": sorted(self.name_requests), "unheard": sorted(self.unheard)})
 
     @classmethod
     def load(cls, path: str | Path) -> ActRecogniser:
@@ -390,7 +399,9 @@ class ActRecogniser:
                                 names=tuple(meta.get("names", ())),
                                 ess=float(meta.get("equivalent_sample_size", 5.0)),
                                 context_ess=float(meta.get("context_sample_size", 5.0)),
-                                name_requests=frozenset(meta.get("name_requests", ())))
+                                name_requests=frozenset(meta.get("name_requests", ())),
+                                unheard=frozenset(f for f in meta.get("unheard", ())
+                                                  if f in BINARY_FEATURES))
         except (KeyError, TypeError, ValueError) as exc:
             raise SpecError(f"unusable recogniser: {exc}", where=str(side)) from None
 

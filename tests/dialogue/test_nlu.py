@@ -302,3 +302,13 @@ def test_the_contexts_guess_alone_needs_a_sure_context(taxi_recogniser, text, la
                                                        act):
     recogniser, words = taxi_recogniser
     assert recogniser.recognise(text, last, subtask, choices=words)[0] == act
+
+
+def test_a_feature_no_utterance_fired_is_not_understood_and_is_saved(taxi_recogniser, tmp_path):
+    recogniser, words = taxi_recogniser
+    assert "hasIDontKnow" in recogniser.unheard and "hasYes" not in recogniser.unheard
+    assert recogniser.recognise("no idea", "confirmDestination", "where", choices=words) == \
+        ("None", 1.0)  # was Confirm(yes) at 0.80: the taxi would have driven off
+    recogniser.save(tmp_path / "taxi.bif")
+    again = ActRecogniser.load(tmp_path / "taxi.bif")
+    assert again.unheard == recogniser.unheard

@@ -95,10 +95,14 @@ def test_no_the_red_one_corrects_the_destination(taxi, tmp_path):
 
 
 @pytest.mark.parametrize("at, first", [("confirmDestination", "banana"),
-                                       ("askPayment", "whatever"), ("confirmPayment", "hmm")])
+                                       ("askPayment", "whatever"), ("confirmPayment", "hmm"),
+                                       ("confirmDestination", "no idea"),
+                                       ("askPayment", "I don't know")])
 def test_a_word_that_says_nothing_is_not_understood(taxi, tmp_path, at, first):
     # found in tmux and probed: "banana" at "Did you say the blue stand?" was Confirm(yes)
-    # (0.622), "whatever" at the fare Provide(Payment): the context's guess, not the words'
+    # (0.622), "whatever" at the fare Provide(Payment): the context's guess, not the words';
+    # "no idea" there was a yes too (0.799) and "I don't know" at the fare a payment (0.706):
+    # hasIDontKnow fired, which no taxi utterance fires'
     person = Person(passenger(**{at: [first, passenger()[at]]}), stop_after=60)
     log = ride(taxi, tmp_path, person, 0)
     i = next(i for i, t in enumerate(log) if t["text"] == first)
