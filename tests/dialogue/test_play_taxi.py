@@ -94,6 +94,22 @@ def test_no_the_red_one_corrects_the_destination(taxi, tmp_path):
     assert "red stand" in out["text"]
 
 
+@pytest.mark.parametrize("at, first", [("confirmDestination", "banana"),
+                                       ("askPayment", "whatever"), ("confirmPayment", "hmm"),
+                                       ("confirmDestination", "no idea"),
+                                       ("askPayment", "I don't know")])
+def test_a_word_that_says_nothing_is_not_understood(taxi, tmp_path, at, first):
+    # found in tmux and probed: "banana" at "Did you say the blue stand?" was Confirm(yes)
+    # (0.622), "whatever" at the fare Provide(Payment): the context's guess, not the words';
+    # "no idea" there was a yes too (0.799) and "I don't know" at the fare a payment (0.706):
+    # hasIDontKnow fired, which no taxi utterance fires'
+    person = Person(passenger(**{at: [first, passenger()[at]]}), stop_after=60)
+    log = ride(taxi, tmp_path, person, 0)
+    i = next(i for i, t in enumerate(log) if t["text"] == first)
+    assert log[i]["act"] == "None", transcript(log)
+    assert log[i + 1]["act"] == "Clarify", transcript(log)
+
+
 def test_the_taxi_asks_its_own_questionnaire(taxi, tmp_path):
     log = ride(taxi, tmp_path, Person(passenger(), stop_after=60), 0)
     code, output = piped(["report", str(tmp_path / "cli" / "sessions"), "--domain", "taxi"], [])
@@ -123,7 +139,8 @@ def test_enter_at_the_greeting_lets_the_taxi_go_on(taxi, tmp_path):
     reply = log[at + 1]
     assert (reply["speaker"], reply["text"]) == ("user", ""), transcript(log)
     assert reply["act"] == "Salutation(Greet)"  # Enter is the acknowledgement expected here
-    assert not any(t["act"] in ("Clarify", "WayOn", "Later") for t in log), transcript(log)
+    assert not any(t["act"] in ("Clarify", "WayOn", "Later", "NotNow") for t in log), \
+        transcript(log)
     assert any(t["act"] == "putdown" for t in log), transcript(log)
 
 
@@ -137,8 +154,8 @@ def test_a_destination_said_at_the_greeting_is_the_destination(taxi, tmp_path, s
     assert (log[at + 1]["text"], log[at + 1]["act"]) == (said, "Provide(Destination)"), \
         transcript(log)
     assert not any(t["act"] == "Salutation(Greet)" for t in log)  # never a wrong label
-    # the taxi goes on (no clarification, no second greeting) and never asks where to
-    assert not any(t["act"] in ("Clarify", "WayOn", "hello") for t in log[at + 1:]), \
+    # the taxi goes on (no clarification, no second greeting, no "why not") and never asks
+    assert not any(t["act"] in ("Clarify", "WayOn", "hello", "NotNow") for t in log[at + 1:]), \
         transcript(log)
     assert not any(t["act"] in ("askDestination", "rejectDestination") for t in log), \
         transcript(log)
@@ -148,6 +165,37 @@ def test_a_destination_said_at_the_greeting_is_the_destination(taxi, tmp_path, s
     assert heard and all("blue stand" in t["text"] for t in heard), transcript(log)
     out = next(t for t in log if t.get("act") == "putdown")
     assert "blue stand" in out["text"], transcript(log)
+
+
+def test_here_you_go_at_the_greeting_is_a_payment_and_the_taxi_says_why_not(taxi, tmp_path):
+    # "here you go" is Provide(Payment) from the words alone (0.914 >= the taxi's declared
+    # play: words_alone 0.9); before any ride it has no effect, and the taxi says why not
+    person = Person(passenger(hello="here you go"), stop_after=60)
+    log = ride(taxi, tmp_path, person, 0)
+    at = _greeting(log)
+    assert (log[at + 1]["text"], log[at + 1]["act"]) == ("here you go", "Provide(Payment)"), \
+        transcript(log)
+    assert not any(t["act"] == "Salutation(Greet)" for t in log)  # never a wrong label
+    why = log[at + 2]
+    assert why["speaker"] == "robot" and why["act"] == "NotNow", transcript(log)
+    assert re.search(r"\bpay", why["text"]) and "understand" not in why["text"]
+    # no clarification, no second greeting: the taxi goes on, and the fare is asked at the end
+    assert not any(t["act"] in ("Clarify", "WayOn", "hello") for t in log[at + 1:]), \
+        transcript(log)
+    out = next(i for i, t in enumerate(log) if t.get("act") == "putdown")
+    assert any(t["act"] == "askPayment" for t in log[out:]), transcript(log)
+    assert not any(t["act"] == "askPayment" for t in log[:out])
+
+
+@pytest.mark.parametrize("said, act", [("hi", "Salutation(Greet)"),
+                                       ("ok, thanks", "Salutation(Greet)"),  # 0.812: under 0.9
+                                       ("yes, that's right", "Confirm(yes)")])  # 0.981
+def test_other_words_at_the_greeting_let_the_taxi_go_on(taxi, tmp_path, said, act):
+    log = ride(taxi, tmp_path, Person(passenger(hello=said), stop_after=60), 0)
+    at = _greeting(log)
+    assert (log[at + 1]["text"], log[at + 1]["act"]) == (said, act), transcript(log)
+    # no clarification, no second greeting, no "no need to pay yet": the taxi just goes on
+    assert log[at + 2]["act"] not in ("Clarify", "WayOn", "NotNow", "hello"), transcript(log)
 
 
 def test_the_way_on_at_the_greeting_says_how_to_go_on(taxi, tmp_path):
