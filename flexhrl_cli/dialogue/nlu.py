@@ -66,6 +66,12 @@ TEXT_SUPPORT = 0.003
 #: a greeting, 1.0), else it is "None" ("banana" after "Did you say the blue stand?" is not a
 #: yes at 0.62).  The same bar as the words alone over the context (the taxi's `words_alone`).
 CONTEXT_ALONE = 0.9
+
+#: Where a detector fired, "None" is ruled out and the rest renormalised, unless the network
+#: itself gives "None" this much or more: then what was typed is no act of this point ("here
+#: you go" at the taxi's "Where are you going?": None 0.82, and Request(Repeat) 0.64 once
+#: renormalised).  The same bar as ``conversation.MIN_CONFIDENCE``; no held-out figure moves.
+NOT_UNDERSTOOD = 0.5
 SIDECAR_FORMAT = "flexhrl-nlu"
 SIDECAR_VERSION = 1
 
@@ -289,6 +295,8 @@ class ActRecogniser:
         network's).  An act the typed text alone hardly supports (``TEXT_SUPPORT``) is "None"
         too, and so is one that only the context supports, below ``CONTEXT_ALONE``, and text
         that fires a feature no training utterance fired (``unheard``).
+        Where a detector fired but the network still gives "None" at ``NOT_UNDERSTOOD`` or
+        more, it is "None".
         ``names`` (known names) and ``choices`` (the current question's choices) help
         the detectors.
         """
@@ -306,6 +314,8 @@ class ActRecogniser:
                 return NO_ACT, 1.0  # the words say what no training utterance said
             p = self.posterior(evidence)
             if NO_ACT in self.acts and any(evidence[f] for f in BINARY_FEATURES):
+                if p[self.acts.index(NO_ACT)] >= NOT_UNDERSTOOD:
+                    return NO_ACT, 1.0  # the network itself finds no act of this point in it
                 # something was understood: not "None" (P renormalised over the other acts)
                 p = p.copy()
                 p[self.acts.index(NO_ACT)] = 0.0

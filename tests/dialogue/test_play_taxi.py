@@ -272,3 +272,25 @@ def test_the_taxis_own_moves_do_not_age_a_kept_request():
     assert person.steps == 0
     world.execute(names.index("hello"), kb, lambda: float(u()), None)  # a turn of the person's
     assert person.steps == 1
+
+
+def test_here_you_go_at_where_to_is_not_understood_never_a_repeat(taxi, tmp_path):
+    # "here you go" at "Where are you going?": the network with its context finds no act of
+    # that point in it (P(None) 0.82), so it is not understood; it was Request(Repeat) (0.64,
+    # "None" ruled out because a detector fired) and the taxi said its question again
+    said = ["here you go", "to the blue stand please"]
+    person = Person(passenger(askDestination=said), stop_after=60)
+    log = ride(taxi, tmp_path, person, 0)
+    at = next(i for i, t in enumerate(log) if t["text"] == "here you go")
+    assert log[at]["act"] == "None", transcript(log)
+    assert log[at + 1]["act"] == "Clarify", transcript(log)
+    assert not any(t["act"] == "Request(Repeat)" for t in log), transcript(log)
+
+
+def test_a_confident_none_of_the_network_is_not_understood(taxi):
+    # the recogniser itself: the network's "None" at 0.5 or more is "None", even where a
+    # detector fired; "here you go" at the fare stays a payment
+    recogniser = taxi[2]
+    assert recogniser.recognise("here you go", "askDestination", "where")[0] == "None"
+    assert recogniser.recognise("here you go", "askPayment", "pay")[0] == "Provide(Payment)"
+    assert recogniser.recognise("sorry, how much?", "askPayment", "pay")[0] == "Request(Repeat)"
