@@ -18,6 +18,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from . import kept
+
 SCALARS = ("n_sys", "n_acts", "min_support", "has_g", "unresp_id", "n_in", "n_changes",
            "tnet_n", "gnet_n", "tev_n", "gev_n", "has_tev", "has_gev", "has_tnet", "n_vars",
            "n_tasks", "n_levels")
@@ -368,10 +370,19 @@ def attach(loop, env, ints: np.ndarray, n_tasks: int):
     world = declared_tables(env)
     if isinstance(world, str):
         return None
-    try:
-        li, ld = pack(env, world, [int(x) for x in ints[at:at + n_tasks]])
-    except (ValueError, KeyError, IndexError, TypeError, AttributeError):
-        return None
+    first = [int(x) for x in ints[at:at + n_tasks]]
+    key = getattr(env, "content_key", None)  # the world's content (engine/kept.py), or None
+    key = None if key is None else (key, tuple(first))
+    packed = kept.get("learnt tables", key)
+    if packed is None:
+        try:
+            packed = pack(env, world, first)
+        except (ValueError, KeyError, IndexError, TypeError, AttributeError):
+            return None
+        for array in packed:  # shared by the runs that keep it: the loop only reads them
+            array.flags.writeable = False
+        kept.put("learnt tables", key, packed)
+    li, ld = packed
     learnt = _cloop.Learnt(li, ld, miss(env.t), *(() if KEEP is None else (KEEP,)))
     loop.set_learnt(learnt)
     return learnt

@@ -23,10 +23,12 @@ import numpy as np
 
 from ..errors import UsageError
 from ..domain.model import Domain
+from ..engine import kept
 from ..world.learnt import FittedModels
 from ..writers.files import write_json_atomic
 from .comparison import (CONFIG_FILE, FIGURE_FILES, RUNS_FOLDER, SUMMARY_FILE, CompareConfig,
-                         RunSpec, curve_path, read_curve, run_specs, write_curve)
+                         RunSpec, curve_columns, curve_path, read_curve, run_specs,
+                         write_curve)
 from .summary import Curves, load_curves, summarise
 from .train import TrainConfig, make_learner, train
 
@@ -104,23 +106,34 @@ def run_one(shipment: Shipment, control: str, seed: int, slot: int = -1, sink=No
                 _slots[slot] = done
             every = PROGRESS_EVERY["local"]
         report = _Report(send, every)
-    result = train(shipment.domain, TrainConfig(control=control, world=shipment.world,
-                                                episodes=shipment.episodes, seed=seed),
-                   report, fitted=shipment.fitted)
+    with kept.keeping():  # the world's fitted part and its packed tables, once per process
+        result = train(shipment.domain, TrainConfig(control=control, world=shipment.world,
+                                                    episodes=shipment.episodes, seed=seed),
+                       report, fitted=shipment.fitted)
     return result.curve_dicts()
 
 
-def _init_worker(slots, parent: int | None = None) -> None:
+_SHIPPED: Shipment | None = None  # in a pool worker: the comparison's, sent once with it
+
+
+def _run_shipped(control: str, seed: int, slot: int = -1) -> list[dict]:
+    """:func:`run_one` over the shipment this pool worker was started with."""
+    assert _SHIPPED is not None, "a pool worker started without its shipment"
+    return run_one(_SHIPPED, control, seed, slot)
+
+
+def _init_worker(slots, parent: int | None = None, shipment: Shipment | None = None) -> None:
     """Pool worker initializer: Ctrl-C reaches the whole process group; only the parent
-    handles it. ``slots`` is the shared array the worker writes its progress to.
+    handles it. ``slots`` is the shared array the worker writes its progress to, ``shipment``
+    what every run needs (sent once per worker, not with every run).
 
     The worker also ends with its parent, ``kill -9`` included (Linux: PR_SET_PDEATHSIG), so a
     killed comparison leaves no orphan computing on; the resource tracker then sees its pipe
     close and ends too.
     """
-    global _SLOTS
+    global _SLOTS, _SHIPPED
     signal.signal(signal.SIGINT, signal.SIG_IGN)
-    _SLOTS = slots
+    _SLOTS, _SHIPPED = slots, shipment
     _die_with_parent(parent)
 
 
@@ -152,12 +165,13 @@ class BackendUnavailable(UsageError):
 
 
 RunDone = Callable[[RunSpec], None]
+Finished = Callable[[RunSpec, list[dict]], None]  # a run's curve rows, as they arrive
 Progress = Callable[[dict[str, int]], None]  # run name -> training dialogues done so far
 POLL_SECONDS = 0.25
 
 
-def _run_local(shipment: Shipment, todo: list[RunSpec], folder: Path, jobs: int,
-               done: RunDone, on_progress: Progress | None) -> None:
+def _run_local(shipment: Shipment, todo: list[RunSpec], jobs: int, finished: Finished,
+               on_progress: Progress | None) -> None:
     import multiprocessing
     from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 
@@ -166,23 +180,22 @@ def _run_local(shipment: Shipment, todo: list[RunSpec], folder: Path, jobs: int,
             sink = None
             if on_progress is not None:
                 sink = lambda slot, n, name=spec.name: on_progress({name: n})  # noqa: E731
-            write_curve(folder, spec, run_one(shipment, spec.control, spec.seed, 0, sink))
-            done(spec)
+            finished(spec, run_one(shipment, spec.control, spec.seed, 0, sink))
         return
     context = multiprocessing.get_context("spawn")  # no fork of a parent with threads
     slots = context.RawArray("q", len(todo))  # one writer per slot: no lock needed
     executor = ProcessPoolExecutor(max_workers=min(jobs, len(todo)), mp_context=context,
-                                   initializer=_init_worker, initargs=(slots, os.getpid()))
+                                   initializer=_init_worker,
+                                   initargs=(slots, os.getpid(), shipment))
     try:
-        pending = {executor.submit(run_one, shipment, spec.control, spec.seed,
+        pending = {executor.submit(_run_shipped, spec.control, spec.seed,
                                    slot if on_progress is not None else -1): (slot, spec)
                    for slot, spec in enumerate(todo)}
         while pending:
-            finished, _ = wait(pending, timeout=POLL_SECONDS, return_when=FIRST_COMPLETED)
-            for future in finished:
+            ended, _ = wait(pending, timeout=POLL_SECONDS, return_when=FIRST_COMPLETED)
+            for future in ended:
                 slot, spec = pending.pop(future)
-                write_curve(folder, spec, future.result())
-                done(spec)
+                finished(spec, future.result())
             if on_progress is not None:
                 on_progress({spec.name: int(slots[slot]) for slot, spec in pending.values()})
     except BaseException:
@@ -247,8 +260,8 @@ def check_backend(backend: str) -> None:
                                  ) from None
 
 
-def _run_ray(shipment: Shipment, todo: list[RunSpec], folder: Path, address: str | None,
-             done: RunDone, on_progress: Progress | None) -> None:
+def _run_ray(shipment: Shipment, todo: list[RunSpec], address: str | None,
+             finished: Finished, on_progress: Progress | None) -> None:
     started = start_ray(address)  # refuses in one line first when Ray is missing
     import ray
 
@@ -263,11 +276,10 @@ def _run_ray(shipment: Shipment, todo: list[RunSpec], folder: Path, address: str
                                slot if counts is not None else -1, counts): (slot, spec)
                    for slot, spec in enumerate(todo)}
         while pending:
-            finished, _ = ray.wait(list(pending), num_returns=1, timeout=POLL_SECONDS)
-            for ref in finished:
+            ended, _ = ray.wait(list(pending), num_returns=1, timeout=POLL_SECONDS)
+            for ref in ended:
                 slot, spec = pending.pop(ref)
-                write_curve(folder, spec, ray.get(ref))
-                done(spec)
+                finished(spec, ray.get(ref))
             if counts is not None and pending:
                 now = ray.get(counts.get.remote())
                 on_progress({spec.name: now[slot] for slot, spec in pending.values()})
@@ -352,7 +364,13 @@ def compare(config: CompareConfig, folder: Path, *, jobs: int | None = None,
     if on_start is not None:
         on_start(len(specs), len(kept))
 
-    def done(spec: RunSpec) -> None:
+    known: dict[RunSpec, dict[str, np.ndarray]] = {}  # the curves written: no reading back
+
+    def finished(spec: RunSpec, rows: list[dict]) -> None:
+        write_curve(folder, spec, rows)
+        columns = curve_columns(rows, config.episodes)
+        if columns is not None:  # else read back, and judged, as a kept run's is
+            known[spec] = columns
         result.computed.append(spec)
         if on_run is not None:
             on_run(spec)
@@ -361,16 +379,15 @@ def compare(config: CompareConfig, folder: Path, *, jobs: int | None = None,
         try:
             assert shipment is not None
             if backend == "ray":
-                _run_ray(shipment, todo, folder, address, done, on_progress)
+                _run_ray(shipment, todo, address, finished, on_progress)
             else:
-                _run_local(shipment, todo, folder, jobs or os.cpu_count() or 1, done,
-                           on_progress)
+                _run_local(shipment, todo, jobs or os.cpu_count() or 1, finished, on_progress)
         except KeyboardInterrupt:
             raise CompareInterrupted(len(kept) + len(result.computed), len(specs),
                                      folder) from None
     initial = {c: make_learner(domain, c, np.random.default_rng(0))[0].state_action_size()
                for c in config.controls}  # as train_and_save counts it
-    result.curves = curves = load_curves(config, folder)
+    result.curves = curves = load_curves(config, folder, known)
     curves.initial = initial  # the figure draws |S_0×A| + the switch state-actions
     result.domain_name = domain.name
     result.summary = summarise(config, curves, initial, domain_name=domain.name)

@@ -249,7 +249,27 @@ def read_curve(path: Path, episodes: int) -> dict[str, np.ndarray] | None:
         return None
     if count != episodes:
         return None
-    table = np.frombuffer(flat, dtype=np.float64).reshape(count, len(CURVE_COLUMNS))
+    return _checked(np.frombuffer(flat, dtype=np.float64).reshape(count, len(CURVE_COLUMNS)),
+                    episodes)
+
+
+def curve_columns(rows: Sequence[dict], episodes: int) -> dict[str, np.ndarray] | None:
+    """The columns :func:`read_curve` would read back from ``write_curve(rows)``'s file, from
+    the rows in memory (the same float64 values: a CSV number is its value's shortest repr),
+    or None where it would find the curve unusable."""
+    if len(rows) != episodes or any(len(r) != len(CURVE_COLUMNS) for r in rows):
+        return None
+    if not {type(v) for r in rows for v in r.values()} <= {int, float}:
+        return None  # another type's text in the file: let read_curve judge that
+    try:
+        table = np.array([[r[name] for name in CURVE_COLUMNS] for r in rows], dtype=np.float64
+                         ).reshape(len(rows), len(CURVE_COLUMNS))
+    except (KeyError, TypeError, ValueError):
+        return None
+    return _checked(table, episodes)
+
+
+def _checked(table: np.ndarray, episodes: int) -> dict[str, np.ndarray] | None:
     if not np.all(np.isfinite(table)):
         return None
     columns = {name: table[:, i].copy() for i, name in enumerate(CURVE_COLUMNS)}

@@ -17,13 +17,14 @@ import math
 from dataclasses import dataclass, field
 from itertools import combinations
 from pathlib import Path
+from typing import Mapping
 
 import numpy as np
 
 from .. import __version__
 from ..engine.learner import REWARD_DEFINITION
 from ..errors import UsageError
-from .comparison import CompareConfig, curve_path, read_curve, run_specs
+from .comparison import CompareConfig, RunSpec, curve_path, read_curve, run_specs
 from .train import CURVE_COLUMNS
 
 FINAL_FRACTION = 0.10  # the final average reward is the mean over the last 10 % of episodes
@@ -51,7 +52,10 @@ class Curves:
         return self.initial[control] + self.switch[control]
 
 
-def load_curves(config: CompareConfig, folder: Path) -> Curves:
+def load_curves(config: CompareConfig, folder: Path,
+                known: Mapping[RunSpec, dict[str, np.ndarray]] | None = None) -> Curves:
+    """Every run's curve: from ``known`` (the columns of the runs just written,
+    ``comparison.curve_columns``) where it has them, else read back from ``folder``."""
     reward: dict[str, list] = {c: [] for c in config.controls}
     space: dict[str, list] = {c: [] for c in config.controls}
     steps: dict[str, list] = {c: [] for c in config.controls}
@@ -59,7 +63,9 @@ def load_curves(config: CompareConfig, folder: Path) -> Curves:
     switch: dict[str, list] = {c: [] for c in config.controls}
     for spec in sorted(run_specs(config), key=lambda s: (s.control, s.index)):
         path = curve_path(folder, spec)
-        columns = read_curve(path, config.episodes)
+        columns = known.get(spec) if known else None
+        if columns is None:
+            columns = read_curve(path, config.episodes)
         if columns is None:
             raise UsageError("a run's curve is missing or incomplete", where=str(path),
                              expected=f"{config.episodes} rows with the columns "

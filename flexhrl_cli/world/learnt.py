@@ -27,12 +27,16 @@ evidence asks the declared G rules.  ``support_tally`` counts the steps and thos
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+import hashlib
+import json
+import pickle
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Callable
 
 import numpy as np
 
+from ..engine import kept
 from ..engine.hierarchy import KB
 from ..errors import SpecError
 from ..domain.model import Domain, SetEffect
@@ -58,6 +62,37 @@ class FittedModels:
     manifest: dict
     user: dict | None  # the Witten-Bell bigrams of user.json, when the user is fitted
     arrays: dict[str, np.ndarray]  # compiled.npz: "part/target" -> conditional table
+    # of the three above, computed at construction: what engine/kept.py keys a world by
+    digest: str = field(default="", compare=False)
+
+    def __post_init__(self) -> None:
+        if not self.digest:
+            object.__setattr__(self, "digest", _digest(self.manifest, self.user, self.arrays))
+
+
+def _digest(manifest: dict, user: dict | None, arrays: dict[str, np.ndarray]) -> str:
+    """A digest of the fitted models' contents: the two JSON documents and every array's
+    name, type, shape and bytes."""
+    h = hashlib.blake2b(digest_size=20)
+    h.update(json.dumps([manifest, user], sort_keys=True, default=repr).encode())
+    for name in sorted(arrays):
+        a = np.ascontiguousarray(arrays[name])
+        h.update(f"\0{name}\0{a.dtype.str}\0{a.shape}\0".encode())
+        h.update(a.tobytes())
+    return h.hexdigest()
+
+
+def _content_key(kind: type, domain: Domain, fitted: FittedModels, flat: bool) -> tuple | None:
+    """What a learnt world's fitted part is a function of: its class, the domain as loaded
+    (its pickled form: YAML, overrides, grammar) and the models' digest; None outside
+    ``kept.keeping()`` or for a domain that does not pickle (then nothing is kept)."""
+    if not kept.active():
+        return None
+    try:
+        loaded = hashlib.blake2b(pickle.dumps(domain, protocol=5), digest_size=20).hexdigest()
+    except (pickle.PicklingError, TypeError, AttributeError):
+        return None
+    return (kind, loaded, fitted.digest, bool(flat))
 
 
 def _network(data, manifest: dict, name: str, index: dict[str, int], out: Path
@@ -156,9 +191,39 @@ class LearntWorld(DeclaredWorld):
     # C (a subclass, which may act otherwise, has its methods called)
     loop_step = True
 
+    # the fitted part: a function of the domain and the models alone, never changed by a step,
+    # so runs of one process may share it (engine/kept.py); the rest is each world's own
+    FITTED = ("acts", "user", "confidence", "recognition", "t", "g", "_t_evidence",
+              "_g_evidence", "declared_only", "_texts", "_sees_state", "_repeats",
+              "min_support", "_act_index", "_person", "_bookkeeping")
+    MUTABLE = ("_last", "_fresh", "_memory", "_declared_step", "_steps", "_off")
+
     def __init__(self, domain: Domain, compiler: Compiler, task_index: dict[str, int],
                  fitted: FittedModels, flat: bool = False) -> None:
         super().__init__(domain, compiler, task_index, flat)
+        # the key of this world's fitted part while runs keep parts (engine/kept.py), else None
+        self.content_key = _content_key(type(self), domain, fitted, flat)
+        part = kept.get("learnt world", self.content_key)
+        if part is None:
+            self._fit(domain, compiler, task_index, fitted, flat)
+            kept.put("learnt world", self.content_key,
+                     {name: self.__dict__[name] for name in self.FITTED})
+        else:
+            self.__dict__.update(part)
+        self._begin()
+
+    def _begin(self) -> None:
+        """The world's own state, as at construction: no step taken, nothing said yet."""
+        self._last = (0, 0)
+        self._fresh = False
+        self._memory = 0  # the user's last spoken act (0: nothing yet)
+        self._declared_step = False  # this step is the declared world's (off the support)
+        self._steps = 0
+        self._off = 0
+
+    def _fit(self, domain: Domain, compiler: Compiler, task_index: dict[str, int],
+             fitted: FittedModels, flat: bool) -> None:
+        """The fitted part (``FITTED``) from the models' contents."""
         spec = domain.models
         assert spec is not None
         self.acts = list(fitted.manifest["states"][USER])
@@ -203,23 +268,17 @@ class LearntWorld(DeclaredWorld):
         self.declared_only = frozenset(range(len(self.action_names))) - seen \
             if seen is not None else frozenset()
         self._texts = _act_texts(domain)
-        self._last = (0, 0)
-        self._fresh = False
-        self._memory = 0  # the user's last spoken act (0: nothing yet)
         self._sees_state = isinstance(self.user, StateUser)
         self._repeats = getattr(self.user, "repeats", frozenset())  # acts the memory skips
         # the support (docs/corpus-format.md): contexts with fewer corpus turns than this run
         # the declared world's step instead of the fitted models' (0: every context is on it)
         self.min_support = spec.min_support
         self._act_index = {name: i for i, name in enumerate(self.acts)}
-        self._declared_step = False  # this step is the declared world's (off the support)
         # the declared person's own state (hidden variables the fitted models do not model),
         # kept in step with what the fitted person says, for the declared steps to start from
         self._person, self._bookkeeping = _person_state(domain, compiler, task_index, flat,
                                                            self.acts) \
             if self.min_support else ({}, [[] for _ in task_index])
-        self._steps = 0
-        self._off = 0
 
     def replace_evidence(self, make: Callable[[Evidence], Evidence]) -> None:
         """Use ``make(evidence)`` for T's and G's evidence: one that answers ``least`` as the

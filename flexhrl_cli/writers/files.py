@@ -19,6 +19,7 @@ import ctypes
 import glob
 import io
 import json
+import operator
 import os
 import re
 import shutil
@@ -82,10 +83,19 @@ def json_writer(data: object, where: str | None = None) -> Writer:
 
 def csv_writer(header: Sequence[str], rows: Iterable[Mapping[str, object]]) -> Writer:
     buffer = io.StringIO()
-    out = csv.DictWriter(buffer, fieldnames=list(header), lineterminator="\n")
-    out.writeheader()
-    for row in rows:
-        out.writerow(row)
+    names = list(header)
+    rows = list(rows)
+    fields = set(names)
+    if len(names) > 1 and len(fields) == len(names) and all(r.keys() == fields for r in rows):
+        # each row has exactly the header's fields: csv.DictWriter's lines, written in C
+        out = csv.writer(buffer, lineterminator="\n")
+        out.writerow(names)
+        out.writerows(map(operator.itemgetter(*names), rows))
+    else:
+        dict_out = csv.DictWriter(buffer, fieldnames=names, lineterminator="\n")
+        dict_out.writeheader()
+        for row in rows:
+            dict_out.writerow(row)
     return text_writer(buffer.getvalue())
 
 
