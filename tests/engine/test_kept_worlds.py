@@ -147,3 +147,28 @@ def test_nothing_is_looked_up_or_kept_outside_keeping():
         assert kept.get("x", "k") is None and kept.get("x", kept.LIMIT) == kept.LIMIT
         assert kept.get("x", None) is None
     assert not kept.active() and kept.get("x", kept.LIMIT) is None
+
+
+@needs_cloop
+def test_worlds_of_other_contents_kept_together_each_run_as_built_whole(learnt):
+    """Refitted models and another --set, kept in one process one after the other: each run's
+    world and packed tables are its own content's (never another's under the same path)."""
+    domain, fitted = learnt["quiz"]
+    changed = {k: v.copy() for k, v in fitted.arrays.items()}
+    for name in changed:
+        if name.startswith("support/"):
+            changed[name] = changed[name] // 2  # half the evidence everywhere
+    other = FittedModels(fitted.manifest, fitted.user, changed)
+    overrides = [f"models.corpus={domain.models.corpus}", f"models.output={domain.models.output}"]
+    stricter = load_domain(ROOT / "domains" / "quiz.yaml",
+                           overrides=overrides + ["models.support.min_count=9"])
+    cases = [(domain, fitted), (domain, other), (stricter, fitted), (domain, fitted)]
+    whole = [outcome(make(compiled.CompiledLearner, d, f, "flexible", seed=2), d, "flexible")
+             for d, f in cases]
+    assert whole[0] != whole[1] and whole[0] != whole[2]
+    with kept.keeping():
+        for (d, f), expected in zip(cases, whole):
+            learner = make(compiled.CompiledLearner, d, f, "flexible", seed=2)
+            assert learner._learnt is not None
+            assert outcome(learner, d, "flexible") == expected
+    assert len(kept._kept["learnt tables"]) == 3
