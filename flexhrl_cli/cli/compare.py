@@ -75,7 +75,7 @@ def compare(domain: DomainArgument = None, controls: ControlsOption = None,
     from ..render.console import err, escape
     from ..render.console import out as console
     from ..errors import UsageError
-    from ..render.figures import FORMATS, comparison_figures
+    from ..render.figures import FORMATS, comparison_figures, warm_up
 
     if format_.lower() not in FORMATS:
         raise UsageError("unknown figure format", where="--format", found=format_,
@@ -96,7 +96,8 @@ def compare(domain: DomainArgument = None, controls: ControlsOption = None,
                              on_run=progress.on_run, on_progress=progress.on_progress,
                              progress=lambda text: err.print(f"[cyan]{escape(text)}[/]"),
                              figures=functools.partial(comparison_figures,
-                                                       fmt=format_.lower(), dpi=dpi))
+                                                       fmt=format_.lower(), dpi=dpi),
+                             warm_up=warm_up)
     except CompareInterrupted as stop:
         progress.stop()
         err.print(f"[yellow]interrupted[/]: {stop.kept} of {stop.total} runs kept in "

@@ -309,6 +309,27 @@ class CompareResult:
     domain_name: str = ""
 
 
+def _warming(warm_up: Callable[[], None] | None):
+    """A started daemon thread importing what the summary (and ``warm_up``, the figures)
+    will need. Its failures are ignored here: the same import, done again where it is
+    needed, says what is wrong."""
+    import threading
+
+    from .summary import warm_up as summary_warm_up
+
+    def run() -> None:
+        for step in (summary_warm_up, warm_up):
+            try:
+                if step is not None:
+                    step()
+            except Exception:  # noqa: BLE001  (raised again by the import where it is used)
+                pass
+
+    thread = threading.Thread(target=run, name="flexhrl-warm-up", daemon=True)
+    thread.start()
+    return thread
+
+
 def _prepare(config: CompareConfig, folder: Path, backend: str, resume: bool) -> Domain:
     """Check the folder, the domain and the backend; clear what an earlier start left there."""
     from ..domain import load_domain
@@ -339,7 +360,8 @@ def compare(config: CompareConfig, folder: Path, *, jobs: int | None = None,
             on_start: Callable[[int, int], None] | None = None,
             on_run: RunDone | None = None, progress: Callable[[str], None] | None = None,
             on_progress: Progress | None = None,
-            figures: Callable[[CompareResult], list[Path]] | None = None) -> CompareResult:
+            figures: Callable[[CompareResult], list[Path]] | None = None,
+            warm_up: Callable[[], None] | None = None) -> CompareResult:
     """Run every (control, run) of ``config`` not yet on disk in ``folder``; summarise.
 
     ``on_start(total, kept)`` is called once the runs to do are known and the domain has been
@@ -349,6 +371,8 @@ def compare(config: CompareConfig, folder: Path, *, jobs: int | None = None,
     With ``resume=False`` an earlier comparison in ``folder`` is replaced. ``figures(result)``
     draws the figures before ``summary.json`` is written, so a folder with a summary always
     has the figures of that summary (a kill in between leaves no summary: ``--resume``).
+    ``warm_up()`` (the figures' imports) runs in a thread while the runs train, beside the
+    summary's own (scipy.stats): what the end needs is imported by then, not after.
     """
     from .runs import ensure_models
 
@@ -375,6 +399,7 @@ def compare(config: CompareConfig, folder: Path, *, jobs: int | None = None,
         if on_run is not None:
             on_run(spec)
 
+    warming = _warming(warm_up) if todo else None
     if todo:
         try:
             assert shipment is not None
@@ -387,6 +412,8 @@ def compare(config: CompareConfig, folder: Path, *, jobs: int | None = None,
                                      folder) from None
     initial = {c: make_learner(domain, c, np.random.default_rng(0))[0].state_action_size()
                for c in config.controls}  # as train_and_save counts it
+    if warming is not None:
+        warming.join()  # never two threads importing one module
     result.curves = curves = load_curves(config, folder, known)
     curves.initial = initial  # the figure draws |S_0×A| + the switch state-actions
     result.domain_name = domain.name

@@ -109,6 +109,12 @@ def _std(values: np.ndarray) -> float:
     return float(np.std(values, ddof=1)) if len(values) > 1 else 0.0
 
 
+def warm_up() -> None:
+    """Import scipy.stats (the tests'; most of a summary's time), e.g. in a thread while the
+    runs train (``compare``)."""
+    from scipy import stats  # noqa: F401
+
+
 def _tests(a: np.ndarray, b: np.ndarray) -> dict:
     import warnings
 

@@ -64,6 +64,14 @@ def _pyplot():
     return plt
 
 
+def warm_up() -> None:
+    """Import what drawing a figure needs (matplotlib with Agg, its PNG writer): the compare
+    command has this done in a thread while its runs train (``experiment.compare``)."""
+    _pyplot()
+    import matplotlib.backends.backend_agg  # noqa: F401  (savefig's, loaded on first use)
+    import matplotlib.ticker  # noqa: F401
+
+
 def _save(fig, path: Path, dpi: int | None = None) -> None:
     import io
 
