@@ -21,6 +21,11 @@ KB = list[int]
 Predicate = Callable[[KB], bool]
 Uniform = Callable[[], float]
 _DELTAS = {"north": (0, 1), "south": (0, -1), "east": (1, 0), "west": (-1, 0)}
+# compile()'s code objects by (generated code, label): a pure function of the two strings,
+# kept for the process (a comparison's worker compiles one domain's conditions every run);
+# each function is still made anew in its own compiler's scope
+_CODE: dict[tuple[str, str], object] = {}
+CODE_LIMIT = 20_000
 
 
 class CompiledEffect:
@@ -71,7 +76,12 @@ class Compiler:
     def function(self, code: str, label: str):
         """Compile generated ``code`` defining ``_f`` with this compiler's tables in scope."""
         scope = dict(self._namespace)
-        exec(compile(code, f"<{label}>", "exec"), scope)  # noqa: S102 - generated, no user text
+        compiled = _CODE.get((code, label))
+        if compiled is None:
+            if len(_CODE) >= CODE_LIMIT:
+                _CODE.clear()
+            compiled = _CODE[code, label] = compile(code, f"<{label}>", "exec")
+        exec(compiled, scope)  # noqa: S102 - generated, no user text
         return scope["_f"]
 
     def source(self, condition: Condition) -> str:
