@@ -14,6 +14,7 @@ ray is imported inside the functions that need it. What a comparison is and its 
 from __future__ import annotations
 
 import os
+import pickle
 import signal
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -113,27 +114,35 @@ def run_one(shipment: Shipment, control: str, seed: int, slot: int = -1, sink=No
     return result.curve_dicts()
 
 
-_SHIPPED: Shipment | None = None  # in a pool worker: the comparison's, sent once with it
+_SHIPPED: tuple[str, Shipment] | None = None  # in a pool worker: the last shipment, by digest
 
 
-def _run_shipped(control: str, seed: int, slot: int = -1) -> list[dict]:
-    """:func:`run_one` over the shipment this pool worker was started with."""
-    assert _SHIPPED is not None, "a pool worker started without its shipment"
-    return run_one(_SHIPPED, control, seed, slot)
+def _ready() -> int:
+    """A pool worker's first task: it has started (and imported this module)."""
+    return os.getpid()
 
 
-def _init_worker(slots, parent: int | None = None, shipment: Shipment | None = None) -> None:
+def _run_shipped(digest: str, payload: bytes, control: str, seed: int, slot: int = -1
+                 ) -> list[dict]:
+    """:func:`run_one` in a pool worker: the shipment travels pickled once by the driver
+    (``payload``) with every task, and is unpickled once per worker (``digest``)."""
+    global _SHIPPED
+    if _SHIPPED is None or _SHIPPED[0] != digest:
+        _SHIPPED = (digest, pickle.loads(payload))
+    return run_one(_SHIPPED[1], control, seed, slot)
+
+
+def _init_worker(slots, parent: int | None = None) -> None:
     """Pool worker initializer: Ctrl-C reaches the whole process group; only the parent
-    handles it. ``slots`` is the shared array the worker writes its progress to, ``shipment``
-    what every run needs (sent once per worker, not with every run).
+    handles it. ``slots`` is the shared array the worker writes its progress to.
 
     The worker also ends with its parent, ``kill -9`` included (Linux: PR_SET_PDEATHSIG), so a
     killed comparison leaves no orphan computing on; the resource tracker then sees its pipe
     close and ends too.
     """
-    global _SLOTS, _SHIPPED
+    global _SLOTS
     signal.signal(signal.SIGINT, signal.SIG_IGN)
-    _SLOTS, _SHIPPED = slots, shipment
+    _SLOTS = slots
     _die_with_parent(parent)
 
 
@@ -170,27 +179,68 @@ Progress = Callable[[dict[str, int]], None]  # run name -> training dialogues do
 POLL_SECONDS = 0.25
 
 
-def _run_local(shipment: Shipment, todo: list[RunSpec], jobs: int, finished: Finished,
-               on_progress: Progress | None) -> None:
-    import multiprocessing
-    from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
+class _Pool:
+    """The local backend's worker processes and their progress slots (one per run).
 
-    if jobs == 1:  # no pool: the same function in this process (same results, easy to debug)
-        for spec in todo:
+    Started (``_ready`` tasks: every worker is spawned and imports now) before the driver reads
+    the domain, so their start-up overlaps its own. Nothing big goes with a worker's start: a
+    spawn waits until the child has read what it is sent.
+    """
+
+    def __init__(self, workers: int, slots: int) -> None:
+        import multiprocessing
+        from concurrent.futures import ProcessPoolExecutor
+
+        context = multiprocessing.get_context("spawn")  # no fork of a parent with threads
+        self.slots = context.RawArray("q", max(1, slots))  # one writer per slot: no lock
+        self.executor = ProcessPoolExecutor(max_workers=workers, mp_context=context,
+                                            initializer=_init_worker,
+                                            initargs=(self.slots, os.getpid()))
+        try:
+            for _ in range(workers):
+                self.executor.submit(_ready)
+        except BaseException:
+            self.stop()
+            raise
+
+    def stop(self) -> None:
+        stop_pool(self.executor)
+
+    def close(self) -> None:
+        self.executor.shutdown(wait=True)
+
+
+def _workers(jobs: int | None, runs: int) -> int:
+    return max(1, min(jobs or os.cpu_count() or 1, runs))
+
+
+def _run_local(shipment: Shipment, todo: list[RunSpec], jobs: int, finished: Finished,
+               on_progress: Progress | None, pool: _Pool | None = None,
+               slot_of: dict[RunSpec, int] | None = None) -> None:
+    """Train ``todo``: in this process (``jobs`` 1), else in ``pool`` (started here when not
+    given; its progress slot for a run is ``slot_of[run]``, else its place in ``todo``).
+    The pool is closed here, or stopped at once on an error or Ctrl-C."""
+    import hashlib
+    from concurrent.futures import FIRST_COMPLETED, wait
+
+    if jobs == 1 and pool is None:  # no pool: the same function here (same results, easy
+        for spec in todo:  # to debug)
             sink = None
             if on_progress is not None:
                 sink = lambda slot, n, name=spec.name: on_progress({name: n})  # noqa: E731
             finished(spec, run_one(shipment, spec.control, spec.seed, 0, sink))
         return
-    context = multiprocessing.get_context("spawn")  # no fork of a parent with threads
-    slots = context.RawArray("q", len(todo))  # one writer per slot: no lock needed
-    executor = ProcessPoolExecutor(max_workers=min(jobs, len(todo)), mp_context=context,
-                                   initializer=_init_worker,
-                                   initargs=(slots, os.getpid(), shipment))
+    if pool is None or slot_of is None:
+        slot_of = {spec: k for k, spec in enumerate(todo)}
     try:
-        pending = {executor.submit(_run_shipped, spec.control, spec.seed,
-                                   slot if on_progress is not None else -1): (slot, spec)
-                   for slot, spec in enumerate(todo)}
+        if pool is None:
+            pool = _Pool(_workers(jobs, len(todo)), len(todo))
+        slots = pool.slots
+        payload = pickle.dumps(shipment, protocol=pickle.HIGHEST_PROTOCOL)  # once, not per run
+        digest = hashlib.blake2b(payload, digest_size=16).hexdigest()
+        pending = {pool.executor.submit(_run_shipped, digest, payload, spec.control, spec.seed,
+                                        slot_of[spec] if on_progress is not None else -1):
+                   (slot_of[spec], spec) for spec in todo}
         while pending:
             ended, _ = wait(pending, timeout=POLL_SECONDS, return_when=FIRST_COMPLETED)
             for future in ended:
@@ -199,9 +249,10 @@ def _run_local(shipment: Shipment, todo: list[RunSpec], jobs: int, finished: Fin
             if on_progress is not None:
                 on_progress({spec.name: int(slots[slot]) for slot, spec in pending.values()})
     except BaseException:
-        stop_pool(executor)
+        if pool is not None:
+            pool.stop()
         raise
-    executor.shutdown(wait=True)
+    pool.close()
 
 
 class _Counts:
@@ -374,11 +425,28 @@ def compare(config: CompareConfig, folder: Path, *, jobs: int | None = None,
     ``warm_up()`` (the figures' imports) runs in a thread while the runs train, beside the
     summary's own (scipy.stats): what the end needs is imported by then, not after.
     """
+    folder = Path(folder)
+    specs = run_specs(config)
+    pool = None  # a fresh comparison trains every run: its workers start now, not after
+    if backend == "local" and not resume and _workers(jobs, len(specs)) > 1:
+        pool = _Pool(_workers(jobs, len(specs)), len(specs))
+    try:
+        return _compare(config, folder, specs, pool, jobs=jobs, backend=backend,
+                        address=address, resume=resume, on_start=on_start, on_run=on_run,
+                        progress=progress, on_progress=on_progress, figures=figures,
+                        warm_up=warm_up)
+    except BaseException:
+        if pool is not None:
+            pool.stop()  # a no-op once the runs closed or stopped it
+        raise
+
+
+def _compare(config: CompareConfig, folder: Path, specs: list[RunSpec], pool: _Pool | None,
+             *, jobs, backend, address, resume, on_start, on_run, progress, on_progress,
+             figures, warm_up) -> CompareResult:
     from .runs import ensure_models
 
-    folder = Path(folder)
     domain = _prepare(config, folder, backend, resume)
-    specs = run_specs(config)
     kept = [s for s in specs if read_curve(curve_path(folder, s), config.episodes) is not None]
     todo = [s for s in specs if s not in kept]
     if todo and config.world == "learnt":
@@ -406,7 +474,8 @@ def compare(config: CompareConfig, folder: Path, *, jobs: int | None = None,
             if backend == "ray":
                 _run_ray(shipment, todo, address, finished, on_progress)
             else:
-                _run_local(shipment, todo, jobs or os.cpu_count() or 1, finished, on_progress)
+                _run_local(shipment, todo, jobs or os.cpu_count() or 1, finished, on_progress,
+                           pool, {spec: k for k, spec in enumerate(specs)})
         except KeyboardInterrupt:
             raise CompareInterrupted(len(kept) + len(result.computed), len(specs),
                                      folder) from None
