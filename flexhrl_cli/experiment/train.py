@@ -91,8 +91,12 @@ class TrainResult:
     primitive_steps: int = 0
 
     def curve_dicts(self) -> list[dict]:
-        # asdict's deep copy, for rows of numbers: 3,000 rows took longer than the training
-        return [{name: getattr(r, name) for name in CURVE_COLUMNS} for r in self.curve]
+        # asdict's deep copy, for rows of numbers: 3,000 rows took longer than the training;
+        # a row's __dict__ holds its fields in their order (dataclass __init__), nothing else
+        rows = [dict(vars(r)) for r in self.curve]
+        if any(len(row) != len(CURVE_COLUMNS) for row in rows):  # an attribute added later
+            return [{name: getattr(r, name) for name in CURVE_COLUMNS} for r in self.curve]
+        return rows
 
 
 def make_learner(domain: Domain, control: str, rng: np.random.Generator,
