@@ -51,4 +51,13 @@ def main(
 
 
 def run() -> None:
-    app()
+    """The console script: the command, then the process's exit."""
+    try:
+        app()
+    finally:
+        # the process ends next: its last collections over everything loaded (scipy and
+        # matplotlib after a comparison: 0.2-0.4 s) would free nothing that matters.
+        # Exit handlers (atexit, multiprocessing's, temporary folders) still run.
+        import gc
+
+        gc.freeze()
