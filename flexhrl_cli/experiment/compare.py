@@ -14,6 +14,7 @@ ray is imported inside the functions that need it. What a comparison is and its 
 from __future__ import annotations
 
 import os
+import pickle
 import signal
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -23,10 +24,12 @@ import numpy as np
 
 from ..errors import UsageError
 from ..domain.model import Domain
+from ..engine import kept
 from ..world.learnt import FittedModels
 from ..writers.files import write_json_atomic
 from .comparison import (CONFIG_FILE, FIGURE_FILES, RUNS_FOLDER, SUMMARY_FILE, CompareConfig,
-                         RunSpec, curve_path, read_curve, run_specs, write_curve)
+                         RunSpec, curve_columns, curve_path, read_curve, run_specs,
+                         write_curve)
 from .summary import Curves, load_curves, summarise
 from .train import TrainConfig, make_learner, train
 
@@ -104,10 +107,29 @@ def run_one(shipment: Shipment, control: str, seed: int, slot: int = -1, sink=No
                 _slots[slot] = done
             every = PROGRESS_EVERY["local"]
         report = _Report(send, every)
-    result = train(shipment.domain, TrainConfig(control=control, world=shipment.world,
-                                                episodes=shipment.episodes, seed=seed),
-                   report, fitted=shipment.fitted)
+    with kept.keeping():  # the world's fitted part and its packed tables, once per process
+        result = train(shipment.domain, TrainConfig(control=control, world=shipment.world,
+                                                    episodes=shipment.episodes, seed=seed),
+                       report, fitted=shipment.fitted)
     return result.curve_dicts()
+
+
+_SHIPPED: tuple[str, Shipment] | None = None  # in a pool worker: the last shipment, by digest
+
+
+def _ready() -> int:
+    """A pool worker's first task: it has started (and imported this module)."""
+    return os.getpid()
+
+
+def _run_shipped(digest: str, payload: bytes, control: str, seed: int, slot: int = -1
+                 ) -> list[dict]:
+    """:func:`run_one` in a pool worker: the shipment travels pickled once by the driver
+    (``payload``) with every task, and is unpickled once per worker (``digest``)."""
+    global _SHIPPED
+    if _SHIPPED is None or _SHIPPED[0] != digest:
+        _SHIPPED = (digest, pickle.loads(payload))
+    return run_one(_SHIPPED[1], control, seed, slot)
 
 
 def _init_worker(slots, parent: int | None = None) -> None:
@@ -152,43 +174,85 @@ class BackendUnavailable(UsageError):
 
 
 RunDone = Callable[[RunSpec], None]
+Finished = Callable[[RunSpec, list[dict]], None]  # a run's curve rows, as they arrive
 Progress = Callable[[dict[str, int]], None]  # run name -> training dialogues done so far
 POLL_SECONDS = 0.25
 
 
-def _run_local(shipment: Shipment, todo: list[RunSpec], folder: Path, jobs: int,
-               done: RunDone, on_progress: Progress | None) -> None:
-    import multiprocessing
-    from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
+class _Pool:
+    """The local backend's worker processes and their progress slots (one per run).
 
-    if jobs == 1:  # no pool: the same function in this process (same results, easy to debug)
-        for spec in todo:
+    Started (``_ready`` tasks: every worker is spawned and imports now) before the driver reads
+    the domain, so their start-up overlaps its own. Nothing big goes with a worker's start: a
+    spawn waits until the child has read what it is sent.
+    """
+
+    def __init__(self, workers: int, slots: int) -> None:
+        import multiprocessing
+        from concurrent.futures import ProcessPoolExecutor
+
+        context = multiprocessing.get_context("spawn")  # no fork of a parent with threads
+        self.slots = context.RawArray("q", max(1, slots))  # one writer per slot: no lock
+        self.executor = ProcessPoolExecutor(max_workers=workers, mp_context=context,
+                                            initializer=_init_worker,
+                                            initargs=(self.slots, os.getpid()))
+        try:
+            for _ in range(workers):
+                self.executor.submit(_ready)
+        except BaseException:
+            self.stop()
+            raise
+
+    def stop(self) -> None:
+        stop_pool(self.executor)
+
+    def close(self) -> None:
+        self.executor.shutdown(wait=True)
+
+
+def _workers(jobs: int | None, runs: int) -> int:
+    return max(1, min(jobs or os.cpu_count() or 1, runs))
+
+
+def _run_local(shipment: Shipment, todo: list[RunSpec], jobs: int, finished: Finished,
+               on_progress: Progress | None, pool: _Pool | None = None,
+               slot_of: dict[RunSpec, int] | None = None) -> None:
+    """Train ``todo``: in this process (``jobs`` 1), else in ``pool`` (started here when not
+    given; its progress slot for a run is ``slot_of[run]``, else its place in ``todo``).
+    The pool is closed here, or stopped at once on an error or Ctrl-C."""
+    import hashlib
+    from concurrent.futures import FIRST_COMPLETED, wait
+
+    if jobs == 1 and pool is None:  # no pool: the same function here (same results, easy
+        for spec in todo:  # to debug)
             sink = None
             if on_progress is not None:
                 sink = lambda slot, n, name=spec.name: on_progress({name: n})  # noqa: E731
-            write_curve(folder, spec, run_one(shipment, spec.control, spec.seed, 0, sink))
-            done(spec)
+            finished(spec, run_one(shipment, spec.control, spec.seed, 0, sink))
         return
-    context = multiprocessing.get_context("spawn")  # no fork of a parent with threads
-    slots = context.RawArray("q", len(todo))  # one writer per slot: no lock needed
-    executor = ProcessPoolExecutor(max_workers=min(jobs, len(todo)), mp_context=context,
-                                   initializer=_init_worker, initargs=(slots, os.getpid()))
+    if pool is None or slot_of is None:
+        slot_of = {spec: k for k, spec in enumerate(todo)}
     try:
-        pending = {executor.submit(run_one, shipment, spec.control, spec.seed,
-                                   slot if on_progress is not None else -1): (slot, spec)
-                   for slot, spec in enumerate(todo)}
+        if pool is None:
+            pool = _Pool(_workers(jobs, len(todo)), len(todo))
+        slots = pool.slots
+        payload = pickle.dumps(shipment, protocol=pickle.HIGHEST_PROTOCOL)  # once, not per run
+        digest = hashlib.blake2b(payload, digest_size=16).hexdigest()
+        pending = {pool.executor.submit(_run_shipped, digest, payload, spec.control, spec.seed,
+                                        slot_of[spec] if on_progress is not None else -1):
+                   (slot_of[spec], spec) for spec in todo}
         while pending:
-            finished, _ = wait(pending, timeout=POLL_SECONDS, return_when=FIRST_COMPLETED)
-            for future in finished:
+            ended, _ = wait(pending, timeout=POLL_SECONDS, return_when=FIRST_COMPLETED)
+            for future in ended:
                 slot, spec = pending.pop(future)
-                write_curve(folder, spec, future.result())
-                done(spec)
+                finished(spec, future.result())
             if on_progress is not None:
                 on_progress({spec.name: int(slots[slot]) for slot, spec in pending.values()})
     except BaseException:
-        stop_pool(executor)
+        if pool is not None:
+            pool.stop()
         raise
-    executor.shutdown(wait=True)
+    pool.close()
 
 
 class _Counts:
@@ -247,8 +311,8 @@ def check_backend(backend: str) -> None:
                                  ) from None
 
 
-def _run_ray(shipment: Shipment, todo: list[RunSpec], folder: Path, address: str | None,
-             done: RunDone, on_progress: Progress | None) -> None:
+def _run_ray(shipment: Shipment, todo: list[RunSpec], address: str | None,
+             finished: Finished, on_progress: Progress | None) -> None:
     started = start_ray(address)  # refuses in one line first when Ray is missing
     import ray
 
@@ -263,11 +327,10 @@ def _run_ray(shipment: Shipment, todo: list[RunSpec], folder: Path, address: str
                                slot if counts is not None else -1, counts): (slot, spec)
                    for slot, spec in enumerate(todo)}
         while pending:
-            finished, _ = ray.wait(list(pending), num_returns=1, timeout=POLL_SECONDS)
-            for ref in finished:
+            ended, _ = ray.wait(list(pending), num_returns=1, timeout=POLL_SECONDS)
+            for ref in ended:
                 slot, spec = pending.pop(ref)
-                write_curve(folder, spec, ray.get(ref))
-                done(spec)
+                finished(spec, ray.get(ref))
             if counts is not None and pending:
                 now = ray.get(counts.get.remote())
                 on_progress({spec.name: now[slot] for slot, spec in pending.values()})
@@ -295,6 +358,27 @@ class CompareResult:
     files: list[Path] = field(default_factory=list)
     curves: Curves | None = None  # every run's curve, for the figures
     domain_name: str = ""
+
+
+def _warming(warm_up: Callable[[], None] | None):
+    """A started daemon thread importing what the summary (and ``warm_up``, the figures)
+    will need. Its failures are ignored here: the same import, done again where it is
+    needed, says what is wrong."""
+    import threading
+
+    from .summary import warm_up as summary_warm_up
+
+    def run() -> None:
+        for step in (summary_warm_up, warm_up):
+            try:
+                if step is not None:
+                    step()
+            except Exception:  # noqa: BLE001  (raised again by the import where it is used)
+                pass
+
+    thread = threading.Thread(target=run, name="flexhrl-warm-up", daemon=True)
+    thread.start()
+    return thread
 
 
 def _prepare(config: CompareConfig, folder: Path, backend: str, resume: bool) -> Domain:
@@ -327,7 +411,8 @@ def compare(config: CompareConfig, folder: Path, *, jobs: int | None = None,
             on_start: Callable[[int, int], None] | None = None,
             on_run: RunDone | None = None, progress: Callable[[str], None] | None = None,
             on_progress: Progress | None = None,
-            figures: Callable[[CompareResult], list[Path]] | None = None) -> CompareResult:
+            figures: Callable[[CompareResult], list[Path]] | None = None,
+            warm_up: Callable[[], None] | None = None) -> CompareResult:
     """Run every (control, run) of ``config`` not yet on disk in ``folder``; summarise.
 
     ``on_start(total, kept)`` is called once the runs to do are known and the domain has been
@@ -337,12 +422,31 @@ def compare(config: CompareConfig, folder: Path, *, jobs: int | None = None,
     With ``resume=False`` an earlier comparison in ``folder`` is replaced. ``figures(result)``
     draws the figures before ``summary.json`` is written, so a folder with a summary always
     has the figures of that summary (a kill in between leaves no summary: ``--resume``).
+    ``warm_up()`` (the figures' imports) runs in a thread while the runs train, beside the
+    summary's own (scipy.stats): what the end needs is imported by then, not after.
     """
+    folder = Path(folder)
+    specs = run_specs(config)
+    pool = None  # a fresh comparison trains every run: its workers start now, not after
+    if backend == "local" and not resume and _workers(jobs, len(specs)) > 1:
+        pool = _Pool(_workers(jobs, len(specs)), len(specs))
+    try:
+        return _compare(config, folder, specs, pool, jobs=jobs, backend=backend,
+                        address=address, resume=resume, on_start=on_start, on_run=on_run,
+                        progress=progress, on_progress=on_progress, figures=figures,
+                        warm_up=warm_up)
+    except BaseException:
+        if pool is not None:
+            pool.stop()  # a no-op once the runs closed or stopped it
+        raise
+
+
+def _compare(config: CompareConfig, folder: Path, specs: list[RunSpec], pool: _Pool | None,
+             *, jobs, backend, address, resume, on_start, on_run, progress, on_progress,
+             figures, warm_up) -> CompareResult:
     from .runs import ensure_models
 
-    folder = Path(folder)
     domain = _prepare(config, folder, backend, resume)
-    specs = run_specs(config)
     kept = [s for s in specs if read_curve(curve_path(folder, s), config.episodes) is not None]
     todo = [s for s in specs if s not in kept]
     if todo and config.world == "learnt":
@@ -352,25 +456,34 @@ def compare(config: CompareConfig, folder: Path, *, jobs: int | None = None,
     if on_start is not None:
         on_start(len(specs), len(kept))
 
-    def done(spec: RunSpec) -> None:
+    known: dict[RunSpec, dict[str, np.ndarray]] = {}  # the curves written: no reading back
+
+    def finished(spec: RunSpec, rows: list[dict]) -> None:
+        write_curve(folder, spec, rows)
+        columns = curve_columns(rows, config.episodes)
+        if columns is not None:  # else read back, and judged, as a kept run's is
+            known[spec] = columns
         result.computed.append(spec)
         if on_run is not None:
             on_run(spec)
 
+    warming = _warming(warm_up) if todo else None
     if todo:
         try:
             assert shipment is not None
             if backend == "ray":
-                _run_ray(shipment, todo, folder, address, done, on_progress)
+                _run_ray(shipment, todo, address, finished, on_progress)
             else:
-                _run_local(shipment, todo, folder, jobs or os.cpu_count() or 1, done,
-                           on_progress)
+                _run_local(shipment, todo, jobs or os.cpu_count() or 1, finished, on_progress,
+                           pool, {spec: k for k, spec in enumerate(specs)})
         except KeyboardInterrupt:
             raise CompareInterrupted(len(kept) + len(result.computed), len(specs),
                                      folder) from None
     initial = {c: make_learner(domain, c, np.random.default_rng(0))[0].state_action_size()
                for c in config.controls}  # as train_and_save counts it
-    result.curves = curves = load_curves(config, folder)
+    if warming is not None:
+        warming.join()  # never two threads importing one module
+    result.curves = curves = load_curves(config, folder, known)
     curves.initial = initial  # the figure draws |S_0×A| + the switch state-actions
     result.domain_name = domain.name
     result.summary = summarise(config, curves, initial, domain_name=domain.name)
