@@ -69,7 +69,9 @@ def test_a_kept_world_starts_as_a_world_built_whole(learnt):
     domain, fitted = learnt["quiz"]
     whole = build(domain, learnt=True, fitted=fitted)[1]
     with kept.keeping():
-        first = make(compiled.CompiledLearner, domain, fitted, "flexible", seed=1)
+        # the compiled learner hands the world's state to C and back; without it, the reference
+        learner = compiled.CompiledLearner if compiled.available() else FlexHSMQ
+        first = make(learner, domain, fitted, "flexible", seed=1)
         train(first, domain, "flexible", 60)
         env = first.env
         assert env.support_tally()[0] > 0

@@ -15,7 +15,7 @@ import pytest
 pytest.importorskip("pgmpy")
 
 from flexhrl_cli.domain import load_domain  # noqa: E402
-from flexhrl_cli.engine import kept  # noqa: E402
+from flexhrl_cli.engine import compiled, kept  # noqa: E402
 from flexhrl_cli.experiment import compare as cmp, comparison  # noqa: E402
 from flexhrl_cli.experiment.train import CURVE_COLUMNS, TrainConfig, train  # noqa: E402
 from flexhrl_cli.models.corpus import write_corpus  # noqa: E402
@@ -60,7 +60,8 @@ def test_workers_and_engines_give_the_files_of_whole_builds(overrides, tmp_path,
     cmp.compare(config, tmp_path / "one", jobs=1)  # in this process: worlds kept here
     assert kept._kept.get("learnt world"), "the runs kept their worlds"
     kept.clear()
-    monkeypatch.setenv("FLEXHRL_ENGINE", "compiled")
+    # the other engine where it is built (a machine without a compiler has only the reference)
+    monkeypatch.setenv("FLEXHRL_ENGINE", "compiled" if compiled.available() else "python")
     cmp.compare(config, tmp_path / "two", jobs=2)
     one, two = files_of(tmp_path / "one"), files_of(tmp_path / "two")
     assert one == two and len(one) == 2 + 6
