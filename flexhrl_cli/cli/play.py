@@ -29,13 +29,18 @@ ReportOption = Annotated[bool, typer.Option(
     "--recogniser-report", help="Print the dialogue-act recogniser's accuracy and per-act "
     "confusion table on a held-out fifth of the domain's utterances (split by --seed), "
     "then exit.")]
+ProbeOption = Annotated[Optional[Path], typer.Option(
+    metavar="FILE", help="With --recogniser-report: also score the recogniser (trained on all "
+    "the domain's utterances) on a file of everyday replies, e.g. domains/taxi/everyday.yaml: "
+    "right / None / WRONG counts per half and reply point (docs/domain-spec.md).")]
 
 
 @guarded
 def play(domain: DomainArgument, policy: PolicyOption = None,
          control: ControlOption = Control.flexible, user: UserOption = None,
          seed: SeedOption = 0, data_dir: DataDirOption = None,
-         recogniser_report: ReportOption = False, set_: SetOption = None) -> None:
+         recogniser_report: ReportOption = False, probe: ProbeOption = None,
+         set_: SetOption = None) -> None:
     """Talk with the robot in the terminal or through a pipe (no learning while playing).
 
     Type 'bye' (or goodbye, quit, exit, stop) to end: a closing line, then a short
@@ -54,7 +59,18 @@ def play(domain: DomainArgument, policy: PolicyOption = None,
         from ..render.report import recogniser_table
 
         out.print(recogniser_table(held_out(spec, seed)))
+        if probe is not None:
+            from ..dialogue.everyday import probe_file, report_lines
+            from ..dialogue.play import recogniser_for, slot_words
+
+            for line in report_lines(probe_file(recogniser_for(spec), probe, slot_words(spec)),
+                                     probe):
+                out.print(escape(line), highlight=False)
         return
+    if probe is not None:
+        from ..errors import UsageError
+
+        raise UsageError("--probe needs --recogniser-report", where="--probe")
     check_writable(data_dir)  # before anything is said
     if policy is not None:
         from ..experiment.policy import read_policy_info
