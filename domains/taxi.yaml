@@ -279,6 +279,11 @@ play:
   # the words alone are that act, not the greeting: "here you go" is a payment (the taxi says
   # why not yet); 0.9 by docs/domain-spec.md's rule (go-on points), held out at 12/12 right
   words_alone: 0.9
+  # the recogniser takes no act the typed words give under 0.1 of the best act's probability
+  # from the words alone ("no" at the fare is no payment, "stop" at "Did you say the blue
+  # stand?" no yes); 0.1 by docs/domain-spec.md's rule ("Everyday replies": fewest wrong labels
+  # on domains/taxi/everyday.yaml's dev half, held-out accuracy within 1 point)
+  text_support: 0.1
   repeat_limit: 3                # the taxi's words: never one line more than three times in a row
   questionnaire:                 # rated 1-5 after the ride (Table VI's questions, for a taxi)
     Q1: "Was the taxi easy to understand?"

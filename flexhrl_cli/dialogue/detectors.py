@@ -14,14 +14,16 @@ What fires each feature (case, accents and punctuation are ignored: ``normalise`
 - ``hasYes``: yes, yeah, yep, yup, sure, ok(ay), alright, of course, definitely, why not,
   sounds good, let's go, I do/did, fine ...
 - ``hasNo``: no, nope, nah, not, never, don't want, no way, rather not, didn't, meh, wrong
-  (not in "don't know", "no idea", "not sure" ..., which are ``hasIDontKnow``).
+  (not in "don't know", "no idea", "not sure" ..., which are ``hasIDontKnow``, nor in "no
+  problem", "no worries", "didn't catch/hear/get").
 - ``hasCorrect``: correct, right, exactly, spot on, well done, you got it, that's it ...,
   unless negated ("not right" is ``hasIncorrect``).
 - ``hasIncorrect``: wrong, incorrect, not (quite) right/correct, that's not it ...
 - ``hasRepeat``: repeat, again, pardon, come again, didn't catch/hear, what was the ...,
   a lone "what?"/"sorry?"/"huh?", and the person repeating themselves: I said, already,
   told you, as I said.
-- ``hasStop``: stop, quit, enough, end, finish, (I'm) done, no more, have to go, exit,
+- ``hasStop``: stop, quit, enough, end, finish, (I'm) done, no more, have to go (not "need
+  to go to the yellow stand"), exit,
   tired, don't want to play/continue.
 - ``hasContinue``: continue, keep going/playing, go on, carry on, one more, another, more,
   play again, don't stop.
@@ -123,8 +125,12 @@ _REPEAT = _rx("repeat", "again", "pardon", "come again", r"what did you say",
               r"(?:didn't|did not|couldn't) (?:catch|hear|get|understand)", "one more time",
               r"what (?:was|were) (?:that|the)", "i said", "already", r"told you", "as i said",
               r"like i said", r"you heard me", "huh", r"^(?:what|sorry|eh|hm what)$")
+#: Says "no" but is no refusal: "no problem, here you go", "sorry, I didn't catch that" (that is
+#: ``hasRepeat``).
+_NOT_NO = _rx(r"(?:no|not a) (?:problem|worries)", r"(?:didn't|did not) (?:catch|hear|get)")
 _STOP = _rx("stop", "quit", "enough", r"end(?: the game)?", "finish", r"(?<!well )done",
-            "no more", r"(?:have|got|need) to go", "gotta go", "exit", "tired", "that's all",
+            "no more", r"(?:have|got|need) to go(?! (?:to|back|via|by|there)\b)", "gotta go",
+            "exit", "tired", "that's all",
             r"(?:don't|do not) want to (?:play|continue|go on)")
 _CONTINUE = _rx("continue", r"keep (?:going|playing|on)", "go on", "carry on", "one more",
                 "another", r"(?<!no )more", r"play again", "next round", r"(?:don't|not) stop",
@@ -255,6 +261,7 @@ def detect_features(text: str, names: Sequence[str] = (), *, expecting_name: boo
     out["hasStop"] = int(bool(_STOP.search(stop_less)))
     out["hasContinue"] = int(bool(_CONTINUE.search(rest)))
     no_text = re.sub(r"\bno more\b", " ", rest)
+    no_text = _NOT_NO.sub(" ", no_text)
     out["hasNo"] = int(bool(_NO.search(no_text)))
     out["hasYes"] = int(bool(_YES.search(rest)))
     out["hasRepeat"] = int(bool(_REPEAT.search(s)))

@@ -1,4 +1,8 @@
-"""The recogniser's yardstick for everyday replies: right, not understood, or WRONG (issue 21).
+"""The recogniser's yardsticks: held-out accuracy, and everyday replies scored right, not
+understood, or WRONG (issue 21).
+
+``split_held_out`` and ``evaluate`` give ``--recogniser-report``'s held-out accuracy and
+confusion table (a seeded, stratified fifth of the domain's utterances).
 
 A *probe file* (``domains/{quiz,taxi}/everyday.yaml``) lists, per reply point (the system act
 a person answers and its subtask), everyday and off-topic replies with what a careful person
@@ -28,9 +32,12 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import NoReturn
 
+import numpy as np
+
 from ..errors import SpecError
 from ..readers import SpecLoader, read_yaml, shown
-from .nlu import NO_ACT, ActRecogniser
+
+from .nlu import NO_ACT, ActRecogniser, Utterance
 
 HALVES = ("dev", "test")
 OUTCOMES = ("right", "none", "wrong")
@@ -125,14 +132,20 @@ class ProbeReport:
 
 def score(recogniser: ActRecogniser, probes: Sequence[Probe],
           choices: Sequence[str] = ()) -> ProbeReport:
-    """Recognise every probe in its context (``choices`` where the point names none)."""
+    """Recognise every probe in its context (``choices`` where the point names none).
+
+    An act that only lets the system go on (``acknowledge``) is scored as play logs it: what
+    the words alone say (``words_say``), if they say an act, as at a go-on point.
+    """
     report = ProbeReport()
     for half in HALVES:
         report.counts[half] = dict.fromkeys(OUTCOMES, 0)
     for probe in probes:
+        said = choices if probe.choices is None else probe.choices
         act, p = recogniser.recognise(probe.text, probe.last_system_act, probe.subtask,
-                                      choices=choices if probe.choices is None
-                                      else probe.choices)
+                                      choices=said)
+        if act in getattr(recogniser, "acknowledge", ()):  # play reads the words alone there
+            act, p = recogniser.words_say(probe.text, choices=said) or (act, p)
         report.add(probe, act, p)
     return report
 
@@ -163,5 +176,57 @@ def probe_file(recogniser: ActRecogniser, path: str | Path,
     return score(recogniser, probes, choices)
 
 
-__all__ = ["HALVES", "OUTCOMES", "Probe", "ProbeReport", "check_probes", "load_probes",
-           "probe_file", "report_lines", "score"]
+# --------------------------------------------------------------------------------------------
+# held-out evaluation
+
+
+@dataclass(frozen=True)
+class RecogniserReport:
+    """Accuracy and the per-act confusion table of a recogniser on a held-out split."""
+
+    train: int
+    test: int
+    accuracy: float
+    acts: tuple[str, ...]                       # the acts that occur in the test split
+    confusion: dict[str, dict[str, int]]        # true act -> recognised act -> count
+
+    def per_act(self) -> dict[str, float]:
+        """Recall of each true act (share of its test utterances recognised as it)."""
+        return {a: row.get(a, 0) / sum(row.values()) for a, row in self.confusion.items()}
+
+
+def split_held_out(examples: Sequence[Utterance], rng: np.random.Generator,
+                   fraction: float = 0.2) -> tuple[list[Utterance], list[Utterance]]:
+    """A stratified split: about ``fraction`` of each act's utterances (acts with at least two
+    utterances keep one or more in training) go to the test part; the order is ``rng``'s."""
+    by_act: dict[str, list[int]] = {}
+    for i, ex in enumerate(examples):
+        by_act.setdefault(ex.act, []).append(i)
+    test: set[int] = set()
+    for act in sorted(by_act):
+        rows = by_act[act]
+        if len(rows) < 2:
+            continue
+        k = max(1, int(round(fraction * len(rows))))
+        test.update(int(i) for i in rng.permutation(rows)[:k])
+    return ([ex for i, ex in enumerate(examples) if i not in test],
+            [ex for i, ex in enumerate(examples) if i in test])
+
+
+def evaluate(recogniser: ActRecogniser, test: Sequence[Utterance], train_size: int = 0,
+             names: Sequence[str] = (), choices: Sequence[str] = ()) -> RecogniserReport:
+    """Recognise every test utterance in its context and tabulate what was recognised."""
+    confusion: dict[str, dict[str, int]] = {}
+    right = 0
+    for ex in test:
+        act, _ = recogniser.recognise(ex.text, ex.last_system_act, ex.subtask, names=names,
+                                      choices=choices)
+        row = confusion.setdefault(ex.act, {})
+        row[act] = row.get(act, 0) + 1
+        right += act == ex.act
+    return RecogniserReport(train_size, len(test), right / len(test) if test else 0.0,
+                            tuple(sorted(confusion)), confusion)
+
+
+__all__ = ["HALVES", "OUTCOMES", "Probe", "ProbeReport", "RecogniserReport", "check_probes",
+           "evaluate", "load_probes", "probe_file", "report_lines", "score", "split_held_out"]

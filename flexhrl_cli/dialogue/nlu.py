@@ -59,7 +59,9 @@ FEATURES = CONTEXT_FEATURES + BINARY_FEATURES
 CONTEXT_SAMPLE_SIZE = 5.0
 #: An act whose probability from the typed text alone (no context) is below this share of the
 #: best act's is not taken, however likely the context makes it: the text says something else
-#: ("I want to stop" is not "I liked it", issue 21).
+#: ("I want to stop" is not "I liked it"; "no" at the fare is no payment, issue 21).  The
+#: default; a domain may declare its own (``play: text_support``), chosen by the rule of
+#: docs/domain-spec.md, "Everyday replies" (the taxi 0.1; the quiz keeps this one).
 TEXT_SUPPORT = 0.003
 #: Typed text in which no detector fires and no word is one of the training texts' says nothing
 #: the network can hear: the context's guess is taken only at this confidence or more ("yo" at
@@ -145,6 +147,18 @@ class ActRecogniser:
     #: binary features never on in the training utterances: text that fires one says what
     #: none of them said (the taxi's "no idea": hasIDontKnow), so it is "None"
     unheard: frozenset[str] = frozenset()
+    #: the share of ``TEXT_SUPPORT``, this recogniser's
+    text_support: float = TEXT_SUPPORT
+    #: acts the words alone may say where the context chose one they do not support (the
+    #: domain's ``later`` and ``repeat`` roles: "take me to red" at the taxi's greeting)
+    words_acts: frozenset[str] = frozenset()
+    #: any other act the words alone say at this probability or more is taken there too (the
+    #: domain's ``play: words_alone``: "here you go" at the taxi's greeting, 0.914); None: no
+    words_alone: float | None = None
+    #: acts that only let the system go on (the ``acknowledge`` role): where the context picks
+    #: one the words do not support but the words say an act (``words_say``), it is kept, for
+    #: the go-on point reads the words alone itself (docs/domain-spec.md, "go-on points")
+    acknowledge: frozenset[str] = frozenset()
     network: Any = field(default=None, repr=False)
     _sys_index: dict[str, int] = field(init=False, repr=False)
     _sub_index: dict[str, int] = field(init=False, repr=False)
@@ -163,7 +177,10 @@ class ActRecogniser:
             subtasks: Sequence[str], acts: Sequence[str], *, names: Sequence[str] = (),
             name_requests: Iterable[str] = (), choices: Sequence[str] = (),
             equivalent_sample_size: float = 5.0,
-            context_sample_size: float = CONTEXT_SAMPLE_SIZE) -> ActRecogniser:
+            context_sample_size: float = CONTEXT_SAMPLE_SIZE,
+            text_support: float = TEXT_SUPPORT, words_acts: Iterable[str] = (),
+            words_alone: float | None = None,
+            acknowledge: Iterable[str] = ()) -> ActRecogniser:
         """Learn the network from labelled ``examples`` (``Utterance``s or mappings alike).
 
         ``system_acts``, ``subtasks`` and ``acts`` list every state (seen in the examples or
@@ -173,6 +190,8 @@ class ActRecogniser:
         Parameters are BDeu-smoothed (pgmpy's ``DiscreteBayesianEstimator(prior_type="BDeu")``)
         with an equivalent sample size of ``equivalent_sample_size`` for the act and the binary
         features and of ``context_sample_size`` for the two context features.
+        ``text_support``, ``words_acts``, ``words_alone`` and ``acknowledge`` are kept as
+        the fields of those names.
         """
         acts = tuple(dict.fromkeys([*acts, NO_ACT]))
         name_requests = frozenset(name_requests)
@@ -216,13 +235,20 @@ class ActRecogniser:
         return cls._compile(network, acts, system_acts, subtasks, lexicon=frozenset(lexicon),
                             names=tuple(names), ess=equivalent_sample_size,
                             context_ess=context_sample_size, name_requests=name_requests,
-                            unheard=frozenset(BINARY_FEATURES) - heard)
+                            unheard=frozenset(BINARY_FEATURES) - heard,
+                            text_support=text_support,
+                            words_acts=frozenset(words_acts) & frozenset(acts),
+                            words_alone=words_alone,
+                            acknowledge=frozenset(acknowledge) & frozenset(acts))
 
     @classmethod
     def _compile(cls, network: Any, acts: tuple[str, ...], system_acts: tuple[str, ...],
                  subtasks: tuple[str, ...], *, lexicon: frozenset[str], names: tuple[str, ...],
                  ess: float, context_ess: float, name_requests: frozenset[str] = frozenset(),
-                 unheard: frozenset[str] = frozenset()) -> ActRecogniser:
+                 unheard: frozenset[str] = frozenset(), text_support: float = TEXT_SUPPORT,
+                 words_acts: frozenset[str] = frozenset(),
+                 words_alone: float | None = None,
+                 acknowledge: frozenset[str] = frozenset()) -> ActRecogniser:
         """The numpy tables of a fitted naive-Bayes network whose states are tokens."""
         act_states = network.states[ACT]
         if len(act_states) != len(acts):
@@ -244,7 +270,8 @@ class ActRecogniser:
                    log_prior=np.log(prior), log_context=context, log_binary=binary,
                    lexicon=lexicon, names=names, equivalent_sample_size=ess,
                    context_sample_size=context_ess, name_requests=name_requests,
-                   unheard=unheard, network=network)
+                   unheard=unheard, text_support=text_support, words_acts=words_acts,
+                   words_alone=words_alone, acknowledge=acknowledge, network=network)
 
     # ---------------------------------------------------------------------- recognition
 
@@ -292,8 +319,11 @@ class ActRecogniser:
         Empty input, input without letters or digits, and gibberish (see the module's
         docstring) give ``("None", 1.0)``; when some detector fired, "None" is ruled out and
         the probability is renormalised over the other acts (``posterior`` stays the
-        network's).  An act the typed text alone hardly supports (``TEXT_SUPPORT``) is "None"
-        too, and so is one that only the context supports, below ``CONTEXT_ALONE``, and text
+        network's).  An act the typed text alone hardly supports (``text_support``) is "None"
+        too, unless the words alone say one of ``words_acts`` at ``NOT_UNDERSTOOD`` or more, or
+        another act at ``words_alone`` or more (then it is that act, at that probability); and
+        so is one that only the context
+        supports, below ``CONTEXT_ALONE``, and text
         that fires a feature no training utterance fired (``unheard``).
         Where a detector fired but the network still gives "None" at ``NOT_UNDERSTOOD`` or
         more, it is "None".
@@ -322,14 +352,28 @@ class ActRecogniser:
                 p /= p.sum()
             k = int(np.argmax(p))
             support = self._text_support(evidence)
-            if support[k] < TEXT_SUPPORT * support.max():
-                return NO_ACT, 1.0  # the context alone chose it: what was typed does not say it
+            if support[k] < self.text_support * support.max():
+                said = None if last_system_act is None and subtask is None else \
+                    self.words_say(text, names=names, choices=choices)
+                if said is None:
+                    return NO_ACT, 1.0  # the context alone chose it: the words say no act
+                if self.acts[k] in self.acknowledge:  # a go-on point reads the words itself
+                    return self.acts[k], float(p[k])
+                return said  # what the words alone say: a request, a place ...
             if p[k] < CONTEXT_ALONE and not any(evidence[f] for f in BINARY_FEATURES) and \
                     not any(w in self.lexicon for w in words_of(text)):
                 return NO_ACT, 1.0  # nothing typed says anything, and the context is unsure
             return self.acts[k], float(p[k])
         except Exception:  # noqa: BLE001 - a recogniser that raises would crash the chat
             return NO_ACT, 1.0
+
+    def words_say(self, text: str, *, names: Sequence[str] = (),
+                  choices: Sequence[str] = ()) -> tuple[str, float] | None:
+        """What the words alone (no context) clearly say: one of ``words_acts`` at
+        ``NOT_UNDERSTOOD`` or more, or another act at ``words_alone`` or more; else None."""
+        alone, p = self.recognise(text, names=names, choices=choices)
+        bar = NOT_UNDERSTOOD if alone in self.words_acts else self.words_alone
+        return (alone, p) if alone != NO_ACT and bar is not None and p >= bar else None
 
     def _text_support(self, evidence: Mapping[str, Any]) -> np.ndarray:
         """P(act | the binary features alone): how far what was typed supports each act."""
@@ -386,7 +430,9 @@ class ActRecogniser:
             "equivalent_sample_size": self.equivalent_sample_size,
             "context_sample_size": self.context_sample_size,
             "names": list(self.names), "lexicon": sorted(self.lexicon),
-            "name_requests": sorted(self.name_requests), "unheard": sorted(self.unheard)})
+            "name_requests": sorted(self.name_requests), "unheard": sorted(self.unheard),
+            "text_support": self.text_support, "words_acts": sorted(self.words_acts),
+            "words_alone": self.words_alone, "acknowledge": sorted(self.acknowledge)})
 
     @classmethod
     def load(cls, path: str | Path) -> ActRecogniser:
@@ -411,62 +457,14 @@ class ActRecogniser:
                                 context_ess=float(meta.get("context_sample_size", 5.0)),
                                 name_requests=frozenset(meta.get("name_requests", ())),
                                 unheard=frozenset(f for f in meta.get("unheard", ())
-                                                  if f in BINARY_FEATURES))
+                                                  if f in BINARY_FEATURES),
+                                text_support=float(meta.get("text_support", TEXT_SUPPORT)),
+                                words_acts=frozenset(meta.get("words_acts", ())),
+                                words_alone=meta.get("words_alone"),
+                                acknowledge=frozenset(meta.get("acknowledge", ())))
         except (KeyError, TypeError, ValueError) as exc:
             raise SpecError(f"unusable recogniser: {exc}", where=str(side)) from None
 
 
 def _sidecar(path: Path) -> Path:
     return path.with_name(path.name + ".json")
-
-
-# --------------------------------------------------------------------------------------------
-# held-out evaluation
-
-
-@dataclass(frozen=True)
-class RecogniserReport:
-    """Accuracy and the per-act confusion table of a recogniser on a held-out split."""
-
-    train: int
-    test: int
-    accuracy: float
-    acts: tuple[str, ...]                       # the acts that occur in the test split
-    confusion: dict[str, dict[str, int]]        # true act -> recognised act -> count
-
-    def per_act(self) -> dict[str, float]:
-        """Recall of each true act (share of its test utterances recognised as it)."""
-        return {a: row.get(a, 0) / sum(row.values()) for a, row in self.confusion.items()}
-
-
-def split_held_out(examples: Sequence[Utterance], rng: np.random.Generator,
-                   fraction: float = 0.2) -> tuple[list[Utterance], list[Utterance]]:
-    """A stratified split: about ``fraction`` of each act's utterances (acts with at least two
-    utterances keep one or more in training) go to the test part; the order is ``rng``'s."""
-    by_act: dict[str, list[int]] = {}
-    for i, ex in enumerate(examples):
-        by_act.setdefault(ex.act, []).append(i)
-    test: set[int] = set()
-    for act in sorted(by_act):
-        rows = by_act[act]
-        if len(rows) < 2:
-            continue
-        k = max(1, int(round(fraction * len(rows))))
-        test.update(int(i) for i in rng.permutation(rows)[:k])
-    return ([ex for i, ex in enumerate(examples) if i not in test],
-            [ex for i, ex in enumerate(examples) if i in test])
-
-
-def evaluate(recogniser: ActRecogniser, test: Sequence[Utterance], train_size: int = 0,
-             names: Sequence[str] = (), choices: Sequence[str] = ()) -> RecogniserReport:
-    """Recognise every test utterance in its context and tabulate what was recognised."""
-    confusion: dict[str, dict[str, int]] = {}
-    right = 0
-    for ex in test:
-        act, _ = recogniser.recognise(ex.text, ex.last_system_act, ex.subtask, names=names,
-                                      choices=choices)
-        row = confusion.setdefault(ex.act, {})
-        row[act] = row.get(act, 0) + 1
-        right += act == ex.act
-    return RecogniserReport(train_size, len(test), right / len(test) if test else 0.0,
-                            tuple(sorted(confusion)), confusion)

@@ -24,8 +24,8 @@ from ..world.human import HumanWorld
 from ..world.world import build, kb_radices
 from .conversation import EndOfConversation, TerminalPerson, is_end
 from .nlg import Templates
-from .nlu import (ActRecogniser, normalise, RecogniserReport, Utterance, evaluate, load_utterances,
-                  split_held_out)
+from .everyday import RecogniserReport, evaluate, split_held_out
+from .nlu import ActRecogniser, Utterance, load_utterances, normalise
 from .profile import (ENV_VAR, PROFILES, Profile, load_profile, merge_profile, profile_path,
                       resolve_data_dir)
 from .questionnaire import (SESSIONS, Session, parse_rating, questionnaire_of, save_session,
@@ -82,7 +82,12 @@ def recogniser_for(domain: Domain, examples: list[Utterance] | None = None) -> A
                              [a.name for a in domain.actions],
                              [s.name for s in domain.subtasks], acts,
                              name_requests=domain.play.role("name_request"),
-                             choices=slot_words(domain))
+                             choices=slot_words(domain),
+                             words_acts=(*domain.play.role("later"), *domain.play.role("repeat")),
+                             words_alone=domain.play.words_alone,
+                             acknowledge=domain.play.role("acknowledge"),
+                             **({} if domain.play.text_support is None
+                                else {"text_support": domain.play.text_support}))
 
 
 def recogniser_report(domain: Domain, seed: int) -> RecogniserReport:

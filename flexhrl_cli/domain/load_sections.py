@@ -176,7 +176,7 @@ class SectionsPart(HierarchyPart):
         spec = r.mapping(raw, path, allowed=(
             "templates", "utterances", "questions", "answer_variable", "returning_user",
             "speaker", "acts", "repeat_limit", "reveal", "confidence", "slots", "replies",
-            "interject", "questionnaire", "words_alone"))
+            "interject", "questionnaire", "words_alone", "text_support"))
         files = {}
         for key in ("templates", "utterances", "questions"):
             if key in spec:
@@ -197,6 +197,8 @@ class SectionsPart(HierarchyPart):
             spec["repeat_limit"], path + ("repeat_limit",), low=1)
         alone = None if spec.get("words_alone") is None else r.number(
             spec["words_alone"], path + ("words_alone",), low=0.5, high=1.0)
+        support = None if spec.get("text_support") is None else r.number(
+            spec["text_support"], path + ("text_support",), low=0.0, high=1.0)
         reveal = None
         if spec.get("reveal") is not None:
             rv = r.mapping(spec["reveal"], path + ("reveal",), allowed=("action", "after"),
@@ -222,7 +224,7 @@ class SectionsPart(HierarchyPart):
                         questionnaire=questionnaire,
                         speaker=r.name(spec.get("speaker", "robot"), path + ("speaker",)),
                         acts=acts, repeat_limit=limit, reveal=reveal, confidence=confidence,
-                        words_alone=alone,
+                        words_alone=alone, text_support=support,
                         slots=slots, replies=replies, interject_subtasks=where,
                         interjections=interjections, **files)
 

@@ -271,6 +271,7 @@ class PlaySpec:
     reveal: tuple[str, int] | None = None  # (action, after K wrong answers) reveals the answer
     confidence: tuple[str, tuple[tuple[str, float], ...]] | None = None  # variable, levels
     words_alone: float | None = None  # go-on points: the words alone say another act at p >=
+    text_support: float | None = None  # the recogniser's bar on the words' support (nlu.py)
     slots: tuple[PlaySlot, ...] = ()
     replies: tuple[tuple[str, tuple[PlayReply, ...]], ...] = ()  # system action -> replies
     interject_subtasks: tuple[str, ...] = ()  # where the person may speak between steps
