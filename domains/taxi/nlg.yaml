@@ -8,19 +8,28 @@
 format: 1
 templates:
   # told once done: {taxiLoc} is where the taxi was, {now_taxiLoc} where it is; when it
-  # slipped, {meant_taxiLoc} is where it meant to go (and only then is that variation said)
+  # slipped, {meant_taxiLoc} is where it meant to go (and only then is that variation said);
+  # when it did not move at all (the edge of the town), {still_taxiLoc} is where it stayed
   north:
     - "[heads north from {taxiLoc}, now at {now_taxiLoc}]"
     - "[meant to head north from {taxiLoc} to {meant_taxiLoc}, but slipped: now at {now_taxiLoc}]"
+    - "[can't head north from {taxiLoc}, the edge of the town: still at {still_taxiLoc}]"
+    - "[meant to head north from {taxiLoc} to {meant_taxiLoc}, slipped: still at {still_taxiLoc}]"
   south:
     - "[heads south from {taxiLoc}, now at {now_taxiLoc}]"
     - "[meant to head south from {taxiLoc} to {meant_taxiLoc}, but slipped: now at {now_taxiLoc}]"
+    - "[can't head south from {taxiLoc}, the edge of the town: still at {still_taxiLoc}]"
+    - "[meant to head south from {taxiLoc} to {meant_taxiLoc}, slipped: still at {still_taxiLoc}]"
   east:
     - "[heads east from {taxiLoc}, now at {now_taxiLoc}]"
     - "[meant to head east from {taxiLoc} to {meant_taxiLoc}, but slipped: now at {now_taxiLoc}]"
+    - "[can't head east from {taxiLoc}, the edge of the town: still at {still_taxiLoc}]"
+    - "[meant to head east from {taxiLoc} to {meant_taxiLoc}, slipped: still at {still_taxiLoc}]"
   west:
     - "[heads west from {taxiLoc}, now at {now_taxiLoc}]"
     - "[meant to head west from {taxiLoc} to {meant_taxiLoc}, but slipped: now at {now_taxiLoc}]"
+    - "[can't head west from {taxiLoc}, the edge of the town: still at {still_taxiLoc}]"
+    - "[meant to head west from {taxiLoc} to {meant_taxiLoc}, slipped: still at {still_taxiLoc}]"
   pickup:
     - "[stops at {passengerLoc} and picks you up]"
   putdown:

@@ -127,14 +127,14 @@ class TerminalPerson:
 
     def narrate(self, action: str, task: str, before: KB, after: KB,
                 meant: KB | None = None) -> None:
-        """The robot's own act, told once done: ``{Var}`` as it was, ``{now_Var}`` as it is and,
-        only when it went otherwise, ``{meant_Var}`` as meant ("[meant to head west from 6,1 to
-        5,1, but slipped: now at 7,1]")."""
-        self.speak(action, task, before, now=after,
+        """The robot's own act, told once done: ``{Var}`` as it was, ``{now_Var}`` as it is,
+        only when it went otherwise ``{meant_Var}`` as meant ("[meant to head west from 6,1 to
+        5,1, but slipped: now at 7,1]"), only when it changed nothing ``{still_Var}``."""
+        self.speak(action, task, before, now=after, still=list(after) == list(before),
                    meant=meant if meant is not None and list(meant) != list(after) else None)
 
     def speak(self, action: str, task: str, kb: KB, now: KB | None = None,
-              meant: KB | None = None) -> None:
+              meant: KB | None = None, still: bool = False) -> None:
         if self._announce:  # a request kept at a go-on point, not done at once: "will do"
             self._announce = False
             self.say(self.line("later", {"said": ""}), "Later", task, again=False)
@@ -145,7 +145,7 @@ class TerminalPerson:
             self._pick()  # the robot answers the person's question
         q = self.question
         values: dict[str, str] = {v.name: self._value(kb, v.name) for v in self.domain.variables}
-        for prefix, state in (("now_", now), ("meant_", meant)):  # after an act, as meant
+        for prefix, state in (("now_", now), ("meant_", meant), ("still_", now if still else None)):
             if state is not None:
                 values.update({prefix + v.name: self._value(state, v.name)
                                for v in self.domain.variables})

@@ -76,6 +76,9 @@ LINES: dict[str, str] = {
 #: ``{meant_Var}``: the value a system act meant to give, given only when it gave another one
 #: (a taxi that slipped); a variation naming one is then said rather than the others.
 MEANT = "meant_"
+#: ``{still_Var}``: the value a system act left as it was, given only when it changed nothing
+#: (a taxi that drove into the edge of the town); a variation naming one is then said.
+STILL = "still_"
 _PLACEHOLDER = re.compile(r"\{([A-Za-z_][A-Za-z0-9_]*)\}")
 _TOP_KEYS = ("format", "templates", "lines")
 
@@ -128,7 +131,8 @@ class Templates:
         actions = {a.name: a for a in domain.actions}
         known = (*PLACEHOLDERS, *(v.name for v in domain.variables),
                  *(f"now_{v.name}" for v in domain.variables),
-                 *(f"meant_{v.name}" for v in domain.variables))
+                 *(f"{MEANT}{v.name}" for v in domain.variables),
+                 *(f"{STILL}{v.name}" for v in domain.variables))
         lines = data.get("lines") or {}
         if not isinstance(lines, dict):
             fail("'lines' must be a mapping", ("lines",), found=type(lines).__name__,
@@ -189,15 +193,18 @@ class Templates:
 
         Only variations whose placeholders all have a value are said; when none has, the
         ``unsure`` line is (nothing is made up, and no "{choice}" shows).  Given a
-        ``{meant_Var}`` (the act did not go as meant), those that name one are said.
+        ``{meant_Var}`` (the act did not go as meant) or a ``{still_Var}`` (it changed nothing),
+        those that name the most of these kinds are said.
         """
         options = self._options(action)
         usable = [i for i, t in enumerate(options) if all(p in values for p in placeholders(t))]
         if not usable:
             return self.line("unsure", values, u)
-        told = [i for i in usable if any(p.startswith(MEANT) for p in placeholders(options[i]))]
-        if told:  # it did not go as meant: a variation that says so
-            usable = told
+        kinds = [k for k in (MEANT, STILL) if any(name.startswith(k) for name in values)]
+        told = [sum(any(p.startswith(k) for p in placeholders(options[i])) for k in kinds)
+                for i in usable]
+        if told and max(told):  # it did not go as meant, or changed nothing: one that says so
+            usable = [i for i, n in zip(usable, told) if n == max(told)]
         if len(usable) == len(options):
             return fill(options[self.choose(action, u)], values)
         if len(usable) > 1 and self._last.get(action) in usable:  # not the same twice in a row

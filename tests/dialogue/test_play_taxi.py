@@ -23,7 +23,7 @@ from flexhrl_cli.world.world import build  # noqa: E402
 from .scripted import TAXI, Person, piped, sessions, transcript  # noqa: E402
 
 MOVES = ("north", "south", "east", "west")
-MOVE = re.compile(r"from (\d,\d)\b.*?now at (\d,\d)")
+MOVE = re.compile(r"from (\d,\d)\b.*?(?:now|still) at (\d,\d)")
 
 
 @pytest.fixture(scope="module")
