@@ -230,9 +230,9 @@ templates:
 
   # ------------------------------------------------------------------ RobotAsks (M(1,0))
   Retrieve(Question)+Provide(Question)+Provide(Answers)+Request(Answer):
-    - "The next question is: {question} Your choices are: {choices}. What is your choice?"
+    - "Here is your question: {question} Your choices are: {choices}. What is your choice?"
     - "Here is a question: {question} The choices are {choices}. What do you say?"
-    - "Next one: {question} Your choices are {choices}. What do you think?"
+    - "Here's one for you: {question} Your choices are {choices}. What do you think?"
     - "Listen carefully: {question} Choose from {choices}."
     - "Try this one: {question} The choices are {choices}. Which one is it?"
   Provide(Question,Again):
@@ -249,9 +249,9 @@ templates:
     - "Correct! {answer} it is."
     - "Exactly right!"
   Feedback(IncorrectAnswer)+Request(AnswerAgain):
-    - "That is not quite right. Do you have another choice?"
-    - "No, it is not {choice}. Want to try again?"
-    - "Sorry, that's not it. Have another guess?"
+    - "That is not quite right. Which other choice is it?"
+    - "No, it is not {choice}. Try again: which one is it?"
+    - "Sorry, that's not it. Guess again: which one?"
     - "Not quite. Which other one could it be?"
   Provide(CorrectAnswer):
     - "The correct answer is {answer}."
@@ -269,7 +269,7 @@ templates:
 
   # ------------------------------------------------------------------- UserAsks (M(1,1))
   Request(Question):
-    - "What is the next question?"
+    - "What is your question?"
     - "Okay, ask me a question."
     - "Go ahead, I'm ready for your question."
     - "What do you want to ask me?"
@@ -323,6 +323,9 @@ lines:
     - "Let me help: you can type {options}. {said}"
     - "If you are stuck, type {options}. {said}"
     - "To go on, you can type {options}. {said}"
+  ask_again:                      # the question in play asked again ("yes" is no choice)
+    - "So, once more: {question} Your choices are {choices}. Which one is it?"
+    - "The question again: {question} The choices are {choices}. What do you say?"
   later:
     - "Sure, I'll do that as soon as we can. {said}"
     - "Okay, in a moment. First: {said}"

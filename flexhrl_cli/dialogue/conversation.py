@@ -16,7 +16,6 @@ A whole line "bye", "goodbye", "quit", "exit" or "stop" ends the conversation at
 
 from __future__ import annotations
 
-import copy
 import hashlib
 import re
 from dataclasses import dataclass, field
@@ -24,9 +23,9 @@ from typing import Callable, Collection, Mapping, Sequence
 
 from ..engine.hierarchy import KB
 from ..domain.model import Domain
-from ..errors import FlexHRLError
 from .nlg import Templates
-from .nlu import ActRecogniser, NO_ACT, detect_features, extract_name, normalise
+from .nlu import ActRecogniser, NO_ACT, extract_name, normalise
+from .people import known_name
 from .profile import Profile
 from .questionnaire import Session
 from .questions import Question
@@ -139,8 +138,11 @@ class TerminalPerson:
             self._announce = False
             self.say(self.line("later", {"said": ""}), "Later", task, again=False)
         variations = self.templates.variations.get(action, ())
-        if self.questions and any("{question}" in v for v in variations) and self.closed:
+        asks = bool(self.questions) and any("{question}" in v for v in variations)
+        again = asks and not self.closed and action == self._asked_by  # the same question
+        if asks and self.closed:
             self._next_question()
+            self._asked_by = action
         if self.their_question and any("{choice}" in v for v in variations):
             self._pick()  # the robot answers the person's question
         q = self.question
@@ -165,6 +167,8 @@ class TerminalPerson:
         text = self.templates.say(action, values, self.u)  # is not said
         if self.welcome and action in self.roles.get("meet", ()):  # met before: not "nice to
             text = self.line("welcome_back")                          # meet you"
+        if again and not self.their_question:  # not as a new one ("Try this one: ...")
+            text = self.templates.line("ask_again", values, self.u)
         if q is not None and "{answer}" in " ".join(variations):
             self.closed = True  # the answer was said: the next question is a new one
         self.say(text, action, task)
@@ -443,39 +447,10 @@ class TerminalPerson:
 
     # -- who the person is --------------------------------------------------------------------
     def _known_name(self, task: str) -> None:
-        """A name typed that has a profile: one question tells a returning person from a
-        namesake; a returning person's profile is then the one kept (and greeted)."""
-        if self.lookup is None or self.welcome or self.name == self.checked:
-            return
-        self.checked = self.name
-        try:
-            known = self.lookup(self.name)
-        except FlexHRLError as exc:  # unreadable: play on, and say where the session goes
-            self.profile_problem = exc.line()
-            return
-        if not known.returning:
-            return
-        said = ""
-        for _ in range(2):
-            self.say(self.line("same_person", {"name": self.name}), "Request(SamePerson)",
-                     task, again=False)
-            text = self._read()
-            feats = detect_features(text)
-            said = "yes" if feats["hasYes"] and not feats["hasNo"] else \
-                "no" if feats["hasNo"] and not feats["hasYes"] else ""
-            self.session.add_turn("user", text, f"Confirm({said})" if said else NO_ACT, task)
-            if said:
-                break
-        if said == "yes":
-            self.before = copy.deepcopy(known)
-            known.start_session()
-            self.profile, self.welcome = known, True
-        else:  # another person of that name: filed apart
-            self.filed_as = self.namesake(self.name)
-            self.say(self.line("namesake", {"name": self.name, "filed": self.filed_as}),
-                     "Inform(Namesake)", task, again=False)
+        known_name(self, task)
 
     _repeat_asked = _later = _kept = _announce = _hinted = _not_now = False
+    _asked_by = ""  # the act that said the bank question in play (said again: lines ask_again)
 
     def _slots(self, text: str) -> dict[str, str]:
         """slot -> the value whose words ``text`` names (only when exactly one is named)."""

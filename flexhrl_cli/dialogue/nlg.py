@@ -67,6 +67,7 @@ LINES: dict[str, str] = {
     "go_on": "Press Enter to let me go on, or type {options}. {said}",
     "later": "Okay, I will do that as soon as we get there. {said}",
     "not_now": "I can't do that now, so I will go on.",
+    "ask_again": "Once more: {question} The choices are {choices}.",
     "welcome_back": "Good to see you again, {name}!",
     "same_person": "{name}, have we played together before?",
     "namesake": "Then nice to meet you, {name}! I will keep your notes as {filed}.",

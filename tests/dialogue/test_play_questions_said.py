@@ -1,0 +1,96 @@
+"""Issue 21: how the quiz robot introduces its questions, through a pipe: the first question of
+a session is not "Next one", and a question asked again (the person said "yes" to it, which is
+no choice) is said as the same question again, not as a new one ("Try this one: ...")."""
+
+from __future__ import annotations
+
+import pytest
+
+pytest.importorskip("pgmpy")
+
+from flexhrl_cli.dialogue.nlg import Templates  # noqa: E402
+from flexhrl_cli.dialogue.play import play, recogniser_for  # noqa: E402
+from flexhrl_cli.domain import load_domain  # noqa: E402
+from flexhrl_cli.experiment.runs import train_and_save  # noqa: E402
+
+from .scripted import ASKS, QUIZ, Person, piped, quiz_answers, sessions, transcript  # noqa: E402
+
+NEW = ("next", "here is a question", "try this one", "listen carefully")  # a new question's
+
+
+@pytest.fixture(scope="module")
+def quiz(tmp_path_factory):
+    domain = load_domain(QUIZ)
+    policy = train_and_save(domain, "flexible", tmp_path_factory.mktemp("quiz-policy"),
+                            episodes=1500, seed=1, evaluate=0, world="declared").files[0]
+    return domain, policy, recogniser_for(domain)
+
+
+def session(quiz, tmp_path, person, seed):
+    domain, policy, recogniser = quiz
+    result = play(domain, policy=policy, control="flexible", user=None, seed=seed,
+                  data_dir=tmp_path / "lib", read=person.read, write=person.write,
+                  recogniser=recogniser)
+    code, output = piped(["play", str(QUIZ), "--policy", str(policy), "--seed", str(seed),
+                          "--data-dir", str(tmp_path / "cli")], person.typed)
+    assert code == 0, output
+    saved = sessions(tmp_path / "cli")[0]
+    assert transcript(saved["log"]) == transcript(result.session.log)
+    return saved["log"]
+
+
+def _questions(log):
+    """(text, question) of every line of the robot that asks a bank question."""
+    return [(t["text"], t["text"].split(":", 1)[-1].split("?")[0]) for t in log
+            if t.get("act") == ASKS]
+
+
+def test_the_first_question_is_not_next_one(quiz, tmp_path):
+    for seed in range(8):
+        log = session(quiz, tmp_path / str(seed), Person(quiz_answers(), stop_after=12), seed)
+        asked = _questions(log)
+        assert asked, transcript(log)
+        assert "next" not in asked[0][0].casefold(), asked[0][0]
+
+
+def test_a_question_asked_again_is_said_as_the_same_one(quiz, tmp_path):
+    again = 0
+    for seed in range(4):
+        person = Person(quiz_answers(**{ASKS: ["yes", "yes", "number two"]}), stop_after=16)
+        log = session(quiz, tmp_path / str(seed), person, seed)
+        asked = _questions(log)
+        for (_, q0), (text, q1) in zip(asked, asked[1:]):
+            if q1 == q0:  # the same question again
+                again += 1
+                assert not any(w in text.casefold() for w in NEW), transcript(log)
+                assert "again" in text.casefold() or "once more" in text.casefold(), text
+    assert again > 0
+
+
+def test_no_way_of_asking_for_or_asking_a_question_says_it_is_the_next_one(quiz):
+    domain = quiz[0]
+    templates = Templates.load(domain.play.templates, domain)  # any of them may be the first
+    for act in (ASKS, "Request(Question)"):
+        said = templates.variations[act]
+        assert not [t for t in said if "next" in t.casefold()], said
+
+
+YES_NO = ("do", "does", "want", "have", "would", "will", "shall", "can", "could", "is", "are")
+
+
+def _yes_no(text: str) -> bool:
+    """Whether the last sentence of ``text`` is a yes/no question ("Have another guess?")."""
+    last = text.replace("!", ".").split(".")[-1].strip().casefold()
+    return last.endswith("?") and last.split()[0] in YES_NO
+
+
+def test_a_wrong_answer_asks_for_another_choice_not_yes_or_no(quiz, tmp_path):
+    seen = 0
+    for seed in range(6):  # "yes" and "no" name no choice: the robot asks which one
+        person = Person(quiz_answers(**{ASKS: "number one"}), stop_after=10)
+        log = session(quiz, tmp_path / str(seed), person, seed)
+        for t in log:
+            if t.get("act") == "Feedback(IncorrectAnswer)+Request(AnswerAgain)":
+                seen += 1
+                assert not _yes_no(t["text"]), t["text"]
+    assert seen > 0
