@@ -41,9 +41,9 @@ templates:
     - "Where are you going?"
     - "Where would you like to go?"
     - "Where can I take you?"
-  rejectDestination:
+  rejectDestination:              # after "no" to "Did you say ...?" too: no "I didn't get it"
     - "Sorry, say that again: where to?"
-    - "I didn't get the place. Where are you going?"
+    - "Let me get it right this time: where are you going?"
   confirmDestination:
     - "{heardDest}, is that right?"
     - "Did you say {heardDest}?"
@@ -54,9 +54,9 @@ templates:
   askPayment:
     - "Here we are. The fare is £7.50."
     - "That will be £7.50, please."
-  rejectPayment:
+  rejectPayment:                  # also the answer to "sorry, how much?": it was understood
     - "Once more: the fare is £7.50, seven pounds fifty."
-    - "Sorry, I didn't catch that. The fare is £7.50."
+    - "Let me say it again: the fare is £7.50."
   confirmPayment:                 # also the answer to "sorry, how much?": it says the fare
     - "It's £7.50, seven pounds fifty. Is that all right?"
     - "Seven pounds fifty, please: £7.50. All good?"

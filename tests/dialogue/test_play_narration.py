@@ -52,3 +52,24 @@ def test_a_move_that_changed_nothing_is_told_as_such_slipped_or_not():
     assert all("slipped" in s and "3,3" in s and "still at 3,4" in s for s in said), said
     moved = {"taxiLoc": "6,1", "now_taxiLoc": "5,1"}
     assert templates.say("west", moved, u) == "[heads west from 6,1, now at 5,1]"
+
+
+NOT_UNDERSTOOD = ("didn't catch", "didn't understand", "didn't get", "did not catch", "pardon")
+
+
+@pytest.mark.parametrize("at, said", [("confirmPayment", ["sorry, how much?", "yes"]),
+                                      ("askPayment", ["sorry, how much?", "here you go"]),
+                                      ("confirmDestination", ["no", "yes"])])
+def test_what_was_understood_is_never_answered_as_not_understood(taxi, tmp_path,  # noqa: F811
+                                                                 at, said):
+    checked = 0
+    for seed in range(3):
+        log = ride(taxi, tmp_path / str(seed), Person(passenger(**{at: said}), stop_after=60),
+                   seed)
+        for you, robot in zip(log, log[1:]):
+            if you["speaker"] == "user" and you["act"] not in ("None", "End") and \
+                    robot["speaker"] == "robot":
+                checked += you["text"] == said[0]
+                assert not any(w in robot["text"].casefold() for w in NOT_UNDERSTOOD), \
+                    (you, robot)
+    assert checked > 0
