@@ -100,7 +100,7 @@ templates:
     - "That was a lot of questions. Let's call it a day."
   Provide(GlobalGameScore):
     - "Rounds you played with me in this session: {rounds}."
-    - "In this session you got right {score} questions."
+    - "In this session you got {score} questions right."
     - "Rounds played today: {rounds}, and you got {score} right."
     - "All in all, you got {score} questions right in this session."
   Request(GameFun):

@@ -75,9 +75,11 @@ lines:
     - "{said}"
   unsure:
     - "Hmm."
-  way_on:
-    - "Just tell me a stand (red, green, blue or yellow), say 'here you go' to pay, or type {options}. {said}"
-    - "If you are stuck: name a stand, say 'here you go' to pay, or type {options}. {said}"
+  way_on:                         # said at "where to?" and at the fare alike: both ways
+    - "Just say 'here you go' when I ask for the fare, a stand (red, green, blue or yellow)
+       when I ask where to, or type {options}. {said}"
+    - "If you are stuck: 'here you go' pays the fare, a stand tells me where to go, or type
+       {options}. {said}"
   go_on:                          # the way on where only "go on" is expected (the greeting)
     - "If you are stuck: press Enter or say hello, and I'll come for you, or type {options}. {said}"
     - "Just press Enter (or say hello) to let me come and get you, or type {options}. {said}"

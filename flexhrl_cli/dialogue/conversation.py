@@ -172,6 +172,8 @@ class TerminalPerson:
         if q is not None and "{answer}" in " ".join(variations):
             self.closed = True  # the answer was said: the next question is a new one
         self.say(text, action, task)
+        if asks and q is not None and not self.their_question:  # said again: as the same one
+            self.last_line = self.line("ask_again", values)
 
     def said_run(self, text: str) -> int:
         """How many times in a row the robot's last lines were ``text``."""

@@ -73,3 +73,16 @@ def test_what_was_understood_is_never_answered_as_not_understood(taxi, tmp_path,
                 assert not any(w in robot["text"].casefold() for w in NOT_UNDERSTOOD), \
                     (you, robot)
     assert checked > 0
+
+
+def test_the_way_on_at_the_fare_says_how_to_pay_first_not_to_name_a_stand(taxi,  # noqa: F811
+                                                                          tmp_path):
+    ways = []
+    for seed in range(2):  # Enter at the fare, again and again: both ways on are said
+        person = Person(passenger(askPayment=["", "", "", "", "here you go"]), stop_after=60)
+        log = ride(taxi, tmp_path / str(seed), person, seed)
+        ways += [t["text"] for t in log if t.get("act") == "WayOn" and t["subtask"] == "pay"]
+    assert len(set(ways)) == 2, ways
+    for text in ways:
+        said = text.casefold()
+        assert said.index("here you go") < said.index("stand"), text

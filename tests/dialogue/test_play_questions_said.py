@@ -94,3 +94,18 @@ def test_a_wrong_answer_asks_for_another_choice_not_yes_or_no(quiz, tmp_path):
                 seen += 1
                 assert not _yes_no(t["text"]), t["text"]
     assert seen > 0
+
+
+def test_a_clarification_at_a_question_says_it_as_the_same_one(quiz, tmp_path):
+    seen = 0
+    for seed in range(3):
+        chatty = ["I love that film! my kids watch it all the time", "number two"]
+        person = Person(quiz_answers(**{ASKS: chatty}), stop_after=10)
+        log = session(quiz, tmp_path / str(seed), person, seed)
+        for t in log:
+            if t.get("act") == "Clarify" and "?" in t["text"].split(".", 1)[-1]:
+                seen += 1
+                said = t["text"].casefold()
+                assert not any(w in said for w in NEW), t["text"]
+                assert "again" in said or "once more" in said, t["text"]
+    assert seen > 0

@@ -161,7 +161,8 @@ def test_gibberish_to_a_question_gets_a_clarification_and_no_judgement(quiz, tmp
     question = log[at - 1]
     assert question["act"] == ASKS
     after = log[at + 1]
-    assert after["act"] == "Clarify" and question["text"] in after["text"]  # asked again
+    asked = question["text"].split(": ", 1)[1].split("?")[0]  # the question, asked again
+    assert after["act"] == "Clarify" and asked in after["text"]  # (as the same one)
     assert log[at + 2]["text"] == "" and log[at + 3]["act"] == "Clarify"  # empty: the same
     assert log[at + 4]["text"] == "number two"  # only then is the answer judged
     judged = [t["act"] for t in log[at + 1:at + 4] if t["speaker"] == "robot"]
