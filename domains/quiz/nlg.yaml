@@ -323,6 +323,15 @@ lines:
     - "Let me help: you can type {options}. {said}"
     - "If you are stuck, type {options}. {said}"
     - "To go on, you can type {options}. {said}"
+  # the way on after one action (lines "way_on ACTION"): how to ask, where the person asks
+  "way_on Request(Question)":
+    - "You are the asker: type a question and its choices, like 'What is the capital of France?
+       1 Paris, 2 Rome or 3 Madrid', or say 'you ask me', or type {options}. {said}"
+  "way_on Apology(Question)":
+    - "Type a question and its choices, like 'What is the capital of France? 1 Paris, 2 Rome or
+       3 Madrid', or say 'you ask me', or type {options}. {said}"
+  "way_on Request(Answers)":
+    - "Type the choices, like '1 Paris, 2 Rome or 3 Madrid', or type {options}. {said}"
   ask_again:                      # the question in play asked again ("yes" is no choice)
     - "So, once more: {question} Your choices are {choices}. Which one is it?"
     - "The question again: {question} The choices are {choices}. What do you say?"

@@ -105,6 +105,9 @@ class TerminalPerson:
         self._later_acts = self.roles.get("later", frozenset())
         self._alone = 2.0 if play.words_alone is None else play.words_alone  # none: never
         self._system_acts = frozenset(a.name for a in domain.actions)
+        self._examples = {a.name: [(e.act, e.user.rstrip(".!?")) for e in a.effects if e.act
+                                   and e.user and not set("{[") & set(e.user)]
+                          for a in domain.actions}  # what a person may say after each act
         # who the person is: ``lookup(name)`` reads a known person's profile (play sets it);
         # a returning person's profile replaces ``profile`` (``before``: as it was read)
         self.lookup: Callable[[str], Profile] | None = None
@@ -194,9 +197,10 @@ class TerminalPerson:
         if again:
             self.last_line = text
 
-    def line(self, key: str, values: Mapping[str, str] | None = None) -> str:
+    def line(self, key: str, values: Mapping[str, str] | None = None, after: str = "") -> str:
         """One of the templates' own lines (``lines: clarify``, ``closing`` ...)."""
-        return self.templates.line(key, {"name": self.name or "friend", **(values or {})}, self.u)
+        return self.templates.line(key, {"name": self.name or "friend", **(values or {})}, self.u,
+                                   after)
 
     def _next_question(self) -> None:
         fresh = self.profile.unseen(self.questions) or self.questions
@@ -280,7 +284,7 @@ class TerminalPerson:
                 if failures > WAY_ON_AFTER else ["clarify", way]
             for kind in kinds:  # never one line four times in a row: then the other kind
                 text = self.line(kind, {"said": self.last_line,
-                                        "options": self._ways_on(allowed)})
+                                        "options": self._ways_on(allowed, action, task)}, action)
                 if self.said_run(text) < 3:
                     break
             self.say(text, _OWN[kind], task, again=False)
@@ -291,14 +295,20 @@ class TerminalPerson:
         ack = self.roles.get("acknowledge", frozenset())
         return min(expects) if expects and set(expects) <= ack else ""
 
-    def _ways_on(self, allowed: Collection[str] | None) -> str:
-        """What the person can type to move on from here: choices by number, 'skip', ..."""
+    def _ways_on(self, allowed: Collection[str] | None, action: str = "", task: str = "") -> str:
+        """What the person can type to move on from here: choices by number, else up to two of
+        the domain's answers here that are understood here ("'Yes, let's go on'"), 'skip' ..."""
         q = self.question if not self.closed else None
         choices = list(q.choices) if q is not None else self.their_choices
         ways = []
         if choices:
             ways.append("the number of a choice (" + ", ".join(
                 f"{i + 1} {c}" for i, c in enumerate(choices)) + ")")
+        else:
+            ways += list(dict.fromkeys(
+                f"'{said}'" for act, said in self._examples.get(action, ())
+                if (allowed is None or act in allowed) and act not in self.roles.get("repeat", ())
+                and self._says(said, act, action, task)))[:2]
         skip = self.roles.get("dont_know", frozenset())
         if allowed is None or skip & set(allowed):
             ways.append("'skip'")
@@ -306,6 +316,11 @@ class TerminalPerson:
             ways.append("'repeat'")
         ways.append("'bye' to stop")
         return ", ".join(ways[:-1]) + " or " + ways[-1] if len(ways) > 1 else ways[0]
+
+    def _says(self, text: str, act: str, action: str, task: str) -> bool:
+        """Whether ``text`` is understood as ``act`` after ``action`` (a way on that works)."""
+        found, p = self.recogniser.recognise(text, action, task)
+        return found == act and p >= MIN_CONFIDENCE
 
     def interject(self, action: str, task: str, kb: KB, allowed: Collection[str],
                   needs: Mapping[str, Collection[str]]) -> Reply | None:

@@ -138,10 +138,12 @@ class Templates:
         if not isinstance(lines, dict):
             fail("'lines' must be a mapping", ("lines",), found=type(lines).__name__,
                  expected=f"a mapping of {', '.join(LINES)} to lists of variations")
-        for key in lines:
-            if key not in LINES:
+        for key in lines:  # a line, or a line said after one action: "way_on Request(Question)"
+            line, _, after = str(key).partition(" ")
+            if line not in LINES or after and after not in actions:
                 fail("unknown line", ("lines", str(key)), found=str(key),
-                     expected="one of " + ", ".join(LINES))
+                     expected="one of " + ", ".join(LINES) + ", each optionally followed by a "
+                     "space and the action it is said after")
         variations: dict[str, tuple[str, ...]] = {}
         for name, items in table.items():
             at: KeyPath = ("templates", str(name))
@@ -214,8 +216,11 @@ class Templates:
         self._last[action] = index
         return fill(options[index], values)
 
-    def line(self, key: str, values: Mapping[str, Any], u: Uniform) -> str:
-        """One of the ``lines:`` (e.g. ``clarify``), or the built-in text for ``key``."""
+    def line(self, key: str, values: Mapping[str, Any], u: Uniform, after: str = "") -> str:
+        """One of the ``lines:`` (e.g. ``clarify``; ``"way_on ACTION"`` when said after ACTION
+        and the templates have it), or the built-in text for ``key``."""
+        if f"{key} {after}" in self.lines:
+            key = f"{key} {after}"
         options = self.lines.get(key) or (LINES[key],)
         n, last = len(options), self._last.get(f"lines:{key}")
         index = min(int(u() * (n - 1 if n > 1 and last is not None else n)), n - 1)

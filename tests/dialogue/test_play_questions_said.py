@@ -4,6 +4,8 @@ no choice) is said as the same question again, not as a new one ("Try this one: 
 
 from __future__ import annotations
 
+import re
+
 import pytest
 
 pytest.importorskip("pgmpy")
@@ -11,6 +13,7 @@ pytest.importorskip("pgmpy")
 from flexhrl_cli.dialogue.nlg import Templates  # noqa: E402
 from flexhrl_cli.dialogue.play import play, recogniser_for  # noqa: E402
 from flexhrl_cli.domain import load_domain  # noqa: E402
+from flexhrl_cli.errors import SpecError  # noqa: E402
 from flexhrl_cli.experiment.runs import train_and_save  # noqa: E402
 
 from .scripted import ASKS, QUIZ, Person, piped, quiz_answers, sessions, transcript  # noqa: E402
@@ -109,3 +112,65 @@ def test_a_clarification_at_a_question_says_it_as_the_same_one(quiz, tmp_path):
                 assert not any(w in said for w in NEW), t["text"]
                 assert "again" in said or "once more" in said, t["text"]
     assert seen > 0
+
+
+def _offered(text: str) -> list[str]:
+    """The quoted ways on of a way-on line, but 'repeat', 'skip' and 'bye'."""
+    quoted = re.findall(r"'(.+?)'(?=,| or|\.| to|$)", text)  # "'Yes, let's go on', ..."
+    return [w for w in quoted if w not in ("repeat", "skip", "bye")]
+
+
+def test_the_way_on_at_a_yes_no_question_offers_what_to_say_and_it_moves_on(quiz, tmp_path):
+    def stuck(person):  # "2" (no choice here) until a way on is offered: then the first way
+        said, text = person.heard[-1]
+        ways = _offered(text if said == "WayOn" else "")
+        return ways[0] if ways else "2"
+
+    person = Person(quiz_answers(**{"Request(KeepPlaying)": stuck,
+                                    "Request(PlayGameAgain)": stuck}), stop_after=40)
+    log = session(quiz, tmp_path, person, 0)
+    ways = [i for i, t in enumerate(log) if t.get("act") == "WayOn"]
+    assert ways, transcript(log)
+    for i in ways:
+        assert _offered(log[i]["text"]), log[i]["text"]
+        said = log[i + 1]
+        if said["act"] == "End":  # the person's last line
+            continue
+        assert said["text"] == _offered(log[i]["text"])[0] and said["act"] != "None", said
+        assert log[i + 2]["act"] not in ("Clarify", "WayOn"), transcript(log)[i - 2:i + 3]
+
+
+def test_the_way_on_where_the_person_asks_says_how_to_ask_and_it_works(quiz, tmp_path):
+    def stuck(person):  # "hmm" until a way on shows how to ask: then that question
+        said, text = person.heard[-1]
+        example = re.search(r"like '(.+?\?.+?)'", text) if said == "WayOn" else None
+        return example.group(1) if example else "hmm"
+
+    person = Person(quiz_answers(**{"Request(Asker)": "I'll ask you",
+                                    "Request(AskerAgain)": "I'll ask you",
+                                    "Request(Question)": stuck}), stop_after=14)
+    log = session(quiz, tmp_path, person, 0)
+    ways = [i for i, t in enumerate(log) if t.get("act") == "WayOn" and
+            log[i - 1]["text"] == "hmm"]
+    assert ways, transcript(log)
+    i = ways[0]
+    assert re.search(r"like '(.+?\?.+?)'", log[i]["text"]), log[i]["text"]
+    asked = log[i + 1]
+    assert asked["speaker"] == "user" and asked["act"] != "None", asked
+    assert log[i + 2]["act"] not in ("Clarify", "WayOn"), transcript(log)[i - 2:i + 3]
+
+
+@pytest.mark.parametrize("key, ok", [("way_on Request(Question)", True),
+                                     ("way_on Request(Nonsense)", False),
+                                     ("wayon Request(Question)", False)])
+def test_a_line_after_one_action_names_a_line_and_an_action(quiz, tmp_path, key, ok):
+    path = tmp_path / "nlg.yaml"
+    path.write_text(f'format: 1\ntemplates: {{}}\nlines:\n  "{key}": ["Type a question."]\n',
+                    encoding="utf-8")
+    if ok:
+        said = Templates.load(path, quiz[0]).line("way_on", {}, lambda: 0.0, "Request(Question)")
+        assert said == "Type a question."
+        return
+    with pytest.raises(SpecError, match="unknown line") as info:
+        Templates.load(path, quiz[0])
+    assert (info.value.where or "").startswith(str(path)) and "\n" not in str(info.value)
