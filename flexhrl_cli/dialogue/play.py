@@ -244,7 +244,9 @@ def _learner(domain, policy, control, rng, templates, recogniser, questions, pro
     return learner, person, world
 
 
-SKIP = frozenset({"skip", "no", "no thanks", "later"})
+#: Lines that skip the rest of the questionnaire ("no" is not one: to "Was it easy to answer
+#: questions?" it is an answer, and the robot asks for a number).
+SKIP = frozenset({"skip", "no thanks", "later"})
 
 
 def _questionnaire(session: Session, person: TerminalPerson, read: Read, write: Write) -> None:
@@ -269,5 +271,5 @@ def _questionnaire(session: Session, person: TerminalPerson, read: Read, write: 
                 session.set_answer(item.id, rating)
                 break
             if attempt < 2:
-                write("robot", "Please answer with a number from 1 to 5, or 'skip'.",
-                      "Request(Rating)")
+                write("robot", "Please answer with a number from 1 to 5 (1: not at all, 5: very "
+                      "much), or 'skip'.", "Request(Rating)")
