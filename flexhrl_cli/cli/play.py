@@ -98,7 +98,13 @@ def _terminal(robot: str):
             return None
         try:
             line = stdin.readline() if piped else input("you> ")
+        except KeyboardInterrupt:  # Ctrl-C at the prompt: the robot's next line on its own line
+            if not piped:
+                out.print()
+            raise
         except (EOFError, OSError, ValueError):
+            if not piped:  # Ctrl-D at the prompt: likewise
+                out.print()
             return None
         if piped:
             if line == "":
