@@ -96,7 +96,7 @@ class TerminalPerson:
         self.their_answer = ""                 # the right answer to it, as they said it
         self.ruled_out: set[str] = set()       # the robot's picks the person said were wrong
         self.choice = ""  # the choice last named: the person's answer or the robot's pick
-        self.answered = 0  # bank questions the person answered this session, and got right
+        self.answered = 0  # bank questions settled this session (answered, or given up on)
         self.right = 0
         self.last_line = ""  # what the robot said last (said again on a repeat request)
         self.lost = 0  # lines in a row the robot could not use
@@ -173,6 +173,7 @@ class TerminalPerson:
         if again and not self.their_question:  # not as a new one ("Try this one: ...")
             text = self.templates.line("ask_again", values, self.u)
         if q is not None and "{answer}" in " ".join(variations):
+            self.answered += not self.closed and not self.named  # given up on: it counts too
             self.closed = True  # the answer was said: the next question is a new one
         self.say(text, action, task)
         if asks and q is not None and not self.their_question:  # said again: as the same one
@@ -299,7 +300,8 @@ class TerminalPerson:
         """What the person can type to move on from here: choices by number, else up to two of
         the domain's answers here that are understood here ("'Yes, let's go on'"), 'skip' ..."""
         q = self.question if not self.closed else None
-        choices = list(q.choices) if q is not None else self.their_choices
+        theirs = allowed is None or self.roles.get("their_answer", frozenset()) & set(allowed)
+        choices = list(q.choices) if q is not None else self.their_choices if theirs else []
         ways = []
         if choices:
             ways.append("the number of a choice (" + ", ".join(

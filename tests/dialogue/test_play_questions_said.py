@@ -174,3 +174,34 @@ def test_a_line_after_one_action_names_a_line_and_an_action(quiz, tmp_path, key,
     with pytest.raises(SpecError, match="unknown line") as info:
         Templates.load(path, quiz[0])
     assert (info.value.where or "").startswith(str(path)) and "\n" not in str(info.value)
+
+
+def test_the_way_on_after_the_persons_question_was_settled_offers_no_old_choices(quiz,
+                                                                                 tmp_path):
+    their = "How many legs does a spider have? 6, 8 or 10"
+    person = Person(quiz_answers(**{
+        "Request(Asker)": "I'll ask you", "Request(AskerAgain)": "I'll ask you",
+        "Request(Question)": [their, "hmm", "hmm", "hmm", "bye"],
+        "Provide(Answer)": "no", "Provide(Answer,Guess)": "no",
+        "Express(Failure)+Request(CorrectAnswer)": "it's 8"}), stop_after=20)
+    log = session(quiz, tmp_path, person, 0)
+    settled = next(i for i, t in enumerate(log) if t["text"] == "it's 8")
+    ways = [t["text"] for t in log[settled:] if t.get("act") == "WayOn"]
+    assert ways, transcript(log)
+    assert not any("number of a choice" in w for w in ways), ways
+
+
+def test_the_session_score_counts_a_question_given_up_on(quiz, tmp_path):
+    said = []
+    for seed in range(3):  # every question skipped, then the round ends and the person stops
+        person = Person(quiz_answers(**{ASKS: "I don't know", "Request(AnswerAgain)": "skip",
+                                        "Request(KeepPlaying)": "I want to stop"}),
+                        stop_after=20)
+        log = session(quiz, tmp_path / str(seed), person, seed)
+        for i, t in enumerate(log):
+            score = re.search(r"(\d+) out of (\d+)", t["text"])
+            if score and "GlobalGameScore" in t.get("act", ""):
+                said.append(t["text"])
+                asked = {q for _, q in _questions(log[:i])}
+                assert (int(score.group(1)), int(score.group(2))) == (0, len(asked)), t["text"]
+    assert said  # "you got 0 out of 3 questions right", not no score at all

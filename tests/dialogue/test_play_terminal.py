@@ -8,7 +8,6 @@ import builtins
 import pytest
 
 from flexhrl_cli.cli import play as cli_play
-from flexhrl_cli.render import console
 
 
 class _Tty:
@@ -29,7 +28,6 @@ def test_ctrl_c_or_ctrl_d_at_the_prompt_ends_the_line(monkeypatch, capsys, stop)
 
     monkeypatch.setattr(cli_play.sys, "stdin", _Tty())
     monkeypatch.setattr(builtins, "input", typed)
-    monkeypatch.setattr(console.out, "file", None, raising=False)
     read, write = cli_play._terminal("TAXI")
     if stop is KeyboardInterrupt:
         with pytest.raises(KeyboardInterrupt):
