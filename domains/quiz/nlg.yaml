@@ -324,6 +324,12 @@ lines:
     - "If you are stuck, type {options}. {said}"
     - "To go on, you can type {options}. {said}"
   # the way on after one action (lines "way_on ACTION"): how to ask, where the person asks
+  "way_on Salutation(Greet)":
+    - "Just type your name, like 'I am Ada', or type {options}. {said}"
+  "way_on Request(Name)":
+    - "Just type your name, like 'I am Ada', or type {options}. {said}"
+  "way_on Apology(Name)":
+    - "Just type your name, like 'I am Ada', or type {options}. {said}"
   "way_on Request(Question)":
     - "You are the asker: type a question and its choices, like 'What is the capital of France?
        1 Paris, 2 Rome or 3 Madrid', or say 'you ask me', or type {options}. {said}"

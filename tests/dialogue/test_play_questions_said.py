@@ -205,3 +205,13 @@ def test_the_session_score_counts_a_question_given_up_on(quiz, tmp_path):
                 asked = {q for _, q in _questions(log[:i])}
                 assert (int(score.group(1)), int(score.group(2))) == (0, len(asked)), t["text"]
     assert said  # "you got 0 out of 3 questions right", not no score at all
+
+
+def test_the_way_on_at_the_name_question_says_to_type_a_name_and_it_works(quiz, tmp_path):
+    person = Person(quiz_answers(**{"Salutation(Greet)": ["", "", "", "I am Zoe"]}),
+                    stop_after=6)
+    log = session(quiz, tmp_path, person, 0)
+    way = next(t for t in log if t.get("act") == "WayOn")
+    assert "your name" in way["text"], way["text"]
+    named = next(i for i, t in enumerate(log) if t["text"] == "I am Zoe")
+    assert log[named]["act"] == "Provide(Name)" and "Zoe" in log[named + 1]["text"]
