@@ -8,19 +8,28 @@
 format: 1
 templates:
   # told once done: {taxiLoc} is where the taxi was, {now_taxiLoc} where it is; when it
-  # slipped, {meant_taxiLoc} is where it meant to go (and only then is that variation said)
+  # slipped, {meant_taxiLoc} is where it meant to go (and only then is that variation said);
+  # when it did not move at all (the edge of the town), {still_taxiLoc} is where it stayed
   north:
     - "[heads north from {taxiLoc}, now at {now_taxiLoc}]"
     - "[meant to head north from {taxiLoc} to {meant_taxiLoc}, but slipped: now at {now_taxiLoc}]"
+    - "[can't head north from {taxiLoc}, the edge of the town: still at {still_taxiLoc}]"
+    - "[meant to head north from {taxiLoc} to {meant_taxiLoc}, slipped: still at {still_taxiLoc}]"
   south:
     - "[heads south from {taxiLoc}, now at {now_taxiLoc}]"
     - "[meant to head south from {taxiLoc} to {meant_taxiLoc}, but slipped: now at {now_taxiLoc}]"
+    - "[can't head south from {taxiLoc}, the edge of the town: still at {still_taxiLoc}]"
+    - "[meant to head south from {taxiLoc} to {meant_taxiLoc}, slipped: still at {still_taxiLoc}]"
   east:
     - "[heads east from {taxiLoc}, now at {now_taxiLoc}]"
     - "[meant to head east from {taxiLoc} to {meant_taxiLoc}, but slipped: now at {now_taxiLoc}]"
+    - "[can't head east from {taxiLoc}, the edge of the town: still at {still_taxiLoc}]"
+    - "[meant to head east from {taxiLoc} to {meant_taxiLoc}, slipped: still at {still_taxiLoc}]"
   west:
     - "[heads west from {taxiLoc}, now at {now_taxiLoc}]"
     - "[meant to head west from {taxiLoc} to {meant_taxiLoc}, but slipped: now at {now_taxiLoc}]"
+    - "[can't head west from {taxiLoc}, the edge of the town: still at {still_taxiLoc}]"
+    - "[meant to head west from {taxiLoc} to {meant_taxiLoc}, slipped: still at {still_taxiLoc}]"
   pickup:
     - "[stops at {passengerLoc} and picks you up]"
   putdown:
@@ -32,9 +41,9 @@ templates:
     - "Where are you going?"
     - "Where would you like to go?"
     - "Where can I take you?"
-  rejectDestination:
+  rejectDestination:              # after "no" to "Did you say ...?" too: no "I didn't get it"
     - "Sorry, say that again: where to?"
-    - "I didn't get the place. Where are you going?"
+    - "Let me get it right this time: where are you going?"
   confirmDestination:
     - "{heardDest}, is that right?"
     - "Did you say {heardDest}?"
@@ -45,9 +54,9 @@ templates:
   askPayment:
     - "Here we are. The fare is £7.50."
     - "That will be £7.50, please."
-  rejectPayment:
+  rejectPayment:                  # also the answer to "sorry, how much?": it was understood
     - "Once more: the fare is £7.50, seven pounds fifty."
-    - "Sorry, I didn't catch that. The fare is £7.50."
+    - "Let me say it again: the fare is £7.50."
   confirmPayment:                 # also the answer to "sorry, how much?": it says the fare
     - "It's £7.50, seven pounds fifty. Is that all right?"
     - "Seven pounds fifty, please: £7.50. All good?"
@@ -66,9 +75,11 @@ lines:
     - "{said}"
   unsure:
     - "Hmm."
-  way_on:
-    - "Just tell me a stand (red, green, blue or yellow), say 'here you go' to pay, or type {options}. {said}"
-    - "If you are stuck: name a stand, say 'here you go' to pay, or type {options}. {said}"
+  way_on:                         # said at "where to?" and at the fare alike: both ways
+    - "Just say 'here you go' when I ask for the fare, a stand (red, green, blue or yellow)
+       when I ask where to, or type {options}. {said}"
+    - "If you are stuck: 'here you go' pays the fare, a stand tells me where to go, or type
+       {options}. {said}"
   go_on:                          # the way on where only "go on" is expected (the greeting)
     - "If you are stuck: press Enter or say hello, and I'll come for you, or type {options}. {said}"
     - "Just press Enter (or say hello) to let me come and get you, or type {options}. {said}"

@@ -16,7 +16,6 @@ A whole line "bye", "goodbye", "quit", "exit" or "stop" ends the conversation at
 
 from __future__ import annotations
 
-import copy
 import hashlib
 import re
 from dataclasses import dataclass, field
@@ -24,9 +23,9 @@ from typing import Callable, Collection, Mapping, Sequence
 
 from ..engine.hierarchy import KB
 from ..domain.model import Domain
-from ..errors import FlexHRLError
 from .nlg import Templates
-from .nlu import ActRecogniser, NO_ACT, detect_features, extract_name, normalise
+from .nlu import ActRecogniser, NO_ACT, extract_name, normalise
+from .people import known_name
 from .profile import Profile
 from .questionnaire import Session
 from .questions import Question
@@ -97,7 +96,7 @@ class TerminalPerson:
         self.their_answer = ""                 # the right answer to it, as they said it
         self.ruled_out: set[str] = set()       # the robot's picks the person said were wrong
         self.choice = ""  # the choice last named: the person's answer or the robot's pick
-        self.answered = 0  # bank questions the person answered this session, and got right
+        self.answered = 0  # bank questions settled this session (answered, or given up on)
         self.right = 0
         self.last_line = ""  # what the robot said last (said again on a repeat request)
         self.lost = 0  # lines in a row the robot could not use
@@ -106,6 +105,9 @@ class TerminalPerson:
         self._later_acts = self.roles.get("later", frozenset())
         self._alone = 2.0 if play.words_alone is None else play.words_alone  # none: never
         self._system_acts = frozenset(a.name for a in domain.actions)
+        self._examples = {a.name: [(e.act, e.user.rstrip(".!?")) for e in a.effects if e.act
+                                   and e.user and not set("{[") & set(e.user)]
+                          for a in domain.actions}  # what a person may say after each act
         # who the person is: ``lookup(name)`` reads a known person's profile (play sets it);
         # a returning person's profile replaces ``profile`` (``before``: as it was read)
         self.lookup: Callable[[str], Profile] | None = None
@@ -127,25 +129,28 @@ class TerminalPerson:
 
     def narrate(self, action: str, task: str, before: KB, after: KB,
                 meant: KB | None = None) -> None:
-        """The robot's own act, told once done: ``{Var}`` as it was, ``{now_Var}`` as it is and,
-        only when it went otherwise, ``{meant_Var}`` as meant ("[meant to head west from 6,1 to
-        5,1, but slipped: now at 7,1]")."""
-        self.speak(action, task, before, now=after,
+        """The robot's own act, told once done: ``{Var}`` as it was, ``{now_Var}`` as it is,
+        only when it went otherwise ``{meant_Var}`` as meant ("[meant to head west from 6,1 to
+        5,1, but slipped: now at 7,1]"), only when it changed nothing ``{still_Var}``."""
+        self.speak(action, task, before, now=after, still=list(after) == list(before),
                    meant=meant if meant is not None and list(meant) != list(after) else None)
 
     def speak(self, action: str, task: str, kb: KB, now: KB | None = None,
-              meant: KB | None = None) -> None:
+              meant: KB | None = None, still: bool = False) -> None:
         if self._announce:  # a request kept at a go-on point, not done at once: "will do"
             self._announce = False
             self.say(self.line("later", {"said": ""}), "Later", task, again=False)
         variations = self.templates.variations.get(action, ())
-        if self.questions and any("{question}" in v for v in variations) and self.closed:
+        asks = bool(self.questions) and any("{question}" in v for v in variations)
+        again = asks and not self.closed and action == self._asked_by  # the same question
+        if asks and self.closed:
             self._next_question()
+            self._asked_by = action
         if self.their_question and any("{choice}" in v for v in variations):
             self._pick()  # the robot answers the person's question
         q = self.question
         values: dict[str, str] = {v.name: self._value(kb, v.name) for v in self.domain.variables}
-        for prefix, state in (("now_", now), ("meant_", meant)):  # after an act, as meant
+        for prefix, state in (("now_", now), ("meant_", meant), ("still_", now if still else None)):
             if state is not None:
                 values.update({prefix + v.name: self._value(state, v.name)
                                for v in self.domain.variables})
@@ -165,9 +170,14 @@ class TerminalPerson:
         text = self.templates.say(action, values, self.u)  # is not said
         if self.welcome and action in self.roles.get("meet", ()):  # met before: not "nice to
             text = self.line("welcome_back")                          # meet you"
+        if again and not self.their_question:  # not as a new one ("Try this one: ...")
+            text = self.templates.line("ask_again", values, self.u)
         if q is not None and "{answer}" in " ".join(variations):
+            self.answered += not self.closed and not self.named  # given up on: it counts too
             self.closed = True  # the answer was said: the next question is a new one
         self.say(text, action, task)
+        if asks and q is not None and not self.their_question:  # said again: as the same one
+            self.last_line = self.line("ask_again", values)
 
     def said_run(self, text: str) -> int:
         """How many times in a row the robot's last lines were ``text``."""
@@ -188,9 +198,10 @@ class TerminalPerson:
         if again:
             self.last_line = text
 
-    def line(self, key: str, values: Mapping[str, str] | None = None) -> str:
+    def line(self, key: str, values: Mapping[str, str] | None = None, after: str = "") -> str:
         """One of the templates' own lines (``lines: clarify``, ``closing`` ...)."""
-        return self.templates.line(key, {"name": self.name or "friend", **(values or {})}, self.u)
+        return self.templates.line(key, {"name": self.name or "friend", **(values or {})}, self.u,
+                                   after)
 
     def _next_question(self) -> None:
         fresh = self.profile.unseen(self.questions) or self.questions
@@ -274,7 +285,7 @@ class TerminalPerson:
                 if failures > WAY_ON_AFTER else ["clarify", way]
             for kind in kinds:  # never one line four times in a row: then the other kind
                 text = self.line(kind, {"said": self.last_line,
-                                        "options": self._ways_on(allowed)})
+                                        "options": self._ways_on(allowed, action, task)}, action)
                 if self.said_run(text) < 3:
                     break
             self.say(text, _OWN[kind], task, again=False)
@@ -285,14 +296,21 @@ class TerminalPerson:
         ack = self.roles.get("acknowledge", frozenset())
         return min(expects) if expects and set(expects) <= ack else ""
 
-    def _ways_on(self, allowed: Collection[str] | None) -> str:
-        """What the person can type to move on from here: choices by number, 'skip', ..."""
+    def _ways_on(self, allowed: Collection[str] | None, action: str = "", task: str = "") -> str:
+        """What the person can type to move on from here: choices by number, else up to two of
+        the domain's answers here that are understood here ("'Yes, let's go on'"), 'skip' ..."""
         q = self.question if not self.closed else None
-        choices = list(q.choices) if q is not None else self.their_choices
+        theirs = allowed is None or self.roles.get("their_answer", frozenset()) & set(allowed)
+        choices = list(q.choices) if q is not None else self.their_choices if theirs else []
         ways = []
         if choices:
             ways.append("the number of a choice (" + ", ".join(
                 f"{i + 1} {c}" for i, c in enumerate(choices)) + ")")
+        else:
+            ways += list(dict.fromkeys(
+                f"'{said}'" for act, said in self._examples.get(action, ())
+                if (allowed is None or act in allowed) and act not in self.roles.get("repeat", ())
+                and self._says(said, act, action, task)))[:2]
         skip = self.roles.get("dont_know", frozenset())
         if allowed is None or skip & set(allowed):
             ways.append("'skip'")
@@ -300,6 +318,11 @@ class TerminalPerson:
             ways.append("'repeat'")
         ways.append("'bye' to stop")
         return ", ".join(ways[:-1]) + " or " + ways[-1] if len(ways) > 1 else ways[0]
+
+    def _says(self, text: str, act: str, action: str, task: str) -> bool:
+        """Whether ``text`` is understood as ``act`` after ``action`` (a way on that works)."""
+        found, p = self.recogniser.recognise(text, action, task)
+        return found == act and p >= MIN_CONFIDENCE
 
     def interject(self, action: str, task: str, kb: KB, allowed: Collection[str],
                   needs: Mapping[str, Collection[str]]) -> Reply | None:
@@ -443,39 +466,10 @@ class TerminalPerson:
 
     # -- who the person is --------------------------------------------------------------------
     def _known_name(self, task: str) -> None:
-        """A name typed that has a profile: one question tells a returning person from a
-        namesake; a returning person's profile is then the one kept (and greeted)."""
-        if self.lookup is None or self.welcome or self.name == self.checked:
-            return
-        self.checked = self.name
-        try:
-            known = self.lookup(self.name)
-        except FlexHRLError as exc:  # unreadable: play on, and say where the session goes
-            self.profile_problem = exc.line()
-            return
-        if not known.returning:
-            return
-        said = ""
-        for _ in range(2):
-            self.say(self.line("same_person", {"name": self.name}), "Request(SamePerson)",
-                     task, again=False)
-            text = self._read()
-            feats = detect_features(text)
-            said = "yes" if feats["hasYes"] and not feats["hasNo"] else \
-                "no" if feats["hasNo"] and not feats["hasYes"] else ""
-            self.session.add_turn("user", text, f"Confirm({said})" if said else NO_ACT, task)
-            if said:
-                break
-        if said == "yes":
-            self.before = copy.deepcopy(known)
-            known.start_session()
-            self.profile, self.welcome = known, True
-        else:  # another person of that name: filed apart
-            self.filed_as = self.namesake(self.name)
-            self.say(self.line("namesake", {"name": self.name, "filed": self.filed_as}),
-                     "Inform(Namesake)", task, again=False)
+        known_name(self, task)
 
     _repeat_asked = _later = _kept = _announce = _hinted = _not_now = False
+    _asked_by = ""  # the act that said the bank question in play (said again: lines ask_again)
 
     def _slots(self, text: str) -> dict[str, str]:
         """slot -> the value whose words ``text`` names (only when exactly one is named)."""
