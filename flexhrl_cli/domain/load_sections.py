@@ -32,7 +32,7 @@ class SectionsPart(HierarchyPart):
         r, path = self.r, ("models",)
         spec = r.mapping(raw, path, required=("corpus", "output"), allowed=(
             "corpus", "output", "user", "transitions", "subtask_transitions", "recognition",
-            "structure", "logged", "world", "memory", "support", "kinds"))
+            "structure", "logged", "world", "memory", "support", "kinds", "fallback"))
         memory = spec.get("memory", "last")
         if memory not in ("last", "pending"):
             raise r.fail(path + ("memory",), "unknown user memory", found=memory,
@@ -42,6 +42,11 @@ class SectionsPart(HierarchyPart):
         if world not in ("learnt", "declared"):
             raise r.fail(path + ("world",), "unknown default world", found=world,
                          expected="learnt (the fitted models) or declared (the YAML's own)")
+        fallback = spec.get("fallback", "declared")
+        if fallback not in ("declared", "fitted"):
+            raise r.fail(path + ("fallback",), "unknown fallback person", found=fallback,
+                         expected="declared (the YAML's event rates off the support) or fitted "
+                                  "(the rates fitted to the corpus)")
         parts, user_model = self._model_parts(spec, path)
         kinds = self._kinds(spec, path, user_model)
         logged = self._logged(spec.get("logged", []), path + ("logged",))
@@ -64,7 +69,7 @@ class SectionsPart(HierarchyPart):
         min_support = r.integer(support.get("min_count", 5), path + ("support", "min_count"),
                                 low=0)
         return ModelsSpec(
-            min_support=min_support, kinds=kinds,
+            min_support=min_support, kinds=kinds, fallback=fallback,
             corpus=str((base / r.name(spec["corpus"], path + ("corpus",))).resolve()),
             output=str((base / r.name(spec["output"], path + ("output",))).resolve()),
             error_rate=error_rate, user_model=user_model, logged=logged, memory=memory,

@@ -232,6 +232,8 @@ class ModelsSpec:
     min_support: int = 5             # models.support.min_count: the corpus turns a context
     #                                  needs to be on the support (0: every context is)
     kinds: int = 1                   # models.kinds: kinds of person of the "latent" user model
+    fallback: str = "declared"       # models.fallback: the person off the support, "declared"
+    #                                  (the YAML's rates) or "fitted" (rates fitted to the corpus)
 
 
 @dataclass(frozen=True)

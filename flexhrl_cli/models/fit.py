@@ -50,6 +50,7 @@ from ..world.stateuser import StateUser, choose_variables
 from ..world.usersim import ContextUser, Recognition
 from .corpus import Corpus, Turn, load_corpus
 from .heldout import HOLD_OUT, held_out_dialogues, t_figures, user_figures
+from .fallback import fit_fallback
 from .latent_fit import fit_latent_user
 from .fitted import (FORMAT, MANIFEST, VERSION, file_hash, inputs_hash, models_status,
                      read_fitted, read_manifest, user_act_names)
@@ -270,6 +271,8 @@ def fit_models(domain: Domain, *, progress=None) -> dict:
     check_families(domain, vocab.states[USER])
     if spec.user:
         fitting.user()
+    if spec.fallback == "fitted":  # after the user: a latent one's responsibilities weigh it
+        fit_fallback(fitting)
     for network in fitting.networks():
         fitting.network(*network)
     if fitting.arrays:
@@ -298,6 +301,7 @@ class _Fitting:
     arrays: dict[str, np.ndarray]
     out: Path
     say: Callable[[str], None]
+    responsibilities: Any = None  # latent: the corpus's dialogues x kinds (models/fallback.py)
 
     @property
     def train(self) -> list[Turn]:

@@ -15,6 +15,7 @@ from ..domain.model import Domain
 from ..errors import SpecError
 from ..readers import read_json, read_npz
 from ..world.learnt import FittedModels
+from .fallback import FILE as FALLBACK
 from .recording import user_acts
 
 MANIFEST = "manifest.json"
@@ -40,7 +41,9 @@ def inputs_hash(domain: Domain) -> str:
                                                  spec.user_model, list(spec.logged),
                                                  spec.memory]
                                                 + ([spec.kinds] if spec.user_model == "latent"
-                                                   else [])}
+                                                   else [])
+                                                + (["fallback: fitted"]
+                                                   if spec.fallback == "fitted" else [])}
     return hashlib.sha256(json.dumps(data, sort_keys=True).encode()).hexdigest()[:16]
 
 
@@ -108,7 +111,10 @@ def read_fitted(domain: Domain) -> FittedModels:
         user = read_json(out / "user.json", what="fitted user model")
     arrays = read_npz(out / "compiled.npz", what="fitted models", error=SpecError,
                       expected=f"run: flexhrl fit {domain.source}")
-    return FittedModels(manifest, user, arrays)
+    fallback = None
+    if spec.fallback == "fitted":  # the fallback person's rates (models/fallback.py)
+        fallback = read_json(out / FALLBACK, what="fitted fallback person")
+    return FittedModels(manifest, user, arrays, fallback)
 
 
 def user_act_names(manifest: dict) -> list[str]:

@@ -8,7 +8,7 @@ from typing import Any, Callable
 import numpy as np
 
 from .heldout import user_figures
-from .latent import SEED, fit_latent, mixture_log_likelihood
+from .latent import SEED, fit_latent, mixture_log_likelihood, posterior
 
 SYSTEM, USER = "a_sys", "a_usr"
 
@@ -52,9 +52,9 @@ def fit_latent_user(fitting: Any, spec: Any, repeats: list[str], chosen: dict[st
         "state_variables": dict(sorted(chosen.items())), "kinds": k,
         "held_out_weights": [round(w, 4) for w in held_model.weights],
         "held_out_em": held_model.em}
-    model = fit_latent(_dialogues(list(fitting.corpus.turns), repeats, systems, acts,
-                                  user_quads), k, systems, acts, variables, repeat_ix, "state",
-                       rng)
+    dialogues = _dialogues(list(fitting.corpus.turns), repeats, systems, acts, user_quads)
+    model = fit_latent(dialogues, k, systems, acts, variables, repeat_ix, "state", rng)
+    fitting.responsibilities = posterior(model, dialogues)  # for a fitted fallback per kind
     fitting.manifest["fidelity"]["user"]["weights"] = [round(w, 4) for w in model.weights]
     fitting.write_user(model.to_dict())
 

@@ -42,6 +42,7 @@ from ..errors import SpecError
 from ..domain.model import Domain, SetEffect
 from .change import ChangeModel, JointSampler, NetworkSampler
 from .compile import Compiler, run_effects
+from .fallbackperson import events_with, fallback_rates
 from .latentuser import LatentUser, load_any
 from .stateuser import StateUser
 from .usersim import Recognition
@@ -63,19 +64,25 @@ class FittedModels:
     manifest: dict
     user: dict | None  # the Witten-Bell bigrams of user.json, when the user is fitted
     arrays: dict[str, np.ndarray]  # compiled.npz: "part/target" -> conditional table
-    # of the three above, computed at construction: what engine/kept.py keys a world by
+    # fallback.json (models.fallback: fitted): the fallback person's event rates, else None
+    fallback: dict | None = None
+    # of the above, computed at construction: what engine/kept.py keys a world by
     digest: str = field(default="", compare=False)
 
     def __post_init__(self) -> None:
         if not self.digest:
-            object.__setattr__(self, "digest", _digest(self.manifest, self.user, self.arrays))
+            object.__setattr__(self, "digest", _digest(self.manifest, self.user, self.arrays,
+                                                       self.fallback))
 
 
-def _digest(manifest: dict, user: dict | None, arrays: dict[str, np.ndarray]) -> str:
-    """A digest of the fitted models' contents: the two JSON documents and every array's
-    name, type, shape and bytes."""
+def _digest(manifest: dict, user: dict | None, arrays: dict[str, np.ndarray],
+            fallback: dict | None = None) -> str:
+    """A digest of the fitted models' contents: the JSON documents (the fallback's only when
+    there is one: a digest without it is as before) and every array's name, type, shape and
+    bytes."""
     h = hashlib.blake2b(digest_size=20)
-    h.update(json.dumps([manifest, user], sort_keys=True, default=repr).encode())
+    docs = [manifest, user] if fallback is None else [manifest, user, fallback]
+    h.update(json.dumps(docs, sort_keys=True, default=repr).encode())
     for name in sorted(arrays):
         a = np.ascontiguousarray(arrays[name])
         h.update(f"\0{name}\0{a.dtype.str}\0{a.shape}\0".encode())
@@ -196,7 +203,7 @@ class LearntWorld(DeclaredWorld):
     # so runs of one process may share it (engine/kept.py); the rest is each world's own
     FITTED = ("acts", "user", "confidence", "recognition", "t", "g", "_t_evidence",
               "_g_evidence", "declared_only", "_texts", "_sees_state", "_latent", "_repeats",
-              "min_support", "_act_index", "_person", "_bookkeeping")
+              "min_support", "_act_index", "_person", "_bookkeeping", "_rates")
     MUTABLE = ("_last", "_fresh", "_memory", "_declared_step", "_steps", "_off")
 
     def __init__(self, domain: Domain, compiler: Compiler, task_index: dict[str, int],
@@ -211,6 +218,15 @@ class LearntWorld(DeclaredWorld):
                      {name: self.__dict__[name] for name in self.FITTED})
         else:
             self.__dict__.update(part)
+        # off the support, the fallback person's events: the declared ones with fitted rates
+        # (models.fallback: fitted), pooled, or per kind of a latent user (chosen at reset)
+        self._kind_events: list = []
+        if self._rates is not None:
+            pooled, kinds = self._rates
+            self._events = events_with(domain, compiler, task_index, flat, pooled)
+            if kinds and self._latent:
+                self._kind_events = [events_with(domain, compiler, task_index, flat, r)
+                                     for r in kinds]
         self._begin()
 
     def _begin(self) -> None:
@@ -280,6 +296,7 @@ class LearntWorld(DeclaredWorld):
         self._act_index = {name: i for i, name in enumerate(self.acts)}
         # the declared person's own state (hidden variables the fitted models do not model),
         # kept in step with what the fitted person says, for the declared steps to start from
+        self._rates = fallback_rates(domain, fitted.fallback)
         self._person, self._bookkeeping = _person_state(domain, compiler, task_index, flat,
                                                            self.acts) \
             if self.min_support else ({}, [[] for _ in task_index])
@@ -303,7 +320,9 @@ class LearntWorld(DeclaredWorld):
     def reset(self, kb: KB, u: Uniform) -> None:
         super().reset(kb, u)
         if self._latent:  # this dialogue's person: one kind, kept to its end
-            self.user.start(u)  # type: ignore[union-attr]
+            kind = self.user.start(u)  # type: ignore[union-attr]
+            if self._kind_events:  # ... and the fallback person's rates of that kind
+                self._events = self._kind_events[kind]
         self._memory = 0
         self._declared_step = self._fresh = False
 
