@@ -221,6 +221,7 @@ class LearntWorld(DeclaredWorld):
         # off the support, the fallback person's events: the declared ones with fitted rates
         # (models.fallback: fitted), pooled, or per kind of a latent user (chosen at reset)
         self._kind_events: list = []
+        self._as_declared = self._events  # the YAML's rates (DeclaredWorld's)
         if self._rates is not None:
             pooled, kinds = self._rates
             self._events = events_with(domain, compiler, task_index, flat, pooled)

@@ -1,0 +1,140 @@
+"""The fallback person's event rates fitted to a corpus (models/fallback.py), by hand."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+
+from flexhrl_cli.domain import load_domain
+from flexhrl_cli.models.corpus_format import Turn
+from flexhrl_cli.models.fallback import PRIOR_STRENGTH, Replay, fit_rates
+
+TINY = """\
+format: 1
+name: tiny
+discount: 0.9
+variables:
+  phase: [a, b]
+  wants: {values: [none, help], hidden: true}
+start:
+  - set: {phase: a, wants: none}
+success: "phase == b"
+unresponsive:
+  when: "wants == help"
+  user: "Help!"
+  act: Insist
+actions:
+  go: {effects: [{set: {phase: b}, user: "Okay.", act: Ack}]}
+  wait: {effects: [{set: {phase: a}}]}
+  offer: {effects: [{set: {phase: a}, user: "Help me.", act: Ask}]}
+subtasks:
+  root:
+    variables: [phase]
+    actions: [go, wait, offer]
+    goal: "phase == b"
+    rewards: {step: -1}
+events:
+  - name: ask
+    probability: 0.2
+    when: "wants == none and phase == a"
+    effects: [{set: {wants: help}, user: "Help me.", act: Ask}]
+  - name: give up
+    probability: 0.5
+    when: "wants == help"
+    effects: [{set: {wants: none}, user: "Fine.", act: Accept}]
+  - {name: quiet, probability: 1.0, when: "phase == b", effects: [{set: {wants: none}}]}
+"""
+
+
+@pytest.fixture(scope="module")
+def tiny(tmp_path_factory) -> Replay:
+    path = Path(tmp_path_factory.mktemp("tiny")) / "tiny.yaml"
+    path.write_text(TINY, encoding="utf-8")
+    return Replay(load_domain(path))
+
+
+def turns(*rows: tuple[str, str, str, str], dialogue: str = "d1") -> list[Turn]:
+    """(system act, user act, phase before, phase after) per turn, all in root."""
+    return [Turn(dialogue, i + 1, "root", a, "", w, "", w, None if w == "None" else "1.0",
+                 (("phase", x),), (("phase", y),), "root")
+            for i, (a, w, x, y) in enumerate(rows)]
+
+
+def by_prior(fires: float, chances: float, declared: float) -> float:
+    return (fires + PRIOR_STRENGTH * declared) / (chances + PRIOR_STRENGTH)
+
+
+def test_the_fitted_events_are_those_that_say_an_act(tiny):
+    assert tiny.fitted == [0, 1]  # 'quiet' says nothing: its declared probability stays
+
+
+def test_firings_and_opportunities_by_hand(tiny):
+    """wait/None: ask could fire (1 opportunity); wait/Ask: ask fired, and give up could (the
+    person says Ask last); wait/Insist (wants help: the insisting rule): give up could;
+    wait/Accept: give up fired; go/Ack: phase b, nothing could."""
+    corpus = turns(("wait", "None", "a", "a"), ("wait", "Ask", "a", "a"),
+                   ("wait", "Insist", "a", "a"), ("wait", "Accept", "a", "a"),
+                   ("go", "Ack", "a", "b"))
+    fit = fit_rates(tiny, corpus)
+    assert fit["fires"][:2] == [1.0, 1.0] and fit["opportunities"][:2] == [2.0, 3.0]
+    assert fit["rates"][0] == pytest.approx(by_prior(1, 2, 0.2))  # 3/12
+    assert fit["rates"][1] == pytest.approx(by_prior(1, 3, 0.5))  # 6/13
+    assert fit["rates"][2] == 1.0 and fit["unexplained"] == 0
+
+
+def test_an_act_masked_by_a_later_event_is_explained_by_both(tiny):
+    """Accept with nothing pending: give up cannot have fired alone, so ask fired first and
+    give up at once after it (its Ask is not the last act said)."""
+    fit = fit_rates(tiny, turns(("wait", "Accept", "a", "a")))
+    assert fit["fires"][:2] == [1.0, 1.0] and fit["opportunities"][:2] == [1.0, 1.0]
+
+
+def test_an_event_whose_act_the_system_act_says_is_left_out(tiny):
+    """After 'offer' (whose effect says Ask) the corpus cannot tell who said Ask: 'ask' counts
+    neither an opportunity nor a firing there, whatever was said."""
+    fit = fit_rates(tiny, turns(("offer", "Ask", "a", "a"), ("offer", "None", "a", "a")))
+    assert fit["fires"][0] == 0.0 and fit["opportunities"][0] == 0.0
+    assert fit["rates"][0] == pytest.approx(0.2)  # the prior alone
+
+
+def test_the_hidden_request_is_carried_between_turns(tiny):
+    """Ask sets what the person wants: the next turns are insisting ones (give up could fire),
+    until the person gives up; a bookkeeping event ('quiet', phase b) forgets it too."""
+    fit = fit_rates(tiny, turns(("wait", "Ask", "a", "a"), ("wait", "Insist", "a", "a"),
+                                ("go", "Insist", "a", "a")))
+    assert fit["opportunities"][1] == 3.0 and fit["fires"][1] == 0.0
+    fit = fit_rates(tiny, turns(("wait", "Ask", "a", "a"), ("wait", "Insist", "b", "b"),
+                                ("wait", "None", "a", "a")))
+    # after 'quiet' ran at phase b nothing is pending: the last turn is ask's opportunity,
+    # not give up's
+    assert fit["opportunities"][0] == 2.0 and fit["opportunities"][1] == 2.0
+
+
+def test_two_explanations_share_a_turn_by_their_rates(tiny):
+    """A second event saying Accept: Accept with a request pending is give up's (0.5) or
+    again's (0.1) firing; EM splits it by the rates, the shares summing to one firing."""
+    path = Path(tiny.compiler.domain.source).with_name("two.yaml")
+    path.write_text(TINY + """\
+  - name: again
+    probability: 0.1
+    when: "wants == help"
+    effects: [{set: {wants: none}, user: "Fine.", act: Accept}]
+""", encoding="utf-8")
+    replay = Replay(load_domain(path))
+    corpus = turns(("wait", "Ask", "a", "a"), ("wait", "Accept", "a", "a"))
+    fires, chances = [0.0] * 4, [0.0] * 4
+    replay.dialogue(corpus, [0.2, 0.5, 1.0, 0.1], fires, chances)
+    # give up first, then again: {give up} weighs 0.5; {again} 0.5 (give up not) x 0.1
+    share = 0.5 / (0.5 + 0.5 * 0.1)
+    assert fires[1] == pytest.approx(share) and fires[3] == pytest.approx(1 - share)
+    assert chances[1] == pytest.approx(2.0)  # the Ask turn's and this one's
+    assert chances[3] == pytest.approx(1.0 + (1 - share))  # after Ask; here only if give up did not
+
+
+def test_dialogue_weights_scale_the_counts(tiny):
+    corpus = turns(("wait", "Ask", "a", "a")) + turns(("wait", "None", "a", "a"), dialogue="d2")
+    fit = fit_rates(tiny, corpus, [0.25, 1.0])
+    assert fit["fires"][0] == pytest.approx(0.25) and fit["opportunities"][0] == 1.25
+    with pytest.raises(ValueError):
+        fit_rates(tiny, corpus, [1.0])
