@@ -158,6 +158,13 @@ def test_a_latent_user_gets_its_kinds_rates_at_the_start_of_a_dialogue(folder):
     doc = json.loads((Path(domain.models.output) / "fallback.json").read_text())
     assert len(doc["kinds"]) == 2 and sum(k["weight"] for k in doc["kinds"]) == \
         pytest.approx(1.0, abs=1e-5)
+    # each kind's counts are the dialogues' weighted by its responsibilities: a share of the
+    # pooled counts (the explanations' weights differ a little with the kinds' rates)
+    for i, pooled in enumerate(doc["events"]):
+        if pooled["fitted"] and pooled["opportunities"]:
+            kinds = [k["events"][i]["opportunities"] for k in doc["kinds"]]
+            assert all(k <= pooled["opportunities"] * 1.05 for k in kinds)
+            assert sum(kinds) == pytest.approx(pooled["opportunities"], rel=0.05)
     _, world, _ = build(domain, learnt=True, fitted=read_fitted(domain))
     kb = [0] * len(domain.variables)
     seen = set()

@@ -138,3 +138,41 @@ def test_dialogue_weights_scale_the_counts(tiny):
     assert fit["fires"][0] == pytest.approx(0.25) and fit["opportunities"][0] == 1.25
     with pytest.raises(ValueError):
         fit_rates(tiny, corpus, [1.0])
+
+
+def test_a_fired_events_condition_is_judged_before_its_own_effects(tiny):
+    """'leave' needs phase a and sets phase b: the turn's `after` shows b, so its condition is
+    judged with phase unknown (it set it); the after state must be what its effects give."""
+    path = Path(tiny.compiler.domain.source).with_name("leave.yaml")
+    path.write_text(TINY + """\
+  - name: leave
+    probability: 0.3
+    when: "phase == a and wants == none"
+    effects: [{set: {phase: b}, user: "Bye.", act: Bye}]
+""", encoding="utf-8")
+    replay = Replay(load_domain(path))
+    fires, chances = [0.0] * 4, [0.0] * 4
+    replay.dialogue(turns(("wait", "Bye", "a", "b")), [0.2, 0.5, 1.0, 0.3], fires, chances)
+    assert fires[3] == 1.0 and chances[3] == 1.0
+    fires, chances = [0.0] * 4, [0.0] * 4  # after it the phase cannot be a: no explanation
+    assert replay.dialogue(turns(("wait", "Bye", "a", "a")), [0.2, 0.5, 1.0, 0.3], fires,
+                           chances) == 1
+    assert fires == [0.0] * 4 and chances == [0.0] * 4
+
+
+def test_the_act_heard_is_the_last_one_said(tiny):
+    """'mumble' says Hm, and Hey only at phase b: at phase a a Hey cannot be its firing."""
+    path = Path(tiny.compiler.domain.source).with_name("mumble.yaml")
+    path.write_text(TINY + """\
+  - name: mumble
+    probability: 0.3
+    when: "wants == none"
+    effects: [{set: {wants: none}, user: "Hm.", act: Hm},
+              {set: {wants: none}, when: "phase == b", user: "Hey!", act: Hey}]
+""", encoding="utf-8")
+    replay = Replay(load_domain(path))
+    fires, chances = [0.0] * 4, [0.0] * 4
+    assert replay.dialogue(turns(("wait", "Hey", "a", "a")), [0.2, 0.5, 1.0, 0.3], fires,
+                           chances) == 1 and fires == [0.0] * 4
+    assert replay.dialogue(turns(("wait", "Hey", "b", "b")), [0.2, 0.5, 1.0, 0.3], fires,
+                           chances) == 0 and fires[3] == 1.0
