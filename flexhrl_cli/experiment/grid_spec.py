@@ -52,6 +52,9 @@ USER_MODELS = {  # the grid's name -> the --set overrides of the domain's models
     "state": ("models.user=state",),
     # measured after the rule of docs/user-model-selection.md was fixed (its last section)
     "latent-2": ("models.user=latent", "models.kinds=2"),
+    # ... and the fallback person fitted to the corpus (its section "A fallback person ...")
+    "state-fitted-person": ("models.user=state", "models.fallback=fitted"),
+    "latent-2-fitted-person": ("models.user=latent", "models.kinds=2", "models.fallback=fitted"),
 }
 
 __all__ = ["AXES", "Budget", "Cell", "GridSpec", "USER_MODELS", "cells", "read_grid", "seeds"]
