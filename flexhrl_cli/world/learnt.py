@@ -203,7 +203,8 @@ class LearntWorld(DeclaredWorld):
     # so runs of one process may share it (engine/kept.py); the rest is each world's own
     FITTED = ("acts", "user", "confidence", "recognition", "t", "g", "_t_evidence",
               "_g_evidence", "declared_only", "_texts", "_sees_state", "_latent", "_repeats",
-              "min_support", "_act_index", "_person", "_bookkeeping", "_rates")
+              "min_support", "_act_index", "_person", "_bookkeeping", "_rates",
+              "_fallback_events", "_kind_events")
     MUTABLE = ("_last", "_fresh", "_memory", "_declared_step", "_steps", "_off")
 
     def __init__(self, domain: Domain, compiler: Compiler, task_index: dict[str, int],
@@ -218,16 +219,8 @@ class LearntWorld(DeclaredWorld):
                      {name: self.__dict__[name] for name in self.FITTED})
         else:
             self.__dict__.update(part)
-        # off the support, the fallback person's events: the declared ones with fitted rates
-        # (models.fallback: fitted), pooled, or per kind of a latent user (chosen at reset)
-        self._kind_events: list = []
-        self._as_declared = self._events  # the YAML's rates (DeclaredWorld's)
-        if self._rates is not None:
-            pooled, kinds = self._rates
-            self._events = events_with(domain, compiler, task_index, flat, pooled)
-            if kinds and self._latent:
-                self._kind_events = [events_with(domain, compiler, task_index, flat, r)
-                                     for r in kinds]
+        if self._fallback_events is not None:  # off the support, the fitted rates' events
+            self._events = self._fallback_events
         self._begin()
 
     def _begin(self) -> None:
@@ -297,7 +290,16 @@ class LearntWorld(DeclaredWorld):
         self._act_index = {name: i for i, name in enumerate(self.acts)}
         # the declared person's own state (hidden variables the fitted models do not model),
         # kept in step with what the fitted person says, for the declared steps to start from
+        # off the support, the fallback person's events: the declared ones with fitted rates
+        # (models.fallback: fitted), pooled, or per kind of a latent user (chosen at reset)
         self._rates = fallback_rates(domain, fitted.fallback)
+        self._fallback_events, self._kind_events = None, []
+        if self._rates is not None:
+            pooled, kinds = self._rates
+            self._fallback_events = events_with(domain, compiler, task_index, flat, pooled)
+            if kinds and self._latent:
+                self._kind_events = [events_with(domain, compiler, task_index, flat, r)
+                                     for r in kinds]
         self._person, self._bookkeeping = _person_state(domain, compiler, task_index, flat,
                                                            self.acts) \
             if self.min_support else ({}, [[] for _ in task_index])

@@ -59,7 +59,8 @@ def test_fitted_rates_train_identically_in_c_and_python(quiz, control):
     domain, fitted = quiz["fitted"]
     hierarchy, world, _ = build(domain, learnt=True, fitted=fitted)
     assert compiled.unsupported(Hierarchy(hierarchy.tasks, hierarchy.gamma), world) is None
-    assert any(a.probability != b.probability for x, y in zip(world._events, world._as_declared)
+    declared = build(domain)[1]._events
+    assert any(a.probability != b.probability for x, y in zip(world._events, declared)
                for a, b in zip(x, y))  # some rate is not the YAML's
     reference = _run(FlexHSMQ, domain, fitted, control)
     assert reference == _run(compiled.CompiledLearner, domain, fitted, control)

@@ -86,7 +86,7 @@ def test_the_default_is_declared_and_leaves_the_models_as_they_were(declared, fi
     assert inputs_hash(domain) != inputs_hash(fitted[0])
     _, world, _ = build(domain, learnt=True, fitted=models)
     assert [[e.probability for e in task] for task in world._events] == \
-        [[e.probability for e in task] for task in world._as_declared]
+        [[e.probability for e in task] for task in build(domain)[1]._events]
 
 
 def _rates(domain) -> list[float]:
@@ -103,7 +103,7 @@ def test_the_learnt_world_runs_the_fitted_rates_off_the_support(fitted):
     assert index
     names = [e.name for e in domain.events]
     for m, task in enumerate(world._events):
-        declared = world._as_declared[m]
+        declared = build(domain)[1]._events[m]
         assert [e.name for e in task] == [e.name for e in declared]
         for e in task:
             i = [j for j, n in enumerate(names) if n == e.name and
