@@ -16,12 +16,13 @@
 enum {
     LS_N_SYS, LS_N_ACTS, LS_MIN_SUPPORT, LS_HAS_G, LS_UNRESP_ID, LS_N_IN, LS_N_CHANGES,
     LS_TNET_N, LS_GNET_N, LS_TEV_N, LS_GEV_N, LS_HAS_TEV, LS_HAS_GEV, LS_HAS_TNET, LS_N_VARS,
-    LS_N_TASKS, LS_N_LEVELS,
-    LO_DONLY, LO_KEEP, LO_WHERE, LO_CROW, LO_CEV, LO_SOFF, LO_SROW, LO_SEV, LO_UROW, LO_REC,
-    LO_RECOTH, LO_PERSON, LO_PAIRS, LO_INPUT, LO_INSTRIDE, LO_CHG, LO_CHGDATA, LO_TNET, LO_GNET,
+    LS_N_TASKS, LS_N_LEVELS, LS_N_KINDS, LS_N_KEV, LS_N_EVENTS,
+    LO_DONLY, LO_KEEP, LO_WHERE, LO_CEV, LO_SOFF, LO_SEV, LO_KWHERE, LO_KCROW, LO_KSOFF,
+    LO_KSROW, LO_UROW, LO_REC, LO_RECOTH, LO_PERSON, LO_PAIRS, LO_INPUT, LO_INSTRIDE, LO_CHG,
+    LO_CHGDATA, LO_TNET, LO_GNET,
     LO_SRC, LO_TEV, LO_GEV, LO_COUNTS, LO_BKIX, LO_BK, LO_AEFF, LO_EEFF, LO_EFFACT,
     LO_REL, LO_RELDATA, LO_MIXLEV, LO_MIXKEY, LO_MIXK,
-    LD_RATE, LD_ROWS, LD_MIXLAM, LD_MIXP,
+    LD_RATE, LD_ROWS, LD_MIXLAM, LD_MIXP, LD_KCUM, LD_KEV,
     L_LEN
 };
 #define NET_W 6  /* n_sources, first source, n_states, first row (in rows), n_rows, write */
@@ -35,11 +36,13 @@ typedef struct {
     const i64 *I; const double *D;
     const i64 *s[L_LEN];  /* the int sections, by LO_* (the others unused) */
     const double *rate, *rows, *mixlam, *mixp;
+    /* the kinds of person (compiled_user.py): cumulative weights, per kind the events' p */
+    const double *kcum, *kev;
     /* T's model per level: context key -> its entry in mixkey (open addressing, -1 empty) */
     i64 *lkeys[MAX_LEVELS], *lval[MAX_LEVELS], lcap[MAX_LEVELS];
     double *acc; unsigned char *touched; i64 *klist;  /* scratch of one mixture */
-    /* LearntWorld's own state */
-    i64 memory, last_a, last_h, steps, off;
+    /* LearntWorld's own state (kind: this dialogue's kind of person, drawn at reset) */
+    i64 kind, memory, last_a, last_h, steps, off;
     int declared, fresh;
     /* T's entries: key -> (first outcome, n) in cum/outs */
     i64 *mkeys, *mval, mcap, mn;
@@ -122,6 +125,16 @@ static int learnt_init(Learnt *W, PyObject *args, PyObject *kw) {
     W->rows = W->D + W->I[LD_ROWS];
     W->mixlam = W->D + W->I[LD_MIXLAM];
     W->mixp = W->D + W->I[LD_MIXP];
+    W->kcum = W->D + W->I[LD_KCUM];
+    W->kev = W->D + W->I[LD_KEV];
+    i64 kinds = W->I[LS_N_KINDS], kev = W->I[LS_N_KEV];
+    if (kinds < 1 || (kev != 0 && kev != kinds) || W->I[LS_N_EVENTS] < 0
+            || W->I[LD_KCUM] + (kinds > 1 ? kinds : 0) > n[1]
+            || W->I[LD_KEV] + kev * W->I[LS_N_EVENTS] > n[1]) {
+        PyErr_SetString(PyExc_ValueError, "the kinds of person outside the learnt world's tables");
+        return -1;
+    }
+    W->kind = 0;
     i64 nets = W->I[LS_TNET_N] > W->I[LS_GNET_N] ? W->I[LS_TNET_N] : W->I[LS_GNET_N];
     PyMem_Free(W->before);
     PyMem_Free(W->drawn);
@@ -148,27 +161,21 @@ static inline i64 bisect_clamp(const double *row, i64 n, double x) {
     return lo < n ? lo : n - 1;
 }
 
-/* -- the user: ContextUser / StateUser / WittenBellBigram .evidence and .draw */
-static inline i64 user_slot(const Loop *L, const Learnt *W, i64 a, const i64 **rows) {
-    i64 where = SEC(W, LO_WHERE)[a];
-    if (where >= 0) {
-        *rows = SEC(W, LO_SROW);
-        return SEC(W, LO_SOFF)[a] + L->kb[where];
-    }
-    *rows = SEC(W, LO_CROW);
-    return a * W->I[LS_N_ACTS] + W->memory;
-}
-
+/* -- the user: ContextUser / StateUser / WittenBellBigram / LatentUser .evidence and .draw */
+/* the support's evidence: the pooled model's, whatever this dialogue's kind */
 static inline i64 user_evidence(const Loop *L, const Learnt *W, i64 a) {
-    const i64 *rows;
-    i64 k = user_slot(L, W, a, &rows);
-    return (rows == SEC(W, LO_SROW) ? SEC(W, LO_SEV) : SEC(W, LO_CEV))[k];
+    i64 where = SEC(W, LO_WHERE)[a];
+    if (where >= 0)
+        return SEC(W, LO_SEV)[SEC(W, LO_SOFF)[a] + L->kb[where]];
+    return SEC(W, LO_CEV)[a * W->I[LS_N_ACTS] + W->memory];
 }
 
+/* one draw from this dialogue's kind's row after `a` (its state variable's or memory's) */
 static inline i64 user_draw(Loop *L, const Learnt *W, i64 a) {
-    const i64 *rows;
-    i64 k = user_slot(L, W, a, &rows);
-    const double *row = W->rows + SEC(W, LO_UROW)[rows[k]];
+    i64 b = W->kind * W->I[LS_N_SYS] + a, where = SEC(W, LO_KWHERE)[b];
+    i64 k = where >= 0 ? SEC(W, LO_KSROW)[SEC(W, LO_KSOFF)[b] + L->kb[where]]
+                       : SEC(W, LO_KCROW)[b * W->I[LS_N_ACTS] + W->memory];
+    const double *row = W->rows + SEC(W, LO_UROW)[k];
     return bisect_clamp(row, W->I[LS_N_ACTS], draw(L));
 }
 

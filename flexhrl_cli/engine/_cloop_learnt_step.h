@@ -96,9 +96,11 @@ static void lw_react(Loop *L, i64 m) {
         }
         return;
     }
-    for (i64 k = L->event_ix[m]; k < L->event_ix[m + 1]; k++) {  /* the YAML's events */
+    /* the YAML's events, at the rates of this dialogue's kind where they are fitted per kind */
+    const double *p = W->I[LS_N_KEV] ? W->kev + W->kind * W->I[LS_N_EVENTS] : L->d_event;
+    for (i64 k = L->event_ix[m]; k < L->event_ix[m + 1]; k++) {
         const i64 *ev = L->event + EVENT_W * k;
-        if (pred(L, ev[0]) && draw(L) < L->d_event[k])
+        if (pred(L, ev[0]) && draw(L) < p[k])
             said_effects(L, ev[1], ev[2], SEC(W, LO_EFFACT) + SEC(W, LO_EEFF)[k]);
     }
 }
@@ -132,25 +134,33 @@ static int lw_focus(Loop *L, int m) {
     return (int)W->drawn[0];
 }
 
-/* after DeclaredWorld.reset: the memory and the flags of LearntWorld.reset */
+/* after DeclaredWorld.reset: LearntWorld.reset's kind of person (LatentUser.start: one u(),
+   none when there is one kind), memory and flags */
 static void lw_reset(Loop *L) {
     Learnt *W = LW(L);
+    if (W->I[LS_N_KINDS] > 1)
+        W->kind = bisect_clamp(W->kcum, W->I[LS_N_KINDS], draw(L));
+    else
+        W->kind = 0;
     W->memory = 0;
     W->declared = W->fresh = 0;
 }
 
-/* state() -> (steps, off, memory, declared, fresh, last a, last h) */
+/* state() -> (steps, off, memory, declared, fresh, last a, last h, kind) */
 static PyObject *learnt_state(Learnt *W, PyObject *unused) {
-    return Py_BuildValue("(LLLiiLL)", W->steps, W->off, W->memory, W->declared, W->fresh,
-                         W->last_a, W->last_h);
+    return Py_BuildValue("(LLLiiLLL)", W->steps, W->off, W->memory, W->declared, W->fresh,
+                         W->last_a, W->last_h, W->kind);
 }
 
 static PyObject *learnt_set_state(Learnt *W, PyObject *args) {
-    long long v[7];
-    if (!PyArg_ParseTuple(args, "(LLLLLLL)", &v[0], &v[1], &v[2], &v[3], &v[4], &v[5], &v[6]))
+    long long v[8];
+    if (!PyArg_ParseTuple(args, "(LLLLLLLL)", &v[0], &v[1], &v[2], &v[3], &v[4], &v[5], &v[6],
+                          &v[7]))
         return NULL;
     if (v[2] < 0 || v[2] >= W->I[LS_N_ACTS])
         return PyErr_Format(PyExc_ValueError, "no user act %lld", v[2]);
+    if (v[7] < 0 || v[7] >= W->I[LS_N_KINDS])
+        return PyErr_Format(PyExc_ValueError, "no kind of person %lld", v[7]);
     W->steps = v[0];
     W->off = v[1];
     W->memory = v[2];
@@ -158,6 +168,7 @@ static PyObject *learnt_set_state(Learnt *W, PyObject *args) {
     W->fresh = v[4] != 0;
     W->last_a = v[5];
     W->last_h = v[6];
+    W->kind = v[7];
     Py_RETURN_NONE;
 }
 

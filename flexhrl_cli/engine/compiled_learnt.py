@@ -19,15 +19,17 @@ from __future__ import annotations
 import numpy as np
 
 from . import kept
+from .compiled_user import pack_kind_events, pack_user, unknown
 
 SCALARS = ("n_sys", "n_acts", "min_support", "has_g", "unresp_id", "n_in", "n_changes",
            "tnet_n", "gnet_n", "tev_n", "gev_n", "has_tev", "has_gev", "has_tnet", "n_vars",
-           "n_tasks", "n_levels")
-SECTIONS = ("donly", "keep", "where", "crow", "cev", "soff", "srow", "sev", "urow", "rec",
+           "n_tasks", "n_levels", "n_kinds", "n_kev", "n_events")
+SECTIONS = ("donly", "keep", "where", "cev", "soff", "sev", "kwhere", "kcrow", "ksoff", "ksrow",
+            "urow", "rec",
             "recoth", "person", "pairs", "input", "instride", "chg", "chgdata", "tnet", "gnet",
             "src", "tev", "gev", "counts", "bkix", "bk", "aeff", "eeff", "effact", "rel",
             "reldata", "mixlev", "mixkey", "mixk")
-FLOAT_SECTIONS = ("rate", "rows", "mixlam", "mixp")
+FLOAT_SECTIONS = ("rate", "rows", "mixlam", "mixp", "kcum", "kev")
 KEY_LIMIT = 1 << 62  # (inputs' code, h, a) packed into one key of T's table of entries
 
 
@@ -38,7 +40,7 @@ def declared_tables(env) -> dict | str:
         return f"{type(env).__name__}: its methods are called"  # of another kind, a subclass)
     if getattr(env, "user", None) is None or getattr(env, "t", None) is None:
         return "a learnt world without a fitted user or T"
-    if _kind(env.user) is None or _kind(getattr(env.user, "context", env.user)) is None:
+    if unknown(env.user):
         return "a user model of another kind"
     for evidence in (getattr(env, "_t_evidence", None), getattr(env, "_g_evidence", None)):
         if evidence is not None and not hasattr(evidence, "tables"):
@@ -114,25 +116,6 @@ class _Pack:
         return len(evidence.tables)
 
 
-# a user model's class (world/usersim.py, stateuser.py) by its own FORMAT: a subclass, which
-# may draw otherwise, has none of its own (engine does not import world: the layers)
-KINDS = {"flexhrl-witten-bell-bigram": "bigram", "flexhrl-witten-bell-context": "context",
-         "flexhrl-witten-bell-state": "state"}
-
-
-def _kind(user) -> str | None:
-    return KINDS.get(type(user).__dict__.get("FORMAT"))
-
-
-def _rows_of(user, a: int, m: int):
-    """The cumulative row the user model draws from after ``a`` with memory ``m``."""
-    if _kind(user) == "bigram":
-        return user.cumulative[a]
-    assert _kind(user) == "context"
-    row = user._rows.get(a * user._n + m)
-    return row if row is not None else user.bigram.cumulative[a]
-
-
 def pack(env, world: dict, event_first: list[int]) -> tuple[np.ndarray, np.ndarray]:
     """(LI, LD) of learnt world ``env``; ``event_first[m]``: the first of task m's events in
     the packed event table (``_cloop_core.h``'s event_ix).  ValueError: not packable."""
@@ -140,41 +123,9 @@ def pack(env, world: dict, event_first: list[int]) -> tuple[np.ndarray, np.ndarr
     ints = p.ints
     radices = world["radices"]
     n_vars, n_sys, n_acts = len(radices), len(env.action_names), len(env.acts)
-    user = env.user
-    state = _kind(user) == "state"
-    context = user.context if state else user
-    bigram = getattr(user, "bigram", user)  # a WittenBellBigram is its own
-    if len(user.events) != n_acts or len(bigram.contexts) < n_sys:
-        raise ValueError("a user model over other acts")
     ints["donly"] = [int(a in env.declared_only) for a in range(n_sys)]
     ints["keep"] = [int(j != 0 and j not in env._repeats) for j in range(n_acts)]
-    rows: dict[int, int] = {}  # id of a cumulative row -> its number
-    keep: list = []  # the rows, alive while their ids are used; then packed at once
-    base = p.n_rows
-
-    def row_id(row) -> int:
-        if id(row) not in rows:
-            if len(row) != n_acts:
-                raise ValueError("a user row of another length")
-            rows[id(row)] = len(ints["urow"])
-            ints["urow"].append(base + n_acts * len(keep))
-            keep.append(row)
-        return rows[id(row)]
-    for a in range(n_sys):
-        where = user._where[a] if state else -1
-        ints["where"].append(where)
-        for m in range(n_acts):
-            ints["crow"].append(row_id(_rows_of(context, a, m)))
-            ints["cev"].append(int(context.evidence(a, m)))
-        if where >= 0:
-            ints["soff"].append(len(ints["srow"]))
-            for x in range(radices[where]):
-                ints["srow"].append(row_id(user._rows[a][x]))
-                ints["sev"].append(int(user._evidence[a][x]))
-        else:
-            ints["soff"].append(-1)
-    if keep and p.add_rows(keep) != base:
-        raise ValueError("the user's rows out of place")
+    users = pack_user(p, env, radices, n_sys, n_acts)
     rec = env.recognition
     for j in range(n_acts):
         others, rate = rec.rows[j]
@@ -215,6 +166,7 @@ def pack(env, world: dict, event_first: list[int]) -> tuple[np.ndarray, np.ndarr
               "tev_n": p.evidence("tev", env._t_evidence, n_vars),
               "gev_n": p.evidence("gev", env._g_evidence, n_vars)}
     _bookkeeping(env, ints, event_first)
+    users.update(pack_kind_events(p, env, event_first))
     ints["aeff"], ints["eeff"] = [], []
     act_of = env._act_index
 
@@ -238,7 +190,7 @@ def pack(env, world: dict, event_first: list[int]) -> tuple[np.ndarray, np.ndarr
                "n_changes": len(t._sets), "has_tev": int(env._t_evidence is not None),
                "has_gev": int(env._g_evidence is not None),
                "has_tnet": int(t.network is not None), "n_vars": n_vars,
-               "n_tasks": len(env._events), **counts}
+               "n_tasks": len(env._events), **counts, **users}
     head = [scalars[k] for k in SCALARS] + [0] * len(SECTIONS) + [0] * len(FLOAT_SECTIONS)
     out = list(head)
     for k, name in enumerate(SECTIONS):
@@ -413,15 +365,21 @@ STATE = ("_steps", "_off", "_memory", "_declared_step", "_fresh")
 
 
 def state_in(env) -> tuple:
-    """The world's state the C step carries: the support tallies, memory, flags, last."""
+    """The world's state the C step carries: the support tallies, memory, flags, last, and the
+    dialogue's kind of person (a latent user's, else 0)."""
     a, h = env._last
-    return tuple(int(getattr(env, k)) for k in STATE) + (int(a), int(h))
+    kind = env.user.kind if getattr(env, "_latent", False) else 0
+    return tuple(int(getattr(env, k)) for k in STATE) + (int(a), int(h), int(kind))
 
 
 def state_out(env, state: tuple) -> None:
-    steps, off, memory, declared, fresh, a, h = state
+    steps, off, memory, declared, fresh, a, h, kind = state
     env._steps, env._off, env._memory = steps, off, memory
     env._declared_step, env._fresh, env._last = bool(declared), bool(fresh), (a, h)
+    if getattr(env, "_latent", False):  # as LearntWorld.reset leaves them
+        env.user.kind = kind
+        if env._kind_events:
+            env._events = env._kind_events[kind]
 
 
 __all__ = ["declared_tables", "attach", "pack", "miss", "state_in", "state_out"]

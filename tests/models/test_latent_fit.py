@@ -86,6 +86,8 @@ def test_the_learnt_world_draws_the_kind_once_per_dialogue(latent2, monkeypatch)
         calls.append(self.kind)
         return draw(self, a, m, u, kb)
 
+    # the reference's calls (the compiled loop draws as it does: tests/engine/test_compiled_latent)
+    monkeypatch.setenv("FLEXHRL_ENGINE", "python")
     monkeypatch.setattr(LatentUser, "start", counted_start)
     monkeypatch.setattr(LatentUser, "draw", counted_draw)
     train(domain, TrainConfig(control="flexible", world="learnt", episodes=60, seed=2),
@@ -97,10 +99,11 @@ def test_the_learnt_world_draws_the_kind_once_per_dialogue(latent2, monkeypatch)
     assert {"0"} in kinds and {"1"} in kinds  # and both kinds met
 
 
-def test_info_says_the_learnt_step_runs_in_python(latent2):
+def test_info_says_the_learnt_step_runs_in_c(latent2, monkeypatch):
+    monkeypatch.delenv("FLEXHRL_ENGINE", raising=False)
     domain, _ = latent2
     said = engine_for(domain)
-    assert "the learnt world's step in Python: a user model of another kind" in said
+    assert "the learnt world's step in Python" not in said
 
 
 def one_line(*args: str) -> str:
