@@ -2,8 +2,9 @@
 
 ``declared_tables(env)`` gives the world's declared part in the form of
 ``DeclaredWorld.loop_tables`` (the support's declared steps run it) and ``pack(env, world)``
-the fitted part: the user model's cumulative rows and evidence per (system act, the user's
-memory) or per state value, the recognition's families and rates, the person map, T's changes,
+the fitted part: the user model (``compiled_user.py``: the support's evidence, per kind of
+person its cumulative rows, a latent user's kinds' weights and per-kind event rates), the
+recognition's families and rates, the person map, T's changes,
 T's and G's networks (cumulative rows) and evidence, the bookkeeping events, and each declared
 effect's user act (what ``LearntWorld._remember`` keeps).  T's mixture per context stays
 Python's: the C loop asks ``JointSampler.lookup`` once per (a, h, inputs) and keeps the answer.

@@ -30,6 +30,7 @@ E = "flexhrl_cli/engine/"
 LEARNER, WORLD, SPARSE = E + "_cloop_learner.h", E + "_cloop_world.h", E + "_cloop_sparse.h"
 LEARNT, STEP, JOINT = E + "_cloop_learnt.h", E + "_cloop_learnt_step.h", E + "_cloop_joint.h"
 MIXTURE, PACK = E + "_cloop_mixture.h", E + "compiled_learnt.py"
+USER = E + "compiled_user.py"
 FLAGS = ["-O2", "-fPIC", "-shared", "-ffp-contract=off", "-fno-fast-math"]
 
 # name: (what the mistake is, file, exact old text, new text)
@@ -99,8 +100,8 @@ MUTATIONS = {
                      "                self._weights = [w if not q.dense"),
     # the learnt world's step in C (compiled_learnt.py, _cloop_learnt*.h)
     "user-stride": ("the user's rows are indexed a·(n-1)+m, not a·n+m", LEARNT,
-                    "return a * W->I[LS_N_ACTS] + W->memory;",
-                    "return a * (W->I[LS_N_ACTS] - 1) + W->memory;"),
+                    ": SEC(W, LO_KCROW)[b * W->I[LS_N_ACTS] + W->memory];",
+                    ": SEC(W, LO_KCROW)[b * (W->I[LS_N_ACTS] - 1) + W->memory];"),
     "confidence-undrawn": ("recognition skips the confidence's draw", LEARNT,
                            "    draw(L);  /* BetaConfidence.sample: one draw */\n", ""),
     "tally-unwritten": ("the steps off the support are not written back to the world", PACK,
@@ -137,6 +138,25 @@ MUTATIONS = {
                        E + "compiled.py",
                        "            self._learnt.set_state(_learnt().state_in(self.env))",
                        "            pass"),
+    # the latent user model (compiled_user.py; LatentUser.start, LearntWorld._kind_events)
+    "kind-every-turn": ("the kind of person is drawn again before every user act", STEP,
+                        "    i64 act = user_draw(L, W, action);",
+                        "    if (W->I[LS_N_KINDS] > 1)\n        W->kind = bisect_clamp(W->kcum, "
+                        "W->I[LS_N_KINDS], draw(L));\n    i64 act = user_draw(L, W, action);"),
+    "kind-one-drawn": ("the kind is drawn at reset for one kind too (a u() spent)", STEP,
+                       "    if (W->I[LS_N_KINDS] > 1)\n        W->kind = bisect_clamp(",
+                       "    if (W->I[LS_N_KINDS] >= 1)\n        W->kind = bisect_clamp("),
+    "kind-offset": ("the user's rows are the other kind's (the kinds' offsets reversed)",
+                    LEARNT, "i64 b = W->kind * W->I[LS_N_SYS] + a,",
+                    "i64 b = (W->I[LS_N_KINDS] - 1 - W->kind) * W->I[LS_N_SYS] + a,"),
+    "kind-rates-pooled": ("a declared step's events run at the pooled rates, not the kind's",
+                          STEP, "W->I[LS_N_KEV] ? W->kev + W->kind * W->I[LS_N_EVENTS] : "
+                          "L->d_event;", "L->d_event;"),
+    "evidence-of-kind": ("the support's evidence is the first kind's, not the pooled model's",
+                         USER, "pooled = model.pooled if latent else model",
+                         "pooled = model.kinds[0] if latent else model"),
+    "kind-not-written": ("the dialogue's kind is not written back to the world", PACK,
+                         "        env.user.kind = kind\n", ""),
 }
 
 
