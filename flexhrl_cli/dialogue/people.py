@@ -4,16 +4,13 @@ tells a returning person (greeted as such, their profile kept) from a namesake (
 from __future__ import annotations
 
 import copy
-from typing import TYPE_CHECKING
+from typing import Any
 
 from ..errors import FlexHRLError
 from .nlu import NO_ACT, detect_features
 
-if TYPE_CHECKING:
-    from .conversation import TerminalPerson
 
-
-def known_name(person: TerminalPerson, task: str) -> None:
+def known_name(person: Any, task: str) -> None:  # a conversation.TerminalPerson (no circle)
     """A name typed that has a profile: one question tells a returning person from a
     namesake; a returning person's profile is then the one kept (and greeted)."""
     if person.lookup is None or person.welcome or person.name == person.checked:
