@@ -102,12 +102,11 @@ class SectionsPart(HierarchyPart):
                                                                                    "context")
 
     def _kinds(self, spec: dict, path: KeyPath, user_model: str) -> int:
-        """``kinds:``: how many kinds of person the latent user model has (its user only)."""
+        """``kinds:``: how many kinds of person the latent user model has.  Checked whatever the
+        user model; the others ignore it (1), so that ``--set models.user=state`` works on a
+        domain whose YAML declares a latent user."""
         r = self.r
-        if user_model != "latent":
-            if "kinds" in spec:
-                raise r.fail(path + ("kinds",), "kinds is for the latent user model only",
-                             found=spec["kinds"], expected="models.user: latent, or no kinds")
+        if "kinds" not in spec and user_model != "latent":
             return 1
         if "kinds" not in spec:
             raise r.fail(path + ("kinds",), "the latent user model needs its number of kinds",
@@ -116,7 +115,7 @@ class SectionsPart(HierarchyPart):
         if isinstance(value, bool) or not isinstance(value, int) or not 1 <= value <= MAX_KINDS:
             raise r.fail(path + ("kinds",), "bad number of kinds of person", found=value,
                          expected=f"an integer from 1 to {MAX_KINDS}")
-        return value
+        return value if user_model == "latent" else 1
 
     def _logged(self, raw: Any, path: KeyPath) -> tuple[str, ...]:
         logged = []

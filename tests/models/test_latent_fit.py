@@ -120,8 +120,8 @@ def one_line(*args: str) -> str:
     (["models.user=latent", "models.kinds=2.5"], "found 2.5"),
     (["models.user=latent", "models.kinds=two"], "found 'two'"),
     (["models.user=latent", "models.kinds=true"], "found True"),
-    (["models.user=latent"], "needs its number of kinds"),
-    (["models.user=state", "models.kinds=2"], "latent user model only"),
+    (["models.user=latent", "models.kinds=null"], "bad number of kinds"),
+    (["models.user=state", "models.kinds=0"], "found 0"),  # checked, though state ignores it
 ])
 def test_bad_kinds_give_one_line_and_exit_2(tmp_path, sets, found):
     args = ["fit", str(QUIZ), "--set", f"models.output={tmp_path / 'm'}"]
@@ -129,3 +129,27 @@ def test_bad_kinds_give_one_line_and_exit_2(tmp_path, sets, found):
         args += ["--set", s]
     line = one_line(*args)
     assert "models.kinds" in line and found in line and "quiz.yaml" in line
+
+
+def test_kinds_are_needed_by_the_latent_model_and_ignored_by_the_others(tmp_path):
+    """The quiz's YAML declares `kinds: 2`, so `--set models.user=state` must still load (kinds
+    ignored: 1); a latent model with no kinds is one line naming the key."""
+    from flexhrl_cli.domain import load_domain
+    from flexhrl_cli.errors import SpecError
+
+    from .test_fallback_rates import TINY
+
+    def load(models: str):
+        path = tmp_path / "tiny.yaml"
+        text = TINY + "models:\n  corpus: c.jsonl\n  output: m\n" + models
+        path.write_text(text, encoding="utf-8")
+        return load_domain(path)
+
+    assert load("  user: state\n  kinds: 2\n").models.kinds == 1
+    assert load("  user: state\n").models.fallback == "declared"  # the key's default
+    assert load("  user: latent\n  kinds: 3\n").models.kinds == 3
+    with pytest.raises(SpecError, match="needs its number of kinds") as caught:
+        load("  user: latent\n")
+    assert "models.kinds" in caught.value.line()
+    with pytest.raises(SpecError, match="bad number of kinds"):
+        load("  user: state\n  kinds: 0\n")  # checked, though state ignores it
