@@ -378,9 +378,7 @@ def state_out(env, state: tuple) -> None:
     env._steps, env._off, env._memory = steps, off, memory
     env._declared_step, env._fresh, env._last = bool(declared), bool(fresh), (a, h)
     if getattr(env, "_latent", False):  # as LearntWorld.reset leaves them
-        env.user.kind = kind
-        if env._kind_events:
-            env._events = env._kind_events[kind]
+        env.take_kind(kind)
 
 
 __all__ = ["declared_tables", "attach", "pack", "miss", "state_in", "state_out"]

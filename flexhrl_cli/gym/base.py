@@ -58,6 +58,15 @@ def world_state(world: Any) -> dict[str, Any]:
     return {k: v for k, v in vars(world).items() if plain(v)}
 
 
+def restore_world(world: Any, state: dict[str, Any]) -> None:
+    """Put :func:`world_state`'s values back, then let the world set what follows from them
+    (``restored()``, where it has one: a latent user's kind of person and its rates)."""
+    vars(world).update(state)
+    restored = getattr(world, "restored", None)
+    if callable(restored):
+        restored()
+
+
 class FlexEnv(gymnasium.Env):
     """The conventions and the pickling of ``DialogueEnv`` and ``OptionsEnv``."""
 

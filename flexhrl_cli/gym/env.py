@@ -27,7 +27,7 @@ from gymnasium import spaces
 from ..engine.hierarchy import CONTINUE, GOAL
 from ..engine.randomness import RandomStream
 from ..domain.model import Domain
-from .base import FlexEnv, resolve, world_state
+from .base import FlexEnv, resolve, restore_world, world_state
 
 
 class DialogueEnv(FlexEnv):
@@ -140,4 +140,4 @@ class DialogueEnv(FlexEnv):
         self._kb[:] = state["kb"]
         self._u, self._steps, self._done = state["u"], state["steps"], state["done"]
         self._available = state["available"]
-        vars(self._world).update(state["world"])
+        restore_world(self._world, state["world"])

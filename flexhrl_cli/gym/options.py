@@ -42,7 +42,7 @@ from ..engine.learner import (DECISION_LIMIT, GOAL_STATE, STEP_LIMIT, TERMINAL_S
                               _end_reason)
 from ..engine.randomness import RandomStream
 from ..engine.stack import SubtaskStack
-from .base import FlexEnv, resolve, world_state
+from .base import FlexEnv, resolve, restore_world, world_state
 
 CONTROLS = ("flexible", "strict")
 
@@ -276,7 +276,7 @@ class OptionsEnv(FlexEnv):
         learner.decisions, learner.options = s["counts"]
         (self._choices, self._outcome, self._discount, self._with_pseudo, self._done,
          self._end) = s["env"]
-        vars(self._world).update(s["world"])
+        restore_world(self._world, s["world"])
         offsets, state, outside, _, _ = learner._look(self.subtask)
         self._look = (offsets, state, outside)
 

@@ -200,12 +200,13 @@ class LearntWorld(DeclaredWorld):
     loop_step = True
 
     # the fitted part: a function of the domain and the models alone, never changed by a step,
-    # so runs of one process may share it (engine/kept.py); the rest is each world's own
+    # so runs of one process may share it (engine/kept.py); the rest is each world's own.  (A
+    # latent user's current kind lives on `user`, but every reset sets it, from `_kind`.)
     FITTED = ("acts", "user", "confidence", "recognition", "t", "g", "_t_evidence",
               "_g_evidence", "declared_only", "_texts", "_sees_state", "_latent", "_repeats",
               "min_support", "_act_index", "_person", "_bookkeeping", "_rates",
               "_fallback_events", "_kind_events")
-    MUTABLE = ("_last", "_fresh", "_memory", "_declared_step", "_steps", "_off")
+    MUTABLE = ("_last", "_fresh", "_memory", "_declared_step", "_steps", "_off", "_kind")
 
     def __init__(self, domain: Domain, compiler: Compiler, task_index: dict[str, int],
                  fitted: FittedModels, flat: bool = False) -> None:
@@ -229,6 +230,7 @@ class LearntWorld(DeclaredWorld):
         self._fresh = False
         self._memory = 0  # the user's last spoken act (0: nothing yet)
         self._declared_step = False  # this step is the declared world's (off the support)
+        self._kind = 0  # this dialogue's kind of person (a latent user's; else 0)
         self._steps = 0
         self._off = 0
 
@@ -323,11 +325,23 @@ class LearntWorld(DeclaredWorld):
     def reset(self, kb: KB, u: Uniform) -> None:
         super().reset(kb, u)
         if self._latent:  # this dialogue's person: one kind, kept to its end
-            kind = self.user.start(u)  # type: ignore[union-attr]
-            if self._kind_events:  # ... and the fallback person's rates of that kind
-                self._events = self._kind_events[kind]
+            self.take_kind(self.user.start(u))  # type: ignore[union-attr]
         self._memory = 0
         self._declared_step = self._fresh = False
+
+    def take_kind(self, kind: int) -> None:
+        """This dialogue's kind of person (a latent user): its model answers, and off the
+        support the fallback person's rates of that kind run."""
+        self._kind = int(kind)
+        self.user.kind = self._kind  # type: ignore[union-attr]
+        if self._kind_events:
+            self._events = self._kind_events[self._kind]
+
+    def restored(self) -> None:
+        """After the plain values of :data:`MUTABLE` were put back (a pickled gym env): what
+        follows from them is set again."""
+        if self._latent:
+            self.take_kind(self._kind)
 
     def execute(self, action: int, kb: KB, u: Uniform, said: list | None) -> None:
         self._steps += 1
