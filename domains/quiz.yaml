@@ -519,10 +519,12 @@ transitions:
 models:
   corpus: quiz/corpus.jsonl
   output: quiz/models
-  user: state                   # user acts: per system act, the state variable BIC picks, else
+  user: latent                  # user acts: a kind of person per dialogue (EM, kinds below), each
+  #                               kind's model per system act the state variable BIC picks, else
   #                               Witten-Bell over (a_sys, the user's last act) (user: context),
   #                               backing off to the paper's bigram P(a_usr | a_sys) (user: bigram);
   #                               chosen by docs/user-model-selection.md's rule over the grid
+  kinds: 2                      # ... two kinds, by held-out likelihood alone (K = 2 of 1-4)
   memory: pending               # ... the last act kept through insisting: the request still pending
   transitions: corpus           # T: one joint change per (a_sys, a_usr, state), Witten-Bell
   #                               backoff to a Bayesian network over {f_i, a_sys, a_usr, f'_i}
@@ -555,6 +557,9 @@ models:
   # where the corpus's evidence ends (docs/corpus-format.md, "The support"): a step whose user
   # context or T/G parent configuration has fewer corpus turns runs the declared world's step
   support: {min_count: 5}     # fixed before any result was seen (issue 19)
+  # off the support, the YAML's person with event rates fitted to the corpus, per kind
+  # (docs/corpus-format.md, "The fallback person"; chosen by the same rule)
+  fallback: fitted
 
 # What `flexhrl play` needs to talk with a person in the terminal.
 play:

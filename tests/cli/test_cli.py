@@ -210,7 +210,8 @@ def test_fit_command_writes_models(tmp_path: Path) -> None:
                     f"models.corpus={corpus}", "--set", "models.structure.max_indegree=2")
     assert result.exit_code == 0, result.output
     assert {p.name for p in out.iterdir()} == {"user.json", "transitions.bif", "subtasks.bif",
-                                               "compiled.npz", "manifest.json"}
+                                               "compiled.npz", "manifest.json",
+                                               "fallback.json"}  # the quiz's fallback: fitted
     assert "T" in result.output and "hill climbing" in result.output
 
 

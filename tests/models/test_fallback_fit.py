@@ -42,13 +42,13 @@ def fitted_domain(folder: Path, name: str, **models):
 
 
 @pytest.fixture(scope="module")
-def declared(folder):
-    return fitted_domain(folder, "declared")
+def declared(folder):  # the declared fallback, named (the quiz's YAML says fitted)
+    return fitted_domain(folder, "declared", user="state", fallback="declared")
 
 
 @pytest.fixture(scope="module")
-def fitted(folder):
-    return fitted_domain(folder, "fitted", fallback="fitted")
+def fitted(folder):  # pooled rates: a user model of one kind
+    return fitted_domain(folder, "fitted", user="state", fallback="fitted")
 
 
 def test_fit_writes_the_rates_and_the_manifest_lists_them(fitted):
@@ -68,7 +68,7 @@ def test_fit_writes_the_rates_and_the_manifest_lists_them(fitted):
     assert models_status(domain) is None
 
 
-def test_the_default_is_declared_and_leaves_the_models_as_they_were(declared, fitted):
+def test_the_declared_fallback_leaves_the_models_as_they_were(declared, fitted):
     domain, manifest = declared
     assert domain.models.fallback == "declared" and "fallback" not in manifest["parts"]
     assert not (Path(domain.models.output) / "fallback.json").exists()
@@ -138,7 +138,8 @@ def test_a_declared_step_fires_with_the_fitted_rate(fitted):
     for fallback, asks in ((high, True), (None, False)):
         if fallback is None:
             domain_d = load_quiz(Path(domain.models.output).parent,
-                                 **{"models.output": domain.models.output})
+                                 **{"models.output": domain.models.output,
+                                    "models.user": "state", "models.fallback": "declared"})
             _, world, _ = build(domain_d, learnt=True,
                                 fitted=FittedModels(models.manifest, models.user, models.arrays))
         else:
