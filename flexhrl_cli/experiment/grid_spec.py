@@ -46,12 +46,14 @@ VERSION = 1
 AXES = ("follow", "strict_every", "size", "corpus_seed", "user", "error_rate")
 BUDGET = ("runs", "episodes", "dialogues")
 USER_MODELS = {  # the grid's name -> the --set overrides of the domain's models: section
-    "bigram": ("models.user=bigram",),
-    "context-last": ("models.user=context", "models.memory=last"),
-    "context-pending": ("models.user=context", "models.memory=pending"),
-    "state": ("models.user=state",),
+    # each names its fallback person, so that a value means the same whatever the YAML's default
+    "bigram": ("models.user=bigram", "models.fallback=declared"),
+    "context-last": ("models.user=context", "models.memory=last", "models.fallback=declared"),
+    "context-pending": ("models.user=context", "models.memory=pending",
+                        "models.fallback=declared"),
+    "state": ("models.user=state", "models.fallback=declared"),
     # measured after the rule of docs/user-model-selection.md was fixed (its last section)
-    "latent-2": ("models.user=latent", "models.kinds=2"),
+    "latent-2": ("models.user=latent", "models.kinds=2", "models.fallback=declared"),
     # ... and the fallback person fitted to the corpus (its section "A fallback person ...")
     "state-fitted-person": ("models.user=state", "models.fallback=fitted"),
     "latent-2-fitted-person": ("models.user=latent", "models.kinds=2", "models.fallback=fitted"),

@@ -75,6 +75,17 @@ def test_the_bundled_grid_has_the_declared_designs_and_a_quick_subset() -> None:
     assert set(cells(quick)) <= set(cells(full)) and len(cells(quick)) == 16
 
 
+def test_every_user_model_of_the_grid_names_its_fallback_person() -> None:
+    """The quiz's YAML declares the fitted fallback; a grid value means one model whatever the
+    YAML says (the documented rows of bigram, context and state ran the declared person)."""
+    from flexhrl_cli.experiment.grid_spec import USER_MODELS
+
+    for name, overrides in USER_MODELS.items():
+        models = load_domain(QUIZ, overrides=list(overrides)).models
+        assert models.fallback == ("fitted" if name.endswith("fitted-person") else "declared")
+        assert models.kinds == (2 if name.startswith("latent-2") else 1), name
+
+
 def test_seeds_are_paired_and_depend_on_the_index_only(tmp_path: Path) -> None:
     spec = read_grid(write(tmp_path), seed=7)
     a, b = cells(spec)
