@@ -41,17 +41,21 @@ def _warn_support(spec) -> None:
               f"support ({CHECK_DIALOGUES} dialogues per control)")
     worst = max(check, key=lambda c: check[c]["share"])
     if check[worst]["share"] > WARN_SHARE:
-        err.print(f"[yellow]{support_warning(worst, check[worst]['share'])}[/]")
+        text = support_warning(worst, check[worst]["share"], spec.models.fallback)
+        err.print(f"[yellow]{text}[/]")
 
 
-def support_warning(control: str, share: float) -> str:
-    """What a share off the support above ``WARN_SHARE`` means for the fitted world's figures."""
+def support_warning(control: str, share: float, fallback: str = "declared") -> str:
+    """What a share off the support above ``WARN_SHARE`` means for the fitted world's figures
+    (``fallback``: ``models.fallback``, the person who answers there)."""
     from ..experiment.ladder import WARN_SHARE
 
+    person = ("the YAML's person at event rates fitted to the corpus, still not the people who "
+              "made it" if fallback == "fitted" else
+              "the YAML's person rather than the people who made the corpus")
     return (f"warning: the corpus leaves much of what a policy may do unsupported: a random "
             f"{control} policy spends {share:.1%} of its steps off the support (more than "
-            f"{WARN_SHARE:.0%}). There the fitted world runs the declared world's step, the "
-            f"YAML's person rather than the people who made the corpus, so its rewards for "
-            f"such policies are the YAML's person's and may be far from theirs (docs/grid.md). "
+            f"{WARN_SHARE:.0%}). There the fitted world runs the declared world's step, "
+            f"{person}, so its rewards for such policies may be far from theirs (docs/grid.md). "
             f"More dialogues, or dialogues where the wizard does what the policy does, would "
             f"cover it.")

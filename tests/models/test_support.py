@@ -367,7 +367,11 @@ def test_fit_prints_the_random_policys_share_and_warns_above_ten_percent(tiny, t
     text = " ".join(result.output.split())
     assert "the uniformly random policy spends strict " in text and ", flexible " in text
     assert "warning: the corpus leaves much of what a policy may do unsupported" in text
-    assert "the YAML's person rather than the people who made the corpus" in text
+    assert "the YAML's person at event rates fitted to the corpus, still not the people" in text
+    declared = CliRunner().invoke(app, ["fit", str(QUIZ), *sets, "--set",
+                                        "models.fallback=declared"])
+    assert "the YAML's person rather than the people who made the corpus" in \
+        " ".join(declared.output.split())
     off = CliRunner().invoke(app, ["fit", str(QUIZ), *sets, "--set", "models.support.min_count=0"])
     assert off.exit_code == 0, off.output
     assert "uniformly random" not in off.output and "warning" not in off.output
@@ -392,4 +396,4 @@ def test_the_support_warning_fires_above_ten_percent_and_names_the_worse_control
     else:
         share = strict if warned == "strict" else flexible
         assert f"a random {warned} policy spends {share:.1%} of its steps off the support" in text
-        assert "its rewards for such policies are the YAML's person's" in text
+        assert "so its rewards for such policies may be far from theirs" in text
