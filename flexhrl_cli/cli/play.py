@@ -58,13 +58,17 @@ def play(domain: DomainArgument, policy: PolicyOption = None,
         from ..dialogue.play import recogniser_report as held_out
         from ..render.report import recogniser_table
 
-        out.print(recogniser_table(held_out(spec, seed)))
-        if probe is not None:
-            from ..dialogue.everyday import probe_file, report_lines
+        probed = None
+        if probe is not None:  # a bad probe file is refused before any work is shown
+            from ..dialogue.everyday import check_probes, load_probes, report_lines, score
             from ..dialogue.play import recogniser_for, slot_words
 
-            for line in report_lines(probe_file(recogniser_for(spec), probe, slot_words(spec)),
-                                     probe):
+            recogniser, probes = recogniser_for(spec), load_probes(probe)
+            check_probes(probes, recogniser, probe)
+            probed = score(recogniser, probes, slot_words(spec))
+        out.print(recogniser_table(held_out(spec, seed)))
+        if probed is not None:
+            for line in report_lines(probed, probe):
                 out.print(escape(line), highlight=False)
         return
     if probe is not None:

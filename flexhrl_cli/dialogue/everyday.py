@@ -168,14 +168,6 @@ def report_lines(report: ProbeReport, path: str | Path) -> list[str]:
     return lines
 
 
-def probe_file(recogniser: ActRecogniser, path: str | Path,
-               choices: Sequence[str] = ()) -> ProbeReport:
-    """Load, check and score a probe file."""
-    probes = load_probes(path)
-    check_probes(probes, recogniser, path)
-    return score(recogniser, probes, choices)
-
-
 # --------------------------------------------------------------------------------------------
 # held-out evaluation
 
@@ -229,4 +221,4 @@ def evaluate(recogniser: ActRecogniser, test: Sequence[Utterance], train_size: i
 
 
 __all__ = ["HALVES", "OUTCOMES", "Probe", "ProbeReport", "RecogniserReport", "check_probes",
-           "evaluate", "load_probes", "probe_file", "report_lines", "score", "split_held_out"]
+           "evaluate", "load_probes", "report_lines", "score", "split_held_out"]

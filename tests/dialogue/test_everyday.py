@@ -124,11 +124,11 @@ def test_a_bad_probe_file_through_play_is_one_line_and_exit_2(tmp_path):
                     encoding="utf-8")
     code, output = piped(["play", str(TAXI), "--recogniser-report", "--probe", str(path)], [])
     assert code == 2
-    error = [line for line in output.splitlines() if "Salutation(Gret)" in line]
-    assert len(error) == 1 and "bad.yaml" in error[0], output
-    assert "Traceback" not in output
+    lines = [line for line in output.splitlines() if line.strip()]
+    # refused before the held-out report is shown: the error is all there is
+    assert len(lines) == 1 and "Salutation(Gret)" in lines[0] and "bad.yaml" in lines[0], output
     missing = tmp_path / "none.yaml"
     code, output = piped(["play", str(TAXI), "--recogniser-report", "--probe", str(missing)], [])
-    assert code == 2 and "none.yaml" in output and "Traceback" not in output
+    assert code == 2 and "none.yaml" in output and len(output.strip().splitlines()) == 1
     code, output = piped(["play", str(TAXI), "--probe", str(path)], [])
     assert code == 2 and "--probe" in output
