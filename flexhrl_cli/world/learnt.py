@@ -204,7 +204,7 @@ class LearntWorld(DeclaredWorld):
     # latent user's current kind lives on `user`, but every reset sets it, from `_kind`.)
     FITTED = ("acts", "user", "confidence", "recognition", "t", "g", "_t_evidence",
               "_g_evidence", "declared_only", "_texts", "_sees_state", "_latent", "_repeats",
-              "min_support", "_act_index", "_person", "_bookkeeping", "_rates",
+              "min_support", "_act_index", "_person", "_bookkeeping",
               "_fallback_events", "_kind_events")
     MUTABLE = ("_last", "_fresh", "_memory", "_declared_step", "_steps", "_off", "_kind")
 
@@ -290,18 +290,18 @@ class LearntWorld(DeclaredWorld):
         # the declared world's step instead of the fitted models' (0: every context is on it)
         self.min_support = spec.min_support
         self._act_index = {name: i for i, name in enumerate(self.acts)}
-        # the declared person's own state (hidden variables the fitted models do not model),
-        # kept in step with what the fitted person says, for the declared steps to start from
         # off the support, the fallback person's events: the declared ones with fitted rates
         # (models.fallback: fitted), pooled, or per kind of a latent user (chosen at reset)
-        self._rates = fallback_rates(domain, fitted.fallback)
+        rates = fallback_rates(domain, fitted.fallback)
         self._fallback_events, self._kind_events = None, []
-        if self._rates is not None:
-            pooled, kinds = self._rates
+        if rates is not None:
+            pooled, kinds = rates
             self._fallback_events = events_with(domain, compiler, task_index, flat, pooled)
             if kinds and self._latent:
                 self._kind_events = [events_with(domain, compiler, task_index, flat, r)
                                      for r in kinds]
+        # the declared person's own state (hidden variables the fitted models do not model),
+        # kept in step with what the fitted person says, for the declared steps to start from
         self._person, self._bookkeeping = _person_state(domain, compiler, task_index, flat,
                                                            self.acts) \
             if self.min_support else ({}, [[] for _ in task_index])
