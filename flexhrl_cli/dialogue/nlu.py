@@ -10,11 +10,9 @@ lists, and the network is trained on ``domains/quiz/utterances.yaml``.
 The network is naive-Bayes shaped: the act (``userDialogueAct``) is the only root and the parent
 of every feature, so P(act | evidence) ∝ P(act) · Π_f P(f = v_f | act); a feature without
 evidence (an unknown system act, say) is summed out, which in this structure just drops its
-factor.  Its parameters are BDeu-smoothed (pgmpy's
-``DiscreteBayesianEstimator(prior_type="BDeu")``); it is kept as a
-``flexhrl_cli.models.bayesnet.FittedNetwork`` (the features are its leaves) and *compiled*:
-the log
-prior and one log-table per feature go into numpy arrays, so
+factor.  Its parameters are BDeu-smoothed (pgmpy's ``DiscreteBayesianEstimator(prior_type=
+"BDeu")``); it is kept as a ``flexhrl_cli.models.bayesnet.FittedNetwork`` (the features are
+its leaves) and *compiled*: the log prior and one log-table per feature go into numpy arrays, so
 ``ActRecogniser.recognise`` costs a few tens of microseconds and never touches pgmpy.
 ``ActRecogniser.query_pgmpy`` asks pgmpy's VariableElimination the same question, for checking.
 
@@ -47,6 +45,7 @@ from ..readers import SafeLoader, read_json, read_yaml
 from ..writers.files import write_json_atomic
 from .detectors import (BINARY_FEATURES, COMMON_WORDS, MAX_CHARS, detect_features, extract_name,
                         looks_like_gibberish, normalise, words_of)
+from .words import WordModel
 
 __all__ = ["ACT", "BINARY_FEATURES", "CONTEXT_FEATURES", "FEATURES", "NO_ACT",
            "ActRecogniser", "Utterance", "detect_features", "extract_name", "load_utterances"]
@@ -159,6 +158,10 @@ class ActRecogniser:
     #: one the words do not support but the words say an act (``words_say``), it is kept, for
     #: the go-on point reads the words alone itself (docs/domain-spec.md, "go-on points")
     acknowledge: frozenset[str] = frozenset()
+    #: the word model beside the network (``words.py``; None: no gate), and its bar: an act
+    #: whose words support it against "None" below ``word_support`` is "None"
+    words: WordModel | None = field(default=None, repr=False)
+    word_support: float = 0.0
     network: Any = field(default=None, repr=False)
     _sys_index: dict[str, int] = field(init=False, repr=False)
     _sub_index: dict[str, int] = field(init=False, repr=False)
@@ -179,8 +182,9 @@ class ActRecogniser:
             equivalent_sample_size: float = 5.0,
             context_sample_size: float = CONTEXT_SAMPLE_SIZE,
             text_support: float = TEXT_SUPPORT, words_acts: Iterable[str] = (),
-            words_alone: float | None = None,
-            acknowledge: Iterable[str] = ()) -> ActRecogniser:
+            words_alone: float | None = None, acknowledge: Iterable[str] = (),
+            off_topic: Sequence[str] = (), word_support: float | None = None
+            ) -> ActRecogniser:
         """Learn the network from labelled ``examples`` (``Utterance``s or mappings alike).
 
         ``system_acts``, ``subtasks`` and ``acts`` list every state (seen in the examples or
@@ -191,7 +195,8 @@ class ActRecogniser:
         with an equivalent sample size of ``equivalent_sample_size`` for the act and the binary
         features and of ``context_sample_size`` for the two context features.
         ``text_support``, ``words_acts``, ``words_alone`` and ``acknowledge`` are kept as
-        the fields of those names.
+        the fields of those names.  With ``off_topic`` texts and a ``word_support`` bar, a
+        ``WordModel`` is fitted too (the examples' texts, and the off-topic ones as "None").
         """
         acts = tuple(dict.fromkeys([*acts, NO_ACT]))
         name_requests = frozenset(name_requests)
@@ -199,7 +204,7 @@ class ActRecogniser:
         subtasks = tuple(dict.fromkeys(subtasks))
         tokens = {ACT: state_tokens(acts), "lastSystemDialogueAct": state_tokens(system_acts),
                   "subtask": state_tokens(subtasks)}
-        rows = []
+        rows, pairs = [], []
         lexicon: set[str] = set()
         heard: set[str] = set()
         for i, ex in enumerate(examples):
@@ -220,6 +225,7 @@ class ActRecogniser:
                                     choices=choices)
             row.update({f: str(v) for f, v in feats.items()})
             rows.append(row)
+            pairs.append((u.text, u.act))
             heard.update(f for f in BINARY_FEATURES if feats[f])
             if u.act != NO_ACT:
                 lexicon.update(words_of(u.text))
@@ -239,7 +245,9 @@ class ActRecogniser:
                             text_support=text_support,
                             words_acts=frozenset(words_acts) & frozenset(acts),
                             words_alone=words_alone,
-                            acknowledge=frozenset(acknowledge) & frozenset(acts))
+                            acknowledge=frozenset(acknowledge) & frozenset(acts),
+                            words=None if word_support is None or not off_topic else
+                            WordModel.fit(pairs, off_topic), word_support=word_support or 0.0)
 
     @classmethod
     def _compile(cls, network: Any, acts: tuple[str, ...], system_acts: tuple[str, ...],
@@ -248,7 +256,8 @@ class ActRecogniser:
                  unheard: frozenset[str] = frozenset(), text_support: float = TEXT_SUPPORT,
                  words_acts: frozenset[str] = frozenset(),
                  words_alone: float | None = None,
-                 acknowledge: frozenset[str] = frozenset()) -> ActRecogniser:
+                 acknowledge: frozenset[str] = frozenset(), words: WordModel | None = None,
+                 word_support: float = 0.0) -> ActRecogniser:
         """The numpy tables of a fitted naive-Bayes network whose states are tokens."""
         act_states = network.states[ACT]
         if len(act_states) != len(acts):
@@ -271,7 +280,8 @@ class ActRecogniser:
                    lexicon=lexicon, names=names, equivalent_sample_size=ess,
                    context_sample_size=context_ess, name_requests=name_requests,
                    unheard=unheard, text_support=text_support, words_acts=words_acts,
-                   words_alone=words_alone, acknowledge=acknowledge, network=network)
+                   words_alone=words_alone, acknowledge=acknowledge, words=words,
+                   word_support=word_support, network=network)
 
     # ---------------------------------------------------------------------- recognition
 
@@ -316,19 +326,33 @@ class ActRecogniser:
                   choices: Sequence[str] = ()) -> tuple[str, float]:
         """``(act, P(act | evidence))`` for the most probable act; never raises.
 
+        The network's act (``_recognise``) is taken only where the word model, if any, finds
+        the words support it against "None" at ``word_support`` or more; else "None".
+        """
+        act, p = self._recognise(text, last_system_act, subtask, names=names, choices=choices)
+        if act != NO_ACT and self.words is not None and self.word_support > 0.0:
+            try:
+                if self.words.support(text, act) < self.word_support:
+                    return NO_ACT, 1.0  # the words say something else (issue 21)
+            except Exception:  # noqa: BLE001 - a recogniser that raises would crash the chat
+                return NO_ACT, 1.0
+        return act, p
+
+    def _recognise(self, text: str, last_system_act: str | None = None,
+                   subtask: str | None = None, *, names: Sequence[str] = (),
+                   choices: Sequence[str] = ()) -> tuple[str, float]:
+        """The network's reading, with its bars (no word model).
+
         Empty input, input without letters or digits, and gibberish (see the module's
         docstring) give ``("None", 1.0)``; when some detector fired, "None" is ruled out and
         the probability is renormalised over the other acts (``posterior`` stays the
         network's).  An act the typed text alone hardly supports (``text_support``) is "None"
         too, unless the words alone say one of ``words_acts`` at ``NOT_UNDERSTOOD`` or more, or
         another act at ``words_alone`` or more (then it is that act, at that probability); and
-        so is one that only the context
-        supports, below ``CONTEXT_ALONE``, and text
-        that fires a feature no training utterance fired (``unheard``).
-        Where a detector fired but the network still gives "None" at ``NOT_UNDERSTOOD`` or
-        more, it is "None".
-        ``names`` (known names) and ``choices`` (the current question's choices) help
-        the detectors.
+        so is one that only the context supports, below ``CONTEXT_ALONE``, and text that fires
+        a feature no training utterance fired (``unheard``).  Where a detector fired but the
+        network still gives "None" at ``NOT_UNDERSTOOD`` or more, it is "None".  ``names``
+        (known names) and ``choices`` (the current question's choices) help the detectors.
         """
         try:
             s = normalise(text)
@@ -432,7 +456,9 @@ class ActRecogniser:
             "names": list(self.names), "lexicon": sorted(self.lexicon),
             "name_requests": sorted(self.name_requests), "unheard": sorted(self.unheard),
             "text_support": self.text_support, "words_acts": sorted(self.words_acts),
-            "words_alone": self.words_alone, "acknowledge": sorted(self.acknowledge)})
+            "words_alone": self.words_alone, "acknowledge": sorted(self.acknowledge),
+            "words": None if self.words is None else self.words.to_json(),
+            "word_support": self.word_support})
 
     @classmethod
     def load(cls, path: str | Path) -> ActRecogniser:
@@ -461,7 +487,10 @@ class ActRecogniser:
                                 text_support=float(meta.get("text_support", TEXT_SUPPORT)),
                                 words_acts=frozenset(meta.get("words_acts", ())),
                                 words_alone=meta.get("words_alone"),
-                                acknowledge=frozenset(meta.get("acknowledge", ())))
+                                acknowledge=frozenset(meta.get("acknowledge", ())),
+                                words=None if meta.get("words") is None else
+                                WordModel.from_json(meta["words"]),
+                                word_support=float(meta.get("word_support", 0.0)))
         except (KeyError, TypeError, ValueError) as exc:
             raise SpecError(f"unusable recogniser: {exc}", where=str(side)) from None
 

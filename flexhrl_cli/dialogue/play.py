@@ -26,6 +26,7 @@ from .conversation import EndOfConversation, TerminalPerson, is_end
 from .nlg import Templates
 from .everyday import RecogniserReport, evaluate, split_held_out
 from .nlu import ActRecogniser, Utterance, load_utterances, normalise
+from .words import load_off_topic
 from .profile import (ENV_VAR, PROFILES, Profile, load_profile, merge_profile, profile_path,
                       resolve_data_dir)
 from .questionnaire import (SESSIONS, Session, parse_rating, questionnaire_of, save_session,
@@ -86,6 +87,9 @@ def recogniser_for(domain: Domain, examples: list[Utterance] | None = None) -> A
                              words_acts=(*domain.play.role("later"), *domain.play.role("repeat")),
                              words_alone=domain.play.words_alone,
                              acknowledge=domain.play.role("acknowledge"),
+                             off_topic=load_off_topic(domain.play.off_topic)
+                             if domain.play.off_topic else (),
+                             word_support=domain.play.word_support,
                              **({} if domain.play.text_support is None
                                 else {"text_support": domain.play.text_support}))
 

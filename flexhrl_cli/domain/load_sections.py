@@ -180,9 +180,10 @@ class SectionsPart(HierarchyPart):
         spec = r.mapping(raw, path, allowed=(
             "templates", "utterances", "questions", "answer_variable", "returning_user",
             "speaker", "acts", "repeat_limit", "reveal", "confidence", "slots", "replies",
-            "interject", "questionnaire", "words_alone", "text_support"))
+            "interject", "questionnaire", "words_alone", "text_support", "off_topic",
+            "word_support"))
         files = {}
-        for key in ("templates", "utterances", "questions"):
+        for key in ("templates", "utterances", "questions", "off_topic"):
             if key in spec:
                 name = r.name(spec[key], path + (key,), what="a path relative to the domain")
                 files[key] = str((self.path.parent / name).resolve())
@@ -203,6 +204,8 @@ class SectionsPart(HierarchyPart):
             spec["words_alone"], path + ("words_alone",), low=0.5, high=1.0)
         support = None if spec.get("text_support") is None else r.number(
             spec["text_support"], path + ("text_support",), low=0.0, high=1.0)
+        word_bar = None if spec.get("word_support") is None else r.number(
+            spec["word_support"], path + ("word_support",), low=0.0, high=1.0)
         reveal = None
         if spec.get("reveal") is not None:
             rv = r.mapping(spec["reveal"], path + ("reveal",), allowed=("action", "after"),
@@ -228,7 +231,7 @@ class SectionsPart(HierarchyPart):
                         questionnaire=questionnaire,
                         speaker=r.name(spec.get("speaker", "robot"), path + ("speaker",)),
                         acts=acts, repeat_limit=limit, reveal=reveal, confidence=confidence,
-                        words_alone=alone, text_support=support,
+                        words_alone=alone, text_support=support, word_support=word_bar,
                         slots=slots, replies=replies, interject_subtasks=where,
                         interjections=interjections, **files)
 

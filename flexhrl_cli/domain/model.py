@@ -265,6 +265,7 @@ class PlaySpec:
     templates: str | None = None      # NLG variations (dialogue/nlg.py)
     utterances: str | None = None     # labelled utterances the act recogniser learns from
     questions: str | None = None      # the question bank (optional)
+    off_topic: str | None = None      # off-topic replies: the word model's None (words.py)
     answer_variable: str | None = None  # set yes/no by whether the person's answer was right
     returning_user: tuple[tuple[str, str], ...] = ()  # set at the start for a known person
     speaker: str = "robot"            # the name the system's lines are shown under
@@ -274,6 +275,7 @@ class PlaySpec:
     confidence: tuple[str, tuple[tuple[str, float], ...]] | None = None  # variable, levels
     words_alone: float | None = None  # go-on points: the words alone say another act at p >=
     text_support: float | None = None  # the recogniser's bar on the words' support (nlu.py)
+    word_support: float | None = None  # the word model's bar, act against None (words.py)
     slots: tuple[PlaySlot, ...] = ()
     replies: tuple[tuple[str, tuple[PlayReply, ...]], ...] = ()  # system action -> replies
     interject_subtasks: tuple[str, ...] = ()  # where the person may speak between steps
