@@ -603,3 +603,8 @@ play:
     Q8: "Did the robot work the way you expected it?"
     Q9: "Do you think you would use the robot in the future?"
   reveal: {action: Provide(CorrectAnswer), after: 2}   # the answer, after two wrong tries
+  # off-topic replies: the None class of the word model beside the network; an act whose words
+  # support it against None below 0.003 is not taken; 0.003 by docs/domain-spec.md's rule
+  # ("Everyday replies", candidate C)
+  off_topic: quiz/off_topic.yaml
+  word_support: 0.003

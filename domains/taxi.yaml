@@ -295,3 +295,8 @@ play:
     Q7: "Was the taxi fast and quick to reply to you?"
     Q8: "Did the taxi work the way you expected it?"
     Q9: "Would you take this taxi again?"
+  # off-topic replies: the None class of the word model beside the network; an act whose words
+  # support it against None below 0.1 is not taken ("can you tell me a joke" at the fare is no
+  # payment); 0.1 by docs/domain-spec.md's rule ("Everyday replies", candidate C)
+  off_topic: taxi/off_topic.yaml
+  word_support: 0.1
