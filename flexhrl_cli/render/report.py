@@ -17,10 +17,21 @@ def _cell(summary) -> str:
     return f"{summary.mean:.2f}{std}"
 
 
+#: p-values are printed with this many decimals ("1.000", "0.941"); smaller ones as "< 0.001".
+P_DECIMALS = 3
+
+
+def p_text(p: float) -> str:
+    """A p-value as the table prints it: always ``P_DECIMALS`` decimals, never "1" beside
+    "0.941"; below the last decimal, "< 0.001" (a p of 0 is never printed)."""
+    least = 10.0 ** -P_DECIMALS
+    return f"< {least:.{P_DECIMALS}f}" if p < least else f"{p:.{P_DECIMALS}f}"
+
+
 def _p(row: ReportRow) -> str:
     if row.test.p is None:
         return f"[dim]n/a ({escape(row.test.reason or '')})[/]"
-    return f"{row.test.p:.3g}"
+    return p_text(row.test.p)
 
 
 def report_table(report: ReportTable, source: str) -> Table:
