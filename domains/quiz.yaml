@@ -591,6 +591,7 @@ play:
     Request(KeepPlaying):                               # "let me ask you": yes, and I ask
       SwitchRole(Asker=user): {QuizGame: keepPlaying}
       SwitchRole(Asker=robot): {QuizGame: keepPlaying}
+      Stop(Game): {QuizGame: stopPlaying}               # "I want to stop playing": no
   repeat_limit: 2                       # no system act more than twice in a row
   questionnaire:                        # rated 1-5 after play: the paper's Table VI
     Q1: "Was the robot easy to understand?"

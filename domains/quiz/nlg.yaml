@@ -344,6 +344,21 @@ lines:
   later:
     - "Sure, I'll do that as soon as we can. {said}"
     - "Okay, in a moment. First: {said}"
+  # under strict control the robot finishes the round it is in before it stops or switches:
+  # it says so, and does it when the round is over (lines "not_yet ACT": for the person's act)
+  not_yet:
+    - "Let's finish this round first; then I'll do that. {said}"
+  "not_yet Stop(Game)":
+    - "Let's finish this round first, then we can stop. {said}"
+    - "We can stop as soon as this round is over. First: {said}"
+  "not_yet SwitchRole(Asker=user)":
+    - "Let's finish this round first; then you can ask the questions. {said}"
+    - "You can ask as soon as this round is over. First: {said}"
+  "not_yet SwitchRole(Asker=robot)":
+    - "Let's finish this round first; then I'll ask you. {said}"
+    - "I'll ask you as soon as this round is over. First: {said}"
+  cannot:                         # a request no later point of the game can do
+    - "Sorry, I can't do that any more: our game is over. {said}"
   welcome_back:
     - "Good to see you again, {name}!"
     - "Welcome back, {name}! Nice to see you again."

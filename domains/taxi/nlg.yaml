@@ -85,6 +85,15 @@ lines:
     - "Just press Enter (or say hello) to let me come and get you, or type {options}. {said}"
   not_now:                        # why an act said clearly at the greeting does nothing there
     - "No need to pay yet: you pay when we get there."   # ("here you go"); then the taxi goes on
+  later:                          # a destination said before the taxi asks: kept for "where to?"
+    - "Okay, I'll remember that. {said}"
+  cannot:                         # a request no later point of the ride can do
+    - "Sorry, I can't do that now. {said}"
+  "cannot Provide(Destination)":  # said at the fare: the ride is over
+    - "We are already here, so I can't take you anywhere else now. {said}"
+  # under strict control the taxi keeps to the route it acknowledged (no point can change it)
+  "cannot ChangeDestination":
+    - "Sorry, I can't change the route once we are on our way: I'll take you where we agreed."
   interject:
     - "(While we drive, press Enter to ride on, or speak to change where we go.)"
   closing:

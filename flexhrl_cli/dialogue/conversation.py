@@ -24,16 +24,17 @@ from typing import Callable, Collection, Mapping, Sequence
 from ..engine.hierarchy import KB
 from ..domain.model import Domain
 from .nlg import Templates
-from .nlu import ActRecogniser, NO_ACT, extract_name, normalise
+from .nlu import ActRecogniser, NO_ACT, normalise
 from .people import known_name
+from .sides import person_side, robot_side
+from .ways import MIN_CONFIDENCE, ways_on  # noqa: F401 (MIN_CONFIDENCE: for callers)
 from .profile import Profile
 from .questionnaire import Session
 from .questions import Question
-from .understanding import choices_of, corrected, match, their_choice, their_question
+from .understanding import corrected
 
 Uniform = Callable[[], float]
 MAX_INPUT = 2000  # characters of a typed line that are looked at
-MIN_CONFIDENCE = 0.5  # below this, a recognised act is not acted on: the robot asks again
 #: Not understood this many times in a row at one point: the robot offers a way on.
 WAY_ON_AFTER = 2
 #: Empty or not-understood lines in a row after which the conversation ends (and is saved).
@@ -245,13 +246,14 @@ class TerminalPerson:
 
     def reply(self, action: str, task: str, kb: KB, allowed: Collection[str] | None = None,
               needs: Mapping[str, Collection[str]] | None = None,
-              expects: Collection[str] = ()) -> Reply:
+              expects: Collection[str] = (), deferred: Collection[str] = ()) -> Reply:
         """The person's understood answer to ``action``; asks again until there is one.
 
         ``allowed``: the acts that have a meaning here (``None``: any understood act);
         ``needs``: act -> slots it must name ("to the station" names the destination);
         ``expects``: the acts the system act's effects carry (an empty line is the
-        ``acknowledge`` act where that is the one expected).  After ``WAY_ON_AFTER``
+        ``acknowledge`` act where that is the one expected); ``deferred``: acts that can take
+        effect only once the subtask in focus ends (strict control).  After ``WAY_ON_AFTER``
         clarifications the robot offers a way on; after ``MAX_LOST_LINES`` lines in a row that
         it could not use, the conversation ends (and is saved).
         """
@@ -263,12 +265,14 @@ class TerminalPerson:
                 self.session.add_turn("user", text, go_on, task)  # Enter: "go on"
                 self.lost = 0
                 return Reply(go_on, 1.0)
-            reply = self.understand(text, action, task, allowed, needs or {}, expects)
+            reply = self.understand(text, action, task, allowed, needs or {}, expects, deferred)
             if reply is not None:
                 self.lost = 0
                 self._announce = self._kept  # said unless the next point does it at once
                 if self._not_now and reply.act == go_on:
                     self.say(self.line("not_now", {"said": ""}), "NotNow", task, again=False)
+                if self._later:  # kept, or not possible at all: said before the robot goes on
+                    self._tell_later({"said": ""}, task)
                 if reply.act in self.roles.get("name", ()) and self.name:
                     self._known_name(task)
                 return reply
@@ -276,16 +280,19 @@ class TerminalPerson:
                 self.say(self.line("repeat", {"said": self.last_line}), "Repeat", task,
                          again=False)
                 continue
-            self.lost += 1
+            self.lost += 1  # (also a request said over and over: the conversation ends)
             if self.lost >= MAX_LOST_LINES:
                 raise EndOfConversation("nothing understood")
-            failures += 1
             way = "go_on" if go_on else "way_on"
-            kinds = ["later"] if self._later else [way, "clarify"] \
-                if failures > WAY_ON_AFTER else ["clarify", way]
+            if self._later:  # understood: done later, or why not (never "not understood")
+                kinds, self._later = [self._later, way], ""
+            else:
+                failures += 1
+                kinds = [way, "clarify"] if failures > WAY_ON_AFTER else ["clarify", way]
             for kind in kinds:  # never one line four times in a row: then the other kind
                 text = self.line(kind, {"said": self.last_line,
-                                        "options": self._ways_on(allowed, action, task)}, action)
+                                        "options": self._ways_on(allowed, action, task)},
+                                 self._later_act if kind in _LATER else action)
                 if self.said_run(text) < 3:
                     break
             self.say(text, _OWN[kind], task, again=False)
@@ -297,67 +304,49 @@ class TerminalPerson:
         return min(expects) if expects and set(expects) <= ack else ""
 
     def _ways_on(self, allowed: Collection[str] | None, action: str = "", task: str = "") -> str:
-        """What the person can type to move on from here: choices by number, else up to two of
-        the domain's answers here that are understood here ("'Yes, let's go on'"), 'skip' ..."""
-        q = self.question if not self.closed else None
-        theirs = allowed is None or self.roles.get("their_answer", frozenset()) & set(allowed)
-        choices = list(q.choices) if q is not None else self.their_choices if theirs else []
-        ways = []
-        if choices:
-            ways.append("the number of a choice (" + ", ".join(
-                f"{i + 1} {c}" for i, c in enumerate(choices)) + ")")
-        else:
-            ways += list(dict.fromkeys(
-                f"'{said}'" for act, said in self._examples.get(action, ())
-                if (allowed is None or act in allowed) and act not in self.roles.get("repeat", ())
-                and self._says(said, act, action, task)))[:2]
-        skip = self.roles.get("dont_know", frozenset())
-        if allowed is None or skip & set(allowed):
-            ways.append("'skip'")
-        if self.roles.get("repeat"):
-            ways.append("'repeat'")
-        ways.append("'bye' to stop")
-        return ", ".join(ways[:-1]) + " or " + ways[-1] if len(ways) > 1 else ways[0]
-
-    def _says(self, text: str, act: str, action: str, task: str) -> bool:
-        """Whether ``text`` is understood as ``act`` after ``action`` (a way on that works)."""
-        found, p = self.recogniser.recognise(text, action, task)
-        return found == act and p >= MIN_CONFIDENCE
+        return ways_on(self, allowed, action, task)
 
     def interject(self, action: str, task: str, kb: KB, allowed: Collection[str],
-                  needs: Mapping[str, Collection[str]]) -> Reply | None:
-        """A turn between system steps: an empty line lets the system go on."""
+                  needs: Mapping[str, Collection[str]],
+                  deferred: Collection[str] = ()) -> Reply | None:
+        """A turn between system steps: an empty line lets the system go on; an act of
+        ``deferred`` is kept or declined, and said so (strict control)."""
         if not self._hinted:  # the first time, say how
             self._hinted = True
             self.say(self.line("interject"), "Interject", task, again=False)
         text = self._read()
         if not text:
             return None
-        reply = self.understand(text, action, task, allowed, needs)
-        if reply is None:
+        reply = self.understand(text, action, task, allowed, needs, (), deferred)
+        if self._later:
+            self._tell_later({"said": ""}, task)
+        elif reply is None:
             self.say(self.line("clarify", {"said": ""}), "Clarify", task, again=False)
         return reply
 
     def understand(self, text: str, action: str, task: str, allowed: Collection[str] | None,
                    needs: Mapping[str, Collection[str]],
-                   expects: Collection[str] = ()) -> Reply | None:
+                   expects: Collection[str] = (), deferred: Collection[str] = ()) -> Reply | None:
         """What ``text`` means after ``action``, or ``None`` if it was not understood.
 
         The turn is logged with the act only when it was understood ("None" otherwise); a
         self-correction ("actually X", "no wait, X") means what follows it.  A request that
         cannot take effect here but names a later step of the robot's is kept (``pending``)
-        and done at the next point where it can; the robot says so (``lines: later``).
+        and done at the next point where it can; the robot says so (``lines: later``), or, when
+        no such point can come, why not (``lines: cannot``).  Under strict control an act that
+        would need the subtask in focus to end (``deferred``) is kept until it has ended
+        (``lines: not_yet``), or declined the same way.
         """
-        self._repeat_asked, self._later, self._kept, self._not_now = False, False, False, False
+        self._repeat_asked, self._later, self._kept, self._not_now = False, "", False, False
         meant = corrected(text)
-        reply, act = self._meaning(meant, action, task, allowed, needs, expects)
+        reply, act = self._meaning(meant, action, task, allowed, needs, expects, deferred)
         self.session.add_turn("user", text, act if reply is not None or self._repeat_asked
-                              else NO_ACT, task)
+                              or self._later else NO_ACT, task)  # understood, if kept
         return reply
 
     def _meaning(self, text: str, action: str, task: str, allowed: Collection[str] | None,
-                 needs: Mapping[str, Collection[str]],
-                 expects: Collection[str]) -> tuple[Reply | None, str]:
+                 needs: Mapping[str, Collection[str]], expects: Collection[str],
+                 deferred: Collection[str] = ()) -> tuple[Reply | None, str]:
         q = self.question if not self.closed else None
         choices = (*q.choices, *self._slot_words) if q else tuple(self._slot_words)
         names = (self.name,) if self.name else ()
@@ -374,14 +363,16 @@ class TerminalPerson:
             return None, act
         if act == NO_ACT or p < MIN_CONFIDENCE:
             return None, act
+        if act in deferred:  # strict: only once the subtask in focus has ended, if ever
+            self._keep(act, text, "not_yet", held=task)
+            return None, act
         later = act in self._later_acts and act != action
         taken = bool(go_on) and allowed is not None and act not in allowed
         if taken:  # understood where only "go on" is expected: it is that (a request is kept)
             allowed = None
         if allowed is not None and act not in allowed:
             if later:  # understood, but it can only be done later: it is, and the robot says so
-                self.pending, self.pending_steps, self._later = act, PENDING_STEPS, True
-                self.pending_slots = self._slots(text)
+                self._keep(act, text, "later")
             return None, act
         reply = Reply(act, p, slots=self._slots(text))
         if any(s not in reply.slots for s in needs.get(act, ())):
@@ -392,83 +383,77 @@ class TerminalPerson:
         # expected), a request for a system act of its name ("let me ask you" at "Another
         # round?"), or the rest of a correction ("No, the red one": the place, for the re-ask)
         later = later and (act in self._system_acts or allowed is None and act not in expects)
+        if later and taken and not self.can_come(act):  # kept for no point: why not
+            later, self._later = False, "cannot"
+            self._later_act = act
         rest = act.split("+", 1)[1] if "+" in act else ""
         if later or rest in self._later_acts:
             self.pending, self.pending_steps = act if later else rest, PENDING_STEPS
-            self.pending_slots = dict(reply.slots)
+            self.pending_slots, self.pending_held = dict(reply.slots), ""
         if taken:  # a `not_now` act the words alone say, of no use here nor kept: why not
             reply.act, self._kept = go_on, later
             self._not_now = self._not_now and not later and act in self.roles.get("not_now", ())
         return reply, act
 
-    def take_pending(self, acts: Collection[str]) -> Reply | None:
+    def take_pending(self, acts: Collection[str], choosing: bool = False) -> Reply | None:
         """The reply to one of ``acts`` that the person gave earlier: the act they asked for
         (the same act, or one with the same ``Var=value`` parameters: "SwitchRole(Asker=user)"
-        answers "Provide(Asker=user)"), with the slots they named; it is then done."""
+        answers "Provide(Asker=user)"), with the slots they named; it is then done, but a
+        request named after a system act that a reply point took as it is (not ``choosing``
+        the system act) is kept for that act ("let me ask you", kept while the strict robot
+        finished its round: yes to "Another round?", and the robot switches)."""
         want = _params(self.pending)
         for act in sorted(acts):
             if self.pending and (act == self.pending or (want and _params(act) == want)):
-                self.pending, self._announce = "", False
-                return Reply(act, 1.0, slots=dict(self.pending_slots))
+                keep = not choosing and act == self.pending and act in self._system_acts
+                slots = dict(self.pending_slots)
+                if not keep:
+                    self.pending = ""
+                self._announce = False
+                return Reply(act, 1.0, slots=slots)
         return None
 
-    def step(self) -> None:
-        """A robot step passed: an old request that never found its point is dropped."""
+    def _keep(self, act: str, text: str, kind: str, held: str = "") -> None:
+        """Keep ``act`` for its next point (``held``: not before subtask ``held`` has ended),
+        if one can come; the robot then says ``kind`` ("later", "not_yet"), else "cannot"."""
+        self._later, self._later_act = kind, act
+        if not self.can_come(act):
+            self._later = "cannot"
+            return
+        self.pending, self.pending_steps, self.pending_held = act, PENDING_STEPS, held
+        self.pending_slots = self._slots(text)
+
+    def _tell_later(self, values: Mapping[str, str], task: str) -> None:
+        """The robot says that the request will be done later, or why it cannot be (the
+        templates' ``"LINE ACT"`` for the person's act, else the line)."""
+        kind, self._later = self._later, ""
+        self.say(self.line(kind, values, self._later_act), _OWN[kind], task, again=False)
+
+    def step(self, task: str = "") -> None:
+        """A robot step passed: an old request that never found its point is dropped (one
+        held for the end of a subtask ages only once another subtask is in focus)."""
+        if self.pending and self.pending_held:
+            if task == self.pending_held:
+                return
+            self.pending_held = ""
         if self.pending:
             self.pending_steps -= 1
             if self.pending_steps <= 0:
                 self.pending = ""
 
     def _robot_side(self, act: str, text: str, reply: Reply) -> bool:
-        """The person's name, answer or "don't know" to the robot's question; False when the
-        name or the answer cannot be placed (the act is then not understood)."""
-        if act in self.roles.get("name", ()):
-            name = extract_name(text)
-            if not name:
-                return False
-            self.name = name
-        if act in self.roles.get("answer", ()) and self.question is not None and \
-                self.answer_variable and not self.closed:
-            chosen = match(self.question, text)
-            if chosen is None:  # an answer the robot cannot place: it is not judged
-                return False
-            right = chosen == self.question.answer
-            self.choice = self.question.choices[chosen]
-            self.named.append(chosen)
-            reply.assignments[self.answer_variable] = "yes" if right else "no"
-            self.profile.record_answer(self.question, right)
-            self.answered += len(self.named) == 1  # questions answered, and answered right
-            self.right += int(right)
-            self.tries += not right
-            self.closed = right
-        if act in self.roles.get("dont_know", ()):
-            self.tries += 1
-        return True
+        return robot_side(self, act, text, reply)
 
     def _person_side(self, act: str, text: str) -> bool:
-        """The person's own question, its choices, their answer to it, a ruled-out choice, a
-        role switch; False when which of their choices is right is not clear."""
-        if act in self.roles.get("question", ()):
-            self.their_question, self.their_choices = their_question(text), choices_of(text)
-            self.ruled_out, self.choice, self.closed, self.their_answer = set(), "", True, ""
-        if act in self.roles.get("answers", ()):
-            self.their_choices = choices_of(text) or self.their_choices
-        if act in self.roles.get("their_answer", ()):
-            chosen = their_choice(self.their_choices, text)
-            if chosen is None and self.their_choices:
-                return False  # which of their choices is right is not clear: ask again
-            self.their_answer = self.their_choices[chosen] if chosen is not None else text
-        if act in self.roles.get("wrong", ()) and self.choice:
-            self.ruled_out.add(self.choice)
-        if act in self.roles.get("switch", ()):
-            self.profile.record_role_switch()
-        return True
+        return person_side(self, act, text)
 
     # -- who the person is --------------------------------------------------------------------
     def _known_name(self, task: str) -> None:
         known_name(self, task)
 
-    _repeat_asked = _later = _kept = _announce = _hinted = _not_now = False
+    _repeat_asked = _kept = _announce = _hinted = _not_now = False
+    _later = _later_act = pending_held = ""  # the line a kept request gets, and for which act
+    can_come: Callable[[str], bool] = staticmethod(lambda act: True)  # the world sets it
     _asked_by = ""  # the act that said the bank question in play (said again: lines ask_again)
 
     def _slots(self, text: str) -> dict[str, str]:
@@ -483,7 +468,9 @@ class TerminalPerson:
         return found
 
 
-_OWN = {"later": "Later", "way_on": "WayOn", "go_on": "WayOn", "clarify": "Clarify"}
+_LATER = ("later", "not_yet", "cannot")  # lines for a kept request: "LINE ACT" is per act
+_OWN = {"later": "Later", "not_yet": "Later", "cannot": "NotNow", "way_on": "WayOn",
+        "go_on": "WayOn", "clarify": "Clarify"}
 
 
 def _params(act: str) -> frozenset[tuple[str, str]]:

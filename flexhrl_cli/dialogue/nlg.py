@@ -65,7 +65,9 @@ LINES: dict[str, str] = {
     "interject": "(Press Enter to let me go on, or speak.)",
     "way_on": "You can type {options}. {said}",
     "go_on": "Press Enter to let me go on, or type {options}. {said}",
-    "later": "Okay, I will do that as soon as we get there. {said}",
+    "later": "Okay, I will do that as soon as we can. {said}",
+    "not_yet": "I have to finish this first; then I will do that. {said}",
+    "cannot": "Sorry, I can't do that any more. {said}",
     "not_now": "I can't do that now, so I will go on.",
     "ask_again": "Once more: {question} The choices are {choices}.",
     "welcome_back": "Good to see you again, {name}!",
@@ -73,6 +75,21 @@ LINES: dict[str, str] = {
     "namesake": "Then nice to meet you, {name}! I will keep your notes as {filed}.",
     "lost": "I am having trouble understanding you, so let's stop here. Bye!",
 }
+
+#: Lines about a request of the person's, kept or declined: ``"LINE ACT"`` is for their act ACT.
+PER_ACT = ("later", "not_yet", "cannot")
+
+
+def _person_acts(domain: Domain) -> set[str]:
+    """The person's acts a domain names: its effects' and events' labels, and its play acts."""
+    acts = {e.act for a in (*domain.actions, *domain.events) for e in a.effects if e.act}
+    play = domain.play
+    if play is not None:
+        acts |= {a for _, role in play.acts for a in role}
+        acts |= {r.act for _, replies in play.replies for r in replies}
+        acts |= {r.act for r in play.interjections}
+    return acts
+
 
 #: ``{meant_Var}``: the value a system act meant to give, given only when it gave another one
 #: (a taxi that slipped); a variation naming one is then said rather than the others.
@@ -138,12 +155,14 @@ class Templates:
         if not isinstance(lines, dict):
             fail("'lines' must be a mapping", ("lines",), found=type(lines).__name__,
                  expected=f"a mapping of {', '.join(LINES)} to lists of variations")
+        acts = _person_acts(domain)
         for key in lines:  # a line, or a line said after one action: "way_on Request(Question)"
             line, _, after = str(key).partition(" ")
-            if line not in LINES or after and after not in actions:
+            if line not in LINES or after and after not in (acts if line in PER_ACT else actions):
                 fail("unknown line", ("lines", str(key)), found=str(key),
                      expected="one of " + ", ".join(LINES) + ", each optionally followed by a "
-                     "space and the action it is said after")
+                     "space and the action it is said after (for " + ", ".join(PER_ACT) +
+                     ": the person's act it answers)")
         variations: dict[str, tuple[str, ...]] = {}
         for name, items in table.items():
             at: KeyPath = ("templates", str(name))

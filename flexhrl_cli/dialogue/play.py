@@ -209,7 +209,7 @@ def play_rules(learner: FlexHSMQ, world: HumanWorld, person: TerminalPerson,
         return names[p] if p >= 0 else ""
 
     def choose(m: int, available: tuple[int, ...], kb, u) -> int:
-        wanted = person.take_pending({name_of(m, a) for a in available} - {""})
+        wanted = person.take_pending({name_of(m, a) for a in available} - {""}, choosing=True)
         if wanted:  # the person asked for it earlier: done at the first point it can be
             return next(a for a in available if name_of(m, a) == wanted.act)
         if reveal is not None and person.tries >= reveal[1]:
@@ -234,7 +234,8 @@ def _learner(domain, policy, control, rng, templates, recogniser, questions, pro
                             write, lambda: float(rng.random()))
     start = dict(domain.play.returning_user) if profile.returning else {}
     world = HumanWorld(domain, compiler, {s.name: i for i, s in enumerate(domain.subtasks)},
-                       person, start=start, ends=hierarchy.tasks[0].outcome)
+                       person, start=start, ends=hierarchy.tasks[0].outcome,
+                       flexible=control == "flexible")
     learner = FlexHSMQ(hierarchy, world, flexible=control == "flexible",
                        alpha=domain.learning.alpha, rng=rng, max_steps=domain.max_steps,
                        kb_radices=kb_radices(domain))

@@ -19,10 +19,16 @@ selects the effects, generically:
 
 Nothing random about the person is simulated: events do not fire on their own and the
 ``unresponsive`` rule does not apply.  G is the declared one, honoured under flexible control.
+Under strict control, an initiative (or interjection) whose event would have G leave the
+subtask in focus is not run: it is passed to the person as ``deferred`` (kept until the subtask
+has ended and done at its next point, or declined, and said so), and the person can ask
+``can_come(act)``: whether a point where ``act`` takes effect can still come
+(:mod:`flexhrl_cli.world.points`).
 """
 
 from __future__ import annotations
 
+import inspect
 import re
 from typing import Callable, Collection, Mapping, Protocol, Sequence
 
@@ -30,6 +36,7 @@ from ..engine.hierarchy import KB
 from ..domain.conditions import Condition
 from ..domain.model import (BetaEffect, ChooseEffect, CopyEffect, Domain, Effect, PlayReply,
                           UniformEffect)
+from .points import Points
 from .compile import Compiler
 from .compile import run_effects
 from .declared import DeclaredWorld
@@ -57,8 +64,10 @@ class Person(Protocol):
         raises to end.
 
         A person may also have ``take_pending(acts)`` (the reply, made earlier, that answers
-        this question: then it is not asked), ``step()`` (called at every system act that
-        expects a reply) and ``narrate(action, task, before, after, meant)`` (the system's own
+        this question: then it is not asked), ``step(task)`` (called at every system act that
+        expects a reply), ``can_come`` (set to :meth:`HumanWorld.can_come`), a ``deferred``
+        keyword of ``reply`` and ``interject`` (given only under strict control, when some act
+        would need G) and ``narrate(action, task, before, after, meant)`` (the system's own
         act told after its effects, so that what happened is said; ``meant``: the state had
         every effect with a ``p`` taken its declared branch, e.g. where a taxi that slipped
         meant to go)."""
@@ -91,8 +100,9 @@ class HumanWorld(DeclaredWorld):
 
     def __init__(self, domain: Domain, compiler: Compiler, task_index: dict[str, int],
                  person: Person, start: Mapping[str, str] | None = None,
-                 ends: Callable[[KB], int] | None = None) -> None:
+                 ends: Callable[[KB], int] | None = None, flexible: bool = True) -> None:
         super().__init__(domain, compiler, task_index)
+        self.flexible = flexible  # G honoured (else initiatives needing it are deferred)
         self.person = person
         self._start_values = [(compiler.index[k], compiler.values[compiler.index[k]].index(v))
                               for k, v in (start or {}).items()]
@@ -124,6 +134,38 @@ class HumanWorld(DeclaredWorld):
         self._interjections = {r.act: r for r in (play.interjections if play else ())}
         self.last_action, self.run = "", 0  # the last system act and how often in a row
         self._ends = ends  # the root's outcome: a closing that ends it awaits no reply
+        self._calls = {t.name: set(t.actions) for t in domain.subtasks}
+        self._g_rules = [(set(r.sources) if r.sources is not None else None, r.target,
+                        compiler.predicate(r.when)) for r in domain.transitions]
+        self.points = Points(domain, compiler, [(action, act) for action, meanings in
+                                                self._replies.items() for act in meanings])
+        self._kb: KB | None = None  # the state at the person's turn (for can_come)
+        if hasattr(person, "can_come"):
+            person.can_come = self.can_come  # type: ignore[attr-defined]
+
+    def can_come(self, act: str) -> bool:
+        """Whether a point where ``act`` takes effect can still come (world.points)."""
+        return self._kb is not None and self.points.can_come(act, self._kb, self.task,
+                                                             self.last_action)
+
+    def _deferred(self, acts: Collection[str], task: str, kb: KB) -> dict:
+        """Under strict control, the acts whose event would need G to leave ``task`` (they
+        wait for its end); ``{"deferred": ...}`` for the person's call, or nothing."""
+        if self.flexible:
+            return {}
+        deferred = set()
+        for act in acts:
+            event = self._initiative.get(act) or self._events.get(
+                self._interjections[act].event if act in self._interjections else "")
+            if event is None:
+                continue
+            trial = list(kb)
+            run_effects(event[1], trial, lambda: 0.0)  # each `p` as declared
+            if any((sources is None or task in sources) and target != task and
+                   target not in self._calls.get(task, ()) and (when is None or when(trial))
+                   for sources, target, when in self._g_rules):  # not one it calls itself
+                deferred.add(act)
+        return {"deferred": deferred} if deferred else {}
 
     def reset(self, kb: KB, u: Uniform) -> None:
         super().reset(kb, u)
@@ -143,8 +185,10 @@ class HumanWorld(DeclaredWorld):
                     if self._event_open(self._events[r.event][0], name, kb)}
         if not open_now:
             return
+        self._kb = kb
         reply = self.person.interject(self.last_action, name, kb, set(open_now),
-                                      _needs(open_now.values(), self.compiler.index))
+                                      _needs(open_now.values(), self.compiler.index),
+                                      **self._deferred(open_now, name, kb))
         if reply is not None:
             event, compiled = self._events[open_now[reply.act].event]
             self._run_event(event, compiled, kb, u, reply, open_now[reply.act])
@@ -176,9 +220,10 @@ class HumanWorld(DeclaredWorld):
             run_effects(self._actions[action], kb, u)
             narrate(name, task, before, kb, meant)  # what happened, e.g. a taxi that slipped
             return
+        self._kb = kb
         step = getattr(self.person, "step", None)
         if step is not None:  # a turn of the person's: an old request ages
-            step()
+            step(*(task,) if _takes_one(step) else ())
         labels = {e.act for e in self._spec[action] if e.act}
         meanings = self._replies.get(name, {})
         if len(labels) == 1 and not meanings and self._ends is not None:
@@ -201,7 +246,8 @@ class HumanWorld(DeclaredWorld):
             self.person.speak(name, task, kb)
             reply = self.person.reply(name, task, kb, allowed,
                                       _needs(meanings.values(), self.compiler.index),
-                                      expects=labels | set(meanings))
+                                      expects=labels | set(meanings),
+                                      **self._deferred(initiative, task, kb))
         if reply.act in initiative:
             event, compiled = self._initiative[reply.act]
             self._run_event(event, compiled, kb, u, reply, None)
@@ -292,6 +338,14 @@ class HumanWorld(DeclaredWorld):
             if any((p := self.compiler.predicate(c)) is None or p(trial) for c in conditions):
                 return value
         return None
+
+
+def _takes_one(function: Callable) -> bool:
+    """Whether ``function`` takes an argument (``step(task)``; an older ``step()`` does not)."""
+    try:
+        return bool(inspect.signature(function).parameters)
+    except (TypeError, ValueError):
+        return False
 
 
 def _random(effect: Effect) -> bool:

@@ -60,9 +60,9 @@ def test_what_is_no_payment_at_the_fare_is_not_taken_for_one(taxi, tmp_path, sai
     i = said_at(log, said)
     assert log[i - 1]["act"] == "askPayment"
     assert log[i]["act"] != "Provide(Payment)", transcript(log)
-    # not paid: the taxi asks again (or says it will go there later) and does not ask
+    # not paid: the taxi asks again (or says why it cannot go there now) and does not ask
     # "All good?" about a payment no one made
-    assert log[i + 1]["act"] in ("Clarify", "Later"), transcript(log)
+    assert log[i + 1]["act"] in ("Clarify", "Later", "NotNow"), transcript(log)
     assert "7.50" in log[i + 1]["text"], transcript(log)
     paid = said_at(log, "seven fifty, here you go")
     assert log[paid]["act"] == "Provide(Payment)" and paid > i

@@ -32,7 +32,7 @@ ROOT = Path(__file__).resolve().parents[2]
 QUIZ = ROOT / "domains" / "quiz.yaml"
 TAXI = ROOT / "domains" / "taxi.yaml"
 ASKS = "Retrieve(Question)+Provide(Question)+Provide(Answers)+Request(Answer)"
-OWN_LINES = {"Clarify", "Repeat", "Interject", "Closing", "WayOn", "Later",
+OWN_LINES = {"Clarify", "Repeat", "Interject", "Closing", "WayOn", "Later", "NotNow",
              "Inform(Namesake)"}  # the robot's words outside its acts
 MOVES = {"north", "south", "east", "west"}
 
