@@ -73,11 +73,15 @@ class Points:
         """Whether a point of ``act`` other than ``now`` (the system act said last) can still
         come, from ``kb`` with subtask ``focus`` running (see the module docstring)."""
         wanted = {i for i in self.points(act) if self.actions[i].name != now}
-        return bool(wanted) and bool(wanted & self.reachable(kb, focus))
+        return bool(wanted) and bool(wanted & self.reachable(kb, focus, now))
 
-    def reachable(self, kb: Sequence[int], focus: int) -> set[int]:
-        """The system acts (by position) that can still be taken, relaxed."""
+    def reachable(self, kb: Sequence[int], focus: int, now: str = "") -> set[int]:
+        """The system acts (by position) that can still be taken, relaxed; ``now``, the system
+        act said last, is under way: its effects count as given."""
         reached = [{v} for v in kb]
+        for i, values in (g for a, g in zip(self.actions, self._gives) if a.name == now
+                          for g in g):
+            reached[i] |= values
         running, taken = {0, focus}, set()
         changed = True
         while changed:
