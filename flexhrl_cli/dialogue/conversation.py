@@ -432,10 +432,10 @@ class TerminalPerson:
     def step(self, task: str = "") -> None:
         """A robot step passed: an old request that never found its point is dropped (one
         held for the end of a subtask ages only once another subtask is in focus)."""
-        if self.pending and self.pending_held:
-            if task == self.pending_held:
-                return
-            self.pending_held = ""
+        if self.pending and self.pending_held:  # its wait starts once that subtask ended
+            if task != self.pending_held:
+                self.pending_held, self.pending_steps = "", PENDING_STEPS
+            return
         if self.pending:
             self.pending_steps -= 1
             if self.pending_steps <= 0:

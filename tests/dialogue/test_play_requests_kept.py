@@ -34,7 +34,11 @@ def _acts(turns):
     return [t["act"] for t in robot(turns) if t["act"] not in OWN_LINES | {"NotNow"}]
 
 
-def test_strict_a_stop_in_mid_round_waits_for_the_round_and_ends_the_game(quiz, tmp_path):
+@pytest.mark.parametrize("wait", [None, 1])
+def test_strict_a_stop_in_mid_round_waits_for_the_round_and_ends_the_game(quiz, tmp_path,
+                                                                          monkeypatch, wait):
+    if wait is not None:  # a kept request that ages at every step: held, it does not meanwhile
+        monkeypatch.setattr("flexhrl_cli.dialogue.conversation.PENDING_STEPS", wait)
     stop = "I want to stop playing"
     person = Person(quiz_answers(**{ASKS: [stop, "number two"]}))
     result, output, saved = typed(quiz, "strict", tmp_path, person)
