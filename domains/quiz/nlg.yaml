@@ -25,6 +25,7 @@
 #   any variable of domains/quiz.yaml, e.g. {rounds}, is its value
 # A variation is said only when all its placeholders have a value (nothing is made up); when
 # none can be, the `unsure` line below is said instead.
+# A key "ACTION Var=value" gives the variations said for ACTION while Var has that value.
 #
 # `lines:` are the robot's own words outside the dialogue acts: `clarify` when it did not
 # understand (then it asks again; {said} is what it said last), `repeat` when asked to say it
@@ -223,6 +224,16 @@ templates:
     - "Oh, that was a bit sad."
     - "Hmm, that round could have gone better."
     - "Oh well, we'll do better next time."
+  # the robot's feeling follows the round's score, whichever of the two the policy chose
+  # (both are allowed after any round, and the reward does not tell them apart):
+  "Express(Pride) GameScore=bad":
+    - "Oh well, we'll do better next time."
+    - "Hmm, that round could have gone better."
+    - "Never mind, the next round will be better."
+  "Express(Sadness) GameScore=good":
+    - "Yay! That was a great round!"
+    - "Woohoo, that went really well!"
+    - "Yes! I am so proud!"
   Provide(RunningScore):
     - "So far: {right} right out of {asked}."
     - "That makes {right} out of {asked} so far."

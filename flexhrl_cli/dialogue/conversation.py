@@ -168,7 +168,8 @@ class TerminalPerson:
             if wrong:
                 values["wrong"] = wrong[int(self.u() * len(wrong))]
         values = {k: v for k, v in values.items() if v}  # a variation needing a missing one
-        text = self.templates.say(action, values, self.u)  # is not said
+        state = {v.name: v.values[kb[i]] for i, v in enumerate(self.domain.variables)}
+        text = self.templates.say(action, values, self.u, state)  # is not said
         if self.welcome and action in self.roles.get("meet", ()):  # met before: not "nice to
             text = self.line("welcome_back")                          # meet you"
         if again and not self.their_question:  # not as a new one ("Try this one: ...")

@@ -123,6 +123,9 @@ class Templates:
     fallbacks: tuple[str, ...] = ()
     source: str = ""
     lines: dict[str, tuple[str, ...]] = field(default_factory=dict)
+    #: ``"ACTION Var=value"`` -> variations said for ACTION instead while Var has that value
+    #: (the quiz's Express(Sadness) after a good round says a happy line: the score decides)
+    when: dict[str, tuple[str, ...]] = field(default_factory=dict)
     _last: dict[str, int] = field(default_factory=dict, repr=False, compare=False)
 
     # ------------------------------------------------------------------------------ loading
@@ -164,8 +167,13 @@ class Templates:
                      "space and the action it is said after (for " + ", ".join(PER_ACT) +
                      ": the person's act it answers)")
         variations: dict[str, tuple[str, ...]] = {}
+        when: dict[str, tuple[str, ...]] = {}
         for name, items in table.items():
             at: KeyPath = ("templates", str(name))
+            if " " in str(name):  # "ACTION Var=value": said instead while Var == value
+                _check_when(str(name), actions, domain, at, fail)
+                when[str(name)] = _variations(items, at, known, fail)
+                continue
             if name not in actions:
                 close = difflib.get_close_matches(str(name), list(actions), n=1)
                 fail("unknown action", at, found=str(name),
@@ -184,7 +192,7 @@ class Templates:
             variations[action.name] = (action.say,)
             fallbacks.append(action.name)
         ordered = {a.name: variations[a.name] for a in domain.actions}
-        return cls(ordered, fallbacks=tuple(fallbacks), source=str(path), lines=said)
+        return cls(ordered, fallbacks=tuple(fallbacks), source=str(path), lines=said, when=when)
 
     # ---------------------------------------------------------------------------- speaking
 
@@ -210,14 +218,22 @@ class Templates:
         self._last[action] = index
         return index
 
-    def say(self, action: str, values: Mapping[str, Any], u: Uniform) -> str:
+    def say(self, action: str, values: Mapping[str, Any], u: Uniform,
+            state: Mapping[str, str] | None = None) -> str:
         """One variation for ``action`` with its placeholders filled from ``values``.
+
+        ``state`` (variable -> value): where the templates have ``"ACTION Var=value"`` and Var
+        has that value, those variations are said instead.
 
         Only variations whose placeholders all have a value are said; when none has, the
         ``unsure`` line is (nothing is made up, and no "{choice}" shows).  Given a
         ``{meant_Var}`` (the act did not go as meant) or a ``{still_Var}`` (it changed nothing),
         those that name the most of these kinds are said.
         """
+        action = next((key for key in self.when if state is not None and
+                       key.startswith(action + " ") and
+                       state.get(key[len(action) + 1:].partition("=")[0]) ==
+                       key.partition("=")[2]), action)
         options = self._options(action)
         usable = [i for i, t in enumerate(options) if all(p in values for p in placeholders(t))]
         if not usable:
@@ -253,6 +269,8 @@ class Templates:
         self._last.clear()
 
     def _options(self, action: str) -> tuple[str, ...]:
+        if action in self.when:
+            return self.when[action]
         try:
             return self.variations[action]
         except KeyError:
@@ -260,6 +278,19 @@ class Templates:
             raise UsageError("no text for this dialogue act", where=self.source or None,
                              found=action, expected=f"'{close[0]}'" if close else
                              "a primitive action of the domain") from None
+
+
+def _check_when(key: str, actions: Mapping[str, Any], domain: Domain, at: KeyPath,
+                fail: Callable[..., NoReturn]) -> None:
+    """``"ACTION Var=value"``: a primitive action, a variable of the domain and one of its
+    values; else one error naming the key."""
+    action, _, condition = key.partition(" ")
+    var, _, value = condition.partition("=")
+    known = {v.name: v.values for v in domain.variables}
+    if action not in actions or var not in known or value not in known[var]:
+        fail("unknown action, variable or value", at, found=key,
+             expected="'ACTION Var=value': a primitive action, then a variable of domain "
+                      f"'{domain.name}' and one of its values")
 
 
 def _top_level(data: Any, fail: Callable[..., NoReturn]) -> dict:
