@@ -588,6 +588,12 @@ play:
     meet: ["Salutation(WithName)"]                      # a returning person hears welcome_back
   # what your acts mean where the robot's effects do not expect them
   replies:
+    Request(PlayGame): &play-and-ask                    # "I'll ask": yes, and I ask first
+      SwitchRole(Asker=user): {PlayGame: "yes"}
+      SwitchRole(Asker=robot): {PlayGame: "yes"}
+      Provide(Asker=user): {PlayGame: "yes"}
+      Provide(Asker=robot): {PlayGame: "yes"}
+    Request(PlayGameAgain): *play-and-ask
     Request(KeepPlaying):                               # "let me ask you": yes, and I ask
       SwitchRole(Asker=user): {QuizGame: keepPlaying}
       SwitchRole(Asker=robot): {QuizGame: keepPlaying}

@@ -106,6 +106,7 @@ class TerminalPerson:
         self._later_acts = self.roles.get("later", frozenset())
         self._alone = 2.0 if play.words_alone is None else play.words_alone  # none: never
         self._system_acts = frozenset(a.name for a in domain.actions)
+        self._labels = {a.name: {e.act for e in a.effects if e.act} for a in domain.actions}
         self._examples = {a.name: [(e.act, e.user.rstrip(".!?")) for e in a.effects if e.act
                                    and e.user and not set("{[") & set(e.user)]
                           for a in domain.actions}  # what a person may say after each act
@@ -383,7 +384,8 @@ class TerminalPerson:
         # kept for later: what this point took without its meaning (any act where one was
         # expected), a request for a system act of its name ("let me ask you" at "Another
         # round?"), or the rest of a correction ("No, the red one": the place, for the re-ask)
-        later = later and (act in self._system_acts or allowed is None and act not in expects)
+        later = later and (act in self._system_acts or allowed is None and act not in expects
+                           or act not in self._labels[action])  # a `replies:` meaning here
         if later and taken and not self.can_come(act):  # kept for no point: why not
             later, self._later = False, "cannot"
             self._later_act = act

@@ -112,3 +112,23 @@ def test_at_the_fare_a_new_destination_gets_why_not_and_no_promise(taxi, tmp_pat
     assert "already here" in said and "can't" in said
     assert not any(w in said.lower() for w in NOT_UNDERSTOOD)
     assert _acts(after)[-1] == "bye"  # and the ride ends as it would have
+
+
+@pytest.mark.parametrize("control", ["flexible", "strict"])
+@pytest.mark.parametrize("said, then", [("I'll ask", "Request(Question)"),
+                                        ("you ask me", ASKS)])
+def test_who_asks_said_to_shall_we_play_is_yes_and_that_one_asks(quiz, tmp_path, control,
+                                                                 said, then):
+    answers = quiz_answers(**{"Request(PlayGame)": said, "Request(PlayGameAgain)": said,
+                              "Request(Asker)": "I don't know", "Request(AskerAgain)": "hmm",
+                              "Request(Question)": "What is the capital of France? 1 Paris, "
+                                                   "2 Rome or 3 Madrid"})
+    person = Person(answers, stop_after=12)
+    _, _, saved = typed(quiz, control, tmp_path, person)
+    after = _after(saved["log"], said)
+    assert after[0]["speaker"] == "robot" and after[0]["act"] != "Later", after[0]
+    assert not any(w in after[0]["text"].lower() for w in NOT_UNDERSTOOD)
+    acts = _acts(after)
+    assert "Request(PlayGame)" not in acts and "Request(PlayGameAgain)" not in acts  # yes
+    asked = acts.index(then)  # and the one they said asks, without "Who asks first?"
+    assert "Request(Asker)" not in acts[:asked] and "Request(AskerAgain)" not in acts[:asked]
