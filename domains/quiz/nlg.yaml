@@ -368,6 +368,9 @@ lines:
   "not_yet SwitchRole(Asker=robot)":
     - "Let's finish this round first; then I'll ask you. {said}"
     - "I'll ask you as soon as this round is over. First: {said}"
+  # ... said when the round is over and the robot does it ("taken ACT": only where declared)
+  "taken Stop(Game)":
+    - "As you asked, let's stop here."
   cannot:                         # a request no later point of the game can do
     - "Sorry, I can't do that any more: our game is over. {said}"
   welcome_back:

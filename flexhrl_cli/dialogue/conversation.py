@@ -409,7 +409,11 @@ class TerminalPerson:
         for act in sorted(acts):
             if self.pending and (act == self.pending or (want and _params(act) == want)):
                 keep = not choosing and act == self.pending and act in self._system_acts
-                slots = dict(self.pending_slots)
+                slots, waited = dict(self.pending_slots), self._waited == self.pending
+                if waited and f"taken {self.pending}" in self.templates.lines:  # "As you asked"
+                    self.say(self.line("taken", {"said": ""}, self.pending), "Later", "",
+                             again=False)
+                self._waited = ""
                 if not keep:
                     self.pending = ""
                 self._announce = False
@@ -424,7 +428,7 @@ class TerminalPerson:
             self._later = "cannot"
             return
         self.pending, self.pending_steps, self.pending_held = act, PENDING_STEPS, held
-        self.pending_slots = self._slots(text)
+        self.pending_slots, self._waited = self._slots(text), act if held else ""
 
     def _tell_later(self, values: Mapping[str, str], task: str) -> None:
         """The robot says that the request will be done later, or why it cannot be (the
@@ -455,7 +459,7 @@ class TerminalPerson:
         known_name(self, task)
 
     _repeat_asked = _kept = _announce = _hinted = _not_now = False
-    _later = _later_act = pending_held = ""  # the line a kept request gets, and for which act
+    _later = _later_act = pending_held = _waited = ""  # the line a kept request gets, and for which act
     can_come: Callable[[str], bool] = staticmethod(lambda act: True)  # the world sets it
     _asked_by = ""  # the act that said the bank question in play (said again: lines ask_again)
 
@@ -471,7 +475,7 @@ class TerminalPerson:
         return found
 
 
-_LATER = ("later", "not_yet", "cannot")  # lines for a kept request: "LINE ACT" is per act
+_LATER = ("later", "not_yet", "cannot")  # lines about a kept request: "LINE ACT" is per act
 _OWN = {"later": "Later", "not_yet": "Later", "cannot": "NotNow", "way_on": "WayOn",
         "go_on": "WayOn", "clarify": "Clarify"}
 

@@ -68,6 +68,7 @@ LINES: dict[str, str] = {
     "later": "Okay, I will do that as soon as we can. {said}",
     "not_yet": "I have to finish this first; then I will do that. {said}",
     "cannot": "Sorry, I can't do that any more. {said}",
+    "taken": "As you asked. {said}",
     "not_now": "I can't do that now, so I will go on.",
     "ask_again": "Once more: {question} The choices are {choices}.",
     "welcome_back": "Good to see you again, {name}!",
@@ -77,7 +78,7 @@ LINES: dict[str, str] = {
 }
 
 #: Lines about a request of the person's, kept or declined: ``"LINE ACT"`` is for their act ACT.
-PER_ACT = ("later", "not_yet", "cannot")
+PER_ACT = ("later", "not_yet", "cannot", "taken")
 
 
 def _person_acts(domain: Domain) -> set[str]:

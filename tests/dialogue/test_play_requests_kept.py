@@ -54,6 +54,9 @@ def test_strict_a_stop_in_mid_round_waits_for_the_round_and_ends_the_game(quiz, 
     assert ASKS not in rest and "Request(KeepPlaying)" not in rest, rest
     assert "Provide(NewRound)" not in rest and "Offer(SwitchRole)" not in rest
     assert any(a.startswith("Provide(GlobalGameScore") for a in rest)
+    told = [t["text"] for t in robot(after)]
+    assert told.index("As you asked, let's stop here.") > told.index(  # said once it is done
+        next(t["text"] for t in robot(after) if t["act"] in ROUND_END))
     assert rest[-1].startswith("Salutation(Closing")
     assert result.ended == "goodbye"
     assert "NAO: Let's finish this round first, then we can stop." in output or \
