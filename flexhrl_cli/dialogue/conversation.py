@@ -459,7 +459,8 @@ class TerminalPerson:
         known_name(self, task)
 
     _repeat_asked = _kept = _announce = _hinted = _not_now = False
-    _later = _later_act = pending_held = _waited = ""  # the line a kept request gets, and for which act
+    # the line a kept request gets and for which act; the subtask it waits for; what waited
+    _later = _later_act = pending_held = _waited = ""
     can_come: Callable[[str], bool] = staticmethod(lambda act: True)  # the world sets it
     _asked_by = ""  # the act that said the bank question in play (said again: lines ask_again)
 
