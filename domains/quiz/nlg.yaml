@@ -25,6 +25,7 @@
 #   any variable of domains/quiz.yaml, e.g. {rounds}, is its value
 # A variation is said only when all its placeholders have a value (nothing is made up); when
 # none can be, the `unsure` line below is said instead.
+# A key "ACTION Var=value" gives the variations said for ACTION while Var has that value.
 #
 # `lines:` are the robot's own words outside the dialogue acts: `clarify` when it did not
 # understand (then it asks again; {said} is what it said last), `repeat` when asked to say it
@@ -223,6 +224,16 @@ templates:
     - "Oh, that was a bit sad."
     - "Hmm, that round could have gone better."
     - "Oh well, we'll do better next time."
+  # the robot's feeling follows the round's score, whichever of the two the policy chose
+  # (both are allowed after any round, and the reward does not tell them apart):
+  "Express(Pride) GameScore=bad":
+    - "Oh well, we'll do better next time."
+    - "Hmm, that round could have gone better."
+    - "Never mind, the next round will be better."
+  "Express(Sadness) GameScore=good":
+    - "Yay! That was a great round!"
+    - "Woohoo, that went really well!"
+    - "Yes! I am so proud!"
   Provide(RunningScore):
     - "So far: {right} right out of {asked}."
     - "That makes {right} out of {asked} so far."
@@ -344,6 +355,24 @@ lines:
   later:
     - "Sure, I'll do that as soon as we can. {said}"
     - "Okay, in a moment. First: {said}"
+  # under strict control the robot finishes the round it is in before it stops or switches:
+  # it says so, and does it when the round is over (lines "not_yet ACT": for the person's act)
+  not_yet:
+    - "Let's finish this round first; then I'll do that. {said}"
+  "not_yet Stop(Game)":
+    - "Let's finish this round first, then we can stop. {said}"
+    - "We can stop as soon as this round is over. First: {said}"
+  "not_yet SwitchRole(Asker=user)":
+    - "Let's finish this round first; then you can ask the questions. {said}"
+    - "You can ask as soon as this round is over. First: {said}"
+  "not_yet SwitchRole(Asker=robot)":
+    - "Let's finish this round first; then I'll ask you. {said}"
+    - "I'll ask you as soon as this round is over. First: {said}"
+  # ... said when the round is over and the robot does it ("taken ACT": only where declared)
+  "taken Stop(Game)":
+    - "As you asked, let's stop here."
+  cannot:                         # a request no later point of the game can do
+    - "Sorry, I can't do that any more: our game is over. {said}"
   welcome_back:
     - "Good to see you again, {name}!"
     - "Welcome back, {name}! Nice to see you again."
