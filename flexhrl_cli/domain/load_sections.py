@@ -65,11 +65,16 @@ class SectionsPart(HierarchyPart):
                 for key, default in (("good", (6, 2)), ("bad", (2, 6)))}
         st = r.mapping(spec.get("structure"), path + ("structure",),
                        allowed=("max_indegree", "equivalent_sample_size"))
-        support = r.mapping(spec.get("support"), path + ("support",), allowed=("min_count",))
+        support = r.mapping(spec.get("support"), path + ("support",),
+                            allowed=("min_count", "keep_act"))
         min_support = r.integer(support.get("min_count", 5), path + ("support", "min_count"),
                                 low=0)
+        keep_act = support.get("keep_act", False)
+        if not isinstance(keep_act, bool):
+            raise r.fail(path + ("support", "keep_act"), "expected true or false",
+                         found=keep_act, expected="true or false")
         return ModelsSpec(
-            min_support=min_support, kinds=kinds, fallback=fallback,
+            min_support=min_support, kinds=kinds, fallback=fallback, keep_act=keep_act,
             corpus=str((base / r.name(spec["corpus"], path + ("corpus",))).resolve()),
             output=str((base / r.name(spec["output"], path + ("output",))).resolve()),
             error_rate=error_rate, user_model=user_model, logged=logged, memory=memory,

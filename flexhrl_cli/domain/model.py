@@ -234,6 +234,8 @@ class ModelsSpec:
     kinds: int = 1                   # models.kinds: kinds of person of the "latent" user model
     fallback: str = "declared"       # models.fallback: the person off the support, "declared"
     #                                  (the YAML's rates) or "fitted" (rates fitted to the corpus)
+    keep_act: bool = False           # models.support.keep_act: an initiative act the fitted
+    #                                  user drew is kept where T lacks evidence (its event fires)
 
 
 @dataclass(frozen=True)

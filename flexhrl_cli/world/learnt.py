@@ -39,14 +39,15 @@ import numpy as np
 from ..engine import kept
 from ..engine.hierarchy import KB
 from ..errors import SpecError
-from ..domain.model import Domain, SetEffect
+from ..domain.model import Domain
 from .change import ChangeModel, JointSampler, NetworkSampler
 from .compile import Compiler, run_effects
 from .fallbackperson import events_with, fallback_rates
 from .latentuser import LatentUser, load_any
 from .stateuser import StateUser
 from .usersim import Recognition
-from .declared import DeclaredWorld, _Event
+from .declared import DeclaredWorld
+from .declaredperson import act_texts, person_state
 
 Uniform = Callable[[], float]
 SYSTEM, USER, SUBTASK = "a_sys", "a_usr", "m"
@@ -205,8 +206,9 @@ class LearntWorld(DeclaredWorld):
     FITTED = ("acts", "user", "confidence", "recognition", "t", "g", "_t_evidence",
               "_g_evidence", "declared_only", "_texts", "_sees_state", "_latent", "_repeats",
               "min_support", "_act_index", "_person", "_bookkeeping", "_rates",
-              "_fallback_events", "_kind_events")
-    MUTABLE = ("_last", "_fresh", "_memory", "_declared_step", "_steps", "_off", "_kind")
+              "_fallback_events", "_kind_events", "_initiative")
+    MUTABLE = ("_last", "_fresh", "_memory", "_declared_step", "_steps", "_off", "_kind",
+               "_kept")
 
     def __init__(self, domain: Domain, compiler: Compiler, task_index: dict[str, int],
                  fitted: FittedModels, flat: bool = False) -> None:
@@ -230,6 +232,7 @@ class LearntWorld(DeclaredWorld):
         self._fresh = False
         self._memory = 0  # the user's last spoken act (0: nothing yet)
         self._declared_step = False  # this step is the declared world's (off the support)
+        self._kept = None  # the initiative act this declared step keeps (models.support.keep_act)
         self._kind = 0  # this dialogue's kind of person (a latent user's; else 0)
         self._steps = 0
         self._off = 0
@@ -280,7 +283,7 @@ class LearntWorld(DeclaredWorld):
         seen = {key[0] for key in self.t.model.levels[-1]} if self.t is not None else None
         self.declared_only = frozenset(range(len(self.action_names))) - seen \
             if seen is not None else frozenset()
-        self._texts = _act_texts(domain)
+        self._texts = act_texts(domain)
         self._sees_state = isinstance(self.user, StateUser) or (
             isinstance(self.user, LatentUser) and self.user.base == "state")
         # a latent user model's kind of person is drawn once per dialogue (reset)
@@ -302,8 +305,14 @@ class LearntWorld(DeclaredWorld):
             if kinds and self._latent:
                 self._kind_events = [events_with(domain, compiler, task_index, flat, r)
                                      for r in kinds]
-        self._person, self._bookkeeping = _person_state(domain, compiler, task_index, flat,
-                                                           self.acts) \
+        # models.support.keep_act: the user acts a declared event says (the person's initiative),
+        # kept when T lacks the evidence for them (None: every such act is undone, as before)
+        self._initiative = frozenset(
+            self._act_index[e.act] for ev in domain.events for e in ev.effects
+            if e.act and e.act in self._act_index) if spec.keep_act and self.min_support \
+            else None
+        self._person, self._bookkeeping = person_state(domain, compiler, task_index, flat,
+                                                          self.acts) \
             if self.min_support else ({}, [[] for _ in task_index])
 
     def replace_evidence(self, make: Callable[[Evidence], Evidence]) -> None:
@@ -328,6 +337,7 @@ class LearntWorld(DeclaredWorld):
             self.take_kind(self.user.start(u))  # type: ignore[union-attr]
         self._memory = 0
         self._declared_step = self._fresh = False
+        self._kept = None
 
     def take_kind(self, kind: int) -> None:
         """This dialogue's kind of person (a latent user): its model answers, and off the
@@ -345,7 +355,7 @@ class LearntWorld(DeclaredWorld):
 
     def execute(self, action: int, kb: KB, u: Uniform, said: list | None) -> None:
         self._steps += 1
-        self._declared_step = False
+        self._declared_step, self._kept = False, None
         if self.user is None or self.t is None:  # declared by the spec, not for want of data
             super().execute(action, kb, u, said)
             return
@@ -371,6 +381,8 @@ class LearntWorld(DeclaredWorld):
                 before, kb, action, heard, 0) < least:
             kb[:] = before  # T has too little evidence here: the declared step instead
             self._declare(action, kb, u, said)
+            if self._initiative is not None and act in self._initiative:
+                self._kept = self.acts[act]  # ... whose person's event says the act drawn
             return
         for i, v in self._person.get(act, ()):
             kb[i] = v
@@ -414,8 +426,33 @@ class LearntWorld(DeclaredWorld):
         else:  # ... except in a declared step, where it is the YAML's
             heard: list = said if said is not None else []
             start = len(heard)
-            super().react(task, kb, u, heard)
+            if self._kept is None:
+                super().react(task, kb, u, heard)
+            else:
+                self._react_kept(task, kb, u, heard)
             self._remember(heard, start)
+
+    def _react_kept(self, task: int, kb: KB, u: Uniform, said: list) -> None:
+        """A declared step that keeps the fitted user's act ``_kept`` (models.support.keep_act):
+        the first declared event of ``task`` that says it and whose ``when`` holds fires for
+        certain; the other events that say an act do not fire (the person's initiative this
+        step is the act kept); those that say nothing run as declared.  No event to say it:
+        the declared events as declared (the act is lost, as without the option)."""
+        kept, self._kept = self._kept, None
+        events = self._events[task]
+        if not any((e.when is None or e.when(kb)) and any(x.act == kept for x in e.effects)
+                   for e in events):
+            DeclaredWorld.react(self, task, kb, u, said)
+            return
+        for event in events:  # in order, each `when` judged when its turn comes, as declared
+            says = [x.act for x in event.effects if x.act]
+            if not (event.when is None or event.when(kb)):
+                continue
+            if kept in says:
+                run_effects(event.effects, kb, u, said, self.names, self.index)
+                kept = None  # fired once
+            elif not says and u() < event.probability:
+                run_effects(event.effects, kb, u, said, self.names, self.index)
 
     def focus(self, task: int, kb: KB, u: Uniform) -> int:
         if self.g is None:
@@ -432,60 +469,3 @@ class LearntWorld(DeclaredWorld):
             return super().focus(task, kb, u)
         return self.g.draw(kb, action, heard, task, u)[0]
 
-
-def _person_state(domain: Domain, compiler: Compiler, task_index: dict[str, int], flat: bool,
-                  names: list[str]) -> tuple[dict[int, tuple[tuple[int, int], ...]],
-                                             list[list[_Event]]]:
-    """What keeps the declared person's own state (the hidden variables neither observed nor
-    logged: no fitted model sees them) in step with the fitted world, so that a declared step
-    starts where the declared world would be (docs/corpus-format.md, "The support"):
-
-    * per user act, the values the declared effects that say it set on those variables, where
-      every such effect sets the same ones (a request sets what is wanted);
-    * per subtask, the declared events that say nothing and set nothing but those variables
-      (a request met is forgotten), which run after every fitted step too.
-    """
-    modelled = {v.name for v in domain.observed_variables}
-    modelled |= set(domain.models.logged if domain.models else ())
-    own = {v.name for v in domain.variables if v.hidden} - modelled
-    effects = [e for ev in domain.events for e in ev.effects]
-    effects += [e for a in domain.actions for e in a.effects]
-    options: dict[str, set] = {}
-    for effect in effects:
-        if effect.act:
-            sets = tuple(sorted((n, x) for n, x in effect.assignments if n in own)) \
-                if isinstance(effect, SetEffect) else ("?",)
-            options.setdefault(effect.act, set()).add(sets)
-    acts = {a: i for i, a in enumerate(names)}
-    person = {}
-    for act, found in options.items():
-        if len(found) == 1 and act in acts:
-            sets = next(iter(found))
-            if sets and sets != ("?",) and all(x in compiler.values[compiler.index[n]]
-                                               for n, x in sets):
-                person[acts[act]] = tuple((compiler.index[n],
-                                           compiler.values[compiler.index[n]].index(x))
-                                          for n, x in sets)
-    books: list[list[_Event]] = [[] for _ in task_index]
-    for event in domain.events:
-        if all(isinstance(e, SetEffect) and not e.act and not e.user
-               and all(n in own for n, _ in e.assignments) for e in event.effects):
-            compiled = _Event(event.name, event.probability, compiler.predicate(event.when),
-                              compiler.effects(event.effects))
-            for name, m in task_index.items():
-                if flat or event.subtasks is None or name in event.subtasks:
-                    books[m].append(compiled)
-    return person, books
-
-
-def _act_texts(domain: Domain) -> dict[str, str]:
-    """A declared utterance for each user act, to show learnt acts as words."""
-    texts: dict[str, str] = {}
-    effects = [e for a in domain.actions for e in a.effects]
-    effects += [e for ev in domain.events for e in ev.effects]
-    for effect in effects:
-        if effect.act and effect.user and effect.act not in texts:
-            texts[effect.act] = effect.user
-    if domain.unresponsive_act and domain.unresponsive_user and "{" not in domain.unresponsive_user:
-        texts.setdefault(domain.unresponsive_act, domain.unresponsive_user)
-    return texts
