@@ -57,6 +57,9 @@ USER_MODELS = {  # the grid's name -> the --set overrides of the domain's models
     # ... and the fallback person fitted to the corpus (its section "A fallback person ...")
     "state-fitted-person": ("models.user=state", "models.fallback=fitted"),
     "latent-2-fitted-person": ("models.user=latent", "models.kinds=2", "models.fallback=fitted"),
+    # ... and the initiative act kept where T lacks evidence (its section "The drawn act kept")
+    "latent-2-fitted-person-keep-act": ("models.user=latent", "models.kinds=2",
+                                        "models.fallback=fitted", "models.support.keep_act=true"),
 }
 
 __all__ = ["AXES", "Budget", "Cell", "GridSpec", "USER_MODELS", "cells", "read_grid", "seeds"]
