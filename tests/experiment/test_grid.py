@@ -82,8 +82,9 @@ def test_every_user_model_of_the_grid_names_its_fallback_person() -> None:
 
     for name, overrides in USER_MODELS.items():
         models = load_domain(QUIZ, overrides=list(overrides)).models
-        assert models.fallback == ("fitted" if name.endswith("fitted-person") else "declared")
+        assert models.fallback == ("fitted" if "fitted-person" in name else "declared")
         assert models.kinds == (2 if name.startswith("latent-2") else 1), name
+        assert models.keep_act == name.endswith("keep-act"), name
 
 
 def test_seeds_are_paired_and_depend_on_the_index_only(tmp_path: Path) -> None:
