@@ -119,9 +119,16 @@ class Recorder:
 
         def on_focus(task, kb, u):
             off0 = env._off if self.fitted else 0
+            pending = kb[self.var] != self.none
+            g_off = self.fitted and (env._declared_step or (  # who answers G: the declared rules
+                env._fresh and env.g is not None and env._g_evidence is not None
+                and env._g_evidence.least(kb, kb, *env._last, task) < env.min_support))
             out = focus(task, kb, u)
             if self.fitted and env._off > off0 and self._step is not None:
                 self._step["off"] = True
+            if pending and self._step is not None and "g" not in self._step:
+                self._step["g"] = ("declared" if g_off or not self.fitted else "fitted",
+                                   out != task)
             return out
 
         env.reset, env.execute, env.react, env.focus = on_reset, on_execute, on_react, on_focus
@@ -363,6 +370,23 @@ def undone_table(title: str, recorder: Recorder, top: int = 14) -> None:
         print(f"  {act:<34} drawn {n:6d}  undone {undone[act]:6d} ({undone[act] / n:.2f})")
 
 
+def focus_table(title: str, recorder: Recorder) -> None:
+    """Flexible control: G's answers while a request is pending, by who gave them (the fitted
+    G, or the declared rules: off the support, or in the source world the wizard's)."""
+    c: Counter = Counter()
+    for d in recorder.dialogues:
+        for s in d["steps"]:
+            if "g" in s:
+                c[s["g"]] += 1
+    if not c:
+        return
+    print(f"\n{title}: G while a request is pending (moved = the focus changed)")
+    for who in ("fitted", "declared"):
+        n = c[who, True] + c[who, False]
+        if n:
+            print(f"  {who:>9}: {n:6d} steps, moved {c[who, True]:6d} ({c[who, True] / n:.2f})")
+
+
 def run(recorder: Recorder, learner, dialogues: int, group=None) -> None:
     for n in range(dialogues):
         if group is not None:
@@ -435,6 +459,8 @@ def main(argv=None) -> int:
         chances_table(f"{name}, source world", merged)
         chances_table(f"{name}, fitted world", fit_rec)
         undone_table(f"{name}, fitted world", fit_rec)
+        focus_table(f"{name}, source world", merged)
+        focus_table(f"{name}, fitted world", fit_rec)
     return 0
 
 
