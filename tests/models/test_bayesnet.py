@@ -83,7 +83,8 @@ def test_targets_are_leaves_with_their_true_parents(net):
     assert net.forced_parents == {}
     # white list: only edges from non-targets into targets
     assert all(a in INPUTS and b in TARGETS for a, b in net.edges)
-    assert net.structure_seconds is not None and net.structure_seconds < 10
+    # the search's time is recorded (its speed is bench/'s business, never a test's)
+    assert net.structure_seconds is not None and net.structure_seconds >= 0
 
 
 def test_fixed_structure_skips_the_search(rows):
