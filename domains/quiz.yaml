@@ -556,7 +556,10 @@ models:
   structure: {max_indegree: 3, equivalent_sample_size: 5}   # f_i and a_sys are required parents of f'_i
   # where the corpus's evidence ends (docs/corpus-format.md, "The support"): a step whose user
   # context or T/G parent configuration has fewer corpus turns runs the declared world's step
-  support: {min_count: 5}     # fixed before any result was seen (issue 19)
+  # a person's initiative act (a request, stop, resume, giving up) that the fitted user drew is
+  # kept where T lacks evidence for it, and its declared event says what follows (keep_act;
+  # docs/user-model-selection.md, "The drawn act kept where T lacks evidence": the rule's pick)
+  support: {min_count: 5, keep_act: true}     # min_count fixed before any result (issue 19)
   # off the support, the YAML's person with event rates fitted to the corpus, per kind
   # (docs/corpus-format.md, "The fallback person"; chosen by the same rule)
   fallback: fitted

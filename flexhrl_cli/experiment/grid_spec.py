@@ -45,18 +45,22 @@ FORMAT = "flexhrl-grid"
 VERSION = 1
 AXES = ("follow", "strict_every", "size", "corpus_seed", "user", "error_rate")
 BUDGET = ("runs", "episodes", "dialogues")
+_UNDONE = "models.support.keep_act=false"  # every drawn act T lacks evidence for is undone
 USER_MODELS = {  # the grid's name -> the --set overrides of the domain's models: section
-    # each names its fallback person, so that a value means the same whatever the YAML's default
-    "bigram": ("models.user=bigram", "models.fallback=declared"),
-    "context-last": ("models.user=context", "models.memory=last", "models.fallback=declared"),
+    # each names its fallback person and whether the initiative act is kept, so that a value
+    # means the same whatever the YAML's default
+    "bigram": ("models.user=bigram", "models.fallback=declared", _UNDONE),
+    "context-last": ("models.user=context", "models.memory=last", "models.fallback=declared",
+                     _UNDONE),
     "context-pending": ("models.user=context", "models.memory=pending",
-                        "models.fallback=declared"),
-    "state": ("models.user=state", "models.fallback=declared"),
+                        "models.fallback=declared", _UNDONE),
+    "state": ("models.user=state", "models.fallback=declared", _UNDONE),
     # measured after the rule of docs/user-model-selection.md was fixed (its last section)
-    "latent-2": ("models.user=latent", "models.kinds=2", "models.fallback=declared"),
+    "latent-2": ("models.user=latent", "models.kinds=2", "models.fallback=declared", _UNDONE),
     # ... and the fallback person fitted to the corpus (its section "A fallback person ...")
-    "state-fitted-person": ("models.user=state", "models.fallback=fitted"),
-    "latent-2-fitted-person": ("models.user=latent", "models.kinds=2", "models.fallback=fitted"),
+    "state-fitted-person": ("models.user=state", "models.fallback=fitted", _UNDONE),
+    "latent-2-fitted-person": ("models.user=latent", "models.kinds=2", "models.fallback=fitted",
+                               _UNDONE),
     # ... and the initiative act kept where T lacks evidence (its section "The drawn act kept")
     "latent-2-fitted-person-keep-act": ("models.user=latent", "models.kinds=2",
                                         "models.fallback=fitted", "models.support.keep_act=true"),
