@@ -60,7 +60,7 @@ def _fit_tiny(tmp_path_factory, user: str):
     header, turns = module.generate(6, 5, 0.2, 0.3)
     overrides = [f"models.corpus={directory / 'corpus.jsonl'}",
                  f"models.output={directory / 'models'}", "models.support.min_count=5",
-                 f"models.user={user}"]
+                 f"models.user={user}", "models.support.keep_act=false"]
     domain = load_domain(QUIZ, overrides=overrides)
     write_corpus(directory / "corpus.jsonl", header, turns, domain=domain)
     manifest = fit_models(domain)
@@ -71,7 +71,8 @@ def _fit_tiny(tmp_path_factory, user: str):
 def tiny(tmp_path_factory):
     """A corpus of 6 dialogues, fitted with the rule at min_count 5 (in-degree 3, so that some
     of T's targets have an earlier target as a parent), the user model ``context``: the tests
-    of a (system act, memory) context's support."""
+    of a (system act, memory) context's support. ``keep_act`` is off (the rule as first
+    written: a drawn act is undone with T's draw); test_support_keep_act.py turns it on."""
     return _fit_tiny(tmp_path_factory, "context")
 
 

@@ -51,9 +51,10 @@ def _undone_by_t(learnt, act_name):
     learnt._t_evidence = type("E", (), {"least": staticmethod(lambda *args: 0)})()
 
 
-def test_keep_act_is_off_by_default_and_must_be_true_or_false(tiny):
+def test_keep_act_is_a_switch_the_quiz_turns_on_and_must_be_true_or_false(tiny):
     domain, _, fitted = tiny
-    assert domain.models.keep_act is False
+    assert domain.models.keep_act is False  # the tiny corpus's domain says false
+    assert load_domain(QUIZ).models.keep_act is True  # the quiz's default, the rule's pick
     learnt, _ = _worlds(domain, fitted)
     assert learnt._initiative is None
     kept, _ = _worlds(_with(domain, True), fitted)
