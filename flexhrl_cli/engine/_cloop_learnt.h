@@ -16,12 +16,12 @@
 enum {
     LS_N_SYS, LS_N_ACTS, LS_MIN_SUPPORT, LS_HAS_G, LS_UNRESP_ID, LS_N_IN, LS_N_CHANGES,
     LS_TNET_N, LS_GNET_N, LS_TEV_N, LS_GEV_N, LS_HAS_TEV, LS_HAS_GEV, LS_HAS_TNET, LS_N_VARS,
-    LS_N_TASKS, LS_N_LEVELS, LS_N_KINDS, LS_N_KEV, LS_N_EVENTS,
+    LS_N_TASKS, LS_N_LEVELS, LS_N_KINDS, LS_N_KEV, LS_N_EVENTS, LS_KEEP_ACT,
     LO_DONLY, LO_KEEP, LO_WHERE, LO_CEV, LO_SOFF, LO_SEV, LO_KWHERE, LO_KCROW, LO_KSOFF,
     LO_KSROW, LO_UROW, LO_REC, LO_RECOTH, LO_PERSON, LO_PAIRS, LO_INPUT, LO_INSTRIDE, LO_CHG,
     LO_CHGDATA, LO_TNET, LO_GNET,
     LO_SRC, LO_TEV, LO_GEV, LO_COUNTS, LO_BKIX, LO_BK, LO_AEFF, LO_EEFF, LO_EFFACT,
-    LO_REL, LO_RELDATA, LO_MIXLEV, LO_MIXKEY, LO_MIXK,
+    LO_REL, LO_RELDATA, LO_MIXLEV, LO_MIXKEY, LO_MIXK, LO_INIT, LO_ESAY, LO_SAYS,
     LD_RATE, LD_ROWS, LD_MIXLAM, LD_MIXP, LD_KCUM, LD_KEV,
     L_LEN
 };
@@ -41,8 +41,9 @@ typedef struct {
     /* T's model per level: context key -> its entry in mixkey (open addressing, -1 empty) */
     i64 *lkeys[MAX_LEVELS], *lval[MAX_LEVELS], lcap[MAX_LEVELS];
     double *acc; unsigned char *touched; i64 *klist;  /* scratch of one mixture */
-    /* LearntWorld's own state (kind: this dialogue's kind of person, drawn at reset) */
-    i64 kind, memory, last_a, last_h, steps, off;
+    /* LearntWorld's own state (kind: this dialogue's kind of person, drawn at reset; kept:
+       the initiative act a declared step keeps, models.support.keep_act, -1 none) */
+    i64 kind, memory, last_a, last_h, steps, off, kept;
     int declared, fresh;
     /* T's entries: key -> (first outcome, n) in cum/outs */
     i64 *mkeys, *mval, mcap, mn;
@@ -114,7 +115,7 @@ static int learnt_init(Learnt *W, PyObject *args, PyObject *kw) {
         PyErr_SetString(PyExc_ValueError, "the learnt world's tables lack their header");
         return -1;
     }
-    for (int k = LO_DONLY; k <= LO_MIXK; k++) {
+    for (int k = LO_DONLY; k <= LO_SAYS; k++) {
         if (W->I[k] < L_LEN || W->I[k] > n[0]) {
             PyErr_SetString(PyExc_ValueError, "a section outside the learnt world's tables");
             return -1;
@@ -135,6 +136,7 @@ static int learnt_init(Learnt *W, PyObject *args, PyObject *kw) {
         return -1;
     }
     W->kind = 0;
+    W->kept = -1;
     i64 nets = W->I[LS_TNET_N] > W->I[LS_GNET_N] ? W->I[LS_TNET_N] : W->I[LS_GNET_N];
     PyMem_Free(W->before);
     PyMem_Free(W->drawn);

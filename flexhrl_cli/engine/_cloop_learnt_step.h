@@ -49,6 +49,7 @@ static void lw_execute(Loop *L, i64 action) {
     i64 least_ = W->I[LS_MIN_SUPPORT];
     W->steps++;
     W->declared = 0;
+    W->kept = -1;
     if (!least_ && SEC(W, LO_DONLY)[action]) {
         W->off++;
         tables_execute(L, action);
@@ -72,6 +73,8 @@ static void lw_execute(Loop *L, i64 action) {
         if (c < least_) {
             memcpy(L->kb, W->before, sizeof(i64) * L->n_vars);
             lw_declare(L, action);
+            if (W->I[LS_KEEP_ACT] && SEC(W, LO_INIT)[act])
+                W->kept = act;  /* ... whose person's event says the act drawn */
             return;
         }
     }
@@ -83,6 +86,41 @@ static void lw_execute(Loop *L, i64 action) {
     W->last_a = action;
     W->last_h = heard;
     W->fresh = 1;
+}
+
+/* does packed event k say user act j (one of its effects' acts, whatever their `when`)? */
+static inline int event_says(const Learnt *W, i64 k, i64 j) {
+    const i64 *ix = SEC(W, LO_ESAY), *says = SEC(W, LO_SAYS);
+    for (i64 q = ix[k]; q < ix[k + 1]; q++)
+        if (says[q] == j)
+            return 1;
+    return 0;
+}
+
+/* LearntWorld._react_kept: the kept act's first event whose `when` holds fires for certain,
+   the other events that say an act do not, those that say none run at their rates.  0 (and
+   nothing drawn): no event of task m says it, the declared events run as declared. */
+static int lw_react_kept(Loop *L, i64 m, const double *p) {
+    Learnt *W = LW(L);
+    i64 kept = W->kept, found = 0;
+    W->kept = -1;
+    for (i64 k = L->event_ix[m]; k < L->event_ix[m + 1] && !found; k++)
+        found = pred(L, L->event[EVENT_W * k]) && event_says(W, k, kept);
+    if (!found)
+        return 0;
+    const i64 *ix = SEC(W, LO_ESAY);
+    for (i64 k = L->event_ix[m]; k < L->event_ix[m + 1]; k++) {
+        const i64 *ev = L->event + EVENT_W * k;
+        if (!pred(L, ev[0]))
+            continue;  /* each `when` judged when its turn comes, as declared */
+        if (kept >= 0 && event_says(W, k, kept)) {
+            said_effects(L, ev[1], ev[2], SEC(W, LO_EFFACT) + SEC(W, LO_EEFF)[k]);
+            kept = -1;  /* fired once */
+        } else if (ix[k] == ix[k + 1] && draw(L) < p[k]) {
+            said_effects(L, ev[1], ev[2], SEC(W, LO_EFFACT) + SEC(W, LO_EEFF)[k]);
+        }
+    }
+    return 1;
 }
 
 static void lw_react(Loop *L, i64 m) {
@@ -98,6 +136,8 @@ static void lw_react(Loop *L, i64 m) {
     }
     /* the YAML's events, at the rates of this dialogue's kind where they are fitted per kind */
     const double *p = W->I[LS_N_KEV] ? W->kev + W->kind * W->I[LS_N_EVENTS] : L->d_event;
+    if (W->kept >= 0 && lw_react_kept(L, m, p))
+        return;
     for (i64 k = L->event_ix[m]; k < L->event_ix[m + 1]; k++) {
         const i64 *ev = L->event + EVENT_W * k;
         if (pred(L, ev[0]) && draw(L) < p[k])
@@ -144,19 +184,22 @@ static void lw_reset(Loop *L) {
         W->kind = 0;
     W->memory = 0;
     W->declared = W->fresh = 0;
+    W->kept = -1;
 }
 
-/* state() -> (steps, off, memory, declared, fresh, last a, last h, kind) */
+/* state() -> (steps, off, memory, declared, fresh, last a, last h, kind, kept act or -1) */
 static PyObject *learnt_state(Learnt *W, PyObject *unused) {
-    return Py_BuildValue("(LLLiiLLL)", W->steps, W->off, W->memory, W->declared, W->fresh,
-                         W->last_a, W->last_h, W->kind);
+    return Py_BuildValue("(LLLiiLLLL)", W->steps, W->off, W->memory, W->declared, W->fresh,
+                         W->last_a, W->last_h, W->kind, W->kept);
 }
 
 static PyObject *learnt_set_state(Learnt *W, PyObject *args) {
-    long long v[8];
-    if (!PyArg_ParseTuple(args, "(LLLLLLLL)", &v[0], &v[1], &v[2], &v[3], &v[4], &v[5], &v[6],
-                          &v[7]))
+    long long v[9];
+    if (!PyArg_ParseTuple(args, "(LLLLLLLLL)", &v[0], &v[1], &v[2], &v[3], &v[4], &v[5], &v[6],
+                          &v[7], &v[8]))
         return NULL;
+    if (v[8] < -1 || v[8] >= W->I[LS_N_ACTS])
+        return PyErr_Format(PyExc_ValueError, "no user act %lld kept", v[8]);
     if (v[2] < 0 || v[2] >= W->I[LS_N_ACTS])
         return PyErr_Format(PyExc_ValueError, "no user act %lld", v[2]);
     if (v[7] < 0 || v[7] >= W->I[LS_N_KINDS])
@@ -169,6 +212,7 @@ static PyObject *learnt_set_state(Learnt *W, PyObject *args) {
     W->last_a = v[5];
     W->last_h = v[6];
     W->kind = v[7];
+    W->kept = v[8];
     Py_RETURN_NONE;
 }
 

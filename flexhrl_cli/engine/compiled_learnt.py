@@ -6,9 +6,10 @@ the fitted part: the user model (``compiled_user.py``: the support's evidence, p
 person its cumulative rows, a latent user's kinds' weights and per-kind event rates), the
 recognition's families and rates, the person map, T's changes,
 T's and G's networks (cumulative rows) and evidence, the bookkeeping events, and each declared
-effect's user act (what ``LearntWorld._remember`` keeps).  T's mixture per context stays
-Python's: the C loop asks ``JointSampler.lookup`` once per (a, h, inputs) and keeps the answer.
-``_cloop_learnt.h`` runs the step and must read these sections in this order.
+effect's user act (what ``LearntWorld._remember`` keeps), and for models.support.keep_act the
+initiative acts and the acts each event says (``LearntWorld._react_kept``).  T's mixture per
+context stays Python's: the C loop asks ``JointSampler.lookup`` once per (a, h, inputs) and
+keeps the answer.  ``_cloop_learnt.h`` runs the step and must read these sections in this order.
 
 Nothing here knows a domain.  Where a world has a part these tables cannot say,
 ``declared_tables`` returns why (``attach`` None), and the compiled loop calls the world's
@@ -24,12 +25,12 @@ from .compiled_user import pack_kind_events, pack_user, unknown
 
 SCALARS = ("n_sys", "n_acts", "min_support", "has_g", "unresp_id", "n_in", "n_changes",
            "tnet_n", "gnet_n", "tev_n", "gev_n", "has_tev", "has_gev", "has_tnet", "n_vars",
-           "n_tasks", "n_levels", "n_kinds", "n_kev", "n_events")
+           "n_tasks", "n_levels", "n_kinds", "n_kev", "n_events", "keep_act")
 SECTIONS = ("donly", "keep", "where", "cev", "soff", "sev", "kwhere", "kcrow", "ksoff", "ksrow",
             "urow", "rec",
             "recoth", "person", "pairs", "input", "instride", "chg", "chgdata", "tnet", "gnet",
             "src", "tev", "gev", "counts", "bkix", "bk", "aeff", "eeff", "effact", "rel",
-            "reldata", "mixlev", "mixkey", "mixk")
+            "reldata", "mixlev", "mixkey", "mixk", "init", "esay", "says")
 FLOAT_SECTIONS = ("rate", "rows", "mixlam", "mixp", "kcum", "kev")
 KEY_LIMIT = 1 << 62  # (inputs' code, h, a) packed into one key of T's table of entries
 
@@ -43,8 +44,6 @@ def declared_tables(env) -> dict | str:
         return "a learnt world without a fitted user or T"
     if unknown(env.user):
         return "a user model of another kind"
-    if getattr(env, "_initiative", None) is not None:
-        return "an initiative act kept where T lacks evidence (models.support.keep_act)"
     for evidence in (getattr(env, "_t_evidence", None), getattr(env, "_g_evidence", None)):
         if evidence is not None and not hasattr(evidence, "tables"):
             return "evidence already replaced"
@@ -184,6 +183,7 @@ def pack(env, world: dict, event_first: list[int]) -> tuple[np.ndarray, np.ndarr
         for event in events:
             ints["eeff"].append(len(ints["effact"]))
             said(event.effects)
+    _initiative(env, ints, n_acts)
     unresp = 0
     if env._unresponsive_act and (env._unresponsive_user or env._unresponsive_act):
         j = act_of.get(env._unresponsive_act)
@@ -193,7 +193,8 @@ def pack(env, world: dict, event_first: list[int]) -> tuple[np.ndarray, np.ndarr
                "n_changes": len(t._sets), "has_tev": int(env._t_evidence is not None),
                "has_gev": int(env._g_evidence is not None),
                "has_tnet": int(t.network is not None), "n_vars": n_vars,
-               "n_tasks": len(env._events), **counts, **users}
+               "n_tasks": len(env._events), "keep_act": int(env._initiative is not None),
+               **counts, **users}
     head = [scalars[k] for k in SCALARS] + [0] * len(SECTIONS) + [0] * len(FLOAT_SECTIONS)
     out = list(head)
     for k, name in enumerate(SECTIONS):
@@ -207,6 +208,19 @@ def pack(env, world: dict, event_first: list[int]) -> tuple[np.ndarray, np.ndarr
         n += sum(c.size for c in part)
     floats = np.concatenate(chunks + [np.zeros(1)])
     return np.asarray(out, dtype=np.int64), floats
+
+
+def _initiative(env, ints: dict, n_acts: int) -> None:
+    """models.support.keep_act (``LearntWorld._react_kept``): per user act, whether a declared
+    step keeps it (``_initiative``); per packed event, the user acts its effects say (-1: an act
+    the fitted user lacks), whatever their ``when``."""
+    initiative = env._initiative or frozenset()
+    ints["init"] = [int(j in initiative) for j in range(n_acts)]
+    for events in env._events:
+        for event in events:
+            ints["esay"].append(len(ints["says"]))
+            ints["says"] += [env._act_index.get(e.act, -1) for e in event.effects if e.act]
+    ints["esay"].append(len(ints["says"]))
 
 
 def _mixture(p: _Pack, t, radices, n_sys: int, n_acts: int) -> int:
@@ -369,15 +383,18 @@ STATE = ("_steps", "_off", "_memory", "_declared_step", "_fresh")
 
 def state_in(env) -> tuple:
     """The world's state the C step carries: the support tallies, memory, flags, last, and the
-    dialogue's kind of person (a latent user's, else 0)."""
+    dialogue's kind of person (a latent user's, else 0) and the act a declared step keeps
+    (models.support.keep_act; -1 none)."""
     a, h = env._last
     kind = env.user.kind if getattr(env, "_latent", False) else 0
-    return tuple(int(getattr(env, k)) for k in STATE) + (int(a), int(h), int(kind))
+    kept = -1 if env._kept is None else env._act_index[env._kept]
+    return tuple(int(getattr(env, k)) for k in STATE) + (int(a), int(h), int(kind), kept)
 
 
 def state_out(env, state: tuple) -> None:
-    steps, off, memory, declared, fresh, a, h, kind = state
+    steps, off, memory, declared, fresh, a, h, kind, kept = state
     env._steps, env._off, env._memory = steps, off, memory
+    env._kept = None if kept < 0 else env.acts[kept]
     env._declared_step, env._fresh, env._last = bool(declared), bool(fresh), (a, h)
     if getattr(env, "_latent", False):  # as LearntWorld.reset leaves them
         env.take_kind(kind)

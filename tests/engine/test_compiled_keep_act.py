@@ -33,7 +33,9 @@ def quiz(tmp_path_factory):
     header, turns = module.generate(30, 5, 0.2, 0.3)
     base = [f"models.corpus={folder / 'corpus.jsonl'}", f"models.output={folder / 'models'}",
             "models.support.min_count=5", "models.user=context", "models.fallback=fitted"]
-    domain = load_domain(ROOT / "domains" / "quiz.yaml", overrides=base)
+    # the quiz's own models.support.keep_act is true: the plain domain says false
+    domain = load_domain(ROOT / "domains" / "quiz.yaml",
+                         overrides=[*base, "models.support.keep_act=false"])
     write_corpus(folder / "corpus.jsonl", header, turns, domain=domain)
     fit_models(domain)
     kept = load_domain(ROOT / "domains" / "quiz.yaml",
@@ -53,7 +55,7 @@ def _run(cls, domain, fitted, control):
 def test_keep_act_trains_identically_in_the_loop_and_the_reference(quiz, control):
     plain, kept, fitted = quiz
     loop = make(compiled.CompiledLearner, kept, fitted, control, seed=4)
-    assert loop._learnt is None  # the learnt step is not packed: its methods are called
+    assert loop._learnt is not None  # the learnt step, kept act and all, runs in C
     assert make(compiled.CompiledLearner, plain, fitted, control, seed=4)._learnt is not None
     reference = _run(FlexHSMQ, kept, fitted, control)
     assert reference == _run(compiled.CompiledLearner, kept, fitted, control)
