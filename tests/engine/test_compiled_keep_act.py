@@ -10,6 +10,7 @@ import importlib.util
 
 import numpy as np
 import pytest
+import yaml
 
 pytest.importorskip("pgmpy")
 
@@ -28,7 +29,7 @@ CORPUS = {"quiz": (30, 5, 0.2, 0.3), "taxi": (30, 5, 0.3)}  # make_corpus.genera
 DIALOGUES = 300  # training dialogues per run, then 40 greedy ones
 
 
-def _fitted(name: str, folder, extra: list[str]):
+def _fitted(name: str, folder, extra: list[str], source=None):
     spec = importlib.util.spec_from_file_location(f"mc_{name}_keep",
                                                   ROOT / "domains" / name / "make_corpus.py")
     module = importlib.util.module_from_spec(spec)
@@ -36,14 +37,29 @@ def _fitted(name: str, folder, extra: list[str]):
     header, turns = module.generate(*CORPUS[name])
     base = [f"models.corpus={folder / 'corpus.jsonl'}", f"models.output={folder / 'models'}",
             "models.support.min_count=5", *extra]
+    source = source or ROOT / "domains" / f"{name}.yaml"
     # the quiz's own models.support.keep_act is true: the plain domain says false
-    domain = load_domain(ROOT / "domains" / f"{name}.yaml",
-                         overrides=[*base, "models.support.keep_act=false"])
+    domain = load_domain(source, overrides=[*base, "models.support.keep_act=false"])
     write_corpus(folder / "corpus.jsonl", header, turns, domain=domain)
     fit_models(domain)
-    kept = load_domain(ROOT / "domains" / f"{name}.yaml",
-                       overrides=[*base, "models.support.keep_act=true"])
+    kept = load_domain(source, overrides=[*base, "models.support.keep_act=true"])
     return domain, kept, read_fitted(domain)
+
+
+def _taxi_twice(folder):
+    """The taxi with a second event that says the passenger's change of destination, whose
+    `when` still holds after the first fired: a kept act fires one event only."""
+    data = yaml.safe_load((ROOT / "domains" / "taxi.yaml").read_text(encoding="utf-8"))
+    data["grammar"] = str((ROOT / "grammars" / "taxi.cfg").resolve())
+    data.pop("play", None)
+    data["events"].append({
+        "name": "second change", "probability": 0.05, "subtasks": ["nav(*)"],
+        "when": "passengerLoc == Taxi",
+        "effects": [{"set": {"confScore": "low"}, "user": "Again.",
+                     "act": "ChangeDestination"}]})
+    path = folder / "taxi.yaml"
+    path.write_text(yaml.safe_dump(data, sort_keys=False), encoding="utf-8")
+    return path
 
 
 @pytest.fixture(scope="module")
@@ -52,9 +68,11 @@ def quiz(tmp_path_factory):
                    ["models.user=context", "models.fallback=fitted"])
 
 
-@pytest.fixture(scope="module")
-def taxi(tmp_path_factory):
-    return _fitted("taxi", tmp_path_factory.mktemp("taxi-keep-act-c"), [])
+@pytest.fixture(scope="module", params=["taxi", "taxi, its change said twice"])
+def taxi(tmp_path_factory, request):
+    folder = tmp_path_factory.mktemp("taxi-keep-act-c")
+    source = _taxi_twice(folder) if request.param != "taxi" else None
+    return _fitted("taxi", folder, [], source)
 
 
 def _run(cls, domain, fitted, control):
