@@ -160,12 +160,11 @@ def test_the_kept_event_fires_once_others_that_speak_do_not_and_silent_ones_run(
         assert learnt._kept is None
 
 
-def test_the_compiled_loop_calls_the_python_step_with_keep_act(tiny):
+def test_the_compiled_loop_packs_the_step_with_keep_act(tiny):
+    """... as it packs the one without (tests/engine/test_compiled_keep_act.py: the same run)."""
     from flexhrl_cli.engine.compiled_learnt import declared_tables
 
     domain, _, fitted = tiny
-    kept, _ = _worlds(_with(domain, True), fitted)
-    assert "keep_act" in declared_tables(kept)
-    plain, _ = _worlds(_with(domain, False), fitted)
-    reason = declared_tables(plain)
-    assert not isinstance(reason, str) or "keep_act" not in reason
+    for keep in (True, False):
+        world, _ = _worlds(_with(domain, keep), fitted)
+        assert not isinstance(declared_tables(world), str), keep
