@@ -157,6 +157,24 @@ MUTATIONS = {
                          "pooled = model.kinds[0] if latent else model"),
     "kind-not-written": ("the dialogue's kind is not written back to the world", PACK,
                          "        env.user.kind = kind\n", ""),
+    # models.support.keep_act (lw_react_kept; test_compiled_keep_act.py)
+    "kept-at-rate": ("the kept act's event fires at its own rate, not for certain", STEP,
+                     "        if (kept >= 0 && event_says(W, k, kept)) {",
+                     "        if (kept >= 0 && event_says(W, k, kept) && draw(L) < p[k]) {"),
+    "kept-twice": ("every event that says the kept act fires, not the first", STEP,
+                   "            kept = -1;  /* fired once */", ""),
+    "kept-others-fire": ("the events that say another act run at their rates", STEP,
+                         "        } else if (ix[k] == ix[k + 1] && draw(L) < p[k]) {",
+                         "        } else if (draw(L) < p[k]) {"),
+    "kept-unchecked": ("the kept path runs where no event of the task says the act", STEP,
+                       "    if (!found)\n        return 0;", ""),
+    "kept-unremembered": ("the kept event's acts are not remembered", STEP,
+                          "            said_effects(L, ev[1], ev[2], SEC(W, LO_EFFACT) + "
+                          "SEC(W, LO_EEFF)[k]);\n            kept = -1;",
+                          "            run_effects(L, ev[1], ev[2]);\n            kept = -1;"),
+    "kept-when-unjudged": ("whether an event says the kept act ignores its `when`", STEP,
+                           "found = pred(L, L->event[EVENT_W * k]) && event_says(W, k, kept);",
+                           "found = event_says(W, k, kept);"),
 }
 
 
