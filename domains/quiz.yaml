@@ -586,6 +586,8 @@ play:
     later: ["SwitchRole(Asker=user)", "SwitchRole(Asker=robot)", "Provide(Asker=user)",
             "Provide(Asker=robot)", "Provide(Question)", "Provide(Question+Answers)"]
     meet: ["Salutation(WithName)"]                      # a returning person hears welcome_back
+    # said at any point: where the context finds no act, the words alone are read for these
+    anywhere: ["Stop(Game)"]
   # what your acts mean where the robot's effects do not expect them
   replies:
     Request(PlayGame): &play-and-ask                    # "I'll ask": yes, and I ask first
@@ -593,7 +595,11 @@ play:
       SwitchRole(Asker=robot): {PlayGame: "yes"}
       Provide(Asker=user): {PlayGame: "yes"}
       Provide(Asker=robot): {PlayGame: "yes"}
+      Stop(Game): {PlayGame: "no"}                      # "I want to stop playing": no
     Request(PlayGameAgain): *play-and-ask
+    Request(Asker): &stop-now                           # "I want to stop playing": we stop
+      Stop(Game): {QuizGame: stopPlaying, GlobalGameScore: unprovided}
+    Request(AskerAgain): *stop-now
     Request(KeepPlaying):                               # "let me ask you": yes, and I ask
       SwitchRole(Asker=user): {QuizGame: keepPlaying}
       SwitchRole(Asker=robot): {QuizGame: keepPlaying}

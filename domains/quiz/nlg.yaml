@@ -371,6 +371,8 @@ lines:
   # ... said when the round is over and the robot does it ("taken ACT": only where declared)
   "taken Stop(Game)":
     - "As you asked, let's stop here."
+  "cannot Stop(Game)":            # "I want to stop" where nothing stops (a name, "did you like it?")
+    - "Okay, we'll keep it short. {said}"
   cannot:                         # a request no later point of the game can do
     - "Sorry, I can't do that any more: our game is over. {said}"
   welcome_back:

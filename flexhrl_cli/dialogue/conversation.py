@@ -104,6 +104,7 @@ class TerminalPerson:
         self.pending, self.pending_steps = "", 0  # a request to be done at its point
         self.pending_slots: dict[str, str] = {}
         self._later_acts = self.roles.get("later", frozenset())
+        self._anywhere = self.roles.get("anywhere", frozenset())  # understood at any point
         self._alone = 2.0 if play.words_alone is None else play.words_alone  # none: never
         self._system_acts = frozenset(a.name for a in domain.actions)
         self._labels = {a.name: {e.act for e in a.effects if e.act} for a in domain.actions}
@@ -360,6 +361,10 @@ class TerminalPerson:
                     p_alone >= MIN_CONFIDENCE or alone not in (*expects, NO_ACT) and \
                     p_alone >= self._alone:  # a request (kept), "say that again", another act
                 act, p, self._not_now = alone, p_alone, True
+        if (act == NO_ACT or p < MIN_CONFIDENCE) and self._anywhere:  # said at any point?
+            alone, p_alone = self.recogniser.recognise(text, names=names, choices=choices)
+            if alone in self._anywhere and p_alone >= MIN_CONFIDENCE:
+                act, p = alone, p_alone  # the words alone say it; the context never saw it here
         if act in self.roles.get("repeat", ()) and (allowed is None or act not in allowed):
             self._repeat_asked = True  # the domain gives it no meaning: the robot says it again
             return None, act
@@ -375,6 +380,8 @@ class TerminalPerson:
         if allowed is not None and act not in allowed:
             if later:  # understood, but it can only be done later: it is, and the robot says so
                 self._keep(act, text, "later")
+            elif act in self._anywhere:  # understood, and nothing can do it here: why not
+                self._later, self._later_act = "cannot", act
             return None, act
         reply = Reply(act, p, slots=self._slots(text))
         if any(s not in reply.slots for s in needs.get(act, ())):
