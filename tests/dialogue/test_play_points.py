@@ -72,7 +72,8 @@ def test_before_the_game_the_askers_question_is_still_to_come(quiz):
 def test_a_stop_is_taken_at_keep_playing_only_as_the_domain_declares(quiz):
     domain, _, points, _ = quiz
     names = [domain.actions[i].name for i in points.points("Stop(Game)")]
-    assert names == ["Request(KeepPlaying)", "Stop(Game)"]
+    assert sorted(names) == ["Request(Asker)", "Request(AskerAgain)", "Request(KeepPlaying)",
+                             "Request(PlayGame)", "Request(PlayGameAgain)", "Stop(Game)"]
     _, _, bare, _ = _setup(QUIZ, replies=False)
     assert [domain.actions[i].name for i in bare.points("Stop(Game)")] == ["Stop(Game)"]
 
