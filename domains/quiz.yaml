@@ -600,6 +600,9 @@ play:
     Request(Asker): &stop-now                           # "I want to stop playing": we stop
       Stop(Game): {QuizGame: stopPlaying, GlobalGameScore: unprovided}
     Request(AskerAgain): *stop-now
+    Provide(Answer): &yes-right                         # "yes" to "My answer is Paris."
+      Confirm(yes): {AnswerState: correct}
+    Provide(Answer,Guess): *yes-right
     Request(KeepPlaying):                               # "let me ask you": yes, and I ask
       SwitchRole(Asker=user): {QuizGame: keepPlaying}
       SwitchRole(Asker=robot): {QuizGame: keepPlaying}

@@ -435,6 +435,9 @@
 - {text: "You're right", last_system_act: "Provide(Answer)", subtask: UserAsks, act: "Feedback(CorrectAnswer)"}
 - {text: "Correct answer, nice", last_system_act: "Provide(Answer)", subtask: UserAsks, act: "Feedback(CorrectAnswer)"}
 - {text: "yeah that's the one", last_system_act: "Provide(Answer,Guess)", subtask: UserAsks, act: "Feedback(CorrectAnswer)"}
+- {text: "yes", last_system_act: "Provide(Answer)", subtask: UserAsks, act: "Confirm(yes)"}
+- {text: "yeah", last_system_act: "Provide(Answer)", subtask: UserAsks, act: "Confirm(yes)"}
+- {text: "yes", last_system_act: "Provide(Answer,Guess)", subtask: UserAsks, act: "Confirm(yes)"}
 - {text: "That is incorrect.", last_system_act: "Provide(Answer)", subtask: UserAsks, act: "Feedback(IncorrectAnswer)"}
 - {text: "No, that's wrong.", last_system_act: "Provide(Answer)", subtask: UserAsks, act: "Feedback(IncorrectAnswer)"}
 - {text: "wrong", last_system_act: "Provide(Answer,Guess)", subtask: UserAsks, act: "Feedback(IncorrectAnswer)"}
