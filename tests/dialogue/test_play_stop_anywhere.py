@@ -92,3 +92,22 @@ def test_stop_at_did_you_like_it_is_no_answer_and_says_why_it_asks_on(quiz, tmp_
     nxt = next(t for t in saved["log"][saved["log"].index(turn) + 1:] if t["speaker"] == "user")
     assert nxt["text"] == "yes" and nxt["act"] == "Provide(GameFun=yes)"
     assert result.ended == "goodbye" and "keep it short" in output
+
+
+@pytest.mark.parametrize("control", ["flexible", "strict"])
+def test_yes_after_the_robots_answer_means_it_was_right(quiz, tmp_path, control):
+    person = Person(quiz_answers(**{"Request(Asker)": "I will ask",
+                                    "Request(AskerAgain)": "I will ask",
+                                    "Provide(Answer)": "yes", "Provide(Answer,Guess)": "yes"}),
+                    stop_after=30)
+    _, output, saved = typed(quiz, control, tmp_path, person)
+    log = saved["log"]
+    said = [i for i, t in enumerate(log) if t["speaker"] == "robot" and
+            t["act"].startswith("Provide(Answer")]
+    assert said, [t["act"] for t in robot(log)]
+    for i in said:  # "My answer is Paris." - "yes" - "Yay, I got it!"
+        reply = log[i + 1]
+        assert reply["speaker"] == "user" and reply["text"] == "yes"
+        assert reply["act"] == "Confirm(yes)", reply
+        assert log[i + 2]["act"] == "Express(Success)", log[i + 2]
+    assert not any(w in output.lower() for w in NOT_UNDERSTOOD)
