@@ -65,7 +65,7 @@ def play(domain: DomainArgument, policy: PolicyOption = None,
 
             recogniser, probes = recogniser_for(spec), load_probes(probe)
             check_probes(probes, recogniser, probe)
-            probed = score(recogniser, probes, slot_words(spec))
+            probed = score(recogniser, probes, slot_words(spec), spec.play.role("anywhere"))
         out.print(recogniser_table(held_out(spec, seed)))
         if probed is not None:
             for line in report_lines(probed, probe):

@@ -38,6 +38,7 @@ from ..errors import SpecError
 from ..readers import SpecLoader, read_yaml, shown
 
 from .nlu import NO_ACT, ActRecogniser, Utterance
+from .ways import MIN_CONFIDENCE
 
 HALVES = ("dev", "test")
 OUTCOMES = ("right", "none", "wrong")
@@ -131,8 +132,11 @@ class ProbeReport:
 
 
 def score(recogniser: ActRecogniser, probes: Sequence[Probe],
-          choices: Sequence[str] = ()) -> ProbeReport:
+          choices: Sequence[str] = (), anywhere: Sequence[str] = ()) -> ProbeReport:
     """Recognise every probe in its context (``choices`` where the point names none).
+
+    Where the context gives no act, or one below ``MIN_CONFIDENCE``, an ``anywhere`` act the
+    words alone say at ``MIN_CONFIDENCE`` or more is scored as play logs it: that act.
 
     An act that only lets the system go on (``acknowledge``) is scored as play logs it: what
     the words alone say (``words_say``), if they say an act, as at a go-on point.
@@ -146,6 +150,10 @@ def score(recogniser: ActRecogniser, probes: Sequence[Probe],
                                       choices=said)
         if act in getattr(recogniser, "acknowledge", ()):  # play reads the words alone there
             act, p = recogniser.words_say(probe.text, choices=said) or (act, p)
+        if (act == NO_ACT or p < MIN_CONFIDENCE) and anywhere:  # said at any point (play)
+            alone, p_alone = recogniser.recognise(probe.text, choices=said)
+            if alone in anywhere and p_alone >= MIN_CONFIDENCE:
+                act, p = alone, p_alone
         report.add(probe, act, p)
     return report
 
