@@ -149,13 +149,14 @@ def test_a_policy_of_the_wrong_kind_is_refused(policies) -> None:
 
 
 def _steps(env, seed: int, chooser: int, n: int):
+    """Reset, then up to n random allowed steps; ``info`` is None when the episode ended."""
     rng = np.random.default_rng(chooser)
     obs, info = env.reset(seed=seed)
     for _ in range(n):
         obs, _, terminated, truncated, info = env.step(
             int(rng.choice(np.flatnonzero(info["action_mask"]))))
         if terminated or truncated:
-            break
+            return rng, None
     return rng, info
 
 
@@ -186,6 +187,8 @@ def test_an_env_pickled_mid_episode_goes_on_as_the_original(kind, policies,
     taken = 0
     for seed in range(6):
         rng, info = _steps(env, seed, chooser=seed, n=3 + seed)
+        if info is None:  # ended before the pickling: nothing to go on from
+            continue
         copy = pickle.loads(pickle.dumps(env))
         taken += _same_continuation(env, copy, rng, info)
     assert taken > 30
@@ -199,6 +202,7 @@ def test_children_learning_as_they_go_pickle_with_what_they_learnt() -> None:
     assert any(any(w != 0 for w in (q.weights if q.dense else q.weights.values()))
                for q in learnt.q[1:])
     rng, info = _steps(env, 9, chooser=9, n=2)
+    assert info is not None
     copy = pickle.loads(pickle.dumps(env))
     assert [list(q.weights) for q in copy.unwrapped.learner.q] == \
            [list(q.weights) for q in learnt.q]
