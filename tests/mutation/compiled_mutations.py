@@ -156,7 +156,7 @@ MUTATIONS = {
                          USER, "pooled = model.pooled if latent else model",
                          "pooled = model.kinds[0] if latent else model"),
     "kind-not-written": ("the dialogue's kind is not written back to the world", PACK,
-                         "        env.user.kind = kind\n", ""),
+                         "        env.take_kind(kind)\n", "        pass\n"),
     # models.support.keep_act (lw_react_kept; test_compiled_keep_act.py)
     "kept-at-rate": ("the kept act's event fires at its own rate, not for certain", STEP,
                      "        if (kept >= 0 && event_says(W, k, kept)) {",
