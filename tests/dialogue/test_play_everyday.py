@@ -15,8 +15,7 @@ from flexhrl_cli.domain import load_domain  # noqa: E402
 from flexhrl_cli.experiment.runs import train_and_save  # noqa: E402
 
 from .scripted import TAXI, Person, piped, sessions, transcript  # noqa: E402
-
-MOVES = ("north", "south", "east", "west")
+from .test_play_taxi import passenger  # noqa: E402
 
 
 @pytest.fixture(scope="module")
@@ -25,14 +24,6 @@ def taxi(tmp_path_factory):
     policy = train_and_save(domain, "flexible", tmp_path_factory.mktemp("taxi-policy"),
                             episodes=3000, seed=1, evaluate=0, world="declared").files[0]
     return domain, policy, recogniser_for(domain)
-
-
-def passenger(**more):
-    return {"hello": "hello", "askDestination": "to the blue stand please",
-            "rejectDestination": "the blue stand", "confirmDestination": "yes",
-            "askPayment": "seven fifty, here you go", "rejectPayment": "here you go",
-            "confirmPayment": "yes", **{m: "" for m in MOVES},
-            "pickup": "", "putdown": "", "acknowledgeDestination": "", **more}
 
 
 def ride(taxi, tmp_path, person):

@@ -19,8 +19,8 @@ from flexhrl_cli.experiment.runs import train_and_save  # noqa: E402
 
 from .scripted import ASKS, QUIZ, TAXI, Person, piped, quiz_answers, sessions  # noqa: E402
 from .scripted import transcript  # noqa: E402
+from .test_play_taxi import passenger  # noqa: E402
 
-MOVES = ("north", "south", "east", "west")
 WRONG_ANSWER = "Express(Failure)+Request(CorrectAnswer)"
 
 
@@ -53,14 +53,6 @@ def conversation(game, path, tmp_path, person, seed=0):
     log = sessions(tmp_path / "cli")[0]["log"]
     assert transcript(log) == transcript(result.session.log)
     return log
-
-
-def passenger(**more):
-    return {"hello": "hello", "askDestination": "to the blue stand please",
-            "rejectDestination": "the blue stand", "confirmDestination": "yes",
-            "askPayment": "seven fifty, here you go", "rejectPayment": "here you go",
-            "confirmPayment": "yes", **{m: "" for m in MOVES},
-            "pickup": "", "putdown": "", "acknowledgeDestination": "", **more}
 
 
 def said_at(log, text):
