@@ -32,7 +32,8 @@ class SectionsPart(HierarchyPart):
         r, path = self.r, ("models",)
         spec = r.mapping(raw, path, required=("corpus", "output"), allowed=(
             "corpus", "output", "user", "transitions", "subtask_transitions", "recognition",
-            "structure", "logged", "world", "memory", "support", "kinds", "fallback"))
+            "structure", "logged", "world", "memory", "support", "kinds", "fallback",
+            "subtask_fallback"))
         memory = spec.get("memory", "last")
         if memory not in ("last", "pending"):
             raise r.fail(path + ("memory",), "unknown user memory", found=memory,
@@ -47,6 +48,12 @@ class SectionsPart(HierarchyPart):
             raise r.fail(path + ("fallback",), "unknown fallback person", found=fallback,
                          expected="declared (the YAML's event rates off the support) or fitted "
                                   "(the rates fitted to the corpus)")
+        subtask_fallback = spec.get("subtask_fallback", "declared")
+        if subtask_fallback not in ("declared", "fitted"):
+            raise r.fail(path + ("subtask_fallback",), "unknown fallback for G's rules",
+                         found=subtask_fallback,
+                         expected="declared (the G rules' declared probabilities off G's support) "
+                                  "or fitted (their probabilities fitted to the corpus)")
         parts, user_model = self._model_parts(spec, path)
         kinds = self._kinds(spec, path, user_model)
         logged = self._logged(spec.get("logged", []), path + ("logged",))
@@ -75,6 +82,7 @@ class SectionsPart(HierarchyPart):
                          found=keep_act, expected="true or false")
         return ModelsSpec(
             min_support=min_support, kinds=kinds, fallback=fallback, keep_act=keep_act,
+            subtask_fallback=subtask_fallback,
             corpus=str((base / r.name(spec["corpus"], path + ("corpus",))).resolve()),
             output=str((base / r.name(spec["output"], path + ("output",))).resolve()),
             error_rate=error_rate, user_model=user_model, logged=logged, memory=memory,

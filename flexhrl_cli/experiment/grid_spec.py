@@ -45,25 +45,31 @@ FORMAT = "flexhrl-grid"
 VERSION = 1
 AXES = ("follow", "strict_every", "size", "corpus_seed", "user", "error_rate")
 BUDGET = ("runs", "episodes", "dialogues")
-_UNDONE = "models.support.keep_act=false"  # every drawn act T lacks evidence for is undone
+# every drawn act T lacks evidence for is undone; G's rules keep their declared probabilities
+_UNDONE = ("models.support.keep_act=false", "models.subtask_fallback=declared")
+_KEPT = ("models.support.keep_act=true", "models.subtask_fallback=declared")
 USER_MODELS = {  # the grid's name -> the --set overrides of the domain's models: section
-    # each names its fallback person and whether the initiative act is kept, so that a value
-    # means the same whatever the YAML's default
-    "bigram": ("models.user=bigram", "models.fallback=declared", _UNDONE),
+    # each names its fallback person, whether the initiative act is kept and G's rules off G's
+    # support, so that a value means the same whatever the YAML's default
+    "bigram": ("models.user=bigram", "models.fallback=declared", *_UNDONE),
     "context-last": ("models.user=context", "models.memory=last", "models.fallback=declared",
-                     _UNDONE),
+                     *_UNDONE),
     "context-pending": ("models.user=context", "models.memory=pending",
-                        "models.fallback=declared", _UNDONE),
-    "state": ("models.user=state", "models.fallback=declared", _UNDONE),
+                        "models.fallback=declared", *_UNDONE),
+    "state": ("models.user=state", "models.fallback=declared", *_UNDONE),
     # measured after the rule of docs/user-model-selection.md was fixed (its last section)
-    "latent-2": ("models.user=latent", "models.kinds=2", "models.fallback=declared", _UNDONE),
+    "latent-2": ("models.user=latent", "models.kinds=2", "models.fallback=declared", *_UNDONE),
     # ... and the fallback person fitted to the corpus (its section "A fallback person ...")
-    "state-fitted-person": ("models.user=state", "models.fallback=fitted", _UNDONE),
+    "state-fitted-person": ("models.user=state", "models.fallback=fitted", *_UNDONE),
     "latent-2-fitted-person": ("models.user=latent", "models.kinds=2", "models.fallback=fitted",
-                               _UNDONE),
+                               *_UNDONE),
     # ... and the initiative act kept where T lacks evidence (its section "The drawn act kept")
     "latent-2-fitted-person-keep-act": ("models.user=latent", "models.kinds=2",
-                                        "models.fallback=fitted", "models.support.keep_act=true"),
+                                        "models.fallback=fitted", *_KEPT),
+    # ... and G's rules with probabilities fitted to the corpus (its section "G's rules ...")
+    "latent-2-fitted-person-keep-act-fitted-g": (
+        "models.user=latent", "models.kinds=2", "models.fallback=fitted",
+        "models.support.keep_act=true", "models.subtask_fallback=fitted"),
 }
 
 __all__ = ["AXES", "Budget", "Cell", "GridSpec", "USER_MODELS", "cells", "read_grid", "seeds"]

@@ -38,7 +38,7 @@ from __future__ import annotations
 
 import itertools
 from dataclasses import dataclass
-from typing import Any, Sequence
+from typing import Any, Callable, Sequence
 
 from ..domain.conditions import And, Compare, Lookup, Member, Not, Or, VarRef
 from ..domain.model import Domain
@@ -202,9 +202,12 @@ class Replay:
         return weight, chances, state
 
     def dialogue(self, turns: Sequence[Any], rates: Sequence[float], fires: list[float],
-                 chances: list[float], weight: float = 1.0) -> int:
+                 chances: list[float], weight: float = 1.0,
+                 visit: Callable[[Any, list[int]], None] | None = None) -> int:
         """Add one dialogue's expected firings and opportunities (times ``weight``); return the
-        turns no explanation fits (they count nothing)."""
+        turns no explanation fits (they count nothing).  ``visit(turn, state)``, if given, sees
+        each turn with the replayed state after it (after its events: the most probable
+        explanation's; ``models/rules.py`` counts G's opportunities there)."""
         own = list(self.start)
         unexplained = 0
         for turn in turns:
@@ -231,15 +234,17 @@ class Replay:
                 unexplained += 1
                 empty = self._walk(events, left, kb, (), rates, act) if sayers else None
                 own = empty[2] if empty is not None else kb
-                continue
-            total = sum(w for w, _, _ in found)
-            for w, seen, _ in found:
-                share = weight * w / total
-                for index, hit in seen:
-                    chances[index] += share
-                    if hit:
-                        fires[index] += share
-            own = max(found, key=lambda x: x[0])[2]
+            else:
+                total = sum(w for w, _, _ in found)
+                for w, seen, _ in found:
+                    share = weight * w / total
+                    for index, hit in seen:
+                        chances[index] += share
+                        if hit:
+                            fires[index] += share
+                own = max(found, key=lambda x: x[0])[2]
+            if visit is not None:
+                visit(turn, own)
         return unexplained
 
 

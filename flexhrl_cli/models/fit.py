@@ -51,6 +51,7 @@ from ..world.usersim import ContextUser, Recognition
 from .corpus import Corpus, Turn, load_corpus
 from .heldout import HOLD_OUT, held_out_dialogues, t_figures, user_figures
 from .fallback import fit_fallback
+from .rules import fit_rules
 from .latent_fit import fit_latent_user
 from .fitted import (FORMAT, MANIFEST, VERSION, file_hash, inputs_hash, models_status,
                      read_fitted, read_manifest, user_act_names)
@@ -271,8 +272,11 @@ def fit_models(domain: Domain, *, progress=None) -> dict:
     check_families(domain, vocab.states[USER])
     if spec.user:
         fitting.user()
+    person = None
     if spec.fallback == "fitted":  # after the user: a latent one's responsibilities weigh it
-        fit_fallback(fitting)
+        person = fit_fallback(fitting)
+    if spec.subtask_fallback == "fitted" and domain.transitions:  # the replay's person: above
+        fit_rules(fitting, person)
     for network in fitting.networks():
         fitting.network(*network)
     if fitting.arrays:

@@ -16,6 +16,7 @@ from ..errors import SpecError
 from ..readers import read_json, read_npz
 from ..world.learnt import FittedModels
 from .fallback import FILE as FALLBACK
+from .rules import FILE as RULES
 from .recording import user_acts
 
 MANIFEST = "manifest.json"
@@ -43,7 +44,9 @@ def inputs_hash(domain: Domain) -> str:
                                                 + ([spec.kinds] if spec.user_model == "latent"
                                                    else [])
                                                 + (["fallback: fitted"]
-                                                   if spec.fallback == "fitted" else [])}
+                                                   if spec.fallback == "fitted" else [])
+                                                + (["subtask_fallback: fitted"]
+                                                   if spec.subtask_fallback == "fitted" else [])}
     return hashlib.sha256(json.dumps(data, sort_keys=True).encode()).hexdigest()[:16]
 
 
@@ -114,7 +117,10 @@ def read_fitted(domain: Domain) -> FittedModels:
     fallback = None
     if spec.fallback == "fitted":  # the fallback person's rates (models/fallback.py)
         fallback = read_json(out / FALLBACK, what="fitted fallback person")
-    return FittedModels(manifest, user, arrays, fallback)
+    rules = None
+    if spec.subtask_fallback == "fitted" and domain.transitions:  # G's rules (models/rules.py)
+        rules = read_json(out / RULES, what="fitted G rules")
+    return FittedModels(manifest, user, arrays, fallback, rules)
 
 
 def user_act_names(manifest: dict) -> list[str]:

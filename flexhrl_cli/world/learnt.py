@@ -22,7 +22,8 @@ the step's recognised act and T's draw) has fewer than ``models.support.min_coun
 turns, or whose act the corpus never shows, is the declared world's step: the act's declared
 effects (its person and its T), then the declared events and G rules; the user's memory
 follows what that person said.  A step on the support whose G parent configuration lacks the
-evidence asks the declared G rules.  ``support_tally`` counts the steps and those off it.
+evidence asks the declared G rules (with probabilities fitted to the corpus under
+``models.subtask_fallback: fitted``).  ``support_tally`` counts the steps and those off it.
 """
 
 from __future__ import annotations
@@ -43,6 +44,7 @@ from ..domain.model import Domain
 from .change import ChangeModel, JointSampler, NetworkSampler
 from .compile import Compiler, run_effects
 from .fallbackperson import events_with, fallback_rates
+from .fallbackrules import fallback_rules, rules_with
 from .latentuser import LatentUser, load_any
 from .stateuser import StateUser
 from .usersim import Recognition
@@ -67,22 +69,26 @@ class FittedModels:
     arrays: dict[str, np.ndarray]  # compiled.npz: "part/target" -> conditional table
     # fallback.json (models.fallback: fitted): the fallback person's event rates, else None
     fallback: dict | None = None
+    # rules.json (models.subtask_fallback: fitted): G's rules' fitted probabilities, else None
+    rules: dict | None = None
     # of the above, computed at construction: what engine/kept.py keys a world by
     digest: str = field(default="", compare=False)
 
     def __post_init__(self) -> None:
         if not self.digest:
             object.__setattr__(self, "digest", _digest(self.manifest, self.user, self.arrays,
-                                                       self.fallback))
+                                                       self.fallback, self.rules))
 
 
 def _digest(manifest: dict, user: dict | None, arrays: dict[str, np.ndarray],
-            fallback: dict | None = None) -> str:
-    """A digest of the fitted models' contents: the JSON documents (the fallback's only when
-    there is one: a digest without it is as before) and every array's name, type, shape and
-    bytes."""
+            fallback: dict | None = None, rules: dict | None = None) -> str:
+    """A digest of the fitted models' contents: the JSON documents (the fallback's and the G
+    rules' only when there are some: a digest without them is as before) and every array's
+    name, type, shape and bytes."""
     h = hashlib.blake2b(digest_size=20)
     docs = [manifest, user] if fallback is None else [manifest, user, fallback]
+    if rules is not None:
+        docs.append({"rules": rules})
     h.update(json.dumps(docs, sort_keys=True, default=repr).encode())
     for name in sorted(arrays):
         a = np.ascontiguousarray(arrays[name])
@@ -206,7 +212,7 @@ class LearntWorld(DeclaredWorld):
     FITTED = ("acts", "user", "confidence", "recognition", "t", "g", "_t_evidence",
               "_g_evidence", "declared_only", "_texts", "_sees_state", "_latent", "_repeats",
               "min_support", "_act_index", "_person", "_bookkeeping",
-              "_fallback_events", "_kind_events", "_initiative")
+              "_fallback_events", "_kind_events", "_initiative", "_fallback_rules")
     MUTABLE = ("_last", "_fresh", "_memory", "_declared_step", "_steps", "_off", "_kind",
                "_kept")
 
@@ -224,6 +230,8 @@ class LearntWorld(DeclaredWorld):
             self.__dict__.update(part)
         if self._fallback_events is not None:  # off the support, the fitted rates' events
             self._events = self._fallback_events
+        if self._fallback_rules is not None:  # ... and G's rules with fitted probabilities
+            self._rules = self._fallback_rules
         self._begin()
 
     def _begin(self) -> None:
@@ -303,6 +311,11 @@ class LearntWorld(DeclaredWorld):
             if kinds and self._latent:
                 self._kind_events = [events_with(domain, compiler, task_index, flat, r)
                                      for r in kinds]
+        # off G's support (and in the declared steps), G's declared rules with probabilities
+        # fitted to the corpus (models.subtask_fallback: fitted), else as declared (None)
+        probabilities = fallback_rules(domain, fitted.rules)
+        self._fallback_rules = None if probabilities is None else rules_with(
+            domain, compiler, task_index, flat, probabilities)
         # models.support.keep_act: the user acts a declared event says (the person's initiative),
         # kept when T lacks the evidence for them (None: every such act is undone, as before)
         self._initiative = frozenset(
