@@ -41,18 +41,23 @@ def _warn_support(spec) -> None:
               f"support ({CHECK_DIALOGUES} dialogues per control)")
     worst = max(check, key=lambda c: check[c]["share"])
     if check[worst]["share"] > WARN_SHARE:
-        text = support_warning(worst, check[worst]["share"], spec.models.fallback)
+        text = support_warning(worst, check[worst]["share"], spec.models.fallback,
+                               spec.models.subtask_fallback)
         err.print(f"[yellow]{text}[/]")
 
 
-def support_warning(control: str, share: float, fallback: str = "declared") -> str:
+def support_warning(control: str, share: float, fallback: str = "declared",
+                    rules: str = "declared") -> str:
     """What a share off the support above ``WARN_SHARE`` means for the fitted world's figures
-    (``fallback``: ``models.fallback``, the person who answers there)."""
+    (``fallback``: ``models.fallback``, the person who answers there; ``rules``:
+    ``models.subtask_fallback``, G's rules there)."""
     from ..experiment.ladder import WARN_SHARE
 
     person = ("the YAML's person at event rates fitted to the corpus, still not the people who "
               "made it" if fallback == "fitted" else
               "the YAML's person rather than the people who made the corpus")
+    person += (" and G's rules at probabilities fitted to the corpus" if rules == "fitted" else
+               " and the YAML's G rules")
     return (f"warning: the corpus leaves much of what a policy may do unsupported: a random "
             f"{control} policy spends {share:.1%} of its steps off the support (more than "
             f"{WARN_SHARE:.0%}). There the fitted world runs the declared world's step, "
