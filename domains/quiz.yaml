@@ -563,6 +563,9 @@ models:
   # off the support, the YAML's person with event rates fitted to the corpus, per kind
   # (docs/corpus-format.md, "The fallback person"; chosen by the same rule)
   fallback: fitted
+  # off G's support, G's rules with probabilities fitted to the corpus's next_subtask
+  # (docs/corpus-format.md, "G's rules off the support"; chosen by the same rule)
+  subtask_fallback: fitted
 
 # What `flexhrl play` needs to talk with a person in the terminal.
 play:
