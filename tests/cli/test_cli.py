@@ -211,7 +211,8 @@ def test_fit_command_writes_models(tmp_path: Path) -> None:
     assert result.exit_code == 0, result.output
     assert {p.name for p in out.iterdir()} == {"user.json", "transitions.bif", "subtasks.bif",
                                                "compiled.npz", "manifest.json",
-                                               "fallback.json"}  # the quiz's fallback: fitted
+                                               "fallback.json", "rules.json"}
+    # fallback.json: the quiz's fallback: fitted; rules.json: its subtask_fallback: fitted
     assert "T" in result.output and "hill climbing" in result.output
 
 

@@ -99,12 +99,13 @@ def test_every_attribute_of_a_learnt_world_is_fitted_its_own_or_the_declared_wor
 def test_the_key_is_the_content_not_the_path(learnt, tmp_path):
     domain, fitted = learnt["quiz"]
     arrays = {k: v.copy() for k, v in fitted.arrays.items()}
-    same = FittedModels(dict(fitted.manifest), fitted.user, arrays, fitted.fallback)
+    same = FittedModels(dict(fitted.manifest), fitted.user, arrays, fitted.fallback,
+                        fitted.rules)
     name = next(k for k in sorted(arrays) if k.startswith("support/transitions/"))
     changed = dict(arrays)
     changed[name] = arrays[name].copy()
     changed[name][int(np.argmax(changed[name]))] -= 1  # one corpus turn less behind a context
-    other = FittedModels(fitted.manifest, fitted.user, changed, fitted.fallback)
+    other = FittedModels(fitted.manifest, fitted.user, changed, fitted.fallback, fitted.rules)
     assert same.digest == fitted.digest and other.digest != fitted.digest
     overrides = [f"models.corpus={domain.models.corpus}", f"models.output={domain.models.output}"]
     stricter = load_domain(ROOT / "domains" / "quiz.yaml",
@@ -132,13 +133,18 @@ def test_fitted_models_digest_travels_and_is_their_contents(learnt):
     assert pickle.loads(pickle.dumps(fitted)).digest == fitted.digest
     assert dataclasses.replace(fitted, digest="").digest == fitted.digest
     user = {**fitted.user, "extra": 1}
-    same = FittedModels(fitted.manifest, fitted.user, fitted.arrays, fitted.fallback)
+    same = FittedModels(fitted.manifest, fitted.user, fitted.arrays, fitted.fallback,
+                        fitted.rules)
     assert same.digest == fitted.digest  # so that each change below is the only one
-    assert FittedModels(fitted.manifest, user, fitted.arrays, fitted.fallback).digest \
-        != fitted.digest
+    assert FittedModels(fitted.manifest, user, fitted.arrays, fitted.fallback,
+                        fitted.rules).digest != fitted.digest
     manifest = {**fitted.manifest, "extra": 1}
-    assert FittedModels(manifest, fitted.user, fitted.arrays, fitted.fallback).digest \
-        != fitted.digest
+    assert FittedModels(manifest, fitted.user, fitted.arrays, fitted.fallback,
+                        fitted.rules).digest != fitted.digest
+    if fitted.rules is not None:  # the quiz's G rules fitted (models.subtask_fallback: fitted)
+        rules = {**fitted.rules, "extra": 1}
+        assert FittedModels(fitted.manifest, fitted.user, fitted.arrays, fitted.fallback,
+                            rules).digest != fitted.digest
 
 
 def test_nothing_is_looked_up_or_kept_outside_keeping():
@@ -164,7 +170,7 @@ def test_worlds_of_other_contents_kept_together_each_run_as_built_whole(learnt):
     for name in changed:
         if name.startswith("support/"):
             changed[name] = changed[name] // 2  # half the evidence everywhere
-    other = FittedModels(fitted.manifest, fitted.user, changed, fitted.fallback)
+    other = FittedModels(fitted.manifest, fitted.user, changed, fitted.fallback, fitted.rules)
     overrides = [f"models.corpus={domain.models.corpus}", f"models.output={domain.models.output}"]
     stricter = load_domain(ROOT / "domains" / "quiz.yaml",
                            overrides=overrides + ["models.support.min_count=9"])

@@ -76,15 +76,18 @@ def test_the_bundled_grid_has_the_declared_designs_and_a_quick_subset() -> None:
 
 
 def test_every_user_model_of_the_grid_names_its_fallback_person() -> None:
-    """The quiz's YAML declares the fitted fallback; a grid value means one model whatever the
-    YAML says (the documented rows of bigram, context and state ran the declared person)."""
+    """The quiz's YAML declares the fitted fallback, keep_act and fitted G rules; a grid value
+    means one model whatever the YAML says (the documented rows of bigram, context and state
+    ran the declared person and the declared G rules)."""
     from flexhrl_cli.experiment.grid_spec import USER_MODELS
 
     for name, overrides in USER_MODELS.items():
         models = load_domain(QUIZ, overrides=list(overrides)).models
         assert models.fallback == ("fitted" if "fitted-person" in name else "declared")
         assert models.kinds == (2 if name.startswith("latent-2") else 1), name
-        assert models.keep_act == name.endswith("keep-act"), name
+        assert models.keep_act == ("keep-act" in name), name
+        assert models.subtask_fallback == ("fitted" if name.endswith("fitted-g")
+                                           else "declared"), name
 
 
 def test_seeds_are_paired_and_depend_on_the_index_only(tmp_path: Path) -> None:

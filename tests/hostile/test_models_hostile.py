@@ -66,7 +66,7 @@ def one_line(error: FlexHRLError, place: str) -> str:
 def test_fitted_set_is_up_to_date_and_hashed(copy):
     manifest = json.loads((copy / "models" / "manifest.json").read_text())
     assert set(manifest["files"]) == {"user.json", "transitions.bif", "subtasks.bif",
-                                      "compiled.npz", "fallback.json"}
+                                      "compiled.npz", "fallback.json", "rules.json"}
     assert models_status(load_quiz(copy)) is None
     assert not [p for p in copy.iterdir() if p.name.startswith(".")]  # no staging left
 

@@ -132,7 +132,7 @@ def test_a_declared_step_fires_with_the_fitted_rate(fitted):
     doc = json.loads(json.dumps(models.fallback))
     ask = next(i for i, e in enumerate(domain.events) if e.name == "let me ask")
     doc["events"][ask]["probability"] = 0.9
-    high = FittedModels(models.manifest, models.user, models.arrays, doc)
+    high = FittedModels(models.manifest, models.user, models.arrays, doc, models.rules)
     task = [s.name for s in domain.subtasks].index("RobotAsks")
     wanted = domain.variable("wants").values.index("userAsks")
     for fallback, asks in ((high, True), (None, False)):
@@ -141,7 +141,8 @@ def test_a_declared_step_fires_with_the_fitted_rate(fitted):
                                  **{"models.output": domain.models.output,
                                     "models.user": "state", "models.fallback": "declared"})
             _, world, _ = build(domain_d, learnt=True,
-                                fitted=FittedModels(models.manifest, models.user, models.arrays))
+                                fitted=FittedModels(models.manifest, models.user, models.arrays,
+                                                    None, models.rules))
         else:
             _, world, _ = build(domain, learnt=True, fitted=fallback)
         kb, index = _in_robot_asks(domain, world)

@@ -45,8 +45,9 @@ def test_the_page_names_every_file_and_the_folder_holds_them(folder) -> None:
     models, _ = folder
     page = PAGE.read_text(encoding="utf-8")
     names = sorted(p.name for p in models.iterdir())
-    assert names == ["compiled.npz", "fallback.json", "manifest.json", "subtasks.bif",
-                     "transitions.bif", "user.json"]  # fallback.json: the quiz's fallback: fitted
+    assert names == ["compiled.npz", "fallback.json", "manifest.json", "rules.json",
+                     "subtasks.bif", "transitions.bif", "user.json"]
+    # fallback.json: the quiz's fallback: fitted; rules.json: its subtask_fallback: fitted
     for name in names:
         assert f"`{name}`" in page
 
