@@ -35,7 +35,7 @@ from .population import Population
 from .train import TrainConfig, make_learner, train
 
 __all__ = ["LADDER", "GAP_LIMIT", "RHO_TARGET", "WARN_SHARE", "run_ladder", "spearman",
-           "summarise_ladder", "support_check"]
+           "summarise_ladder", "support_check", "unresolved"]
 
 # (label, control, training dialogues: 0 random, -1 the wizard, None the full budget)
 LADDER = (("random", "flexible", 0), ("wizard", "flexible", -1), ("strict-5", "strict", 5),
@@ -203,7 +203,21 @@ def summarise_ladder(rows: list[dict], settings: dict | None = None) -> dict:
             "verdict": {**verdicts, "agree": (len(verdicts) == 2 and verdicts["fitted"]["winner"]
                                               == verdicts["source"]["winner"])},
             "largest_gap": max(gaps) if gaps else 0.0,
-            "gaps_within": all(g <= GAP_LIMIT for g in gaps)}
+            "gaps_within": all(g <= GAP_LIMIT for g in gaps),
+            "source_unresolved": unresolved(rows, "source")}
+
+
+def unresolved(rows: list[dict], world: str) -> list[list[str]]:
+    """The pairs of policies whose 95 % reward intervals in ``world`` overlap, in the ladder's
+    order: that world cannot tell them apart at the ladder's number of dialogues, so their
+    order there (and the rank correlation's part that depends on it) is not resolved."""
+    out = []
+    for i, a in enumerate(rows):
+        for b in rows[i + 1:]:
+            ra, rb = a["worlds"][world]["reward"], b["worlds"][world]["reward"]
+            if ra["low"] <= rb["high"] and rb["low"] <= ra["high"]:
+                out.append([a["policy"], b["policy"]])
+    return out
 
 
 def spearman(x: Sequence[float], y: Sequence[float]) -> float | None:

@@ -130,6 +130,14 @@ def ladder_lines(ladder: dict, gap_limit: float, rho_target: float) -> list[str]
                      f"{'they agree' if verdict['agree'] else 'they DISAGREE'}")
     lines.append(f"largest |reward gap|: {ladder['largest_gap']:.1f} per dialogue "
                  f"({'within' if ladder['gaps_within'] else 'beyond'} {gap_limit:.0f})")
+    pairs = ladder.get("source_unresolved") or []
+    if pairs:
+        dialogues = (ladder.get("settings") or {}).get("dialogues")
+        at = f" at {dialogues} dialogues" if dialogues else ""
+        lines.append(f"the source world cannot tell apart{at} (95 % intervals overlap): "
+                     + "; ".join(f"{a} and {b}" for a, b in pairs)
+                     + ". Their order there is not resolved, nor the part of the rank "
+                       "correlation that depends on it; more --dialogues narrow the intervals")
     return lines
 
 

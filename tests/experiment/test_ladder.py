@@ -128,3 +128,20 @@ def test_the_ladder_runs_end_to_end_and_is_reproducible(tmp_path):
     assert "Spearman" in result.output
     assert json.loads(out.read_text())["ladder"]["spearman"] == pytest.approx(rho) \
         if rho is not None else True
+
+
+def test_the_pairs_the_source_world_cannot_tell_apart():
+    """Intervals of ±1 around each mean: 0 and 1.5 overlap ([−1, 1] and [0.5, 2.5]), 1.5 and
+    3.5 touch ([2.5, 4.5]: a shared end counts as overlapping), 10 overlaps nothing."""
+    rows = [_row(label, 0.0, s) for label, s in
+            (("a", 0.0), ("b", 1.5), ("c", 3.5), ("d", 10.0))]
+    out = summarise_ladder(rows)
+    assert out["source_unresolved"] == [["a", "b"], ["b", "c"]]
+    assert summarise_ladder([_row("a", 0.0, 0.0), _row("b", 0.0, 2.5)])["source_unresolved"] \
+        == []
+    from flexhrl_cli.render.models import ladder_lines
+    lines = ladder_lines({**out, "settings": {"dialogues": 300}}, 30, 0.9)
+    assert any("cannot tell apart at 300 dialogues" in line and "a and b; b and c" in line
+               for line in lines)
+    assert not any("cannot tell apart" in line for line in
+                   ladder_lines(summarise_ladder([_row("a", 0.0, 0.0)]), 30, 0.9))
