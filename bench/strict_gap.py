@@ -1,4 +1,4 @@
-"""Why the fitted world overpays a strict robot (issue 19): the reward gap, broken down.
+"""Why the fitted world mis-pays a strict robot (issue 19): the reward gap, broken down.
 
 Trains the ladder's full-budget strict and flexible policies in the fitted world (as
 ``flexhrl fidelity --ladder`` does: ``experiment.ladder``), then runs each for ``--dialogues``
@@ -16,7 +16,9 @@ latent kind drawn at reset (fitted):
   (``unresponsive``) holding, i.e. a request the robot has not followed: who answered (the
   fitted model on the support, the declared person off it) and what (insist, give up, the
   request again, an act as if heard), and whether the fitted user's memory still holds the
-  request.
+  request;
+* the pending spells per cause (fitted request, kept act, declared event, resume, silent) and
+  per request, and the kept acts (``bench/strict_gap_spells.py``).
 
 Run: python bench/strict_gap.py [DOMAIN] [--population FILE] [--dialogues N] [--budget N]
 [--set KEY=VALUE ...]; the models are the domain's (``flexhrl fit`` first; ``--set
@@ -41,6 +43,8 @@ from flexhrl_cli.experiment.ladder import _copier  # noqa: E402
 from flexhrl_cli.experiment.population import read_population  # noqa: E402
 from flexhrl_cli.experiment.train import TrainConfig, make_learner, train  # noqa: E402
 from flexhrl_cli.models.fitted import read_fitted  # noqa: E402
+
+from strict_gap_spells import kept_table, spell_table  # noqa: E402
 
 EVENTS = ("request", "insist", "give up", "request met", "resume")
 ENDS = ("met", "given up", "replaced", "dialogue over")
@@ -99,6 +103,7 @@ class Recorder:
             if self.fitted:
                 step["off"] = env._off > off0 if env.user is not None else False
                 step["declared"] = bool(env._declared_step)
+                step["kept"] = env._kept  # the act keep_act keeps (react clears it)
             step["acts"] = [e[2] for e in own[start:] if e[0] == "user" and e[2]]
             step["answers"] = self.answers[action]
             self.dialogues[-1]["steps"].append(step)
@@ -461,6 +466,10 @@ def main(argv=None) -> int:
         undone_table(f"{name}, fitted world", fit_rec)
         focus_table(f"{name}, source world", merged)
         focus_table(f"{name}, fitted world", fit_rec)
+        for by in ("cause", "wants"):
+            spell_table(f"{name}, source world", merged, by)
+            spell_table(f"{name}, fitted world", fit_rec, by)
+        kept_table(f"{name}, fitted world", fit_rec)
     return 0
 
 

@@ -1,0 +1,117 @@
+"""bench/strict_gap.py's pending spells: where each request the robot leaves pending comes from.
+
+A spell is a run of steps with the person's hidden request variable (``--pending``) not at
+``--none``: it opens at the step after which a value is set (or replaced by another) and ends at
+the step after which it is back at ``--none``.  Per group (person or kind) and per the spell's
+cause (what said the request at the step that opened it):
+
+* ``fitted``: the fitted user model said a request act on the support (T took it);
+* ``kept``: the fitted user drew a request act, T lacked the evidence, and the declared event
+  that says it fired for certain (``models.support.keep_act``);
+* ``declared``: a declared step (off the support) whose fallback person's event fired at its
+  (fitted) rate;
+* ``resume``, and ``silent`` (the value changed and no request act was said: an act whose
+  declared effects set the variable, e.g. a role switch heard as the person's own);
+
+the spells per dialogue, their mean length, the share of their steps that were declared and
+that were same-state steps, and how they ended (given up, met, dialogue over).  Then, per
+request value, the same, to tell stop from a role switch.  Figures only.
+"""
+
+from __future__ import annotations
+
+from collections import defaultdict
+
+import numpy as np
+
+CAUSES = ("fitted", "kept", "declared", "resume", "silent")
+
+
+def spells(recorder, d: dict) -> list[dict]:
+    """The pending spells of one recorded dialogue."""
+    out: list[dict] = []
+    none, names = recorder.none, recorder.names
+    spell = None
+    for s in d["steps"]:
+        after = s.get("after", s["wants"])
+        said = s["acts"] + s["event_acts"]
+        if spell is not None:
+            spell["length"] += 1
+            spell["same"] += bool(s["same"])
+            spell["declared"] += bool(s["declared"])
+            if after == none or after != spell["value"]:
+                gave = any(recorder.event_of.get(a) == "give up" for a in said)
+                spell["end"] = "given up" if gave else "met" if after == none else "replaced"
+                out.append(spell)
+                spell = None
+        if after != none and spell is None:
+            spell = {"value": after, "wants": names[after], "cause": _cause(recorder, s),
+                     "length": 0, "same": 0, "declared": 0, "end": "dialogue over"}
+    if spell is not None:
+        out.append(spell)
+    return out
+
+
+def _cause(recorder, s: dict) -> str:
+    requests = {a for a, n in recorder.event_of.items() if n in recorder.requests
+                or n == "stop"}
+    if s.get("kept") in requests:
+        return "kept"
+    if any(recorder.event_of.get(a) == "resume" for a in s["acts"] + s["event_acts"]):
+        return "resume"
+    if s["declared"] and any(a in requests for a in s["event_acts"] + s["acts"]):
+        return "declared"
+    if not s["declared"] and any(a in requests for a in s["acts"]):
+        return "fitted"
+    if not recorder.fitted and any(a in requests for a in s["event_acts"]):
+        return "declared"  # the source world: every step is its declared person's
+    return "silent"
+
+
+def spell_table(title: str, recorder, by: str = "cause") -> None:
+    """Per group and per ``by`` (``cause`` or ``wants``): spells per dialogue, length, shares."""
+    rows: dict = defaultdict(list)
+    dialogues: dict = defaultdict(int)
+    for d in recorder.dialogues:
+        for group in (d["group"], "all"):
+            dialogues[group] += 1
+            for sp in spells(recorder, d):
+                rows[group, sp[by]].append(sp)
+    keys = sorted({k for _, k in rows})
+    print(f"\n{title}: pending spells by {by} (per dialogue; length mean; shares of the "
+          "spell's steps; ends)")
+    print(f"{'group':>10} {by:>10} {'spells':>7} {'length':>7} {'steps':>6} {'declared':>9} "
+          f"{'same':>6}   given up / met / replaced / dialogue over")
+    for group in sorted(dialogues, key=lambda g: (g == "all", g)):
+        for key in keys:
+            r = rows.get((group, key), [])
+            if not r:
+                continue
+            n = dialogues[group]
+            steps = sum(x["length"] for x in r)
+            ends = " / ".join(f"{sum(x['end'] == e for x in r) / n:.2f}"
+                              for e in ("given up", "met", "replaced", "dialogue over"))
+            print(f"{group:>10} {key:>10} {len(r) / n:7.2f} "
+                  f"{np.mean([x['length'] for x in r]):7.2f} {steps / n:6.2f} "
+                  f"{sum(x['declared'] for x in r) / max(1, steps):9.2f} "
+                  f"{sum(x['same'] for x in r) / max(1, steps):6.2f}   {ends}")
+
+
+def kept_table(title: str, recorder, top: int = 8) -> None:
+    """The kept acts (models.support.keep_act): per act, how often, the system act and the
+    subtask it came after, and whether the declared event set the request."""
+    if not recorder.fitted:
+        return
+    n: dict = defaultdict(int)
+    opened: dict = defaultdict(int)
+    for d in recorder.dialogues:
+        for s in d["steps"]:
+            if s.get("kept"):
+                key = (s["kept"], s["action"], s.get("task", "?"))
+                n[key] += 1
+                opened[key] += s["wants"] == recorder.none and s.get("after") != recorder.none
+    total = sum(n.values())
+    print(f"\n{title}: kept acts ({total}, {total / max(1, len(recorder.dialogues)):.2f} per "
+          "dialogue), most common, and how many opened a pending request")
+    for key, c in sorted(n.items(), key=lambda kv: -kv[1])[:top]:
+        print(f"  {c:>5} {key[0]:<26} after {key[1]:<50} in {key[2]:<10} opened {opened[key]}")
