@@ -18,7 +18,8 @@ latent kind drawn at reset (fitted):
   request again, an act as if heard), and whether the fitted user's memory still holds the
   request;
 * the pending spells per cause (fitted request, kept act, declared event, resume, silent) and
-  per request, and the kept acts (``bench/strict_gap_spells.py``).
+  per request, the kept acts, and each task's own reward, bonus and penalty apart
+  (``bench/strict_gap_spells.py``).
 
 Run: python bench/strict_gap.py [DOMAIN] [--population FILE] [--dialogues N] [--budget N]
 [--set KEY=VALUE ...]; the models are the domain's (``flexhrl fit`` first; ``--set
@@ -44,7 +45,7 @@ from flexhrl_cli.experiment.population import read_population  # noqa: E402
 from flexhrl_cli.experiment.train import TrainConfig, make_learner, train  # noqa: E402
 from flexhrl_cli.models.fitted import read_fitted  # noqa: E402
 
-from strict_gap_spells import kept_table, spell_table  # noqa: E402
+from strict_gap_spells import kept_table, reward_table, spell_table  # noqa: E402
 
 EVENTS = ("request", "insist", "give up", "request met", "resume")
 ENDS = ("met", "given up", "replaced", "dialogue over")
@@ -147,14 +148,19 @@ class Recorder:
                 return act
             env.user.draw = on_draw
         for task in learner.tasks:
-            task.reward = self._rewarded(task.reward)
+            task.reward = self._rewarded(task.reward, task.name)
 
-    def _rewarded(self, reward):
+    def _rewarded(self, reward, name: str):
         def wrapped(a, same, outcome, kb):
             step = self._step
             if step is not None and step["same"] is None:
                 step["same"] = bool(same)
-            return reward(a, same, outcome, kb)
+            r = reward(a, same, outcome, kb)
+            if r and self.dialogues:  # each task's own reward, bonus and penalty apart
+                key = (name, "penalty" if r < 0 else "bonus")
+                parts = self.dialogues[-1].setdefault("rewards", Counter())
+                parts[key] += r
+            return r
         return wrapped
 
     def end(self, episode) -> None:
@@ -470,6 +476,8 @@ def main(argv=None) -> int:
             spell_table(f"{name}, source world", merged, by)
             spell_table(f"{name}, fitted world", fit_rec, by)
         kept_table(f"{name}, fitted world", fit_rec)
+        reward_table(f"{name}, source world", merged)
+        reward_table(f"{name}, fitted world", fit_rec)
     return 0
 
 

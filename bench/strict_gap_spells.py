@@ -115,3 +115,19 @@ def kept_table(title: str, recorder, top: int = 8) -> None:
           "dialogue), most common, and how many opened a pending request")
     for key, c in sorted(n.items(), key=lambda kv: -kv[1])[:top]:
         print(f"  {c:>5} {key[0]:<26} after {key[1]:<50} in {key[2]:<10} opened {opened[key]}")
+
+
+def reward_table(title: str, recorder) -> None:
+    """Per group, each task's own reward per dialogue (R^m of every step, composite ones
+    included), its bonuses (goal, terminal, rules) and its penalties (same-state) apart."""
+    rows: dict = defaultdict(list)
+    for d in recorder.dialogues:
+        for group in (d["group"], "all"):
+            rows[group].append(d.get("rewards", {}))
+    keys = sorted({k for r in rows.values() for x in r for k in x})
+    print(f"\n{title}: each task's own reward per dialogue, bonus and penalty apart")
+    print(f"{'group':>10} " + " ".join(f"{t[:9] + ' ' + p[:3]:>13}" for t, p in keys))
+    for group in sorted(rows, key=lambda g: (g == "all", g)):
+        r = rows[group]
+        print(f"{group:>10} " + " ".join(f"{np.mean([x.get(k, 0.0) for x in r]):13.1f}"
+                                         for k in keys))
