@@ -18,7 +18,8 @@ latent kind drawn at reset (fitted):
   request again, an act as if heard), and whether the fitted user's memory still holds the
   request;
 * the pending spells per cause (fitted request, kept act, declared event, resume, silent) and
-  per request, the kept acts, and each task's own reward, bonus and penalty apart
+  per request, the kept acts, the fitted world's steps by who answered them and why, and
+  each task's own reward, penalty and bonuses apart
   (``bench/strict_gap_spells.py``).
 
 Run: python bench/strict_gap.py [DOMAIN] [--population FILE] [--dialogues N] [--budget N]
@@ -45,7 +46,7 @@ from flexhrl_cli.experiment.population import read_population  # noqa: E402
 from flexhrl_cli.experiment.train import TrainConfig, make_learner, train  # noqa: E402
 from flexhrl_cli.models.fitted import read_fitted  # noqa: E402
 
-from strict_gap_spells import kept_table, reward_table, spell_table  # noqa: E402
+from strict_gap_spells import kept_table, reward_table, spell_table, why_table  # noqa: E402
 
 EVENTS = ("request", "insist", "give up", "request met", "resume")
 ENDS = ("met", "given up", "replaced", "dialogue over")
@@ -156,8 +157,8 @@ class Recorder:
             if step is not None and step["same"] is None:
                 step["same"] = bool(same)
             r = reward(a, same, outcome, kb)
-            if r and self.dialogues:  # each task's own reward, bonus and penalty apart
-                key = (name, "penalty" if r < 0 else "bonus")
+            if r and self.dialogues:  # each task's own reward: penalty, ending, rule bonus
+                key = (name, "penalty" if r < 0 else "end" if outcome else "rule")
                 parts = self.dialogues[-1].setdefault("rewards", Counter())
                 parts[key] += r
             return r
@@ -476,6 +477,7 @@ def main(argv=None) -> int:
             spell_table(f"{name}, source world", merged, by)
             spell_table(f"{name}, fitted world", fit_rec, by)
         kept_table(f"{name}, fitted world", fit_rec)
+        why_table(f"{name}, fitted world", fit_rec)
         reward_table(f"{name}, source world", merged)
         reward_table(f"{name}, fitted world", fit_rec)
     return 0

@@ -14,7 +14,8 @@ cause (what said the request at the step that opened it):
   declared effects set the variable, e.g. a role switch heard as the person's own);
 
 the spells per dialogue, their mean length, the share of their steps that were declared and
-that were same-state steps, and how they ended (given up, met, dialogue over).  Then, per
+that were same-state steps, and how they ended (given up, met, dialogue over, or at once: a
+request said and given up within the step that said it, no step pending).  Then, per
 request value, the same, to tell stop from a role switch.  Figures only.
 """
 
@@ -47,9 +48,24 @@ def spells(recorder, d: dict) -> list[dict]:
         if after != none and spell is None:
             spell = {"value": after, "wants": names[after], "cause": _cause(recorder, s),
                      "length": 0, "same": 0, "declared": 0, "end": "dialogue over"}
+        elif s["wants"] == none and after == none and _asked(recorder, s) is not None:
+            out.append({"value": None, "wants": _asked(recorder, s), "length": 0, "same": 0,
+                        "cause": _cause(recorder, s), "declared": 0, "end": "at once"})
     if spell is not None:
         out.append(spell)
     return out
+
+
+def _asked(recorder, s: dict) -> str | None:
+    """A request (or stop) said and given up within one step: which (None: not so)."""
+    said = s["acts"] + s["event_acts"] + ([s["kept"]] if s.get("kept") else [])
+    if not any(recorder.event_of.get(a) == "give up" for a in said):
+        return None
+    for a in said:
+        name = recorder.event_of.get(a)
+        if name in recorder.requests or name == "stop":
+            return f"({name})"  # the event's name: the value it sets is not recorded
+    return None
 
 
 def _cause(recorder, s: dict) -> str:
@@ -81,7 +97,7 @@ def spell_table(title: str, recorder, by: str = "cause") -> None:
     print(f"\n{title}: pending spells by {by} (per dialogue; length mean; shares of the "
           "spell's steps; ends)")
     print(f"{'group':>10} {by:>10} {'spells':>7} {'length':>7} {'steps':>6} {'declared':>9} "
-          f"{'same':>6}   given up / met / replaced / dialogue over")
+          f"{'same':>6}   given up / met / replaced / dialogue over / at once")
     for group in sorted(dialogues, key=lambda g: (g == "all", g)):
         for key in keys:
             r = rows.get((group, key), [])
@@ -89,8 +105,8 @@ def spell_table(title: str, recorder, by: str = "cause") -> None:
                 continue
             n = dialogues[group]
             steps = sum(x["length"] for x in r)
-            ends = " / ".join(f"{sum(x['end'] == e for x in r) / n:.2f}"
-                              for e in ("given up", "met", "replaced", "dialogue over"))
+            ends = " / ".join(f"{sum(x['end'] == e for x in r) / n:.2f}" for e in
+                              ("given up", "met", "replaced", "dialogue over", "at once"))
             print(f"{group:>10} {key:>10} {len(r) / n:7.2f} "
                   f"{np.mean([x['length'] for x in r]):7.2f} {steps / n:6.2f} "
                   f"{sum(x['declared'] for x in r) / max(1, steps):9.2f} "
@@ -119,15 +135,56 @@ def kept_table(title: str, recorder, top: int = 8) -> None:
 
 def reward_table(title: str, recorder) -> None:
     """Per group, each task's own reward per dialogue (R^m of every step, composite ones
-    included), its bonuses (goal, terminal, rules) and its penalties (same-state) apart."""
+    included): its penalties (same-state), its bonus on ending (goal, terminal) and its rule
+    bonuses (while it continues) apart."""
     rows: dict = defaultdict(list)
     for d in recorder.dialogues:
         for group in (d["group"], "all"):
             rows[group].append(d.get("rewards", {}))
     keys = sorted({k for r in rows.values() for x in r for k in x})
-    print(f"\n{title}: each task's own reward per dialogue, bonus and penalty apart")
+    print(f"\n{title}: each task's own reward per dialogue: penalty, ending, rule bonus")
     print(f"{'group':>10} " + " ".join(f"{t[:9] + ' ' + p[:3]:>13}" for t, p in keys))
     for group in sorted(rows, key=lambda g: (g == "all", g)):
         r = rows[group]
         print(f"{group:>10} " + " ".join(f"{np.mean([x.get(k, 0.0) for x in r]):13.1f}"
                                          for k in keys))
+
+
+def why_table(title: str, recorder) -> None:
+    """The fitted world's steps by who answered and why: on the support (the fitted user and
+    T), off the user model's support (no draw), or undone because T lacked evidence, with the
+    drawn act kept (an initiative act) or not (the declared person's events run at their
+    rates); per kind, the steps per dialogue, a request's (or stop's) chances, and the share
+    of those that said one."""
+    if not recorder.fitted:
+        return
+    requests = {a for a, n in recorder.event_of.items() if n in recorder.requests
+                or n == "stop"}
+    rows: dict = defaultdict(lambda: defaultdict(float))
+    dialogues: dict = defaultdict(int)
+    for d in recorder.dialogues:
+        for group in (d["group"], "all"):
+            dialogues[group] += 1
+        for s in d["steps"]:
+            why = ("fitted" if not s["declared"] else "user off" if "drawn" not in s else
+                   "undone, kept" if s.get("kept") else "undone, other")
+            said = any(a in requests for a in s["acts"] + s["event_acts"]) or \
+                s.get("kept") in requests
+            chance = bool(s.get("chances")) or said
+            for group in (d["group"], "all"):
+                r = rows[group, why]
+                r["steps"] += 1
+                r["chances"] += chance
+                r["said"] += chance and said
+    whys = ("fitted", "user off", "undone, kept", "undone, other")
+    print(f"\n{title}: steps by who answered (per dialogue: steps, a request's or stop's "
+          "chances, requests said per chance)")
+    print(f"{'group':>10} " + " ".join(f"{w:>26}" for w in whys))
+    for group in sorted(dialogues, key=lambda g: (g == "all", g)):
+        n = dialogues[group]
+        cells = []
+        for w in whys:
+            r = rows[group, w]
+            rate = r["said"] / r["chances"] if r["chances"] else float("nan")
+            cells.append(f"{r['steps'] / n:8.1f} {r['chances'] / n:8.1f} {rate:8.3f}")
+        print(f"{group:>10} " + " ".join(f"{c:>26}" for c in cells))
