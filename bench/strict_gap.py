@@ -18,8 +18,8 @@ latent kind drawn at reset (fitted):
   request again, an act as if heard), and whether the fitted user's memory still holds the
   request;
 * the pending spells per cause (fitted request, kept act, declared event, resume, silent) and
-  per request, the kept acts, the fitted world's steps by who answered them and why, and
-  each task's own reward, penalty and bonuses apart
+  per request, the kept acts, the fitted world's steps by who answered them and why,
+  each task's own reward, penalty and bonuses apart, and the robot's acts that differ most
   (``bench/strict_gap_spells.py``).
 
 Run: python bench/strict_gap.py [DOMAIN] [--population FILE] [--dialogues N] [--budget N]
@@ -46,7 +46,8 @@ from flexhrl_cli.experiment.population import read_population  # noqa: E402
 from flexhrl_cli.experiment.train import TrainConfig, make_learner, train  # noqa: E402
 from flexhrl_cli.models.fitted import read_fitted  # noqa: E402
 
-from strict_gap_spells import kept_table, reward_table, spell_table, why_table  # noqa: E402
+from strict_gap_spells import (actions_table, kept_table, reward_table, spell_table,  # noqa: E402
+                               why_table)
 
 EVENTS = ("request", "insist", "give up", "request met", "resume")
 ENDS = ("met", "given up", "replaced", "dialogue over")
@@ -480,6 +481,7 @@ def main(argv=None) -> int:
         why_table(f"{name}, fitted world", fit_rec)
         reward_table(f"{name}, source world", merged)
         reward_table(f"{name}, fitted world", fit_rec)
+        actions_table(name, merged, fit_rec)
     return 0
 
 

@@ -188,3 +188,21 @@ def why_table(title: str, recorder) -> None:
             rate = r["said"] / r["chances"] if r["chances"] else float("nan")
             cells.append(f"{r['steps'] / n:8.1f} {r['chances'] / n:8.1f} {rate:8.3f}")
         print(f"{group:>10} " + " ".join(f"{c:>26}" for c in cells))
+
+
+def actions_table(title: str, source, fitted, top: int = 12) -> None:
+    """The robot's primitive acts per dialogue in each world, per subtask: the ``top`` whose
+    counts differ the most (what the policy does more or less of in the fitted world)."""
+    def counts(recorder) -> dict:
+        c: dict = defaultdict(float)
+        for d in recorder.dialogues:
+            for s in d["steps"]:
+                c[s.get("task", "?"), s["action"]] += 1
+        n = max(1, len(recorder.dialogues))
+        return {k: v / n for k, v in c.items()}
+    a, b = counts(source), counts(fitted)
+    keys = sorted(set(a) | set(b), key=lambda k: -abs(b.get(k, 0) - a.get(k, 0)))[:top]
+    print(f"\n{title}: the robot's acts per dialogue, source against fitted (largest differences)")
+    for task, action in keys:
+        print(f"  {task:<10} {action:<62} {a.get((task, action), 0):7.2f} "
+              f"{b.get((task, action), 0):7.2f}")
