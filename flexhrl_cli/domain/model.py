@@ -236,6 +236,8 @@ class ModelsSpec:
     #                                  (the YAML's rates) or "fitted" (rates fitted to the corpus)
     keep_act: bool = False           # models.support.keep_act: an initiative act the fitted
     #                                  user drew is kept where T lacks evidence (its event fires)
+    keep_choice: bool = False        # models.support.keep_choice: keep_act, and an act of no
+    #                                  initiative drawn where T lacks evidence keeps the step quiet
     subtask_fallback: str = "declared"  # models.subtask_fallback: G's rules off G's support,
     #                                  "declared" (their probabilities) or "fitted" (to the corpus)
 

@@ -44,6 +44,8 @@ def declared_tables(env) -> dict | str:
         return "a learnt world without a fitted user or T"
     if unknown(env.user):
         return "a user model of another kind"
+    if getattr(env, "_quiet", False):
+        return "models.support.keep_choice is not in the compiled loop yet"
     for evidence in (getattr(env, "_t_evidence", None), getattr(env, "_g_evidence", None)):
         if evidence is not None and not hasattr(evidence, "tables"):
             return "evidence already replaced"

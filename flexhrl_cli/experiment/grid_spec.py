@@ -46,8 +46,10 @@ VERSION = 1
 AXES = ("follow", "strict_every", "size", "corpus_seed", "user", "error_rate")
 BUDGET = ("runs", "episodes", "dialogues")
 # every drawn act T lacks evidence for is undone; G's rules keep their declared probabilities
-_UNDONE = ("models.support.keep_act=false", "models.subtask_fallback=declared")
-_KEPT = ("models.support.keep_act=true", "models.subtask_fallback=declared")
+_UNDONE = ("models.support.keep_act=false", "models.support.keep_choice=false",
+           "models.subtask_fallback=declared")
+_KEPT = ("models.support.keep_act=true", "models.support.keep_choice=false",
+         "models.subtask_fallback=declared")
 USER_MODELS = {  # the grid's name -> the --set overrides of the domain's models: section
     # each names its fallback person, whether the initiative act is kept and G's rules off G's
     # support, so that a value means the same whatever the YAML's default
@@ -69,7 +71,14 @@ USER_MODELS = {  # the grid's name -> the --set overrides of the domain's models
     # ... and G's rules with probabilities fitted to the corpus (its section "G's rules ...")
     "latent-2-fitted-person-keep-act-fitted-g": (
         "models.user=latent", "models.kinds=2", "models.fallback=fitted",
-        "models.support.keep_act=true", "models.subtask_fallback=fitted"),
+        "models.support.keep_act=true", "models.support.keep_choice=false",
+        "models.subtask_fallback=fitted"),
+    # ... and the fitted user's choice of no initiative kept (its section "The fitted user's
+    # choice of no initiative kept")
+    "latent-2-fitted-person-keep-act-fitted-g-keep-choice": (
+        "models.user=latent", "models.kinds=2", "models.fallback=fitted",
+        "models.support.keep_act=true", "models.support.keep_choice=true",
+        "models.subtask_fallback=fitted"),
 }
 
 __all__ = ["AXES", "Budget", "Cell", "GridSpec", "USER_MODELS", "cells", "read_grid", "seeds"]

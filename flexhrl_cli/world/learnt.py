@@ -53,6 +53,9 @@ from .declaredperson import act_texts, person_state
 
 Uniform = Callable[[], float]
 SYSTEM, USER, SUBTASK = "a_sys", "a_usr", "m"
+# what a declared step keeps under models.support.keep_choice when the fitted user drew an act
+# of no initiative: the events that say an act do not fire (no user act is named "")
+QUIET = ""
 _KIND = {SYSTEM: 1, USER: 2, SUBTASK: 3}
 
 
@@ -212,7 +215,7 @@ class LearntWorld(DeclaredWorld):
     FITTED = ("acts", "user", "confidence", "recognition", "t", "g", "_t_evidence",
               "_g_evidence", "declared_only", "_texts", "_sees_state", "_latent", "_repeats",
               "min_support", "_act_index", "_person", "_bookkeeping",
-              "_fallback_events", "_kind_events", "_initiative", "_fallback_rules")
+              "_fallback_events", "_kind_events", "_initiative", "_fallback_rules", "_quiet")
     MUTABLE = ("_last", "_fresh", "_memory", "_declared_step", "_steps", "_off", "_kind",
                "_kept")
 
@@ -322,6 +325,9 @@ class LearntWorld(DeclaredWorld):
             self._act_index[e.act] for ev in domain.events for e in ev.effects
             if e.act and e.act in self._act_index) if spec.keep_act and self.min_support \
             else None
+        # models.support.keep_choice: ... and an act of no initiative T lacks the evidence for
+        # keeps the declared step free of the person's initiative (QUIET)
+        self._quiet = bool(spec.keep_choice and self.min_support)
         # the declared person's own state (hidden variables the fitted models do not model),
         # kept in step with what the fitted person says, for the declared steps to start from
         self._person, self._bookkeeping = person_state(domain, compiler, task_index, flat,
@@ -396,6 +402,8 @@ class LearntWorld(DeclaredWorld):
             self._declare(action, kb, u, said)
             if self._initiative is not None and act in self._initiative:
                 self._kept = self.acts[act]  # ... whose person's event says the act drawn
+            elif self._quiet:
+                self._kept = QUIET  # ... in which the person takes no initiative
             return
         for i, v in self._person.get(act, ()):
             kb[i] = v
@@ -450,13 +458,18 @@ class LearntWorld(DeclaredWorld):
         the first declared event of ``task`` that says it and whose ``when`` holds fires for
         certain; the other events that say an act do not fire (the person's initiative this
         step is the act kept); those that say nothing run as declared.  No event to say it:
-        the declared events as declared (the act is lost, as without the option)."""
+        the declared events as declared (the act is lost, as without the option), or, with
+        models.support.keep_choice, as for ``QUIET``: no event that says an act fires (the
+        fitted user chose no initiative here), those that say nothing run as declared."""
         kept, self._kept = self._kept, None
         events = self._events[task]
-        if not any((e.when is None or e.when(kb)) and any(x.act == kept for x in e.effects)
-                   for e in events):
-            DeclaredWorld.react(self, task, kb, u, said)
-            return
+        if kept == QUIET or not any((e.when is None or e.when(kb)) and any(
+                x.act == kept for x in e.effects) for e in events):
+            if self._quiet:  # models.support.keep_choice: no initiative this step
+                kept = QUIET
+            else:
+                DeclaredWorld.react(self, task, kb, u, said)
+                return
         for event in events:  # in order, each `when` judged when its turn comes, as declared
             says = [x.act for x in event.effects if x.act]
             if not (event.when is None or event.when(kb)):

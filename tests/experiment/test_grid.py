@@ -86,8 +86,9 @@ def test_every_user_model_of_the_grid_names_its_fallback_person() -> None:
         assert models.fallback == ("fitted" if "fitted-person" in name else "declared")
         assert models.kinds == (2 if name.startswith("latent-2") else 1), name
         assert models.keep_act == ("keep-act" in name), name
-        assert models.subtask_fallback == ("fitted" if name.endswith("fitted-g")
+        assert models.subtask_fallback == ("fitted" if "fitted-g" in name
                                            else "declared"), name
+        assert models.keep_choice == name.endswith("keep-choice"), name
 
 
 def test_seeds_are_paired_and_depend_on_the_index_only(tmp_path: Path) -> None:
