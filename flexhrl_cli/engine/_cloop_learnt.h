@@ -17,6 +17,7 @@ enum {
     LS_N_SYS, LS_N_ACTS, LS_MIN_SUPPORT, LS_HAS_G, LS_UNRESP_ID, LS_N_IN, LS_N_CHANGES,
     LS_TNET_N, LS_GNET_N, LS_TEV_N, LS_GEV_N, LS_HAS_TEV, LS_HAS_GEV, LS_HAS_TNET, LS_N_VARS,
     LS_N_TASKS, LS_N_LEVELS, LS_N_KINDS, LS_N_KEV, LS_N_EVENTS, LS_KEEP_ACT,
+    LS_KEEP_CHOICE,
     LO_DONLY, LO_KEEP, LO_WHERE, LO_CEV, LO_SOFF, LO_SEV, LO_KWHERE, LO_KCROW, LO_KSOFF,
     LO_KSROW, LO_UROW, LO_REC, LO_RECOTH, LO_PERSON, LO_PAIRS, LO_INPUT, LO_INSTRIDE, LO_CHG,
     LO_CHGDATA, LO_TNET, LO_GNET,
@@ -29,6 +30,7 @@ enum {
 #define EV_W 4   /* n_sources, first source, n_counts, first count */
 #define ENTRY_CAP (1LL << 22)  /* outcomes kept over all of T's entries */
 #define MAX_LEVELS 8           /* of T's model (world/change.py's LEVELS) */
+#define KEPT_QUIET (-2)  /* a quiet declared step's kept act (models.support.keep_choice) */
 
 typedef struct {
     PyObject_HEAD

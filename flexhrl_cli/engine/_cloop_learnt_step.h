@@ -75,6 +75,8 @@ static void lw_execute(Loop *L, i64 action) {
             lw_declare(L, action);
             if (W->I[LS_KEEP_ACT] && SEC(W, LO_INIT)[act])
                 W->kept = act;  /* ... whose person's event says the act drawn */
+            else if (W->I[LS_KEEP_CHOICE])
+                W->kept = KEPT_QUIET;  /* ... in which the person takes no initiative */
             return;
         }
     }
@@ -104,10 +106,12 @@ static int lw_react_kept(Loop *L, i64 m, const double *p) {
     Learnt *W = LW(L);
     i64 kept = W->kept, found = 0;
     W->kept = -1;
-    for (i64 k = L->event_ix[m]; k < L->event_ix[m + 1] && !found; k++)
+    for (i64 k = L->event_ix[m]; k < L->event_ix[m + 1] && !found && kept >= 0; k++)
         found = pred(L, L->event[EVENT_W * k]) && event_says(W, k, kept);
-    if (!found)
+    if (!found && !W->I[LS_KEEP_CHOICE])
         return 0;
+    if (!found)
+        kept = -1;  /* models.support.keep_choice: no event that says an act fires */
     const i64 *ix = SEC(W, LO_ESAY);
     for (i64 k = L->event_ix[m]; k < L->event_ix[m + 1]; k++) {
         const i64 *ev = L->event + EVENT_W * k;
@@ -136,7 +140,7 @@ static void lw_react(Loop *L, i64 m) {
     }
     /* the YAML's events, at the rates of this dialogue's kind where they are fitted per kind */
     const double *p = W->I[LS_N_KEV] ? W->kev + W->kind * W->I[LS_N_EVENTS] : L->d_event;
-    if (W->kept >= 0 && lw_react_kept(L, m, p))
+    if ((W->kept >= 0 || W->kept == KEPT_QUIET) && lw_react_kept(L, m, p))
         return;
     for (i64 k = L->event_ix[m]; k < L->event_ix[m + 1]; k++) {
         const i64 *ev = L->event + EVENT_W * k;
@@ -198,7 +202,7 @@ static PyObject *learnt_set_state(Learnt *W, PyObject *args) {
     if (!PyArg_ParseTuple(args, "(LLLLLLLLL)", &v[0], &v[1], &v[2], &v[3], &v[4], &v[5], &v[6],
                           &v[7], &v[8]))
         return NULL;
-    if (v[8] < -1 || v[8] >= W->I[LS_N_ACTS])
+    if (v[8] < KEPT_QUIET || v[8] >= W->I[LS_N_ACTS])
         return PyErr_Format(PyExc_ValueError, "no user act %lld kept", v[8]);
     if (v[2] < 0 || v[2] >= W->I[LS_N_ACTS])
         return PyErr_Format(PyExc_ValueError, "no user act %lld", v[2]);

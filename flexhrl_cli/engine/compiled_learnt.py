@@ -25,7 +25,7 @@ from .compiled_user import pack_kind_events, pack_user, unknown
 
 SCALARS = ("n_sys", "n_acts", "min_support", "has_g", "unresp_id", "n_in", "n_changes",
            "tnet_n", "gnet_n", "tev_n", "gev_n", "has_tev", "has_gev", "has_tnet", "n_vars",
-           "n_tasks", "n_levels", "n_kinds", "n_kev", "n_events", "keep_act")
+           "n_tasks", "n_levels", "n_kinds", "n_kev", "n_events", "keep_act", "keep_choice")
 SECTIONS = ("donly", "keep", "where", "cev", "soff", "sev", "kwhere", "kcrow", "ksoff", "ksrow",
             "urow", "rec",
             "recoth", "person", "pairs", "input", "instride", "chg", "chgdata", "tnet", "gnet",
@@ -44,8 +44,6 @@ def declared_tables(env) -> dict | str:
         return "a learnt world without a fitted user or T"
     if unknown(env.user):
         return "a user model of another kind"
-    if getattr(env, "_quiet", False):
-        return "models.support.keep_choice is not in the compiled loop yet"
     for evidence in (getattr(env, "_t_evidence", None), getattr(env, "_g_evidence", None)):
         if evidence is not None and not hasattr(evidence, "tables"):
             return "evidence already replaced"
@@ -196,6 +194,7 @@ def pack(env, world: dict, event_first: list[int]) -> tuple[np.ndarray, np.ndarr
                "has_gev": int(env._g_evidence is not None),
                "has_tnet": int(t.network is not None), "n_vars": n_vars,
                "n_tasks": len(env._events), "keep_act": int(env._initiative is not None),
+               "keep_choice": int(bool(getattr(env, "_quiet", False))),
                **counts, **users}
     head = [scalars[k] for k in SCALARS] + [0] * len(SECTIONS) + [0] * len(FLOAT_SECTIONS)
     out = list(head)
@@ -381,6 +380,8 @@ def miss(t):
 
 
 STATE = ("_steps", "_off", "_memory", "_declared_step", "_fresh")
+QUIET = -2  # the kept act of a quiet declared step (models.support.keep_choice)
+WORLD_QUIET = ""  # ... as world/learnt.py says it (QUIET there; the engine imports no world)
 
 
 def state_in(env) -> tuple:
@@ -389,14 +390,15 @@ def state_in(env) -> tuple:
     (models.support.keep_act; -1 none)."""
     a, h = env._last
     kind = env.user.kind if getattr(env, "_latent", False) else 0
-    kept = -1 if env._kept is None else env._act_index[env._kept]
+    kept = -1 if env._kept is None else QUIET if env._kept == WORLD_QUIET else \
+        env._act_index[env._kept]
     return tuple(int(getattr(env, k)) for k in STATE) + (int(a), int(h), int(kind), kept)
 
 
 def state_out(env, state: tuple) -> None:
     steps, off, memory, declared, fresh, a, h, kind, kept = state
     env._steps, env._off, env._memory = steps, off, memory
-    env._kept = None if kept < 0 else env.acts[kept]
+    env._kept = WORLD_QUIET if kept == QUIET else None if kept < 0 else env.acts[kept]
     env._declared_step, env._fresh, env._last = bool(declared), bool(fresh), (a, h)
     if getattr(env, "_latent", False):  # as LearntWorld.reset leaves them
         env.take_kind(kind)

@@ -102,7 +102,8 @@ def test_a_kept_act_no_event_can_say_is_quiet_too(tiny):
         assert (spoken == []) is choice, spoken
 
 
-def test_the_compiled_loop_calls_the_python_step_and_trains_as_the_reference(tiny):
+def test_the_compiled_loop_runs_the_step_in_c_and_trains_as_the_reference(tiny):
+    """(tests/engine/test_compiled_keep_choice.py compares longer runs of the bundled way.)"""
     from flexhrl_cli.engine import FlexHSMQ, compiled
     from flexhrl_cli.engine.compiled_learnt import declared_tables
     from flexhrl_cli.world.world import build, kb_radices
@@ -110,7 +111,7 @@ def test_the_compiled_loop_calls_the_python_step_and_trains_as_the_reference(tin
     domain, _, fitted = tiny
     chosen = _with(domain, True)
     world, _ = _worlds(chosen, fitted)
-    assert "keep_choice" in declared_tables(world)
+    assert not isinstance(declared_tables(world), str)
     if not compiled.available():
         pytest.skip("_cloop was not built")
     out = []
@@ -120,7 +121,7 @@ def test_the_compiled_loop_calls_the_python_step_and_trains_as_the_reference(tin
                       rng=np.random.default_rng(3), max_steps=chosen.max_steps,
                       kb_radices=kb_radices(chosen))
         if cls is not FlexHSMQ:
-            assert learner._learnt is None  # the world's own Python step
+            assert learner._learnt is not None and not learner._calls  # the step in C
         rewards = [learner.run_episode(0.2).reward for _ in range(60)]
         out.append((rewards, env.support_tally()))
     assert out[0] == out[1]

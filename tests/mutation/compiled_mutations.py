@@ -167,7 +167,7 @@ MUTATIONS = {
                          "        } else if (ix[k] == ix[k + 1] && draw(L) < p[k]) {",
                          "        } else if (draw(L) < p[k]) {"),
     "kept-unchecked": ("the kept path runs where no event of the task says the act", STEP,
-                       "    if (!found)\n        return 0;", ""),
+                       "    if (!found && !W->I[LS_KEEP_CHOICE])\n        return 0;", ""),
     "kept-unremembered": ("the kept event's acts are not remembered", STEP,
                           "            said_effects(L, ev[1], ev[2], SEC(W, LO_EFFACT) + "
                           "SEC(W, LO_EEFF)[k]);\n            kept = -1;",
@@ -175,6 +175,18 @@ MUTATIONS = {
     "kept-when-unjudged": ("whether an event says the kept act ignores its `when`", STEP,
                            "found = pred(L, L->event[EVENT_W * k]) && event_says(W, k, kept);",
                            "found = event_says(W, k, kept);"),
+    # models.support.keep_choice (KEPT_QUIET; test_compiled_keep_choice.py)
+    "quiet-never": ("an act of no initiative T undid does not keep the step quiet", STEP,
+                    "                W->kept = KEPT_QUIET;", "                W->kept = -1;"),
+    "quiet-declared": ("a quiet step runs the declared events", STEP,
+                       "    if (!found && !W->I[LS_KEEP_CHOICE])\n        return 0;",
+                       "    if (!found)\n        return 0;"),
+    "quiet-undispatched": ("react does not see a quiet step", STEP,
+                           "    if ((W->kept >= 0 || W->kept == KEPT_QUIET) && lw_react_kept",
+                           "    if (W->kept >= 0 && lw_react_kept"),
+    "quiet-unpacked": ("keep_choice is not packed", PACK,
+                       '"keep_choice": int(bool(getattr(env, "_quiet", False))),',
+                       '"keep_choice": 0,'),
 }
 
 

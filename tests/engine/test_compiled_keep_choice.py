@@ -1,0 +1,46 @@
+"""The compiled loop over a learnt world with ``models.support.keep_choice``: a quiet declared
+step (``KEPT_QUIET``: the fitted user drew an act of no initiative, T lacked the evidence) runs
+in C (``_cloop_learnt_step.h``'s lw_react_kept), and trains and evaluates byte-identically to
+the reference over a few hundred dialogues in the quiz, under both controls; and the option
+matters (keep_act alone trains otherwise)."""
+
+from __future__ import annotations
+
+import pytest
+
+pytest.importorskip("pgmpy")
+
+from flexhrl_cli.domain.loader import load_domain  # noqa: E402
+from flexhrl_cli.engine import FlexHSMQ  # noqa: E402
+from flexhrl_cli.engine import compiled  # noqa: E402
+from flexhrl_cli.world.learnt import QUIET, LearntWorld  # noqa: E402
+
+from .test_compiled_equal import needs_cloop  # noqa: E402
+from .test_compiled_keep_act import _run, quiz  # noqa: E402,F401
+from .test_compiled_learnt import make  # noqa: E402
+
+pytestmark = needs_cloop
+
+
+@pytest.mark.parametrize("control", ["strict", "flexible"])
+def test_keep_choice_trains_identically_in_the_loop_and_the_reference(quiz, control,
+                                                                      monkeypatch):
+    plain, kept, fitted = quiz
+    chosen = load_domain(kept.source, overrides=[
+        f"models.corpus={kept.models.corpus}", f"models.output={kept.models.output}",
+        "models.support.min_count=5", "models.user=context", "models.fallback=fitted",
+        "models.support.keep_act=true", "models.support.keep_choice=true"])
+    loop = make(compiled.CompiledLearner, chosen, fitted, control, seed=4)
+    assert loop._learnt is not None and loop._calls is False  # the quiet step runs in C
+    quiet = []
+    plain_react = LearntWorld._react_kept
+
+    def counted(self, task, kb, u, said):
+        quiet.append(self._kept == QUIET)
+        plain_react(self, task, kb, u, said)
+    monkeypatch.setattr(LearntWorld, "_react_kept", counted)
+    reference = _run(FlexHSMQ, chosen, fitted, control)
+    monkeypatch.setattr(LearntWorld, "_react_kept", plain_react)
+    assert sum(quiet) > 50  # quiet steps happen: what is compared is their step
+    assert reference == _run(compiled.CompiledLearner, chosen, fitted, control)
+    assert _run(compiled.CompiledLearner, kept, fitted, control)[1] != reference[1]
