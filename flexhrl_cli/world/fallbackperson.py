@@ -9,7 +9,7 @@ Off the support the learnt world runs the declared events with these probabiliti
 from __future__ import annotations
 
 from pathlib import Path
-from typing import Any, Sequence
+from typing import Any, Callable, Sequence, TypeVar
 
 from ..domain.model import Domain
 from ..errors import SpecError
@@ -17,7 +17,9 @@ from .declared import _Event
 
 FORMAT, VERSION, FILE = "flexhrl-fallback", 1, "fallback.json"
 
-__all__ = ["FILE", "FORMAT", "VERSION", "rates_of", "events_with", "fallback_rates"]
+__all__ = ["FILE", "FORMAT", "VERSION", "rates_of", "events_with", "fallback_rates",
+           "fitted_part"]
+T = TypeVar("T")
 
 
 def _probabilities(items: Any, domain: Domain, where: str) -> tuple[float, ...]:
@@ -71,12 +73,22 @@ def fallback_rates(domain: Domain, doc: Any
     spec = domain.models
     if spec is None or spec.fallback != "fitted":
         return None
-    where = str(Path(spec.output) / FILE)
+    return fitted_part(domain, doc, FILE, "fitted fallback person", rates_of,
+                       "the fitted fallback person is missing")
+
+
+def fitted_part(domain: Domain, doc: Any, file: str, what: str,
+                parse: Callable[[Any, Domain], T], missing: str) -> T:
+    """``parse(doc, domain)`` of the fitted models' file ``file`` (its document ``doc``, None
+    when missing); SpecError naming the file: ``missing``, or ``what`` is unreadable (not one
+    for this domain: ``parse``'s ValueError)."""
+    assert domain.models is not None
+    where = str(Path(domain.models.output) / file)
     if doc is None:
-        raise SpecError("the fitted fallback person is missing", where=where,
+        raise SpecError(missing, where=where,
                         expected=f"run: flexhrl fit {domain.source}")
     try:
-        return rates_of(doc, domain)
+        return parse(doc, domain)
     except (ValueError, TypeError, AttributeError) as exc:
-        raise SpecError(f"fitted fallback person is unreadable: {exc}", where=where,
+        raise SpecError(f"{what} is unreadable: {exc}", where=where,
                         expected=f"run: flexhrl fit {domain.source}") from None

@@ -9,12 +9,11 @@ probabilities (``rules_with``); docs/corpus-format.md, "G's rules off the suppor
 
 from __future__ import annotations
 
-from pathlib import Path
 from typing import Any, Sequence
 
 from ..domain.model import Domain
-from ..errors import SpecError
 from .declared import _Rule
+from .fallbackperson import fitted_part
 
 FORMAT, VERSION, FILE = "flexhrl-rules", 1, "rules.json"
 
@@ -60,12 +59,5 @@ def fallback_rules(domain: Domain, doc: Any) -> tuple[float, ...] | None:
     spec = domain.models
     if spec is None or spec.subtask_fallback != "fitted":
         return None
-    where = str(Path(spec.output) / FILE)
-    if doc is None:
-        raise SpecError("the fitted G rules are missing", where=where,
-                        expected=f"run: flexhrl fit {domain.source}")
-    try:
-        return probabilities_of(doc, domain)
-    except (ValueError, TypeError, AttributeError) as exc:
-        raise SpecError(f"fitted G rules are unreadable: {exc}", where=where,
-                        expected=f"run: flexhrl fit {domain.source}") from None
+    return fitted_part(domain, doc, FILE, "fitted G rules", probabilities_of,
+                       "the fitted G rules are missing")
