@@ -76,18 +76,15 @@ class SectionsPart(HierarchyPart):
                             allowed=("min_count", "keep_act", "keep_choice"))
         min_support = r.integer(support.get("min_count", 5), path + ("support", "min_count"),
                                 low=0)
-        keep_act = support.get("keep_act", False)
-        if not isinstance(keep_act, bool):
-            raise r.fail(path + ("support", "keep_act"), "expected true or false",
-                         found=keep_act, expected="true or false")
-        keep_choice = support.get("keep_choice", False)
-        if not isinstance(keep_choice, bool):
-            raise r.fail(path + ("support", "keep_choice"), "expected true or false",
-                         found=keep_choice, expected="true or false")
+        for key in ("keep_act", "keep_choice"):
+            if not isinstance(support.get(key, False), bool):
+                raise r.fail(path + ("support", key), "expected true or false",
+                             found=support[key], expected="true or false")
+        keep_choice = support.get("keep_choice", False)  # it implies keep_act
+        keep_act = support.get("keep_act", False) or keep_choice
         return ModelsSpec(
-            min_support=min_support, kinds=kinds, fallback=fallback, keep_act=keep_act or keep_choice,
-            keep_choice=keep_choice,
-            subtask_fallback=subtask_fallback,
+            min_support=min_support, kinds=kinds, fallback=fallback, keep_act=keep_act,
+            keep_choice=keep_choice, subtask_fallback=subtask_fallback,
             corpus=str((base / r.name(spec["corpus"], path + ("corpus",))).resolve()),
             output=str((base / r.name(spec["output"], path + ("output",))).resolve()),
             error_rate=error_rate, user_model=user_model, logged=logged, memory=memory,
