@@ -275,7 +275,7 @@ def fit_models(domain: Domain, *, progress=None) -> dict:
     person = None
     if spec.fallback == "fitted":  # after the user: a latent one's responsibilities weigh it
         person = fit_fallback(fitting)
-    if spec.subtask_fallback == "fitted" and domain.transitions:  # the replay's person: above
+    if spec.subtask_fallback == "fitted":  # the replay's person: the one fitted above
         fit_rules(fitting, person)
     for network in fitting.networks():
         fitting.network(*network)

@@ -118,7 +118,7 @@ def read_fitted(domain: Domain) -> FittedModels:
     if spec.fallback == "fitted":  # the fallback person's rates (models/fallback.py)
         fallback = read_json(out / FALLBACK, what="fitted fallback person")
     rules = None
-    if spec.subtask_fallback == "fitted" and domain.transitions:  # G's rules (models/rules.py)
+    if spec.subtask_fallback == "fitted":  # G's rules (models/rules.py)
         rules = read_json(out / RULES, what="fitted G rules")
     return FittedModels(manifest, user, arrays, fallback, rules)
 

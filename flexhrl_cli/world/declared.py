@@ -8,7 +8,7 @@ take the initiative (events), and answers G from the declared rules. ``learnt.py
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Callable
+from typing import Callable, Sequence
 
 from ..engine.hierarchy import KB
 from ..domain.model import Domain
@@ -30,6 +30,37 @@ class _Rule:
     when: Callable[[KB], bool] | None
     target: int
     probability: float
+
+
+def events_with(domain: Domain, compiler: Compiler, task_index: dict[str, int], flat: bool,
+                rates: Sequence[float] | None = None) -> list[list[_Event]]:
+    """Per task, the declared events that may run in it, in order; event i with probability
+    ``rates[i]`` (None: the declared ones; ``models.fallback: fitted`` gives fitted ones)."""
+    out: list[list[_Event]] = [[] for _ in task_index]
+    for i, event in enumerate(domain.events):
+        p = event.probability if rates is None else float(rates[i])
+        compiled = _Event(event.name, p, compiler.predicate(event.when),
+                          compiler.effects(event.effects))
+        for name, m in task_index.items():
+            # a flat learner has no subtasks: the person may act whenever `when` holds
+            if flat or event.subtasks is None or name in event.subtasks:
+                out[m].append(compiled)
+    return out
+
+
+def rules_with(domain: Domain, compiler: Compiler, task_index: dict[str, int], flat: bool,
+               probabilities: Sequence[float] | None = None) -> list[list[_Rule]]:
+    """Per task, the declared G rules that apply in it, in order (none for a flat learner);
+    rule i with probability ``probabilities[i]`` (None: the declared ones;
+    ``models.subtask_fallback: fitted`` gives fitted ones)."""
+    out: list[list[_Rule]] = [[] for _ in task_index]
+    for i, rule in enumerate(() if flat else domain.transitions):
+        p = rule.probability if probabilities is None else float(probabilities[i])
+        compiled = _Rule(compiler.predicate(rule.when), task_index[rule.target], p)
+        for name, m in task_index.items():
+            if rule.sources is None or name in rule.sources:
+                out[m].append(compiled)
+    return out
 
 
 class DeclaredWorld:
@@ -62,22 +93,8 @@ class DeclaredWorld:
                 value = domain.focus_value(name)  # its name, or its focus_values entry
                 if value in values:
                     self._focus_slots[m] = (var, values.index(value))
-        n = len(task_index)
-        self._events: list[list[_Event]] = [[] for _ in range(n)]
-        for event in domain.events:
-            compiled = _Event(event.name, event.probability, compiler.predicate(event.when),
-                              compiler.effects(event.effects))
-            for name, m in task_index.items():
-                # a flat learner has no subtasks: the person may act whenever `when` holds
-                if flat or event.subtasks is None or name in event.subtasks:
-                    self._events[m].append(compiled)
-        self._rules: list[list[_Rule]] = [[] for _ in range(n)]
-        for rule in () if flat else domain.transitions:
-            compiled_rule = _Rule(compiler.predicate(rule.when), task_index[rule.target],
-                                  rule.probability)
-            for name, m in task_index.items():
-                if rule.sources is None or name in rule.sources:
-                    self._rules[m].append(compiled_rule)
+        self._events = events_with(domain, compiler, task_index, flat)
+        self._rules = rules_with(domain, compiler, task_index, flat)
 
     def reset(self, kb: KB, u: Uniform) -> None:
         run_effects(self._start, kb, u)

@@ -3,22 +3,20 @@
 ``flexhrl fit`` writes fallback.json (``models/fallback.py``: per declared event its declared
 and fitted probability, pooled over the corpus and, for the latent user model, per kind).
 Off the support the learnt world runs the declared events with these probabilities
-(``events_with``); docs/corpus-format.md, "The fallback person".
+(``declared.events_with``); docs/corpus-format.md, "The fallback person".
 """
 
 from __future__ import annotations
 
 from pathlib import Path
-from typing import Any, Callable, Sequence, TypeVar
+from typing import Any, Callable, TypeVar
 
 from ..domain.model import Domain
 from ..errors import SpecError
-from .declared import _Event
 
 FORMAT, VERSION, FILE = "flexhrl-fallback", 1, "fallback.json"
 
-__all__ = ["FILE", "FORMAT", "VERSION", "rates_of", "events_with", "fallback_rates",
-           "fitted_part"]
+__all__ = ["FILE", "FORMAT", "VERSION", "rates_of", "fallback_rates", "fitted_part"]
 T = TypeVar("T")
 
 
@@ -49,20 +47,6 @@ def rates_of(doc: Any, domain: Domain) -> tuple[tuple[float, ...], list[tuple[fl
         raise ValueError("kinds: a list of kinds or null expected")
     return pooled, [_probabilities(k.get("events") if isinstance(k, dict) else None, domain,
                                    f"kinds[{j}].events") for j, k in enumerate(kinds)]
-
-
-def events_with(domain: Domain, compiler: Any, task_index: dict[str, int], flat: bool,
-                rates: Sequence[float]) -> list[list[_Event]]:
-    """Per task, the declared events as ``DeclaredWorld`` runs them (``_events``), event i
-    with probability ``rates[i]``."""
-    out: list[list[_Event]] = [[] for _ in task_index]
-    for event, p in zip(domain.events, rates):
-        compiled = _Event(event.name, float(p), compiler.predicate(event.when),
-                          compiler.effects(event.effects))
-        for name, m in task_index.items():
-            if flat or event.subtasks is None or name in event.subtasks:
-                out[m].append(compiled)
-    return out
 
 
 def fallback_rates(domain: Domain, doc: Any

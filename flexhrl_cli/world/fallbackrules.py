@@ -4,20 +4,19 @@
 ``flexhrl fit`` writes rules.json (``models/rules.py``: per declared rule of ``transitions:``
 its declared and fitted probability).  Where the fitted G lacks the evidence, and in the
 declared steps off the support, the learnt world asks the declared rules with these
-probabilities (``rules_with``); docs/corpus-format.md, "G's rules off the support".
+probabilities (``declared.rules_with``); docs/corpus-format.md, "G's rules off the support".
 """
 
 from __future__ import annotations
 
-from typing import Any, Sequence
+from typing import Any
 
 from ..domain.model import Domain
-from .declared import _Rule
 from .fallbackperson import fitted_part
 
 FORMAT, VERSION, FILE = "flexhrl-rules", 1, "rules.json"
 
-__all__ = ["FILE", "FORMAT", "VERSION", "probabilities_of", "rules_with", "fallback_rules"]
+__all__ = ["FILE", "FORMAT", "VERSION", "probabilities_of", "fallback_rules"]
 
 
 def probabilities_of(doc: Any, domain: Domain) -> tuple[float, ...]:
@@ -37,19 +36,6 @@ def probabilities_of(doc: Any, domain: Domain) -> tuple[float, ...]:
                              f"[0, 1] expected")
         out.append(float(p))
     return tuple(out)
-
-
-def rules_with(domain: Domain, compiler: Any, task_index: dict[str, int], flat: bool,
-               probabilities: Sequence[float]) -> list[list[_Rule]]:
-    """Per task, the declared G rules as ``DeclaredWorld`` runs them (``_rules``), rule i with
-    probability ``probabilities[i]``."""
-    out: list[list[_Rule]] = [[] for _ in task_index]
-    for rule, p in zip(() if flat else domain.transitions, probabilities):
-        compiled = _Rule(compiler.predicate(rule.when), task_index[rule.target], float(p))
-        for name, m in task_index.items():
-            if rule.sources is None or name in rule.sources:
-                out[m].append(compiled)
-    return out
 
 
 def fallback_rules(domain: Domain, doc: Any) -> tuple[float, ...] | None:

@@ -43,12 +43,12 @@ from ..errors import SpecError
 from ..domain.model import Domain
 from .change import ChangeModel, JointSampler, NetworkSampler
 from .compile import Compiler, run_effects
-from .fallbackperson import events_with, fallback_rates
-from .fallbackrules import fallback_rules, rules_with
+from .fallbackperson import fallback_rates
+from .fallbackrules import fallback_rules
 from .latentuser import LatentUser, load_any
 from .stateuser import StateUser
 from .usersim import Recognition
-from .declared import DeclaredWorld
+from .declared import DeclaredWorld, events_with, rules_with
 from .declaredperson import act_texts, person_state
 
 Uniform = Callable[[], float]

@@ -98,3 +98,25 @@ def transcript(log) -> list[str]:
     """A session log as a person reads it: 'robot: ...' and 'you: ...' lines."""
     return [f"{t['speaker'] if isinstance(t, dict) else t.speaker}: "
             f"{t['text'] if isinstance(t, dict) else t.text}" for t in log]
+
+
+def conversation(game, path, tmp_path, person, seed=0):
+    """The conversation of ``game`` (domain, policy, recogniser; the domain read from ``path``)
+    through `flexhrl play` on a pipe, checked against the library's log of the same; the log."""
+    from flexhrl_cli.dialogue.play import play
+
+    domain, policy, recogniser = game
+    result = play(domain, policy=policy, control="flexible", user=None, seed=seed,
+                  data_dir=tmp_path / "lib", read=person.read, write=person.write,
+                  recogniser=recogniser)
+    code, output = piped(["play", str(path), "--policy", str(policy), "--seed", str(seed),
+                          "--data-dir", str(tmp_path / "cli")], person.typed)
+    assert code == 0, output
+    log = sessions(tmp_path / "cli")[0]["log"]
+    assert transcript(log) == transcript(result.session.log)
+    return log
+
+
+def said_at(log, text):
+    """Where in ``log`` the person said ``text``."""
+    return next(i for i, t in enumerate(log) if t["speaker"] == "user" and t["text"] == text)

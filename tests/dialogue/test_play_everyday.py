@@ -10,11 +10,11 @@ import pytest
 
 pytest.importorskip("pgmpy")
 
-from flexhrl_cli.dialogue.play import play, recogniser_for  # noqa: E402
+from flexhrl_cli.dialogue.play import recogniser_for  # noqa: E402
 from flexhrl_cli.domain import load_domain  # noqa: E402
 from flexhrl_cli.experiment.runs import train_and_save  # noqa: E402
 
-from .scripted import TAXI, Person, piped, sessions, transcript  # noqa: E402
+from .scripted import TAXI, Person, conversation, said_at, transcript  # noqa: E402
 from .test_play_taxi import passenger  # noqa: E402
 
 
@@ -28,20 +28,7 @@ def taxi(tmp_path_factory):
 
 def ride(taxi, tmp_path, person):
     """The ride through `flexhrl play` on a pipe (and the library, for the same log)."""
-    domain, policy, recogniser = taxi
-    result = play(domain, policy=policy, control="flexible", user=None, seed=0,
-                  data_dir=tmp_path / "lib", read=person.read, write=person.write,
-                  recogniser=recogniser)
-    code, output = piped(["play", str(TAXI), "--policy", str(policy), "--seed", "0",
-                          "--data-dir", str(tmp_path / "cli")], person.typed)
-    assert code == 0, output
-    log = sessions(tmp_path / "cli")[0]["log"]
-    assert transcript(log) == transcript(result.session.log)
-    return log
-
-
-def said_at(log, text):
-    return next(i for i, t in enumerate(log) if t["speaker"] == "user" and t["text"] == text)
+    return conversation(taxi, TAXI, tmp_path, person)
 
 
 @pytest.mark.parametrize("said", ["no", "never mind", "that's right", "take me to red"])

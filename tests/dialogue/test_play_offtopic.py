@@ -13,12 +13,12 @@ import pytest
 
 pytest.importorskip("pgmpy")
 
-from flexhrl_cli.dialogue.play import play, recogniser_for  # noqa: E402
+from flexhrl_cli.dialogue.play import recogniser_for  # noqa: E402
 from flexhrl_cli.domain import load_domain  # noqa: E402
 from flexhrl_cli.experiment.runs import train_and_save  # noqa: E402
 
-from .scripted import ASKS, QUIZ, TAXI, Person, piped, quiz_answers, sessions  # noqa: E402
-from .scripted import transcript  # noqa: E402
+from .scripted import ASKS, QUIZ, TAXI, Person, conversation, quiz_answers  # noqa: E402
+from .scripted import said_at, transcript  # noqa: E402
 from .test_play_taxi import passenger  # noqa: E402
 
 WRONG_ANSWER = "Express(Failure)+Request(CorrectAnswer)"
@@ -39,24 +39,6 @@ def taxi(tmp_path_factory):
 def quiz(tmp_path_factory):
     domain = load_domain(QUIZ)
     return domain, _policy(domain, tmp_path_factory.mktemp("quiz"), 1500), recogniser_for(domain)
-
-
-def conversation(game, path, tmp_path, person, seed=0):
-    """The conversation through `flexhrl play` on a pipe (and the library, for the same log)."""
-    domain, policy, recogniser = game
-    result = play(domain, policy=policy, control="flexible", user=None, seed=seed,
-                  data_dir=tmp_path / "lib", read=person.read, write=person.write,
-                  recogniser=recogniser)
-    code, output = piped(["play", str(path), "--policy", str(policy), "--seed", str(seed),
-                          "--data-dir", str(tmp_path / "cli")], person.typed)
-    assert code == 0, output
-    log = sessions(tmp_path / "cli")[0]["log"]
-    assert transcript(log) == transcript(result.session.log)
-    return log
-
-
-def said_at(log, text):
-    return next(i for i, t in enumerate(log) if t["speaker"] == "user" and t["text"] == text)
 
 
 def test_five_pounds_at_the_fare_is_not_a_place(taxi, tmp_path):
