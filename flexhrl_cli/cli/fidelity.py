@@ -9,10 +9,16 @@ from typing import Annotated, Optional
 import typer
 
 from .common import (POLICY_HELP, ControlOptional, ModelsDomainArgument, WorldSetOption,
-                     dialogues_option, guarded, real, seed_option)
+                     guarded, real, seed_option, whole)
 from ..readers import values
 
-DialoguesOption = dialogues_option("Greedy dialogues per world.")
+# the ladder ranks policies, so the source world must tell them apart: at 300 dialogues it
+# could not (docs/user-model-selection.md, "the ladder on fresh seeds")
+DIALOGUES, LADDER_DIALOGUES = 300, 3000
+DialoguesOption = Annotated[Optional[int], typer.Option(
+    "--dialogues", metavar="N", parser=whole("--dialogues", values.DIALOGUES),
+    help=f"Greedy dialogues per world \\[default: {DIALOGUES}; {LADDER_DIALOGUES:,} with "
+         "--ladder].")]
 SeedOption = seed_option("Seed of the simulated users.")
 
 
@@ -25,7 +31,7 @@ def fidelity(
         "--wizard", metavar="RANDOMNESS", parser=real("--wizard", values.PROBABILITY),
         help="Also run the corpus's scripted wizard, with this randomness from 0 to 1 "
              "(e.g. 0.3).")] = None,
-    dialogues: DialoguesOption = 300,
+    dialogues: DialoguesOption = None,
     seed: SeedOption = 1,
     control: ControlOptional = None,
     population: Annotated[Optional[Path], typer.Option(
@@ -59,8 +65,10 @@ def fidelity(
 
     spec = load_domain(domain, overrides=set_ or ())
     if ladder:
-        _ladder(spec, domain, population, dialogues, seed, budget, json_, set_ or ())
+        _ladder(spec, domain, population, dialogues or LADDER_DIALOGUES, seed, budget, json_,
+                set_ or ())
         return
+    dialogues = dialogues or DIALOGUES
     if not policy and wizard is None:
         raise UsageError("nothing to run", where="--policy",
                          expected="one or more --policy FILE, or --wizard RANDOMNESS")

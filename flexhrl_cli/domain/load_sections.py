@@ -33,7 +33,7 @@ class SectionsPart(HierarchyPart):
         spec = r.mapping(raw, path, required=("corpus", "output"), allowed=(
             "corpus", "output", "user", "transitions", "subtask_transitions", "recognition",
             "structure", "logged", "world", "memory", "support", "kinds", "fallback",
-            "subtask_fallback"))
+            "subtask_fallback", "repeat_turns"))
         memory = spec.get("memory", "last")
         if memory not in ("last", "pending"):
             raise r.fail(path + ("memory",), "unknown user memory", found=memory,
@@ -54,6 +54,12 @@ class SectionsPart(HierarchyPart):
                          found=subtask_fallback,
                          expected="declared (the G rules' declared probabilities off G's support) "
                                   "or fitted (their probabilities fitted to the corpus)")
+        repeat_turns = spec.get("repeat_turns", "all")
+        if repeat_turns not in ("all", "same_subtask"):
+            raise r.fail(path + ("repeat_turns",), "unknown turns to judge a repeat by",
+                         found=repeat_turns,
+                         expected="all (every turn of the act) or same_subtask (the turns in "
+                                  "which the subtask stays)")
         parts, user_model = self._model_parts(spec, path)
         kinds = self._kinds(spec, path, user_model)
         logged = self._logged(spec.get("logged", []), path + ("logged",))
@@ -73,18 +79,20 @@ class SectionsPart(HierarchyPart):
         st = r.mapping(spec.get("structure"), path + ("structure",),
                        allowed=("max_indegree", "equivalent_sample_size"))
         support = r.mapping(spec.get("support"), path + ("support",),
-                            allowed=("min_count", "keep_act", "keep_choice"))
+                            allowed=("min_count", "keep_act", "keep_choice", "repeat_declared"))
         min_support = r.integer(support.get("min_count", 5), path + ("support", "min_count"),
                                 low=0)
-        for key in ("keep_act", "keep_choice"):
+        for key in ("keep_act", "keep_choice", "repeat_declared"):
             if not isinstance(support.get(key, False), bool):
                 raise r.fail(path + ("support", key), "expected true or false",
                              found=support[key], expected="true or false")
-        keep_choice = support.get("keep_choice", False)  # it implies keep_act
+        repeat_declared = support.get("repeat_declared", False)  # it implies keep_choice
+        keep_choice = support.get("keep_choice", False) or repeat_declared  # ... and keep_act
         keep_act = support.get("keep_act", False) or keep_choice
         return ModelsSpec(
             min_support=min_support, kinds=kinds, fallback=fallback, keep_act=keep_act,
             keep_choice=keep_choice, subtask_fallback=subtask_fallback,
+            repeat_declared=repeat_declared, repeat_turns=repeat_turns,
             corpus=str((base / r.name(spec["corpus"], path + ("corpus",))).resolve()),
             output=str((base / r.name(spec["output"], path + ("output",))).resolve()),
             error_rate=error_rate, user_model=user_model, logged=logged, memory=memory,

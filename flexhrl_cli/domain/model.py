@@ -240,6 +240,10 @@ class ModelsSpec:
     #                                  initiative drawn where T lacks evidence keeps the step quiet
     subtask_fallback: str = "declared"  # models.subtask_fallback: G's rules off G's support,
     #                                  "declared" (their probabilities) or "fitted" (to the corpus)
+    repeat_turns: str = "all"        # models.repeat_turns: the turns that judge a repeat, "all"
+    #                                  or "same_subtask" (those in which G did not move)
+    repeat_declared: bool = False    # models.support.repeat_declared: with keep_choice, a repeat
+    #                                  drawn where T lacks evidence runs the declared events
 
 
 @dataclass(frozen=True)

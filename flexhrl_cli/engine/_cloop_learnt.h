@@ -22,7 +22,7 @@ enum {
     LO_KSROW, LO_UROW, LO_REC, LO_RECOTH, LO_PERSON, LO_PAIRS, LO_INPUT, LO_INSTRIDE, LO_CHG,
     LO_CHGDATA, LO_TNET, LO_GNET,
     LO_SRC, LO_TEV, LO_GEV, LO_COUNTS, LO_BKIX, LO_BK, LO_AEFF, LO_EEFF, LO_EFFACT,
-    LO_REL, LO_RELDATA, LO_MIXLEV, LO_MIXKEY, LO_MIXK, LO_INIT, LO_ESAY, LO_SAYS,
+    LO_REL, LO_RELDATA, LO_MIXLEV, LO_MIXKEY, LO_MIXK, LO_INIT, LO_ESAY, LO_SAYS, LO_LOUD,
     LD_RATE, LD_ROWS, LD_MIXLAM, LD_MIXP, LD_KCUM, LD_KEV,
     L_LEN
 };
@@ -117,7 +117,7 @@ static int learnt_init(Learnt *W, PyObject *args, PyObject *kw) {
         PyErr_SetString(PyExc_ValueError, "the learnt world's tables lack their header");
         return -1;
     }
-    for (int k = LO_DONLY; k <= LO_SAYS; k++) {
+    for (int k = LO_DONLY; k < LD_RATE; k++) {  /* every int section */
         if (W->I[k] < L_LEN || W->I[k] > n[0]) {
             PyErr_SetString(PyExc_ValueError, "a section outside the learnt world's tables");
             return -1;

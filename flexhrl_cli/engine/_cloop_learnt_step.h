@@ -75,7 +75,7 @@ static void lw_execute(Loop *L, i64 action) {
             lw_declare(L, action);
             if (W->I[LS_KEEP_ACT] && SEC(W, LO_INIT)[act])
                 W->kept = act;  /* ... whose person's event says the act drawn */
-            else if (W->I[LS_KEEP_CHOICE])
+            else if (W->I[LS_KEEP_CHOICE] && !SEC(W, LO_LOUD)[act])
                 W->kept = KEPT_QUIET;  /* ... in which the person takes no initiative */
             return;
         }

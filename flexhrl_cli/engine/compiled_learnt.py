@@ -30,7 +30,7 @@ SECTIONS = ("donly", "keep", "where", "cev", "soff", "sev", "kwhere", "kcrow", "
             "urow", "rec",
             "recoth", "person", "pairs", "input", "instride", "chg", "chgdata", "tnet", "gnet",
             "src", "tev", "gev", "counts", "bkix", "bk", "aeff", "eeff", "effact", "rel",
-            "reldata", "mixlev", "mixkey", "mixk", "init", "esay", "says")
+            "reldata", "mixlev", "mixkey", "mixk", "init", "esay", "says", "loud")
 FLOAT_SECTIONS = ("rate", "rows", "mixlam", "mixp", "kcum", "kev")
 KEY_LIMIT = 1 << 62  # (inputs' code, h, a) packed into one key of T's table of entries
 
@@ -217,6 +217,8 @@ def _initiative(env, ints: dict, n_acts: int) -> None:
     the fitted user lacks), whatever their ``when``."""
     initiative = env._initiative or frozenset()
     ints["init"] = [int(j in initiative) for j in range(n_acts)]
+    loud = getattr(env, "_loud", frozenset())  # models.support.repeat_declared: never quiet
+    ints["loud"] = [int(j in loud) for j in range(n_acts)]
     for events in env._events:
         for event in events:
             ints["esay"].append(len(ints["says"]))

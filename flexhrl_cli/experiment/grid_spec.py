@@ -79,7 +79,26 @@ USER_MODELS = {  # the grid's name -> the --set overrides of the domain's models
         "models.user=latent", "models.kinds=2", "models.fallback=fitted",
         "models.support.keep_act=true", "models.support.keep_choice=true",
         "models.subtask_fallback=fitted"),
+    # ... and, from the eighth session's section "Two more candidates": A, B and A with B
+    "latent-2-fitted-person-keep-act-fitted-g-repeat-declared": (
+        "models.user=latent", "models.kinds=2", "models.fallback=fitted",
+        "models.support.keep_act=true", "models.support.keep_choice=true",
+        "models.subtask_fallback=fitted", "models.support.repeat_declared=true"),
+    "latent-2-fitted-person-keep-act-fitted-g-same-subtask-repeats": (
+        "models.user=latent", "models.kinds=2", "models.fallback=fitted",
+        "models.support.keep_act=true", "models.support.keep_choice=false",
+        "models.subtask_fallback=fitted", "models.repeat_turns=same_subtask"),
+    "latent-2-fitted-person-keep-act-fitted-g-repeat-declared-same-subtask-repeats": (
+        "models.user=latent", "models.kinds=2", "models.fallback=fitted",
+        "models.support.keep_act=true", "models.support.keep_choice=true",
+        "models.subtask_fallback=fitted", "models.support.repeat_declared=true",
+        "models.repeat_turns=same_subtask"),
 }
+# options added after a value was named keep their earlier meaning in it (their old default)
+_LATER = {"models.support.repeat_declared": "false", "models.repeat_turns": "all"}
+for _name, _sets in list(USER_MODELS.items()):
+    _given = {s.split("=", 1)[0] for s in _sets}
+    USER_MODELS[_name] = _sets + tuple(f"{k}={v}" for k, v in _LATER.items() if k not in _given)
 
 __all__ = ["AXES", "Budget", "Cell", "GridSpec", "USER_MODELS", "cells", "read_grid", "seeds"]
 

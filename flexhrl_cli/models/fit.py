@@ -208,16 +208,19 @@ def user_triples(turns: list[Turn], repeats: Collection[str] = ()) -> list[tuple
     return out
 
 
-def repeat_acts(turns: list[Turn], confidence: str | None) -> list[str]:
+def repeat_acts(turns: list[Turn], confidence: str | None, same_subtask: bool = False
+                ) -> list[str]:
     """The user acts after which nothing changes in more than half of their turns: the system's
     act had no effect, because the user said again what they had said (insisted on a request).
     The memory of the context user model skips them.  The confidence variable does not count
-    as a change (recognition sets it whenever the user speaks)."""
+    as a change (recognition sets it whenever the user speaks).  ``same_subtask``
+    (models.repeat_turns: same_subtask): only the turns in which the subtask stays count; in
+    one where G moved, the state changed because the wizard moved, whatever the user said."""
     total: dict[str, int] = {}
     same: dict[str, int] = {}
     for turn in turns:
         w = turn.user_act
-        if w == NO_ACT:
+        if w == NO_ACT or (same_subtask and turn.next_subtask != turn.subtask):
             continue
         total[w] = total.get(w, 0) + 1
         before, after = turn.before_dict(), dict(turn.after)
@@ -315,14 +318,19 @@ class _Fitting:
     def test(self) -> list[Turn]:
         return [t for t in self.corpus.turns if t.dialogue in self.held]
 
+    def repeats(self) -> list[str]:
+        """The acts the memory skips (:func:`repeat_acts`), judged without the held-out part."""
+        spec = self.domain.models
+        assert spec is not None
+        return repeat_acts(self.train, spec.confidence, spec.repeat_turns == "same_subtask")
+
     def user(self) -> None:
         """user.json, fitted to the whole corpus; held-out figures from a fit without them."""
         spec = self.domain.models
         assert spec is not None
         kind = spec.user_model
         if kind == "latent":  # as for state: repeats and variables without the held-out part
-            repeats = repeat_acts(self.train, spec.confidence) if spec.memory == "pending" \
-                else []
+            repeats = self.repeats() if spec.memory == "pending" else []
             chosen = choose_variables(user_quads(self.train, repeats), t_inputs(self.domain))
             fit_latent_user(self, spec, repeats, chosen, user_quads)
             return
@@ -332,8 +340,7 @@ class _Fitting:
                  + (") backing off to P(a_usr | a_sys))" if kind != "bigram" else "))"))
         systems, acts = self.vocab.states[SYSTEM], self.vocab.states[USER]
         # the repeats and the state variables are chosen without the held-out dialogues
-        repeats = repeat_acts(self.train, spec.confidence) \
-            if kind != "bigram" and spec.memory == "pending" else []
+        repeats = self.repeats() if kind != "bigram" and spec.memory == "pending" else []
         test_triples = [(systems.index(a), acts.index(m), acts.index(w))
                         for a, m, w in user_triples(self.test, repeats)]
         states = None

@@ -46,7 +46,10 @@ def inputs_hash(domain: Domain) -> str:
                                                 + (["fallback: fitted"]
                                                    if spec.fallback == "fitted" else [])
                                                 + (["subtask_fallback: fitted"]
-                                                   if spec.subtask_fallback == "fitted" else [])}
+                                                   if spec.subtask_fallback == "fitted" else [])
+                                                + (["repeat_turns: same_subtask"]
+                                                   if spec.repeat_turns == "same_subtask"
+                                                   else [])}
     return hashlib.sha256(json.dumps(data, sort_keys=True).encode()).hexdigest()[:16]
 
 

@@ -215,7 +215,8 @@ class LearntWorld(DeclaredWorld):
     FITTED = ("acts", "user", "confidence", "recognition", "t", "g", "_t_evidence",
               "_g_evidence", "declared_only", "_texts", "_sees_state", "_latent", "_repeats",
               "min_support", "_act_index", "_person", "_bookkeeping",
-              "_fallback_events", "_kind_events", "_initiative", "_fallback_rules", "_quiet")
+              "_fallback_events", "_kind_events", "_initiative", "_fallback_rules", "_quiet",
+              "_loud")
     MUTABLE = ("_last", "_fresh", "_memory", "_declared_step", "_steps", "_off", "_kind",
                "_kept")
 
@@ -326,8 +327,10 @@ class LearntWorld(DeclaredWorld):
             if e.act and e.act in self._act_index) if spec.keep_act and self.min_support \
             else None
         # models.support.keep_choice: ... and an act of no initiative T lacks the evidence for
-        # keeps the declared step free of the person's initiative (QUIET)
+        # keeps the declared step free of the person's initiative (QUIET); with repeat_declared
+        # a repeat (insisting) does not: the declared events decide, as with keep_act alone
         self._quiet = bool(spec.keep_choice and self.min_support)
+        self._loud = self._repeats if spec.repeat_declared else frozenset()
         # the declared person's own state (hidden variables the fitted models do not model),
         # kept in step with what the fitted person says, for the declared steps to start from
         self._person, self._bookkeeping = person_state(domain, compiler, task_index, flat,
@@ -402,7 +405,7 @@ class LearntWorld(DeclaredWorld):
             self._declare(action, kb, u, said)
             if self._initiative is not None and act in self._initiative:
                 self._kept = self.acts[act]  # ... whose person's event says the act drawn
-            elif self._quiet:
+            elif self._quiet and act not in self._loud:
                 self._kept = QUIET  # ... in which the person takes no initiative
             return
         for i, v in self._person.get(act, ()):

@@ -44,3 +44,31 @@ def test_keep_choice_trains_identically_in_the_loop_and_the_reference(quiz, cont
     assert sum(quiet) > 50  # quiet steps happen: what is compared is their step
     assert reference == _run(compiled.CompiledLearner, chosen, fitted, control)
     assert _run(compiled.CompiledLearner, kept, fitted, control)[1] != reference[1]
+
+
+@pytest.mark.parametrize("control", ["strict", "flexible"])
+def test_repeat_declared_trains_identically_in_the_loop_and_the_reference(quiz, control,
+                                                                          monkeypatch):
+    """models.support.repeat_declared: a drawn repeat T lacks the evidence for runs the declared
+    events (no QUIET); C packs which acts those are (the "loud" section)."""
+    plain, kept, fitted = quiz
+    base = [f"models.corpus={kept.models.corpus}", f"models.output={kept.models.output}",
+            "models.support.min_count=5", "models.user=context", "models.fallback=fitted",
+            "models.memory=pending", "models.support.keep_choice=true"]
+    loud = load_domain(kept.source, overrides=base + ["models.support.repeat_declared=true"])
+    quiet = load_domain(kept.source, overrides=base)
+    loop = make(compiled.CompiledLearner, loud, fitted, control, seed=4)
+    assert loop._learnt is not None and loop._calls is False
+    assert loop.env._loud  # the bundled way has repeats
+    undone = []
+    plain_execute = LearntWorld._declare
+
+    def counted(self, action, kb, u, said):
+        undone.append(self._memory)
+        plain_execute(self, action, kb, u, said)
+    monkeypatch.setattr(LearntWorld, "_declare", counted)
+    reference = _run(FlexHSMQ, loud, fitted, control)
+    monkeypatch.setattr(LearntWorld, "_declare", plain_execute)
+    assert len(undone) > 50
+    assert reference == _run(compiled.CompiledLearner, loud, fitted, control)
+    assert _run(compiled.CompiledLearner, quiet, fitted, control)[1] != reference[1]
