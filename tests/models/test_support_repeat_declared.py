@@ -134,3 +134,17 @@ def test_repeat_turns_is_in_the_spec_hash_and_must_be_known():
     with pytest.raises(FlexHRLError) as err:
         load_domain(QUIZ, overrides=["models.repeat_turns=some"])
     assert "models.repeat_turns" in str(err.value.where) + err.value.message
+
+
+def test_the_fit_judges_repeats_as_the_spec_says():
+    """The fit's repeats (user model and memory) follow models.repeat_turns."""
+    from types import SimpleNamespace
+
+    from flexhrl_cli.models.fit import _Fitting
+
+    same, moved = {"x": "0", "Quiz": "A"}, {"x": "0", "Quiz": "B"}
+    turns = [_turn("Insist", same, same, False)] * 2 + [_turn("Insist", same, moved, True)] * 3
+    for value, expected in (("all", []), ("same_subtask", ["Insist"])):
+        domain = load_domain(QUIZ, overrides=[f"models.repeat_turns={value}"])
+        fitting = SimpleNamespace(domain=domain, train=turns)
+        assert _Fitting.repeats(fitting) == expected, value
