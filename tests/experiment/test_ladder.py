@@ -145,3 +145,23 @@ def test_the_pairs_the_source_world_cannot_tell_apart():
                for line in lines)
     assert not any("cannot tell apart" in line for line in
                    ladder_lines(summarise_ladder([_row("a", 0.0, 0.0)]), 30, 0.9))
+
+
+@pytest.mark.parametrize("given,expected", [([], 3000), (["--dialogues", "40"], 40)])
+def test_the_ladder_runs_3000_dialogues_unless_told(monkeypatch, given, expected):
+    """At 300 the source world cannot rank the bundled ladder's request-meeting policies
+    (docs/user-model-selection.md): the ladder's default is 3,000, fidelity's own stays 300."""
+    from pathlib import Path
+
+    from typer.testing import CliRunner
+
+    from flexhrl_cli.cli import fidelity as command
+    from flexhrl_cli.cli.main import app
+
+    seen = []
+    monkeypatch.setattr(command, "_ladder", lambda spec, domain, population, dialogues, *rest:
+                        seen.append(dialogues))
+    quiz = Path(__file__).resolve().parents[2] / "domains" / "quiz.yaml"
+    result = CliRunner().invoke(app, ["fidelity", str(quiz), "--ladder", *given])
+    assert result.exit_code == 0, result.output
+    assert seen == [expected] and command.DIALOGUES == 300
