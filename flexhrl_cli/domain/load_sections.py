@@ -79,20 +79,23 @@ class SectionsPart(HierarchyPart):
         st = r.mapping(spec.get("structure"), path + ("structure",),
                        allowed=("max_indegree", "equivalent_sample_size"))
         support = r.mapping(spec.get("support"), path + ("support",),
-                            allowed=("min_count", "keep_act", "keep_choice", "repeat_declared"))
+                            allowed=("min_count", "keep_act", "keep_choice", "repeat_declared",
+                                     "insist_declared"))
         min_support = r.integer(support.get("min_count", 5), path + ("support", "min_count"),
                                 low=0)
-        for key in ("keep_act", "keep_choice", "repeat_declared"):
+        for key in ("keep_act", "keep_choice", "repeat_declared", "insist_declared"):
             if not isinstance(support.get(key, False), bool):
                 raise r.fail(path + ("support", key), "expected true or false",
                              found=support[key], expected="true or false")
-        repeat_declared = support.get("repeat_declared", False)  # it implies keep_choice
-        keep_choice = support.get("keep_choice", False) or repeat_declared  # ... and keep_act
+        repeat_declared = support.get("repeat_declared", False)  # each implies keep_choice
+        insist_declared = support.get("insist_declared", False)
+        keep_choice = support.get("keep_choice", False) or repeat_declared or insist_declared
         keep_act = support.get("keep_act", False) or keep_choice
         return ModelsSpec(
             min_support=min_support, kinds=kinds, fallback=fallback, keep_act=keep_act,
             keep_choice=keep_choice, subtask_fallback=subtask_fallback,
             repeat_declared=repeat_declared, repeat_turns=repeat_turns,
+            insist_declared=insist_declared,
             corpus=str((base / r.name(spec["corpus"], path + ("corpus",))).resolve()),
             output=str((base / r.name(spec["output"], path + ("output",))).resolve()),
             error_rate=error_rate, user_model=user_model, logged=logged, memory=memory,

@@ -244,6 +244,8 @@ class ModelsSpec:
     #                                  or "same_subtask" (those in which G did not move)
     repeat_declared: bool = False    # models.support.repeat_declared: with keep_choice, a repeat
     #                                  drawn where T lacks evidence runs the declared events
+    insist_declared: bool = False    # models.support.insist_declared: with keep_choice, a step
+    #                                  that starts with the person insisting is never quiet
 
 
 @dataclass(frozen=True)

@@ -72,10 +72,13 @@ static void lw_execute(Loop *L, i64 action) {
             return;
         if (c < least_) {
             memcpy(L->kb, W->before, sizeof(i64) * L->n_vars);
+            /* models.support.insist_declared: a person insisting here is never quiet */
+            int loud = SEC(W, LO_LOUD)[act] || (W->I[LS_INSIST_DECLARED]
+                       && L->I[H_UNRESP] >= 0 && pred(L, L->I[H_UNRESP]));
             lw_declare(L, action);
             if (W->I[LS_KEEP_ACT] && SEC(W, LO_INIT)[act])
                 W->kept = act;  /* ... whose person's event says the act drawn */
-            else if (W->I[LS_KEEP_CHOICE] && !SEC(W, LO_LOUD)[act])
+            else if (W->I[LS_KEEP_CHOICE] && !loud)
                 W->kept = KEPT_QUIET;  /* ... in which the person takes no initiative */
             return;
         }

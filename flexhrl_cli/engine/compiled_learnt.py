@@ -25,7 +25,8 @@ from .compiled_user import pack_kind_events, pack_user, unknown
 
 SCALARS = ("n_sys", "n_acts", "min_support", "has_g", "unresp_id", "n_in", "n_changes",
            "tnet_n", "gnet_n", "tev_n", "gev_n", "has_tev", "has_gev", "has_tnet", "n_vars",
-           "n_tasks", "n_levels", "n_kinds", "n_kev", "n_events", "keep_act", "keep_choice")
+           "n_tasks", "n_levels", "n_kinds", "n_kev", "n_events", "keep_act", "keep_choice",
+           "insist_declared")
 SECTIONS = ("donly", "keep", "where", "cev", "soff", "sev", "kwhere", "kcrow", "ksoff", "ksrow",
             "urow", "rec",
             "recoth", "person", "pairs", "input", "instride", "chg", "chgdata", "tnet", "gnet",
@@ -195,6 +196,7 @@ def pack(env, world: dict, event_first: list[int]) -> tuple[np.ndarray, np.ndarr
                "has_tnet": int(t.network is not None), "n_vars": n_vars,
                "n_tasks": len(env._events), "keep_act": int(env._initiative is not None),
                "keep_choice": int(bool(getattr(env, "_quiet", False))),
+               "insist_declared": int(getattr(env, "_insisting", None) is not None),
                **counts, **users}
     head = [scalars[k] for k in SCALARS] + [0] * len(SECTIONS) + [0] * len(FLOAT_SECTIONS)
     out = list(head)

@@ -93,9 +93,15 @@ USER_MODELS = {  # the grid's name -> the --set overrides of the domain's models
         "models.support.keep_act=true", "models.support.keep_choice=true",
         "models.subtask_fallback=fitted", "models.support.repeat_declared=true",
         "models.repeat_turns=same_subtask"),
+    # ... and C, the same session's "The person's choice kept except while they insist"
+    "latent-2-fitted-person-keep-act-fitted-g-insist-declared": (
+        "models.user=latent", "models.kinds=2", "models.fallback=fitted",
+        "models.support.keep_act=true", "models.support.keep_choice=true",
+        "models.subtask_fallback=fitted", "models.support.insist_declared=true"),
 }
 # options added after a value was named keep their earlier meaning in it (their old default)
-_LATER = {"models.support.repeat_declared": "false", "models.repeat_turns": "all"}
+_LATER = {"models.support.repeat_declared": "false", "models.repeat_turns": "all",
+          "models.support.insist_declared": "false"}
 for _name, _sets in list(USER_MODELS.items()):
     _given = {s.split("=", 1)[0] for s in _sets}
     USER_MODELS[_name] = _sets + tuple(f"{k}={v}" for k, v in _LATER.items() if k not in _given)

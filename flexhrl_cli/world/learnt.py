@@ -216,7 +216,7 @@ class LearntWorld(DeclaredWorld):
               "_g_evidence", "declared_only", "_texts", "_sees_state", "_latent", "_repeats",
               "min_support", "_act_index", "_person", "_bookkeeping",
               "_fallback_events", "_kind_events", "_initiative", "_fallback_rules", "_quiet",
-              "_loud")
+              "_loud", "_insisting")
     MUTABLE = ("_last", "_fresh", "_memory", "_declared_step", "_steps", "_off", "_kind",
                "_kept")
 
@@ -298,11 +298,9 @@ class LearntWorld(DeclaredWorld):
         self._texts = act_texts(domain)
         self._sees_state = isinstance(self.user, StateUser) or (
             isinstance(self.user, LatentUser) and self.user.base == "state")
-        # a latent user model's kind of person is drawn once per dialogue (reset)
-        self._latent = isinstance(self.user, LatentUser)
+        self._latent = isinstance(self.user, LatentUser)  # its kind drawn per dialogue (reset)
         self._repeats = getattr(self.user, "repeats", frozenset())  # acts the memory skips
-        # the support (docs/corpus-format.md): contexts with fewer corpus turns than this run
-        # the declared world's step instead of the fitted models' (0: every context is on it)
+        # the support (docs/corpus-format.md): a context with fewer corpus turns runs declared
         self.min_support = spec.min_support
         self._act_index = {name: i for i, name in enumerate(self.acts)}
         # off the support, the fallback person's events: the declared ones with fitted rates
@@ -327,10 +325,11 @@ class LearntWorld(DeclaredWorld):
             if e.act and e.act in self._act_index) if spec.keep_act and self.min_support \
             else None
         # models.support.keep_choice: ... and an act of no initiative T lacks the evidence for
-        # keeps the declared step free of the person's initiative (QUIET); with repeat_declared
-        # a repeat (insisting) does not: the declared events decide, as with keep_act alone
+        # keeps the declared step free of the person's initiative (QUIET), except a repeat
+        # (repeat_declared) or a step that starts with the person insisting (insist_declared)
         self._quiet = bool(spec.keep_choice and self.min_support)
         self._loud = self._repeats if spec.repeat_declared else frozenset()
+        self._insisting = self._unresponsive if spec.insist_declared else None
         # the declared person's own state (hidden variables the fitted models do not model),
         # kept in step with what the fitted person says, for the declared steps to start from
         self._person, self._bookkeeping = person_state(domain, compiler, task_index, flat,
@@ -402,10 +401,11 @@ class LearntWorld(DeclaredWorld):
         if before is not None and self._t_evidence.least(  # type: ignore[union-attr]
                 before, kb, action, heard, 0) < least:
             kb[:] = before  # T has too little evidence here: the declared step instead
+            loud = act in self._loud or (self._insisting is not None and self._insisting(kb))
             self._declare(action, kb, u, said)
             if self._initiative is not None and act in self._initiative:
                 self._kept = self.acts[act]  # ... whose person's event says the act drawn
-            elif self._quiet and act not in self._loud:
+            elif self._quiet and not loud:
                 self._kept = QUIET  # ... in which the person takes no initiative
             return
         for i, v in self._person.get(act, ()):

@@ -72,3 +72,21 @@ def test_repeat_declared_trains_identically_in_the_loop_and_the_reference(quiz, 
     assert len(undone) > 50
     assert reference == _run(compiled.CompiledLearner, loud, fitted, control)
     assert _run(compiled.CompiledLearner, quiet, fitted, control)[1] != reference[1]
+
+
+@pytest.mark.parametrize("control", ["strict", "flexible"])
+def test_insist_declared_trains_identically_in_the_loop_and_the_reference(quiz, control):
+    """models.support.insist_declared: an undone step that starts with the `unresponsive` rule
+    holding is never quiet (the scalar insist_declared; C judges the rule as Python does)."""
+    plain, kept, fitted = quiz
+    base = [f"models.corpus={kept.models.corpus}", f"models.output={kept.models.output}",
+            "models.support.min_count=5", "models.user=context", "models.fallback=fitted",
+            "models.memory=pending", "models.support.keep_choice=true"]
+    insist = load_domain(kept.source, overrides=base + ["models.support.insist_declared=true"])
+    quiet = load_domain(kept.source, overrides=base)
+    loop = make(compiled.CompiledLearner, insist, fitted, control, seed=4)
+    assert loop._learnt is not None and loop._calls is False
+    assert loop.env._insisting is not None
+    reference = _run(FlexHSMQ, insist, fitted, control)
+    assert reference == _run(compiled.CompiledLearner, insist, fitted, control)
+    assert _run(compiled.CompiledLearner, quiet, fitted, control)[1] != reference[1]

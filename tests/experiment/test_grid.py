@@ -88,7 +88,9 @@ def test_every_user_model_of_the_grid_names_its_fallback_person() -> None:
         assert models.keep_act == ("keep-act" in name), name
         assert models.subtask_fallback == ("fitted" if "fitted-g" in name
                                            else "declared"), name
-        assert models.keep_choice == (name.endswith("keep-choice") or "repeat-declared" in name)
+        assert models.keep_choice == (name.endswith("keep-choice") or "repeat-declared" in name
+                                      or "insist-declared" in name), name
+        assert models.insist_declared == ("insist-declared" in name), name
         assert models.repeat_declared == ("repeat-declared" in name), name
         assert models.repeat_turns == ("same_subtask" if "same-subtask-repeats" in name
                                        else "all"), name

@@ -148,3 +148,48 @@ def test_the_fit_judges_repeats_as_the_spec_says():
         domain = load_domain(QUIZ, overrides=[f"models.repeat_turns={value}"])
         fitting = SimpleNamespace(domain=domain, train=turns)
         assert _Fitting.repeats(fitting) == expected, value
+
+
+def _insist(domain, on: bool):
+    return load_domain(QUIZ, overrides=[f"models.corpus={domain.models.corpus}",
+                                        f"models.output={domain.models.output}",
+                                        "models.support.min_count=5", "models.user=context",
+                                        "models.memory=pending", "models.support.keep_choice=true",
+                                        f"models.support.insist_declared={str(on).lower()}"])
+
+
+def test_insist_declared_implies_keep_choice_and_must_be_true_or_false(tiny):
+    domain, _, fitted = tiny
+    spec = load_domain(QUIZ, overrides=["models.support.keep_choice=false",
+                                        "models.support.insist_declared=true"]).models
+    assert spec.insist_declared and spec.keep_choice and spec.keep_act
+    world, _ = _worlds(_insist(domain, True), fitted)
+    assert world._insisting is world._unresponsive is not None
+    world, _ = _worlds(_insist(domain, False), fitted)
+    assert world._insisting is None and world._quiet
+    with pytest.raises(FlexHRLError) as err:
+        load_domain(QUIZ, overrides=["models.support.insist_declared=1"])
+    assert "models.support.insist_declared" in str(err.value.where) + err.value.message
+
+
+@pytest.mark.parametrize("on", [False, True])
+@pytest.mark.parametrize("wants", ["userAsks", "none"])
+def test_a_step_that_starts_with_the_person_insisting_is_never_quiet(tiny, on, wants):
+    """The fitted user answers (no repeat, no initiative), T lacks the evidence. A switch to
+    UserAsks pending in RobotAsks (the quiz's `unresponsive` rule holds): with insist_declared
+    the declared events run and at u = 0 "give up" fires (Accept); with keep_choice alone the
+    step is quiet. Nothing pending: quiet either way (no "let me ask" at u = 0)."""
+    domain, _, fitted = tiny
+    task = [s.name for s in domain.subtasks].index("RobotAsks")
+    learnt, _ = _worlds(_insist(domain, on), fitted)
+    _undone_by_t(learnt, "Provide(Answer)")
+    kb = _robot_asks(domain, learnt)
+    _set(kb, domain, wants=wants)
+    said: list = []
+    learnt.execute(learnt.action_names.index("Classify(Answer)"), kb, _constant(0.99), said)
+    loud = on and wants != "none"
+    assert learnt._kept == (None if loud else QUIET)
+    start = len(said)
+    learnt.react(task, kb, _constant(0.0), said)
+    spoken = [act for role, _, act in said[start:] if role == "user" and act]
+    assert spoken == (["Accept"] if loud else []), spoken
