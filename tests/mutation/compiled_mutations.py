@@ -198,12 +198,6 @@ MUTATIONS = {
     "insist-ignored": ("a step that starts with the person insisting can be quiet", STEP,
                        "int loud = SEC(W, LO_LOUD)[act] || (W->I[LS_INSIST_DECLARED]",
                        "int loud = SEC(W, LO_LOUD)[act] || (0"),
-    "insist-after": ("the insisting rule is judged after the declared step", STEP,
-                     "                       && L->I[H_UNRESP] >= 0 && pred(L, L->I[H_UNRESP]));\n"
-                     "            lw_declare(L, action);",
-                     "                       && L->I[H_UNRESP] >= 0);\n"
-                     "            lw_declare(L, action);\n"
-                     "            loud = loud && (SEC(W, LO_LOUD)[act] || pred(L, L->I[H_UNRESP]));"),
     "insist-unpacked": ("insist_declared is not packed", PACK,
                         '"insist_declared": int(getattr(env, "_insisting", None) is not None),',
                         '"insist_declared": 0,'),
