@@ -48,6 +48,9 @@ def fidelity(
                     "\\[default: the domain's learning.episodes].")] = None,
     json_: Annotated[Optional[Path], typer.Option(
         "--json", metavar="FILE", help="Also write the figures to this JSON file.")] = None,
+    plot: Annotated[Optional[Path], typer.Option(
+        "--plot", metavar="FILE", help="--ladder: also draw each policy's source-world against "
+        "fitted-world reward, with intervals, to this .png, .svg or .pdf.")] = None,
     set_: WorldSetOption = None,
 ) -> None:
     """Run the same policies in the fitted (learnt) and the declared world, side by side."""
@@ -63,10 +66,12 @@ def fidelity(
     from ..render.models import fidelity_table, not_in_corpus_lines
     from ..domain import load_domain
 
+    if plot is not None:
+        _check_plot(plot, ladder)
     spec = load_domain(domain, overrides=set_ or ())
     if ladder:
         _ladder(spec, domain, population, dialogues or LADDER_DIALOGUES, seed, budget, json_,
-                set_ or ())
+                set_ or (), plot)
         return
     dialogues = dialogues or DIALOGUES
     if not policy and wizard is None:
@@ -100,13 +105,27 @@ def fidelity(
                                   "set": list(set_ or []), "rows": [r.as_dict() for r in rows]})
 
 
+def _check_plot(plot: Path, ladder: bool) -> None:
+    """--plot: only with --ladder, and a figure's suffix."""
+    from ..errors import UsageError
+    from ..render.ladder import FORMATS
+
+    if not ladder:
+        raise UsageError("--plot draws the ladder", where="--plot", expected="--ladder with it")
+    if plot.suffix.lower() not in FORMATS:
+        raise UsageError("unknown figure format", where="--plot", found=plot.name,
+                         expected="a file name ending in .png, .svg or .pdf")
+
+
 def _ladder(spec, domain: Path, population: Optional[Path], dialogues: int, seed: int,
-            budget: Optional[int], json_: Optional[Path], overrides) -> None:
+            budget: Optional[int], json_: Optional[Path], overrides,
+            plot: Optional[Path] = None) -> None:
     """``fidelity --ladder``: experiment.ladder.run_ladder, as a table and its figures."""
     from ..errors import UsageError
     from ..experiment.ladder import GAP_LIMIT, RHO_TARGET, run_ladder
     from ..experiment.population import read_population
     from ..experiment.runs import ensure_models
+    from ..readers import not_an_input
     from ..render.console import err, out
     from ..render.models import ladder_lines, ladder_table
     from ..writers.files import write_json_atomic
@@ -118,6 +137,9 @@ def _ladder(spec, domain: Path, population: Optional[Path], dialogues: int, seed
         raise UsageError("the ladder needs the source world", where="--population",
                          expected="--population FILE, the world the corpus was made in")
     people = read_population(population)
+    for path, option in ((json_, "--json"), (plot, "--plot")):
+        if path is not None:
+            not_an_input(path, option)  # the figures never replace an input
     ensure_models(spec, progress=lambda text: err.print(f"[cyan]{text}[/]"))
     result = run_ladder(spec, people, dialogues=dialogues, seed=seed, budget=budget,
                         overrides=overrides,
@@ -130,3 +152,9 @@ def _ladder(spec, domain: Path, population: Optional[Path], dialogues: int, seed
         out.print(line, markup=False, highlight=False)
     if json_ is not None:
         write_json_atomic(json_, {"domain": spec.name, "ladder": result})
+    if plot is not None:
+        from ..render.ladder import ladder_figure
+
+        ladder_figure(result, plot, f"{spec.name}: the ladder, {dialogues:,} dialogues per "
+                                    f"policy and world, seed {seed}", GAP_LIMIT)
+        err.print(f"figure: {plot}")

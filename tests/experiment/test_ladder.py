@@ -120,12 +120,14 @@ def test_the_ladder_runs_end_to_end_and_is_reproducible(tmp_path):
     out = tmp_path / "ladder.json"
     args = ["fidelity", str(root / "domains/quiz.yaml"), "--ladder", "--population",
             str(root / "domains/quiz/population.yaml"), "--dialogues", "4", "--budget", "3",
-            "--json", str(out)]
+            "--json", str(out), "--plot", str(tmp_path / "ladder.svg")]
     for s in sets:
         args += ["--set", s]
     result = CliRunner().invoke(app, args)
     assert result.exit_code == 0, result.output
     assert "Spearman" in result.output
+    figure = (tmp_path / "ladder.svg").read_text()
+    assert figure.startswith("<?xml") and "strict-full" in figure and "flexible-5" in figure
     assert json.loads(out.read_text())["ladder"]["spearman"] == pytest.approx(rho) \
         if rho is not None else True
 
@@ -165,3 +167,19 @@ def test_the_ladder_runs_3000_dialogues_unless_told(monkeypatch, given, expected
     result = CliRunner().invoke(app, ["fidelity", str(quiz), "--ladder", *given])
     assert result.exit_code == 0, result.output
     assert seen == [expected] and command.DIALOGUES == 300
+
+
+@pytest.mark.parametrize("given,says", [(["--plot", "a.png"], "--ladder with it"),
+                                        (["--ladder", "--plot", "a.gif"], ".png, .svg or .pdf")])
+def test_plot_needs_the_ladder_and_a_figure_format(given, says):
+    from pathlib import Path
+
+    from typer.testing import CliRunner
+
+    from flexhrl_cli.cli.main import app
+
+    quiz = Path(__file__).resolve().parents[2] / "domains" / "quiz.yaml"
+    result = CliRunner().invoke(app, ["fidelity", str(quiz), *given])
+    assert result.exit_code == 2
+    text = (result.stderr if result.stderr_bytes is not None else result.output).strip()
+    assert len(text.splitlines()) == 1 and says in text and "Traceback" not in text
