@@ -23,6 +23,25 @@ from .yamlsource import KeyPath
 MAX_KINDS = 16  # models.kinds: more kinds than this would each see a handful of dialogues
 
 
+# models: keys of a few values: (the default, (each value, what it means), what a wrong one is)
+_CHOICES = {
+    "memory": ("last", (("last", "the user's last act"), ("pending", "kept through acts that "
+                        "change nothing, such as insisting")), "unknown user memory"),
+    "world": ("learnt", (("learnt", "the fitted models"), ("declared", "the YAML's own")),
+              "unknown default world"),
+    "fallback": ("declared", (("declared", "the YAML's event rates off the support"),
+                              ("fitted", "the rates fitted to the corpus")),
+                 "unknown fallback person"),
+    "subtask_fallback": ("declared", (("declared", "the G rules' declared probabilities off G's "
+                                       "support"),
+                                      ("fitted", "their probabilities fitted to the corpus")),
+                         "unknown fallback for G's rules"),
+    "repeat_turns": ("all", (("all", "every turn of the act"),
+                             ("same_subtask", "the turns in which the subtask stays")),
+                     "unknown turns to judge a repeat by"),
+}
+
+
 class SectionsPart(HierarchyPart):
     path: Path
     def _models(self) -> ModelsSpec | None:
@@ -34,32 +53,8 @@ class SectionsPart(HierarchyPart):
             "corpus", "output", "user", "transitions", "subtask_transitions", "recognition",
             "structure", "logged", "world", "memory", "support", "kinds", "fallback",
             "subtask_fallback", "repeat_turns"))
-        memory = spec.get("memory", "last")
-        if memory not in ("last", "pending"):
-            raise r.fail(path + ("memory",), "unknown user memory", found=memory,
-                         expected="last (the user's last act) or pending (kept through acts "
-                                  "that change nothing, such as insisting)")
-        world = spec.get("world", "learnt")
-        if world not in ("learnt", "declared"):
-            raise r.fail(path + ("world",), "unknown default world", found=world,
-                         expected="learnt (the fitted models) or declared (the YAML's own)")
-        fallback = spec.get("fallback", "declared")
-        if fallback not in ("declared", "fitted"):
-            raise r.fail(path + ("fallback",), "unknown fallback person", found=fallback,
-                         expected="declared (the YAML's event rates off the support) or fitted "
-                                  "(the rates fitted to the corpus)")
-        subtask_fallback = spec.get("subtask_fallback", "declared")
-        if subtask_fallback not in ("declared", "fitted"):
-            raise r.fail(path + ("subtask_fallback",), "unknown fallback for G's rules",
-                         found=subtask_fallback,
-                         expected="declared (the G rules' declared probabilities off G's support) "
-                                  "or fitted (their probabilities fitted to the corpus)")
-        repeat_turns = spec.get("repeat_turns", "all")
-        if repeat_turns not in ("all", "same_subtask"):
-            raise r.fail(path + ("repeat_turns",), "unknown turns to judge a repeat by",
-                         found=repeat_turns,
-                         expected="all (every turn of the act) or same_subtask (the turns in "
-                                  "which the subtask stays)")
+        memory, world, fallback, subtask_fallback, repeat_turns = (
+            self._choice(spec, path, key, *rule) for key, rule in _CHOICES.items())
         parts, user_model = self._model_parts(spec, path)
         kinds = self._kinds(spec, path, user_model)
         logged = self._logged(spec.get("logged", []), path + ("logged",))
@@ -107,6 +102,15 @@ class SectionsPart(HierarchyPart):
                                             path + ("structure", "equivalent_sample_size"),
                                             low=1e-9),
             **parts)
+
+    def _choice(self, spec: dict, path: KeyPath, key: str, default: str,
+                values: tuple[tuple[str, str], ...], what: str) -> str:
+        """``spec[key]`` (else ``default``), one of ``values`` or a one-line error."""
+        value = spec.get(key, default)
+        if value not in [v for v, _ in values]:
+            raise self.r.fail(path + (key,), what, found=value,
+                              expected=" or ".join(f"{v} ({meaning})" for v, meaning in values))
+        return value
 
     def _model_parts(self, spec: dict, path: KeyPath) -> tuple[dict[str, bool], str]:
         """Which parts the corpus fits (``user``, ``transitions``, ...), and the user model."""

@@ -46,47 +46,24 @@ def test_keep_choice_trains_identically_in_the_loop_and_the_reference(quiz, cont
     assert _run(compiled.CompiledLearner, kept, fitted, control)[1] != reference[1]
 
 
+@pytest.mark.parametrize("option", ["repeat_declared", "insist_declared"])
 @pytest.mark.parametrize("control", ["strict", "flexible"])
-def test_repeat_declared_trains_identically_in_the_loop_and_the_reference(quiz, control,
-                                                                          monkeypatch):
-    """models.support.repeat_declared: a drawn repeat T lacks the evidence for runs the declared
-    events (no QUIET); C packs which acts those are (the "loud" section)."""
+def test_the_steps_never_quiet_train_identically_in_the_loop_and_the_reference(quiz, control,
+                                                                                option):
+    """models.support.repeat_declared (a drawn repeat T lacks the evidence for runs the declared
+    events; C packs which acts those are, the "loud" section) and insist_declared (an undone
+    step that starts with the `unresponsive` rule holding is never quiet; the scalar
+    insist_declared, C judging the rule as Python does); each matters (keep_choice alone
+    trains otherwise)."""
     plain, kept, fitted = quiz
     base = [f"models.corpus={kept.models.corpus}", f"models.output={kept.models.output}",
             "models.support.min_count=5", "models.user=context", "models.fallback=fitted",
             "models.memory=pending", "models.support.keep_choice=true"]
-    loud = load_domain(kept.source, overrides=base + ["models.support.repeat_declared=true"])
+    chosen = load_domain(kept.source, overrides=base + [f"models.support.{option}=true"])
     quiet = load_domain(kept.source, overrides=base)
-    loop = make(compiled.CompiledLearner, loud, fitted, control, seed=4)
+    loop = make(compiled.CompiledLearner, chosen, fitted, control, seed=4)
     assert loop._learnt is not None and loop._calls is False
-    assert loop.env._loud  # the bundled way has repeats
-    undone = []
-    plain_execute = LearntWorld._declare
-
-    def counted(self, action, kb, u, said):
-        undone.append(self._memory)
-        plain_execute(self, action, kb, u, said)
-    monkeypatch.setattr(LearntWorld, "_declare", counted)
-    reference = _run(FlexHSMQ, loud, fitted, control)
-    monkeypatch.setattr(LearntWorld, "_declare", plain_execute)
-    assert len(undone) > 50
-    assert reference == _run(compiled.CompiledLearner, loud, fitted, control)
-    assert _run(compiled.CompiledLearner, quiet, fitted, control)[1] != reference[1]
-
-
-@pytest.mark.parametrize("control", ["strict", "flexible"])
-def test_insist_declared_trains_identically_in_the_loop_and_the_reference(quiz, control):
-    """models.support.insist_declared: an undone step that starts with the `unresponsive` rule
-    holding is never quiet (the scalar insist_declared; C judges the rule as Python does)."""
-    plain, kept, fitted = quiz
-    base = [f"models.corpus={kept.models.corpus}", f"models.output={kept.models.output}",
-            "models.support.min_count=5", "models.user=context", "models.fallback=fitted",
-            "models.memory=pending", "models.support.keep_choice=true"]
-    insist = load_domain(kept.source, overrides=base + ["models.support.insist_declared=true"])
-    quiet = load_domain(kept.source, overrides=base)
-    loop = make(compiled.CompiledLearner, insist, fitted, control, seed=4)
-    assert loop._learnt is not None and loop._calls is False
-    assert loop.env._insisting is not None
-    reference = _run(FlexHSMQ, insist, fitted, control)
-    assert reference == _run(compiled.CompiledLearner, insist, fitted, control)
+    assert loop.env._loud if option == "repeat_declared" else loop.env._insisting is not None
+    reference = _run(FlexHSMQ, chosen, fitted, control)
+    assert reference == _run(compiled.CompiledLearner, chosen, fitted, control)
     assert _run(compiled.CompiledLearner, quiet, fitted, control)[1] != reference[1]

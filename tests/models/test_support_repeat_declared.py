@@ -5,7 +5,6 @@ judges a repeat on the turns in which G did not move.  By hand on the 6-dialogue
 
 from __future__ import annotations
 
-import numpy as np
 import pytest
 
 pytest.importorskip("pgmpy")
@@ -83,28 +82,6 @@ def test_an_answer_undone_by_t_stays_quiet_with_repeat_declared(tiny):
     start = len(said)
     learnt.react(task, kb, _constant(0.0), said)
     assert [act for role, _, act in said[start:] if role == "user" and act] == []
-
-
-def test_the_compiled_loop_trains_as_the_reference(tiny):
-    """(tests/engine/test_compiled_keep_choice.py compares longer runs of the bundled way.)"""
-    from flexhrl_cli.engine import FlexHSMQ, compiled
-    from flexhrl_cli.world.world import build, kb_radices
-
-    domain, _, fitted = tiny
-    chosen = _with(domain, loud=True)
-    if not compiled.available():
-        pytest.skip("_cloop was not built")
-    out = []
-    for cls in (FlexHSMQ, compiled.CompiledLearner):
-        hierarchy, env, _ = build(chosen, learnt=True, fitted=fitted)
-        learner = cls(hierarchy, env, flexible=False, alpha=chosen.learning.alpha,
-                      rng=np.random.default_rng(5), max_steps=chosen.max_steps,
-                      kb_radices=kb_radices(chosen))
-        if cls is not FlexHSMQ:
-            assert learner._learnt is not None and not learner._calls  # the step in C
-        rewards = [learner.run_episode(0.2).reward for _ in range(60)]
-        out.append((rewards, env.support_tally()))
-    assert out[0] == out[1]
 
 
 def _turn(act: str, before: dict, after: dict, moved: bool) -> Turn:
