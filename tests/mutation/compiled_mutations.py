@@ -189,8 +189,8 @@ MUTATIONS = {
                        '"keep_choice": 0,'),
     # models.support.repeat_declared (the "loud" section; test_compiled_keep_choice.py)
     "loud-ignored": ("a drawn repeat T undid keeps the step quiet", STEP,
-                     "else if (W->I[LS_KEEP_CHOICE] && !SEC(W, LO_LOUD)[act])",
-                     "else if (W->I[LS_KEEP_CHOICE])"),
+                     "int loud = SEC(W, LO_LOUD)[act] || (W->I[LS_INSIST_DECLARED]",
+                     "int loud = 0 || (W->I[LS_INSIST_DECLARED]"),
     "loud-unpacked": ("the repeats that are never quiet are not packed", PACK,
                       'ints["loud"] = [int(j in loud) for j in range(n_acts)]',
                       'ints["loud"] = [0 for j in range(n_acts)]'),
