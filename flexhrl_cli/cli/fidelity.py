@@ -108,11 +108,11 @@ def fidelity(
 def _check_plot(plot: Path, ladder: bool) -> None:
     """--plot: only with --ladder, and a figure's suffix."""
     from ..errors import UsageError
-    from ..render.ladder import FORMATS
+    from ..render.figures import FORMATS
 
     if not ladder:
         raise UsageError("--plot draws the ladder", where="--plot", expected="--ladder with it")
-    if plot.suffix.lower() not in FORMATS:
+    if plot.suffix.lower().lstrip(".") not in FORMATS:
         raise UsageError("unknown figure format", where="--plot", found=plot.name,
                          expected="a file name ending in .png, .svg or .pdf")
 

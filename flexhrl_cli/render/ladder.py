@@ -12,8 +12,6 @@ from pathlib import Path
 
 from .figures import OKABE_ITO, _pyplot, _save
 
-FORMATS = (".png", ".svg", ".pdf")
-
 
 def ladder_figure(ladder: dict, path: Path, title: str, gap_limit: float) -> Path:
     """Draw ``ladder`` (``experiment.ladder.run_ladder``'s result) to ``path`` (png, svg or

@@ -66,23 +66,31 @@ def test_a_quiet_step_fires_no_event_that_speaks(tiny, u, silent):
         assert learnt._kept is None
 
 
+def undone_answer(domain, learnt, drawn: str, u: float, **state):
+    """Classify(Answer) in RobotAsks (the state ``state`` on top), the fitted user draws
+    ``drawn``, T lacks the evidence: the step at u = 0.99, then the subtask's events at ``u``.
+    Returns whether the step was declared, the act it kept, and the user acts the events
+    said."""
+    task = [s.name for s in domain.subtasks].index("RobotAsks")
+    _undone_by_t(learnt, drawn)
+    kb = _robot_asks(domain, learnt)
+    _set(kb, domain, **state)
+    said: list = []
+    learnt.execute(learnt.action_names.index("Classify(Answer)"), kb, _constant(0.99), said)
+    declared, kept, start = learnt._declared_step, learnt._kept, len(said)
+    learnt.react(task, kb, _constant(u), said)
+    return declared, kept, [act for role, _, act in said[start:] if role == "user" and act]
+
+
 def test_an_answer_undone_by_t_keeps_the_step_quiet(tiny):
     """Classify(Answer) in RobotAsks: the fitted user answers, T lacks the evidence. With
     keep_choice the step keeps QUIET, and at u = 0 no event that speaks fires (the declared
     ones would: "let me ask" at once); without it, as before."""
     domain, _, fitted = tiny
-    task = [s.name for s in domain.subtasks].index("RobotAsks")
     for choice in (False, True):
         learnt, _ = _worlds(_with(domain, choice), fitted)
-        _undone_by_t(learnt, "Provide(Answer)")
-        action = learnt.action_names.index("Classify(Answer)")
-        kb = _robot_asks(domain, learnt)
-        said: list = []
-        learnt.execute(action, kb, _constant(0.99), said)
-        assert learnt._declared_step and learnt._kept == (QUIET if choice else None)
-        start = len(said)
-        learnt.react(task, kb, _constant(0.0), said)
-        spoken = [act for role, _, act in said[start:] if role == "user" and act]
+        declared, kept, spoken = undone_answer(domain, learnt, "Provide(Answer)", 0.0)
+        assert declared and kept == (QUIET if choice else None)
         assert (spoken == []) is choice, spoken
 
 

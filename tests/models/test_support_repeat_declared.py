@@ -16,8 +16,9 @@ from flexhrl_cli.models.fit import repeat_acts  # noqa: E402
 from flexhrl_cli.models.fitted import inputs_hash  # noqa: E402
 from flexhrl_cli.world.learnt import QUIET  # noqa: E402
 
-from .test_support import QUIZ, _constant, _worlds  # noqa: E402
-from .test_support_keep_act import _robot_asks, _set, _undone_by_t, tiny  # noqa: E402,F401
+from .test_support import QUIZ, _worlds  # noqa: E402
+from .test_support_keep_act import tiny  # noqa: E402,F401
+from .test_support_keep_choice import undone_answer  # noqa: E402
 
 INSIST = "Insist"  # a repeat of the tiny corpus's memory (asserted below)
 
@@ -53,35 +54,20 @@ def test_a_repeat_undone_by_t_lets_the_declared_person_give_up(tiny, loud):
     repeat_declared the declared events run: "give up" (p 0.25) fires at u = 0 and says
     Accept; at u = 0.99 it does not."""
     domain, _, fitted = tiny
-    task = [s.name for s in domain.subtasks].index("RobotAsks")
     for u, gives_up in ((0.0, loud), (0.99, False)):
         learnt, _ = _worlds(_with(domain, loud=loud), fitted)
-        _undone_by_t(learnt, INSIST)
-        action = learnt.action_names.index("Classify(Answer)")
-        kb = _robot_asks(domain, learnt)
-        _set(kb, domain, wants="userAsks")
-        said: list = []
-        learnt.execute(action, kb, _constant(0.99), said)
-        assert learnt._declared_step and learnt._kept == (None if loud else QUIET)
-        start = len(said)
-        learnt.react(task, kb, _constant(u), said)
-        spoken = [act for role, _, act in said[start:] if role == "user" and act]
+        declared, kept, spoken = undone_answer(domain, learnt, INSIST, u, wants="userAsks")
+        assert declared and kept == (None if loud else QUIET)
         assert (spoken == ["Accept"]) is gives_up, (u, spoken)
 
 
 def test_an_answer_undone_by_t_stays_quiet_with_repeat_declared(tiny):
     """Not a repeat: the step is quiet as with keep_choice (no "let me ask" at u = 0)."""
     domain, _, fitted = tiny
-    task = [s.name for s in domain.subtasks].index("RobotAsks")
     learnt, _ = _worlds(_with(domain, loud=True), fitted)
-    _undone_by_t(learnt, "Provide(Answer)")
-    kb = _robot_asks(domain, learnt)
-    said: list = []
-    learnt.execute(learnt.action_names.index("Classify(Answer)"), kb, _constant(0.99), said)
-    assert learnt._kept == QUIET
-    start = len(said)
-    learnt.react(task, kb, _constant(0.0), said)
-    assert [act for role, _, act in said[start:] if role == "user" and act] == []
+    _, kept, spoken = undone_answer(domain, learnt, "Provide(Answer)", 0.0)
+    assert kept == QUIET
+    assert spoken == []
 
 
 def _turn(act: str, before: dict, after: dict, moved: bool) -> Turn:
@@ -157,16 +143,8 @@ def test_a_step_that_starts_with_the_person_insisting_is_never_quiet(tiny, on, w
     the declared events run and at u = 0 "give up" fires (Accept); with keep_choice alone the
     step is quiet. Nothing pending: quiet either way (no "let me ask" at u = 0)."""
     domain, _, fitted = tiny
-    task = [s.name for s in domain.subtasks].index("RobotAsks")
     learnt, _ = _worlds(_insist(domain, on), fitted)
-    _undone_by_t(learnt, "Provide(Answer)")
-    kb = _robot_asks(domain, learnt)
-    _set(kb, domain, wants=wants)
-    said: list = []
-    learnt.execute(learnt.action_names.index("Classify(Answer)"), kb, _constant(0.99), said)
+    _, kept, spoken = undone_answer(domain, learnt, "Provide(Answer)", 0.0, wants=wants)
     loud = on and wants != "none"
-    assert learnt._kept == (None if loud else QUIET)
-    start = len(said)
-    learnt.react(task, kb, _constant(0.0), said)
-    spoken = [act for role, _, act in said[start:] if role == "user" and act]
+    assert kept == (None if loud else QUIET)
     assert spoken == (["Accept"] if loud else []), spoken
