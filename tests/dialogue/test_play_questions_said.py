@@ -11,12 +11,12 @@ import pytest
 pytest.importorskip("pgmpy")
 
 from flexhrl_cli.dialogue.nlg import Templates  # noqa: E402
-from flexhrl_cli.dialogue.play import play, recogniser_for  # noqa: E402
+from flexhrl_cli.dialogue.play import recogniser_for  # noqa: E402
 from flexhrl_cli.domain import load_domain  # noqa: E402
 from flexhrl_cli.errors import SpecError  # noqa: E402
 from flexhrl_cli.experiment.runs import train_and_save  # noqa: E402
 
-from .scripted import ASKS, QUIZ, Person, piped, quiz_answers, sessions, transcript  # noqa: E402
+from .scripted import ASKS, QUIZ, Person, conversation, quiz_answers, transcript  # noqa: E402
 
 NEW = ("next", "here is a question", "try this one", "listen carefully")  # a new question's
 
@@ -30,16 +30,7 @@ def quiz(tmp_path_factory):
 
 
 def session(quiz, tmp_path, person, seed):
-    domain, policy, recogniser = quiz
-    result = play(domain, policy=policy, control="flexible", user=None, seed=seed,
-                  data_dir=tmp_path / "lib", read=person.read, write=person.write,
-                  recogniser=recogniser)
-    code, output = piped(["play", str(QUIZ), "--policy", str(policy), "--seed", str(seed),
-                          "--data-dir", str(tmp_path / "cli")], person.typed)
-    assert code == 0, output
-    saved = sessions(tmp_path / "cli")[0]
-    assert transcript(saved["log"]) == transcript(result.session.log)
-    return saved["log"]
+    return conversation(quiz, QUIZ, tmp_path, person, seed)
 
 
 def _questions(log):

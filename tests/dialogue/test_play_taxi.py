@@ -14,13 +14,13 @@ import numpy as np  # noqa: E402
 
 from flexhrl_cli.dialogue.conversation import Reply  # noqa: E402
 from flexhrl_cli.dialogue.nlg import Templates  # noqa: E402
-from flexhrl_cli.dialogue.play import play, recogniser_for  # noqa: E402
+from flexhrl_cli.dialogue.play import recogniser_for  # noqa: E402
 from flexhrl_cli.domain import load_domain  # noqa: E402
 from flexhrl_cli.experiment.runs import train_and_save  # noqa: E402
 from flexhrl_cli.world.human import HumanWorld  # noqa: E402
 from flexhrl_cli.world.world import build  # noqa: E402
 
-from .scripted import TAXI, Person, piped, sessions, transcript  # noqa: E402
+from .scripted import TAXI, Person, conversation, piped, sessions, transcript  # noqa: E402
 
 MOVES = ("north", "south", "east", "west")
 MOVE = re.compile(r"from (\d,\d)\b.*?(?:now|still) at (\d,\d)")
@@ -43,16 +43,7 @@ def passenger(**more):
 
 
 def ride(taxi, tmp_path, person, seed):
-    domain, policy, recogniser = taxi
-    result = play(domain, policy=policy, control="flexible", user=None, seed=seed,
-                  data_dir=tmp_path / "lib", read=person.read, write=person.write,
-                  recogniser=recogniser)
-    code, output = piped(["play", str(TAXI), "--policy", str(policy), "--seed", str(seed),
-                          "--data-dir", str(tmp_path / "cli")], person.typed)
-    assert code == 0, output
-    saved = sessions(tmp_path / "cli")[0]
-    assert transcript(saved["log"]) == transcript(result.session.log)
-    return saved["log"]
+    return conversation(taxi, TAXI, tmp_path, person, seed)
 
 
 def test_the_narration_says_where_the_taxi_went_slips_too(taxi, tmp_path):
