@@ -98,6 +98,15 @@ USER_MODELS = {  # the grid's name -> the --set overrides of the domain's models
         "models.user=latent", "models.kinds=2", "models.fallback=fitted",
         "models.support.keep_act=true", "models.support.keep_choice=true",
         "models.subtask_fallback=fitted", "models.support.insist_declared=true"),
+    # the ninth session's D (three kinds of person) and D + C
+    "latent-3-fitted-person-keep-act-fitted-g": (
+        "models.user=latent", "models.kinds=3", "models.fallback=fitted",
+        "models.support.keep_act=true", "models.support.keep_choice=false",
+        "models.subtask_fallback=fitted"),
+    "latent-3-fitted-person-keep-act-fitted-g-insist-declared": (
+        "models.user=latent", "models.kinds=3", "models.fallback=fitted",
+        "models.support.keep_act=true", "models.support.keep_choice=true",
+        "models.subtask_fallback=fitted", "models.support.insist_declared=true"),
 }
 # options added after a value was named keep their earlier meaning in it (their old default)
 _LATER = {"models.support.repeat_declared": "false", "models.repeat_turns": "all",

@@ -84,7 +84,8 @@ def test_every_user_model_of_the_grid_names_its_fallback_person() -> None:
     for name, overrides in USER_MODELS.items():
         models = load_domain(QUIZ, overrides=list(overrides)).models
         assert models.fallback == ("fitted" if "fitted-person" in name else "declared")
-        assert models.kinds == (2 if name.startswith("latent-2") else 1), name
+        kinds = int(name.split("-")[1]) if name.startswith("latent-") else 1
+        assert models.kinds == kinds, name
         assert models.keep_act == ("keep-act" in name), name
         assert models.subtask_fallback == ("fitted" if "fitted-g" in name
                                            else "declared"), name
