@@ -524,7 +524,8 @@ models:
   #                               Witten-Bell over (a_sys, the user's last act) (user: context),
   #                               backing off to the paper's bigram P(a_usr | a_sys) (user: bigram);
   #                               chosen by docs/user-model-selection.md's rule over the grid
-  kinds: 2                      # ... two kinds, by held-out likelihood alone (K = 2 of 1-4)
+  kinds: 3                      # ... three kinds (K = 2 was held-out likelihood's pick of 1-4;
+  #                               K = 3 with insist_declared is the rule's, ninth session)
   memory: pending               # ... the last act kept through insisting: the request still pending
   transitions: corpus           # T: one joint change per (a_sys, a_usr, state), Witten-Bell
   #                               backoff to a Bayesian network over {f_i, a_sys, a_usr, f'_i}
@@ -559,7 +560,10 @@ models:
   # a person's initiative act (a request, stop, resume, giving up) that the fitted user drew is
   # kept where T lacks evidence for it, and its declared event says what follows (keep_act;
   # docs/user-model-selection.md, "The drawn act kept where T lacks evidence": the rule's pick)
-  support: {min_count: 5, keep_act: true}     # min_count fixed before any result (issue 19)
+  # ... and, where T lacks evidence, a drawn act of no initiative keeps the step quiet, except
+  # while the person insists (the `unresponsive` rule): there the declared events decide
+  # (insist_declared, which implies keep_choice; "Three kinds of person": the rule's pick)
+  support: {min_count: 5, keep_act: true, insist_declared: true}  # min_count fixed before any result
   # off the support, the YAML's person with event rates fitted to the corpus, per kind
   # (docs/corpus-format.md, "The fallback person"; chosen by the same rule)
   fallback: fitted

@@ -60,7 +60,8 @@ def _fit_tiny(tmp_path_factory, user: str):
     header, turns = module.generate(6, 5, 0.2, 0.3)
     overrides = [f"models.corpus={directory / 'corpus.jsonl'}",
                  f"models.output={directory / 'models'}", "models.support.min_count=5",
-                 f"models.user={user}", "models.support.keep_act=false"]
+                 f"models.user={user}", "models.support.keep_act=false",
+                 "models.support.insist_declared=false"]
     domain = load_domain(QUIZ, overrides=overrides)
     write_corpus(directory / "corpus.jsonl", header, turns, domain=domain)
     manifest = fit_models(domain)

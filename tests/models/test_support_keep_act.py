@@ -27,6 +27,7 @@ def _with(domain, keep: bool):
     return load_domain(QUIZ, overrides=[f"models.corpus={domain.models.corpus}",
                                         f"models.output={domain.models.output}",
                                         "models.support.min_count=5", "models.user=context",
+                                        "models.support.insist_declared=false",
                                         f"models.support.keep_act={'true' if keep else 'false'}"])
 
 

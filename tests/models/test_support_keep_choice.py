@@ -24,6 +24,7 @@ def _with(domain, choice: bool):
                                         f"models.output={domain.models.output}",
                                         "models.support.min_count=5", "models.user=context",
                                         "models.support.keep_act=true",
+                                        "models.support.insist_declared=false",
                                         f"models.support.keep_choice={str(choice).lower()}"])
 
 
@@ -32,7 +33,7 @@ def test_keep_choice_implies_keep_act_and_must_be_true_or_false(tiny):
     spec = load_domain(QUIZ, overrides=["models.support.keep_act=false",
                                         "models.support.keep_choice=true"]).models
     assert spec.keep_choice and spec.keep_act
-    assert load_domain(QUIZ).models.keep_choice is False  # the quiz's default: not yet
+    assert load_domain(QUIZ).models.keep_choice is True  # implied by the quiz's insist_declared
     world, _ = _worlds(_with(domain, True), fitted)
     assert world._quiet and world._initiative
     world, _ = _worlds(_with(domain, False), fitted)

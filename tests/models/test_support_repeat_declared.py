@@ -28,6 +28,7 @@ def _with(domain, *, choice: bool = True, loud: bool):
                                         f"models.output={domain.models.output}",
                                         "models.support.min_count=5", "models.user=context",
                                         "models.memory=pending",
+                                        "models.support.insist_declared=false",
                                         f"models.support.keep_choice={str(choice).lower()}",
                                         f"models.support.repeat_declared={str(loud).lower()}"])
 
@@ -126,6 +127,8 @@ def test_insist_declared_implies_keep_choice_and_must_be_true_or_false(tiny):
     spec = load_domain(QUIZ, overrides=["models.support.keep_choice=false",
                                         "models.support.insist_declared=true"]).models
     assert spec.insist_declared and spec.keep_choice and spec.keep_act
+    quiz = load_domain(QUIZ).models  # the quiz's default since the ninth session, the rule's pick
+    assert quiz.insist_declared and quiz.kinds == 3
     world, _ = _worlds(_insist(domain, True), fitted)
     assert world._insisting is world._unresponsive is not None
     world, _ = _worlds(_insist(domain, False), fitted)
