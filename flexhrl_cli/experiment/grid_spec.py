@@ -203,8 +203,8 @@ def read_grid(path: str | Path, *, quick: bool = False, seed: int = 0) -> GridSp
     data, source = read_yaml(path, what="grid file")
 
     def fail(key: tuple, found: Any, expected: str) -> SpecError:
-        return SpecError("grid file is malformed", where=source.where(key), found=repr(found),
-                         expected=expected)
+        return SpecError("grid file is malformed", where=source.where(key),
+                         found="null" if found is None else found, expected=expected)
 
     _keys(data, (), ("format", "version", "domain", "population", "wizard_randomness", "axes",
                      "budget", "quick"), ("format", "version", "domain", "population", "axes",

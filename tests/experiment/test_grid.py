@@ -263,6 +263,18 @@ def test_bad_grid_files_are_one_line_with_file_line_and_key_path(tmp_path: Path,
     lines = [line for line in result.output.splitlines() if line.strip()]
     assert len(lines) == 1 and f"{path}{where}" in lines[0].replace("\n", ""), result.output
     assert "Traceback" not in result.output and not (tmp_path / "out").exists()
+    assert "found ''" not in result.output  # a value is quoted once
+
+
+def test_a_bad_grid_value_is_named_as_written(tmp_path: Path) -> None:
+    path = write(tmp_path, TINY.replace("user: [bigram]", "user: [trigram]"))
+    with pytest.raises(SpecError) as err:
+        read_grid(path)
+    assert err.value.found == "trigram"
+    path = write(tmp_path, TINY.replace("{runs: 2,", "{runs: 0,"))
+    with pytest.raises(SpecError) as err:
+        read_grid(path)
+    assert err.value.found == 0
 
 
 def test_resume_refuses_options_that_contradict_the_saved_grid(reference: Path,
