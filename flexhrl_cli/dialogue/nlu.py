@@ -106,11 +106,11 @@ def load_utterances(path: str | Path) -> list[Utterance]:
     for i, item in enumerate(data):
         if not isinstance(item, dict) or set(item) != set(keys):
             raise SpecError(f"item {i}: expected exactly the keys {list(keys)}",
-                            where=str(path), found=repr(item)[:80])
+                            where=str(path), found=item)
         values = [item[k] if item[k] is not None else "" for k in keys]
         if not all(isinstance(v, str) for v in values):
             raise SpecError(f"item {i}: every value must be a string", where=str(path),
-                            found=repr(item)[:80])
+                            found=item)
         out.append(Utterance(*values))
     return out
 

@@ -249,6 +249,22 @@ def test_load_refuses_a_missing_sidecar(model, tmp_path):
         ActRecogniser.load(path)
 
 
+@pytest.mark.parametrize("item, what", [
+    ("{text: hi, act: Greet}", "expected exactly the keys"),
+    ("{text: hi, last_system_act: A, subtask: root, act: 3}", "every value must be a string"),
+])
+def test_a_bad_utterance_is_one_line_naming_the_item_once(tmp_path, item, what):
+    from flexhrl_cli.errors import SpecError
+
+    path = tmp_path / "utterances.yaml"
+    path.write_text(f"- {{text: ok, last_system_act: A, subtask: root, act: B}}\n- {item}\n")
+    with pytest.raises(SpecError) as err:
+        load_utterances(path)
+    line = err.value.line()
+    assert what in line and "item 1" in line and str(path) in line
+    assert "found {" in line and "found '{" not in line  # the item, quoted by repr only
+
+
 @pytest.mark.parametrize("text", ["", "   ", "?!?", "asdfgh", "qwerty zxcv", "jfjfjfj",
                                   "日本語のテキスト", "🙂🙂", "\x00\x01", "\n\t"])
 def test_unintelligible_input_is_none(model, text):
