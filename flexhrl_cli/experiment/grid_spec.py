@@ -98,16 +98,12 @@ USER_MODELS = {  # the grid's name -> the --set overrides of the domain's models
         "models.user=latent", "models.kinds=2", "models.fallback=fitted",
         "models.support.keep_act=true", "models.support.keep_choice=true",
         "models.subtask_fallback=fitted", "models.support.insist_declared=true"),
-    # the ninth session's D (three kinds of person) and D + C
-    "latent-3-fitted-person-keep-act-fitted-g": (
-        "models.user=latent", "models.kinds=3", "models.fallback=fitted",
-        "models.support.keep_act=true", "models.support.keep_choice=false",
-        "models.subtask_fallback=fitted"),
-    "latent-3-fitted-person-keep-act-fitted-g-insist-declared": (
-        "models.user=latent", "models.kinds=3", "models.fallback=fitted",
-        "models.support.keep_act=true", "models.support.keep_choice=true",
-        "models.subtask_fallback=fitted", "models.support.insist_declared=true"),
 }
+# the ninth session's D (three kinds of person) and D + C: two of the values above, with K = 3
+for _name in ("latent-2-fitted-person-keep-act-fitted-g",
+              "latent-2-fitted-person-keep-act-fitted-g-insist-declared"):
+    USER_MODELS[_name.replace("latent-2", "latent-3", 1)] = tuple(
+        s.replace("models.kinds=2", "models.kinds=3") for s in USER_MODELS[_name])
 # options added after a value was named keep their earlier meaning in it (their old default)
 _LATER = {"models.support.repeat_declared": "false", "models.repeat_turns": "all",
           "models.support.insist_declared": "false"}
