@@ -39,6 +39,9 @@ _CHOICES = {
     "repeat_turns": ("all", (("all", "every turn of the act"),
                              ("same_subtask", "the turns in which the subtask stays")),
                      "unknown turns to judge a repeat by"),
+    "initiative": ("user", (("user", "the fitted user model says it"),
+                            ("events", "the declared events at the fitted rates, every step")),
+                   "unknown source of the person's initiative"),
 }
 
 
@@ -52,8 +55,8 @@ class SectionsPart(HierarchyPart):
         spec = r.mapping(raw, path, required=("corpus", "output"), allowed=(
             "corpus", "output", "user", "transitions", "subtask_transitions", "recognition",
             "structure", "logged", "world", "memory", "support", "kinds", "fallback",
-            "subtask_fallback", "repeat_turns"))
-        memory, world, fallback, subtask_fallback, repeat_turns = (
+            "subtask_fallback", "repeat_turns", "initiative"))
+        memory, world, fallback, subtask_fallback, repeat_turns, initiative = (
             self._choice(spec, path, key, *rule) for key, rule in _CHOICES.items())
         parts, user_model = self._model_parts(spec, path)
         kinds = self._kinds(spec, path, user_model)
@@ -90,7 +93,7 @@ class SectionsPart(HierarchyPart):
             min_support=min_support, kinds=kinds, fallback=fallback, keep_act=keep_act,
             keep_choice=keep_choice, subtask_fallback=subtask_fallback,
             repeat_declared=repeat_declared, repeat_turns=repeat_turns,
-            insist_declared=insist_declared,
+            insist_declared=insist_declared, initiative=initiative,
             corpus=str((base / r.name(spec["corpus"], path + ("corpus",))).resolve()),
             output=str((base / r.name(spec["output"], path + ("output",))).resolve()),
             error_rate=error_rate, user_model=user_model, logged=logged, memory=memory,

@@ -246,6 +246,9 @@ class ModelsSpec:
     #                                  drawn where T lacks evidence runs the declared events
     insist_declared: bool = False    # models.support.insist_declared: with keep_choice, a step
     #                                  that starts with the person insisting is never quiet
+    initiative: str = "user"         # models.initiative: who says the person's initiative on
+    #                                  the support, the fitted "user" model or the declared
+    #                                  "events" at the fitted rates (docs/corpus-format.md)
 
 
 @dataclass(frozen=True)

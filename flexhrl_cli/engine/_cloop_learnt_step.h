@@ -130,8 +130,39 @@ static int lw_react_kept(Loop *L, i64 m, const double *p) {
     return 1;
 }
 
+/* LearntWorld._react_initiative (models.initiative: events): after a step on the support the
+   bookkeeping events and those that say pure initiative acts (fev), in declared order, at the
+   rates `p`; the last pure act said (pure, per effect) is the act G is asked with */
+static void lw_react_initiative(Loop *L, i64 m, const double *p) {
+    Learnt *W = LW(L);
+    const i64 *fev = SEC(W, LO_FEV), *eeff = SEC(W, LO_EEFF);
+    for (i64 k = L->event_ix[m]; k < L->event_ix[m + 1]; k++) {
+        const i64 *ev = L->event + EVENT_W * k;
+        if (!fev[k] || !pred(L, ev[0]) || !(draw(L) < p[k]))
+            continue;
+        const i64 *e = L->eff + ev[1], *acts = SEC(W, LO_EFFACT) + eeff[k];
+        const i64 *pure = SEC(W, LO_PURE) + eeff[k];
+        for (i64 q = 0; q < ev[2]; q++) {
+            if (pred(L, e[1])) {
+                apply_effect(L, e);
+                if (acts[q] > 0)
+                    W->memory = acts[q];
+                if (pure[q] > 0)
+                    W->last_h = pure[q];
+            }
+            e += e[0];
+        }
+    }
+}
+
 static void lw_react(Loop *L, i64 m) {
     Learnt *W = LW(L);
+    /* the YAML's events, at the rates of this dialogue's kind where they are fitted per kind */
+    const double *p = W->I[LS_N_KEV] ? W->kev + W->kind * W->I[LS_N_EVENTS] : L->d_event;
+    if (!W->declared && W->I[LS_INIT_EVENTS]) {
+        lw_react_initiative(L, m, p);
+        return;
+    }
     if (!W->declared) {  /* the declared person's bookkeeping */
         const i64 *ix = SEC(W, LO_BKIX), *bk = SEC(W, LO_BK);
         for (i64 j = ix[m]; j < ix[m + 1]; j++) {
@@ -141,8 +172,6 @@ static void lw_react(Loop *L, i64 m) {
         }
         return;
     }
-    /* the YAML's events, at the rates of this dialogue's kind where they are fitted per kind */
-    const double *p = W->I[LS_N_KEV] ? W->kev + W->kind * W->I[LS_N_EVENTS] : L->d_event;
     if ((W->kept >= 0 || W->kept == KEPT_QUIET) && lw_react_kept(L, m, p))
         return;
     for (i64 k = L->event_ix[m]; k < L->event_ix[m + 1]; k++) {

@@ -26,12 +26,13 @@ from .compiled_user import pack_kind_events, pack_user, unknown
 SCALARS = ("n_sys", "n_acts", "min_support", "has_g", "unresp_id", "n_in", "n_changes",
            "tnet_n", "gnet_n", "tev_n", "gev_n", "has_tev", "has_gev", "has_tnet", "n_vars",
            "n_tasks", "n_levels", "n_kinds", "n_kev", "n_events", "keep_act", "keep_choice",
-           "insist_declared")
+           "insist_declared", "init_events")
 SECTIONS = ("donly", "keep", "where", "cev", "soff", "sev", "kwhere", "kcrow", "ksoff", "ksrow",
             "urow", "rec",
             "recoth", "person", "pairs", "input", "instride", "chg", "chgdata", "tnet", "gnet",
             "src", "tev", "gev", "counts", "bkix", "bk", "aeff", "eeff", "effact", "rel",
-            "reldata", "mixlev", "mixkey", "mixk", "init", "esay", "says", "loud")
+            "reldata", "mixlev", "mixkey", "mixk", "init", "esay", "says", "loud", "fev",
+            "pure")
 FLOAT_SECTIONS = ("rate", "rows", "mixlam", "mixp", "kcum", "kev")
 KEY_LIMIT = 1 << 62  # (inputs' code, h, a) packed into one key of T's table of entries
 
@@ -173,10 +174,13 @@ def pack(env, world: dict, event_first: list[int]) -> tuple[np.ndarray, np.ndarr
     ints["aeff"], ints["eeff"] = [], []
     act_of = env._act_index
 
+    pure = getattr(env, "_pure", frozenset())  # models.initiative: events
+
     def said(items) -> None:
         for effect in items:
             j = act_of.get(effect.act) if effect.act else None
             ints["effact"].append(j if j and j not in env._repeats else 0)
+            ints["pure"].append(j if j and j in pure else 0)  # the act G is then asked with
     for items in env._actions:
         ints["aeff"].append(len(ints["effact"]))
         said(items)
@@ -185,6 +189,10 @@ def pack(env, world: dict, event_first: list[int]) -> tuple[np.ndarray, np.ndarr
             ints["eeff"].append(len(ints["effact"]))
             said(event.effects)
     _initiative(env, ints, n_acts)
+    flags = getattr(env, "_fitted_events", None)  # models.initiative: events, per packed event
+    if flags is not None and [len(f) for f in flags] != [len(e) for e in env._events]:
+        raise ValueError("the initiative's events are not the declared ones")
+    ints["fev"] = [int(x) for f in flags for x in f] if flags is not None else []
     unresp = 0
     if env._unresponsive_act and (env._unresponsive_user or env._unresponsive_act):
         j = act_of.get(env._unresponsive_act)
@@ -197,6 +205,7 @@ def pack(env, world: dict, event_first: list[int]) -> tuple[np.ndarray, np.ndarr
                "n_tasks": len(env._events), "keep_act": int(env._initiative is not None),
                "keep_choice": int(bool(getattr(env, "_quiet", False))),
                "insist_declared": int(getattr(env, "_insisting", None) is not None),
+               "init_events": int(flags is not None),
                **counts, **users}
     head = [scalars[k] for k in SCALARS] + [0] * len(SECTIONS) + [0] * len(FLOAT_SECTIONS)
     out = list(head)

@@ -104,9 +104,13 @@ for _name in ("latent-2-fitted-person-keep-act-fitted-g",
               "latent-2-fitted-person-keep-act-fitted-g-insist-declared"):
     USER_MODELS[_name.replace("latent-2", "latent-3", 1)] = tuple(
         s.replace("models.kinds=2", "models.kinds=3") for s in USER_MODELS[_name])
+# the tenth session's F (the person's initiative from the events on every step): D + C with it
+USER_MODELS["latent-3-fitted-person-keep-act-fitted-g-insist-declared-initiative-events"] = (
+    *USER_MODELS["latent-3-fitted-person-keep-act-fitted-g-insist-declared"],
+    "models.initiative=events")
 # options added after a value was named keep their earlier meaning in it (their old default)
 _LATER = {"models.support.repeat_declared": "false", "models.repeat_turns": "all",
-          "models.support.insist_declared": "false"}
+          "models.support.insist_declared": "false", "models.initiative": "user"}
 for _name, _sets in list(USER_MODELS.items()):
     _given = {s.split("=", 1)[0] for s in _sets}
     USER_MODELS[_name] = _sets + tuple(f"{k}={v}" for k, v in _LATER.items() if k not in _given)

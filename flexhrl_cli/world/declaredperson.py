@@ -8,7 +8,7 @@ from ..domain.model import Domain, SetEffect
 from .compile import Compiler
 from .declared import _Event
 
-__all__ = ["person_state", "act_texts"]
+__all__ = ["person_state", "act_texts", "own_variables", "is_bookkeeping"]
 
 
 def person_state(domain: Domain, compiler: Compiler, task_index: dict[str, int], flat: bool,
@@ -23,9 +23,7 @@ def person_state(domain: Domain, compiler: Compiler, task_index: dict[str, int],
     * per subtask, the declared events that say nothing and set nothing but those variables
       (a request met is forgotten), which run after every fitted step too.
     """
-    modelled = {v.name for v in domain.observed_variables}
-    modelled |= set(domain.models.logged if domain.models else ())
-    own = {v.name for v in domain.variables if v.hidden} - modelled
+    own = own_variables(domain)
     effects = [e for ev in domain.events for e in ev.effects]
     effects += [e for a in domain.actions for e in a.effects]
     options: dict[str, set] = {}
@@ -46,14 +44,27 @@ def person_state(domain: Domain, compiler: Compiler, task_index: dict[str, int],
                                           for n, x in sets)
     books: list[list[_Event]] = [[] for _ in task_index]
     for event in domain.events:
-        if all(isinstance(e, SetEffect) and not e.act and not e.user
-               and all(n in own for n, _ in e.assignments) for e in event.effects):
+        if is_bookkeeping(event, own):
             compiled = _Event(event.name, event.probability, compiler.predicate(event.when),
                               compiler.effects(event.effects))
             for name, m in task_index.items():
                 if flat or event.subtasks is None or name in event.subtasks:
                     books[m].append(compiled)
     return person, books
+
+
+def own_variables(domain: Domain) -> set[str]:
+    """The declared person's own variables: hidden, neither observed nor logged."""
+    modelled = {v.name for v in domain.observed_variables}
+    modelled |= set(domain.models.logged if domain.models else ())
+    return {v.name for v in domain.variables if v.hidden} - modelled
+
+
+def is_bookkeeping(event, own: set[str]) -> bool:
+    """Does the declared ``event`` say nothing and set nothing but the person's ``own``
+    variables (a request met is forgotten)?  Such events run after every fitted step too."""
+    return all(isinstance(e, SetEffect) and not e.act and not e.user
+               and all(n in own for n, _ in e.assignments) for e in event.effects)
 
 
 def act_texts(domain: Domain) -> dict[str, str]:

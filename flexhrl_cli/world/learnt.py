@@ -46,6 +46,7 @@ from .compile import Compiler, run_effects
 from .evidence import Evidence, network as _network
 from .fallbackperson import fallback_rates
 from .fallbackrules import fallback_rules
+from .initiative import fitted_step_events, pure_acts, quiet_user
 from .latentuser import LatentUser, load_any
 from .stateuser import StateUser
 from .usersim import Recognition
@@ -131,7 +132,7 @@ class LearntWorld(DeclaredWorld):
               "_g_evidence", "declared_only", "_texts", "_sees_state", "_latent", "_repeats",
               "min_support", "_act_index", "_person", "_bookkeeping",
               "_fallback_events", "_kind_events", "_initiative", "_fallback_rules", "_quiet",
-              "_loud", "_insisting")
+              "_loud", "_insisting", "_pure", "_fitted_events")
     MUTABLE = ("_last", "_fresh", "_memory", "_declared_step", "_steps", "_off", "_kind",
                "_kept")
 
@@ -233,18 +234,27 @@ class LearntWorld(DeclaredWorld):
         probabilities = fallback_rules(domain, fitted.rules)
         self._fallback_rules = None if probabilities is None else rules_with(
             domain, compiler, task_index, flat, probabilities)
+        # models.initiative: events: the pure initiative acts come from the declared events
+        # after every step on the support (their flags per task); the fitted user draws
+        # without them, so the support options below have nothing to keep
+        events = spec.initiative == "events" and self.user is not None
+        self._pure = pure_acts(domain, self._act_index) if events else frozenset()
+        self._fitted_events = fitted_step_events(
+            domain, task_index, flat, {self.acts[j] for j in self._pure}) if events else None
+        if events:
+            self.user = quiet_user(self.user, self._pure, compiler.values)
+        keep = not events and self.min_support
         # models.support.keep_act: the user acts a declared event says (the person's initiative),
         # kept when T lacks the evidence for them (None: every such act is undone, as before)
         self._initiative = frozenset(
             self._act_index[e.act] for ev in domain.events for e in ev.effects
-            if e.act and e.act in self._act_index) if spec.keep_act and self.min_support \
-            else None
+            if e.act and e.act in self._act_index) if spec.keep_act and keep else None
         # models.support.keep_choice: ... and an act of no initiative T lacks the evidence for
         # keeps the declared step free of the person's initiative (QUIET), except a repeat
         # (repeat_declared) or a step that starts with the person insisting (insist_declared)
-        self._quiet = bool(spec.keep_choice and self.min_support)
-        self._loud = self._repeats if spec.repeat_declared else frozenset()
-        self._insisting = self._unresponsive if spec.insist_declared else None
+        self._quiet = bool(spec.keep_choice and keep)
+        self._loud = self._repeats if spec.repeat_declared and keep else frozenset()
+        self._insisting = self._unresponsive if spec.insist_declared and keep else None
         # the declared person's own state (hidden variables the fitted models do not model),
         # kept in step with what the fitted person says, for the declared steps to start from
         self._person, self._bookkeeping = person_state(domain, compiler, task_index, flat,
@@ -358,6 +368,8 @@ class LearntWorld(DeclaredWorld):
     def react(self, task: int, kb: KB, u: Uniform, said: list | None) -> None:
         if self.user is None:  # the user's initiative is part of the fitted user model
             super().react(task, kb, u, said)
+        elif not self._declared_step and self._fitted_events is not None:
+            self._react_initiative(task, kb, u, said)  # models.initiative: events
         elif not self._declared_step:  # ... but the declared person's bookkeeping runs
             for event in self._bookkeeping[task]:
                 if (event.when is None or event.when(kb)) and u() < event.probability:
@@ -370,6 +382,21 @@ class LearntWorld(DeclaredWorld):
             else:
                 self._react_kept(task, kb, u, heard)
             self._remember(heard, start)
+
+    def _react_initiative(self, task: int, kb: KB, u: Uniform, said: list | None) -> None:
+        """After a step on the support, with models.initiative: events: the bookkeeping events
+        and those that say pure initiative acts, in declared order, at this world's rates (the
+        kind's); the last pure act said is the act G is asked with, and the memory follows."""
+        heard: list = said if said is not None else []
+        start = len(heard)
+        for event, runs in zip(self._events[task], self._fitted_events[task]):
+            if runs and (event.when is None or event.when(kb)) and u() < event.probability:
+                run_effects(event.effects, kb, u, heard, self.names, self.index)
+        for entry in heard[start:]:
+            act = self._act_index.get(entry[2]) if entry[0] == "user" and entry[2] else None
+            if act in self._pure:
+                self._last = (self._last[0], act)
+        self._remember(heard, start)
 
     def _react_kept(self, task: int, kb: KB, u: Uniform, said: list) -> None:
         """A declared step that keeps the fitted user's act ``_kept`` (models.support.keep_act):
