@@ -24,6 +24,8 @@ effects (its person and its T), then the declared events and G rules; the user's
 follows what that person said.  A step on the support whose G parent configuration lacks the
 evidence asks the declared G rules (with probabilities fitted to the corpus under
 ``models.subtask_fallback: fitted``).  ``support_tally`` counts the steps and those off it.
+With ``models.initiative: events`` the person's pure initiative acts come from the declared
+events after every step on the support instead of the fitted user (world/initiative.py).
 """
 
 from __future__ import annotations
