@@ -1,0 +1,58 @@
+"""bench/grid_rule.py: the rule's step 2 and 3 figures, issue 19's bound and the noise clause
+(docs/user-model-selection.md), on hand-made cell files whose figures are worked out here."""
+
+from __future__ import annotations
+
+import importlib.util
+import json
+import math
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[2]
+_spec = importlib.util.spec_from_file_location("grid_rule", ROOT / "bench" / "grid_rule.py")
+rule = importlib.util.module_from_spec(_spec)
+_spec.loader.exec_module(rule)
+
+
+def _cell(folder: Path, seed: int, user: str, policies, size: int = 60) -> None:
+    """A cell file: ``policies`` as (control, fitted reward, source reward)."""
+    data = {"cell": {"follow": 1.0, "strict_every": 0, "size": size, "corpus_seed": seed,
+                     "user": user, "error_rate": 0.2},
+            "policies": [{"control": c, "run": i // 2, "fitted": {"reward": f},
+                          "source": {"reward": s}} for i, (c, f, s) in enumerate(policies)]}
+    (folder / "cells").mkdir(parents=True, exist_ok=True)
+    (folder / "cells" / f"seed{seed}-n{size}-{user}.json").write_text(json.dumps(data))
+
+
+def test_the_figures_of_one_grid_by_hand(tmp_path):
+    a = tmp_path / "a"
+    # seed 0: gaps +10 and +40 (strict, flexible); both worlds say flexible
+    _cell(a, 0, "m", [("strict", 0.0, -10.0), ("flexible", 50.0, 10.0)])
+    # seed 1: gaps -5 and -20; the fitted world says strict (-10), the source flexible (+5)
+    _cell(a, 1, "m", [("strict", 20.0, 25.0), ("flexible", 10.0, 30.0)])
+    _cell(a, 2, "m", [("strict", 0.0, 500.0), ("flexible", 0.0, 0.0)], size=21)  # left out
+    f = rule.figures(rule.read_cells(a), bound=30.0)
+    assert f["cells"] == 2 and f["agree"] == 1
+    assert math.isclose(f["mean_abs_gap"], (10 + 40 + 5 + 20) / 4)
+    assert (f["within"], f["policies"], f["strict_within"], f["flexible_within"]) == (3, 4, 2, 1)
+    assert f["cells_all_within"] == 1
+    assert math.isclose(f["strict_mean_gap"], 2.5) and math.isclose(f["flexible_mean_gap"], 10.0)
+
+
+def test_the_paired_difference_and_the_noise_clause_by_hand(tmp_path):
+    default, better, close = tmp_path / "d", tmp_path / "b", tmp_path / "c"
+    for seed, gap in enumerate((20.0, 30.0, 40.0)):  # the default's per-cell mean |gap|
+        _cell(default, seed, "old", [("strict", gap, 0.0), ("flexible", -gap, 0.0)])
+    for seed, gap in enumerate((10.0, 19.0, 31.0)):  # lower by 10, 11, 9: a clear win
+        _cell(better, seed, "new", [("strict", gap, 0.0), ("flexible", gap, 0.0)])
+    for seed, gap in enumerate((0.0, 40.0, 35.0)):  # lower by 20, higher by 10, lower by 5
+        _cell(close, seed, "new", [("strict", gap, 0.0), ("flexible", 0.0, gap)])
+    d = rule.read_cells(default)
+    p = rule.paired(d, rule.read_cells(better))
+    assert p["cells"] == 3 and math.isclose(p["mean"], -10.0)
+    assert math.isclose(p["sd"], 1.0) and math.isclose(p["se"], 1 / math.sqrt(3))
+    assert (p["min"], p["max"]) == (-11.0, -9.0) and p["beats_default"]
+    q = rule.paired(d, rule.read_cells(close))
+    assert math.isclose(q["mean"], -5.0)  # lower on average, but inside twice its error
+    assert math.isclose(q["sd"], math.sqrt(((-15) ** 2 + 15 ** 2 + 0) / 2))
+    assert not q["beats_default"]
