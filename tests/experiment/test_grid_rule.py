@@ -6,12 +6,17 @@ from __future__ import annotations
 import importlib.util
 import json
 import math
+import sys
 from pathlib import Path
+
+import flexhrl_cli  # imported first, as the suite's earlier tests do: the installed package
 
 ROOT = Path(__file__).resolve().parents[2]
 _spec = importlib.util.spec_from_file_location("grid_rule", ROOT / "bench" / "grid_rule.py")
 rule = importlib.util.module_from_spec(_spec)
-_spec.loader.exec_module(rule)
+_path = list(sys.path)
+_spec.loader.exec_module(rule)  # a bench script: it puts the checkout first on sys.path ...
+sys.path[:] = _path  # ... which spawned workers of later tests would import flexhrl_cli from
 
 
 def _cell(folder: Path, seed: int, user: str, policies, size: int = 60) -> None:
@@ -56,3 +61,19 @@ def test_the_paired_difference_and_the_noise_clause_by_hand(tmp_path):
     assert math.isclose(q["mean"], -5.0)  # lower on average, but inside twice its error
     assert math.isclose(q["sd"], math.sqrt(((-15) ** 2 + 15 ** 2 + 0) / 2))
     assert not q["beats_default"]
+
+
+def _where_flexhrl_is() -> str:
+    import flexhrl_cli
+    return flexhrl_cli.__file__
+
+
+def test_loading_the_script_leaves_spawned_workers_the_installed_flexhrl():
+    # grid_rule.py puts the checkout first on sys.path; left there, every worker spawned by a
+    # later test (compare, grid) imported flexhrl_cli from the checkout instead of the
+    # installed package, where a non-editable install has no compiled extension (CI failed so)
+    import multiprocessing
+
+    assert sys.path == _path
+    with multiprocessing.get_context("spawn").Pool(1) as pool:
+        assert pool.apply(_where_flexhrl_is) == flexhrl_cli.__file__
