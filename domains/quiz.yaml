@@ -570,6 +570,12 @@ models:
   # off G's support, G's rules with probabilities fitted to the corpus's next_subtask
   # (docs/corpus-format.md, "G's rules off the support"; chosen by the same rule)
   subtask_fallback: fitted
+  # the person's initiative (requests, stop, giving up) from the declared events after every
+  # step on the support, at the kind's fitted rates; the fitted user draws without those acts
+  # (docs/corpus-format.md, "The person's initiative from the events"; the rule's pick by its
+  # confirmatory test, eleventh session: docs/user-model-selection.md, "The evaluation's one
+  # draw"). Under it the support's keep_act and insist_declared have nothing to keep.
+  initiative: events
 
 # What `flexhrl play` needs to talk with a person in the terminal.
 play:

@@ -21,7 +21,9 @@ axes:
 budget:
   runs: 5                       # training seeds per control, paired across controls and cells
   episodes: 3000                # training dialogues per run: the quiz's learning.episodes
-  dialogues: 300                # greedy dialogues per policy in each world
+  dialogues: 3000               # greedy dialogues per policy in each world (300 until the eleventh
+  #                               session: one evaluation seed serves every cell, so its draw is
+  #                               shared; docs/user-model-selection.md, "The evaluation's one draw")
 quick:                          # 16 cells: the 60-dialogue corpora, two wizards, two user models
   axes:
     follow: [1.0, 0.5]
