@@ -44,7 +44,7 @@ def quiz(tmp_path_factory):
     base = [f"models.corpus={folder / 'corpus.jsonl'}", f"models.output={folder / 'models'}",
             "models.support.min_count=5", "models.user=latent", "models.kinds=2",
             "models.fallback=fitted"]
-    plain = load_domain(QUIZ, overrides=base)
+    plain = load_domain(QUIZ, overrides=[*base, "models.initiative=user"])  # the quiz: events
     write_corpus(folder / "corpus.jsonl", header, turns, domain=plain)
     fit_models(plain)
     events = load_domain(QUIZ, overrides=[*base, "models.initiative=events"])
@@ -163,9 +163,8 @@ def test_initiative_events_train_identically_in_the_loop_and_the_reference(quiz,
 
 
 def test_initiative_is_a_known_choice():
-    assert load_domain(QUIZ).models.initiative == "user"
-    assert load_domain(QUIZ, overrides=["models.initiative=events"]).models.initiative == \
-        "events"
+    assert load_domain(QUIZ).models.initiative == "events"  # the rule's pick, eleventh session
+    assert load_domain(QUIZ, overrides=["models.initiative=user"]).models.initiative == "user"
     with pytest.raises(FlexHRLError) as err:
         load_domain(QUIZ, overrides=["models.initiative=person"])
     assert "models.initiative" in str(err.value.where) + err.value.message
