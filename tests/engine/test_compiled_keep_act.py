@@ -36,7 +36,8 @@ def _fitted(name: str, folder, extra: list[str], source=None):
     spec.loader.exec_module(module)
     header, turns = module.generate(*CORPUS[name])
     base = [f"models.corpus={folder / 'corpus.jsonl'}", f"models.output={folder / 'models'}",
-            "models.support.min_count=5", "models.support.insist_declared=false", *extra]
+            "models.support.min_count=5", "models.support.insist_declared=false",
+            "models.initiative=user", *extra]
     source = source or ROOT / "domains" / f"{name}.yaml"
     # the quiz's own models.support.keep_act is true (and insist_declared, which implies it):
     # the plain domain says false

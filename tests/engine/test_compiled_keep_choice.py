@@ -30,7 +30,7 @@ def test_keep_choice_trains_identically_in_the_loop_and_the_reference(quiz, cont
         f"models.corpus={kept.models.corpus}", f"models.output={kept.models.output}",
         "models.support.min_count=5", "models.user=context", "models.fallback=fitted",
         "models.support.keep_act=true", "models.support.keep_choice=true",
-        "models.support.insist_declared=false"])
+        "models.support.insist_declared=false", "models.initiative=user"])
     loop = make(compiled.CompiledLearner, chosen, fitted, control, seed=4)
     assert loop._learnt is not None and loop._calls is False  # the quiet step runs in C
     quiet = []
@@ -60,7 +60,7 @@ def test_the_steps_never_quiet_train_identically_in_the_loop_and_the_reference(q
     base = [f"models.corpus={kept.models.corpus}", f"models.output={kept.models.output}",
             "models.support.min_count=5", "models.user=context", "models.fallback=fitted",
             "models.memory=pending", "models.support.keep_choice=true",
-            "models.support.insist_declared=false"]
+            "models.support.insist_declared=false", "models.initiative=user"]
     chosen = load_domain(kept.source, overrides=base + [f"models.support.{option}=true"])
     quiet = load_domain(kept.source, overrides=base)
     loop = make(compiled.CompiledLearner, chosen, fitted, control, seed=4)

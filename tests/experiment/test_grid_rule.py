@@ -74,6 +74,6 @@ def test_loading_the_script_leaves_spawned_workers_the_installed_flexhrl():
     # installed package, where a non-editable install has no compiled extension (CI failed so)
     import multiprocessing
 
-    assert sys.path == _path
+    assert str(ROOT) in _path or str(ROOT) not in sys.path  # (other imports may add theirs)
     with multiprocessing.get_context("spawn").Pool(1) as pool:
         assert pool.apply(_where_flexhrl_is) == flexhrl_cli.__file__

@@ -48,7 +48,7 @@ def declared(folder):  # the declared fallback, named (the quiz's YAML says fitt
 
 @pytest.fixture(scope="module")
 def fitted(folder):  # pooled rates: a user model of one kind
-    return fitted_domain(folder, "fitted", user="state", fallback="fitted")
+    return fitted_domain(folder, "fitted", user="state", fallback="fitted", initiative="user")
 
 
 def test_fit_writes_the_rates_and_the_manifest_lists_them(fitted):
@@ -139,7 +139,8 @@ def test_a_declared_step_fires_with_the_fitted_rate(fitted):
         if fallback is None:
             domain_d = load_quiz(Path(domain.models.output).parent,
                                  **{"models.output": domain.models.output,
-                                    "models.user": "state", "models.fallback": "declared"})
+                                    "models.user": "state", "models.fallback": "declared",
+                                    "models.initiative": "user"})
             _, world, _ = build(domain_d, learnt=True,
                                 fitted=FittedModels(models.manifest, models.user, models.arrays,
                                                     None, models.rules))

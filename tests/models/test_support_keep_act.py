@@ -28,6 +28,7 @@ def _with(domain, keep: bool):
                                         f"models.output={domain.models.output}",
                                         "models.support.min_count=5", "models.user=context",
                                         "models.support.insist_declared=false",
+                                        "models.initiative=user",
                                         f"models.support.keep_act={'true' if keep else 'false'}"])
 
 

@@ -25,6 +25,7 @@ def _with(domain, choice: bool):
                                         "models.support.min_count=5", "models.user=context",
                                         "models.support.keep_act=true",
                                         "models.support.insist_declared=false",
+                                        "models.initiative=user",
                                         f"models.support.keep_choice={str(choice).lower()}"])
 
 

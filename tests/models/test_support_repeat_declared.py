@@ -29,6 +29,7 @@ def _with(domain, *, choice: bool = True, loud: bool):
                                         "models.support.min_count=5", "models.user=context",
                                         "models.memory=pending",
                                         "models.support.insist_declared=false",
+                                        "models.initiative=user",
                                         f"models.support.keep_choice={str(choice).lower()}",
                                         f"models.support.repeat_declared={str(loud).lower()}"])
 
@@ -119,6 +120,7 @@ def _insist(domain, on: bool):
                                         f"models.output={domain.models.output}",
                                         "models.support.min_count=5", "models.user=context",
                                         "models.memory=pending", "models.support.keep_choice=true",
+                                        "models.initiative=user",
                                         f"models.support.insist_declared={str(on).lower()}"])
 
 
