@@ -16,6 +16,7 @@ from flexhrl_cli.models.corpus import write_corpus  # noqa: E402
 from flexhrl_cli.models.fit import fit_models, read_fitted  # noqa: E402
 from flexhrl_cli.world.world import build  # noqa: E402
 
+from .corpora import make_corpus  # noqa: E402
 from .test_compiled_equal import ROOT, episode_key, needs_cloop, state_of, train  # noqa: E402
 from .test_compiled_learnt import make  # noqa: E402
 
@@ -24,13 +25,8 @@ pytestmark = needs_cloop
 
 @pytest.fixture(scope="module")
 def quiz(tmp_path_factory):
-    import importlib.util
-
     folder = tmp_path_factory.mktemp("quiz-fallback-c")
-    spec = importlib.util.spec_from_file_location("mc_quiz_fb",
-                                                  ROOT / "domains" / "quiz" / "make_corpus.py")
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
+    module = make_corpus("quiz")
     header, turns = module.generate(30, 5, 0.2, 0.3)
     out = {}
     for fallback in ("declared", "fitted"):

@@ -7,7 +7,6 @@ with the option mattering."""
 
 from __future__ import annotations
 
-import importlib.util
 from itertools import chain, repeat
 
 import numpy as np
@@ -24,6 +23,7 @@ from flexhrl_cli.models.fit import fit_models, read_fitted  # noqa: E402
 from flexhrl_cli.world.initiative import fitted_step_events, pure_acts, quiet_row  # noqa: E402
 from flexhrl_cli.world.learnt import LearntWorld  # noqa: E402
 
+from .corpora import make_corpus  # noqa: E402
 from .test_compiled_equal import ROOT, episode_key, needs_cloop, state_of, train  # noqa: E402
 from .test_compiled_learnt import make  # noqa: E402
 
@@ -36,10 +36,7 @@ def quiz(tmp_path_factory):
     """The quiz with a latent user of two kinds and the fitted fallback person, on a small
     corpus; the domain without and with models.initiative: events, and the fitted models."""
     folder = tmp_path_factory.mktemp("quiz-initiative")
-    spec = importlib.util.spec_from_file_location("mc_quiz_initiative",
-                                                  ROOT / "domains" / "quiz" / "make_corpus.py")
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
+    module = make_corpus("quiz")
     header, turns = module.generate(30, 5, 0.2, 0.3)
     base = [f"models.corpus={folder / 'corpus.jsonl'}", f"models.output={folder / 'models'}",
             "models.support.min_count=5", "models.user=latent", "models.kinds=2",

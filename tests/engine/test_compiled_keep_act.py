@@ -6,8 +6,6 @@ the same corpus trains otherwise)."""
 
 from __future__ import annotations
 
-import importlib.util
-
 import numpy as np
 import pytest
 import yaml
@@ -21,6 +19,7 @@ from flexhrl_cli.models.corpus import write_corpus  # noqa: E402
 from flexhrl_cli.models.fit import fit_models, read_fitted  # noqa: E402
 from flexhrl_cli.world.learnt import LearntWorld  # noqa: E402
 
+from .corpora import make_corpus  # noqa: E402
 from .test_compiled_equal import ROOT, episode_key, needs_cloop, state_of, train  # noqa: E402
 from .test_compiled_learnt import make  # noqa: E402
 
@@ -30,10 +29,7 @@ DIALOGUES = 300  # training dialogues per run, then 40 greedy ones
 
 
 def _fitted(name: str, folder, extra: list[str], source=None):
-    spec = importlib.util.spec_from_file_location(f"mc_{name}_keep",
-                                                  ROOT / "domains" / name / "make_corpus.py")
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
+    module = make_corpus(name)
     header, turns = module.generate(*CORPUS[name])
     base = [f"models.corpus={folder / 'corpus.jsonl'}", f"models.output={folder / 'models'}",
             "models.support.min_count=5", "models.support.insist_declared=false",

@@ -24,6 +24,7 @@ from flexhrl_cli.models.fit import fit_models, read_fitted  # noqa: E402
 from flexhrl_cli.world.latentuser import LatentUser  # noqa: E402
 from flexhrl_cli.world.world import build  # noqa: E402
 
+from .corpora import make_corpus  # noqa: E402
 from .test_compiled_equal import ROOT, episode_key, needs_cloop, state_of, train  # noqa: E402
 from .test_compiled_learnt import make  # noqa: E402
 
@@ -34,13 +35,8 @@ CASES = [(2, "declared"), (2, "fitted"), (1, "declared"), (1, "fitted")]
 @pytest.fixture(scope="module")
 def quiz(tmp_path_factory):
     """Per (K, fallback): the domain and its fitted models, on one small corpus."""
-    import importlib.util
-
     folder = tmp_path_factory.mktemp("quiz-latent-c")
-    spec = importlib.util.spec_from_file_location("mc_quiz_latent",
-                                                  ROOT / "domains" / "quiz" / "make_corpus.py")
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
+    module = make_corpus("quiz")
     header, turns = module.generate(30, 5, 0.2, 0.3)
     out = {}
     for kinds, fallback in CASES:

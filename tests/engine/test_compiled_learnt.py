@@ -8,7 +8,6 @@ and the declared steps run."""
 
 from __future__ import annotations
 
-import importlib.util
 from pathlib import Path
 
 import numpy as np
@@ -23,6 +22,7 @@ from flexhrl_cli.models.corpus import write_corpus  # noqa: E402
 from flexhrl_cli.models.fit import fit_models, read_fitted  # noqa: E402
 from flexhrl_cli.world.world import build, build_flat, kb_radices  # noqa: E402
 
+from .corpora import make_corpus  # noqa: E402
 from .test_compiled_equal import ROOT, episode_key, needs_cloop, state_of, train  # noqa: E402
 
 pytestmark = needs_cloop
@@ -30,10 +30,7 @@ CORPUS = {"quiz": (30, 5, 0.2, 0.3), "taxi": (30, 5, 0.3)}  # make_corpus.genera
 
 
 def fitted_domain(name: str, folder: Path):
-    spec = importlib.util.spec_from_file_location(f"mc_{name}",
-                                                  ROOT / "domains" / name / "make_corpus.py")
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
+    module = make_corpus(name)
     header, turns = module.generate(*CORPUS[name])
     overrides = [f"models.corpus={folder / 'corpus.jsonl'}", f"models.output={folder / 'models'}",
                  "models.support.min_count=5"]

@@ -17,6 +17,7 @@ from flexhrl_cli.engine import compiled, compiled_learnt  # noqa: E402
 from flexhrl_cli.models.corpus import write_corpus  # noqa: E402
 from flexhrl_cli.models.fit import fit_models, read_fitted  # noqa: E402
 
+from .corpora import make_corpus  # noqa: E402
 from .test_compiled_equal import ROOT, episode_key, needs_cloop, state_of, train  # noqa: E402
 from .test_compiled_fallback import Recorder  # noqa: E402
 from .test_compiled_learnt import CORPUS, make  # noqa: E402
@@ -26,12 +27,7 @@ USERS = ("context", "state", "bigram")
 
 
 def _generate(name: str):
-    import importlib.util
-
-    spec = importlib.util.spec_from_file_location(f"mcs_{name}",
-                                                  ROOT / "domains" / name / "make_corpus.py")
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
+    module = make_corpus(name)
     return module.generate(*CORPUS[name])
 
 

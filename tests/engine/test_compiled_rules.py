@@ -5,8 +5,6 @@ those with the declared rules."""
 
 from __future__ import annotations
 
-import importlib.util
-
 import numpy as np
 import pytest
 
@@ -18,6 +16,7 @@ from flexhrl_cli.engine import compiled  # noqa: E402
 from flexhrl_cli.models.corpus import write_corpus  # noqa: E402
 from flexhrl_cli.models.fit import fit_models, read_fitted  # noqa: E402
 
+from .corpora import make_corpus  # noqa: E402
 from .test_compiled_equal import ROOT, episode_key, needs_cloop, state_of, train  # noqa: E402
 from .test_compiled_learnt import make  # noqa: E402
 
@@ -27,10 +26,7 @@ pytestmark = needs_cloop
 @pytest.fixture(scope="module")
 def quiz(tmp_path_factory):
     folder = tmp_path_factory.mktemp("quiz-rules-c")
-    spec = importlib.util.spec_from_file_location("mc_quiz_rules",
-                                                  ROOT / "domains" / "quiz" / "make_corpus.py")
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
+    module = make_corpus("quiz")
     header, turns = module.generate(30, 5, 0.2, 0.3)
     base = [f"models.corpus={folder / 'corpus.jsonl'}", "models.user=context"]
     out = {}
