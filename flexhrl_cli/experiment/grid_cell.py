@@ -132,6 +132,24 @@ def fitted_world(domain: Domain, fitted, policy: Path, control: str, seed: int,
     return _figures(rewards, steps, wins), support
 
 
+def _bootstrap(domain: Domain, policies: list[dict], folder: Path, budget: Budget,
+               seed: int) -> None:
+    """Each policy's corpus interval (``experiment.bootstrap``): its mean reward in
+    ``budget.bootstrap`` worlds refitted to resamplings of the cell's corpus, added to its row."""
+    from .bootstrap import corpus_interval, refitted_worlds
+
+    means: list[list[float]] = [[] for _ in policies]
+    for refit, fitted, evaluation in refitted_worlds(domain, budget.bootstrap,
+                                                     np.random.default_rng(seed)):
+        for row, out in zip(policies, means):
+            path = folder / f"{row['control']}-{row['run']}.npz"
+            figures, _ = fitted_world(refit, fitted, path, row["control"], evaluation,
+                                      budget.bootstrap_dialogues)
+            out.append(figures["reward"])
+    for row, out in zip(policies, means):
+        row["fitted"]["bootstrap"] = corpus_interval(row["fitted"]["reward"], out).as_dict()
+
+
 def run_cell(task: CellTask) -> tuple[dict, dict[str, bytes]]:
     """The cell's result (a JSON-ready dict) and its files (relative path -> bytes)."""
     work = Path(tempfile.mkdtemp(prefix="flexhrl-grid-"))
@@ -185,9 +203,10 @@ def _run_cell(task: CellTask, work: Path) -> tuple[dict, dict[str, bytes]]:
                                      evaluation, budget.dialogues, task.fit_overrides)
             policies.append({"control": control, "run": run, "seed": seed,
                              "fitted": in_fitted, "source": in_source, "support": support})
+    if budget.bootstrap:
+        _bootstrap(domain, policies, work / "policies", budget, task.seeds["bootstrap"])
     result = {"format": CELL_FORMAT, "version": 1, "name": cell.name, "cell": cell.as_dict(),
-              "seeds": task.seeds, "budget": {"runs": budget.runs, "episodes": budget.episodes,
-                                              "dialogues": budget.dialogues},
+              "seeds": task.seeds, "budget": budget.as_dict(),
               "corpus": {k: summary[k] for k in ("dialogues", "turns", "user_turns")},
               "held_out": manifest.get("held_out", {}).get("turns"),
               "policies": policies}

@@ -45,6 +45,7 @@ FORMAT = "flexhrl-grid"
 VERSION = 1
 AXES = ("follow", "strict_every", "size", "corpus_seed", "user", "error_rate")
 BUDGET = ("runs", "episodes", "dialogues")
+BOOTSTRAP = ("bootstrap", "bootstrap_dialogues")  # optional (docs/grid.md)
 # every drawn act T lacks evidence for is undone; G's rules keep their declared probabilities
 _UNDONE = ("models.support.keep_act=false", "models.support.keep_choice=false",
            "models.subtask_fallback=declared")
@@ -123,6 +124,16 @@ class Budget:
     runs: int  # training seeds per control
     episodes: int  # training dialogues per run
     dialogues: int  # greedy dialogues per policy and world
+    bootstrap: int = 0  # refits to resampled corpora per cell (0: none; docs/grid.md)
+    bootstrap_dialogues: int = 500  # greedy dialogues per policy in each refitted world
+
+    def as_dict(self) -> dict:
+        """The budget as the grid's files record it; without a bootstrap, as before it existed
+        (so a grid's digest and cells do not change with the option's existence)."""
+        data = asdict(self)
+        if not self.bootstrap:
+            del data["bootstrap"], data["bootstrap_dialogues"]
+        return data
 
 
 @dataclass(frozen=True)
@@ -167,7 +178,7 @@ class GridSpec:
         return {"source": self.source, "domain": self.domain, "population": self.population,
                 "wizard_randomness": self.wizard_randomness,
                 "axes": {k: list(v) for k, v in self.axes.items()},
-                "budget": asdict(self.budget), "quick": self.quick, "seed": self.seed}
+                "budget": self.budget.as_dict(), "quick": self.quick, "seed": self.seed}
 
     def digest(self) -> str:
         """What the results depend on (not where the grid file lies)."""
@@ -191,8 +202,13 @@ def _child(seed: int, stream: int, index: int) -> int:
 def seeds(spec: GridSpec, cell: Cell) -> dict:
     """The training seeds (per run index), the corpus seed and the evaluation seed of a cell."""
     evaluation = int(np.random.SeedSequence(spec.seed).spawn(3)[2].generate_state(1)[0])
-    return {"training": [_child(spec.seed, 0, r) for r in range(spec.budget.runs)],
-            "corpus": _child(spec.seed, 1, cell.corpus_seed), "evaluation": evaluation}
+    out = {"training": [_child(spec.seed, 0, r) for r in range(spec.budget.runs)],
+           "corpus": _child(spec.seed, 1, cell.corpus_seed), "evaluation": evaluation}
+    if spec.budget.bootstrap:  # a fourth stream (spawn(4)'s first three are spawn(3)'s)
+        parent = np.random.SeedSequence(spec.seed).spawn(4)[3]
+        out["bootstrap"] = int(parent.spawn(cell.corpus_seed + 1)[cell.corpus_seed]
+                               .generate_state(1)[0])
+    return out
 
 
 # --------------------------------------------------------------------------- reading the file
@@ -299,5 +315,11 @@ def _axes(data: Any, key: tuple, fail, full: dict[str, tuple] | None) -> dict[st
 
 
 def _budget(data: Any, key: tuple, fail) -> Budget:
-    _keys(data, key, BUDGET, BUDGET, fail)
-    return Budget(*(_whole(data[k], (*key, k), fail, 1) for k in BUDGET))
+    _keys(data, key, (*BUDGET, *BOOTSTRAP), BUDGET, fail)
+    given = [_whole(data[k], (*key, k), fail, 1) for k in BUDGET]
+    bootstrap = _whole(data.get("bootstrap", 0), (*key, "bootstrap"), fail, 0)
+    if bootstrap == 1:  # a standard deviation needs two
+        raise fail((*key, "bootstrap"), 1, "0 (none) or at least 2 refitted worlds")
+    dialogues = _whole(data.get("bootstrap_dialogues", 500), (*key, "bootstrap_dialogues"),
+                       fail, 1)
+    return Budget(*given, bootstrap=bootstrap, bootstrap_dialogues=dialogues)

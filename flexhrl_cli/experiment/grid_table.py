@@ -76,7 +76,21 @@ def _row(design: dict, cells: list[dict]) -> dict:
             if steps else 0.0
     else:
         row["off_support_share"] = None  # this fitted world does not count its support
+    if all("bootstrap" in p["fitted"] for c in cells for p in c["policies"]):
+        row["corpus_interval"] = {control: _coverage(
+            [p for c in cells for p in c["policies"] if p["control"] == control])
+            for control in ("strict", "flexible")}
     return row
+
+
+def _coverage(policies: list[dict]) -> dict:
+    """How many policies' source-world reward lies inside their corpus interval, and the
+    intervals' mean half-width (``experiment.bootstrap``)."""
+    inside = sum(p["fitted"]["bootstrap"]["low"] <= p["source"]["reward"]
+                 <= p["fitted"]["bootstrap"]["high"] for p in policies)
+    half = float(np.mean([(p["fitted"]["bootstrap"]["high"] - p["fitted"]["bootstrap"]["low"])
+                          / 2 for p in policies]))
+    return {"covered": int(inside), "policies": len(policies), "half_width": round(half, 4)}
 
 
 def _share(every: int) -> str:
@@ -99,6 +113,10 @@ COLUMNS = (*DESIGN, "never_following_share", "corpus_seeds", "samples",
            "agree", "agree_seeds", "gap_strict", "gap_flexible", "off_support_share")
 
 
+BOOTSTRAP_COLUMNS = tuple(f"{k}_{c}" for k in ("covered", "half_width")
+                          for c in ("strict", "flexible"))  # with budget.bootstrap only
+
+
 def flat(row: dict) -> dict:
     """A row as the CSV's columns."""
     out = {k: row[k] for k in (*DESIGN, "never_following_share", "corpus_seeds", "samples")}
@@ -113,6 +131,9 @@ def flat(row: dict) -> dict:
     out.update({k: row[k] for k in ("agree", "agree_seeds", "gap_strict", "gap_flexible")})
     out["off_support_share"] = "" if row["off_support_share"] is None \
         else row["off_support_share"]
+    for control, figures in row.get("corpus_interval", {}).items():
+        out[f"covered_{control}"] = figures["covered"]
+        out[f"half_width_{control}"] = figures["half_width"]
     return out
 
 
@@ -123,5 +144,6 @@ def write_tables(folder: Path, spec: GridSpec, table: list[dict]) -> list[Path]:
     write_json_atomic(folder / TABLE_JSON, {"grid": data, "rows": table,
                                             "reward": "the dialogue reward, mean over greedy "
                                                       "dialogues, per policy"})
-    write_csv_atomic(folder / TABLE_CSV, COLUMNS, [flat(r) for r in table])
+    columns = (*COLUMNS, *BOOTSTRAP_COLUMNS) if spec.budget.bootstrap else COLUMNS
+    write_csv_atomic(folder / TABLE_CSV, columns, [flat(r) for r in table])
     return [folder / TABLE_JSON, folder / TABLE_CSV]

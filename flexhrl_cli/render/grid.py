@@ -86,6 +86,15 @@ def grid_table(result: GridResult) -> Table:
                      "corpus seeds × training runs; says: the winner and flexible − strict, "
                      "paired; agree k/K: on k of K corpus seeds; off: fitted-world steps off "
                      "the corpus's support")
+    covered = [row["corpus_interval"][c] for row in result.rows
+               for c in ("strict", "flexible") if "corpus_interval" in row]
+    if covered:  # budget.bootstrap: how often the corpus interval holds the source's figure
+        inside = sum(c["covered"] for c in covered)
+        total = sum(c["policies"] for c in covered)
+        half = sum(c["half_width"] * c["policies"] for c in covered) / total
+        table.caption += (f"; corpus intervals ({spec.budget.bootstrap} refitted worlds): the "
+                          f"source world's reward inside in {inside} of {total} policies, mean "
+                          f"half-width {half:.1f}")
     return table
 
 

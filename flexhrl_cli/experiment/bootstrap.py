@@ -1,0 +1,109 @@
+"""The corpus's own sampling error: the fitted world refitted to resamplings of its corpus.
+
+A fitted world's greedy figures have intervals for its own dialogues' noise only.  What the
+corpus happened to show (a handful of rare acts more or fewer) moves them further, and a user
+with no source world cannot see it.  The dialogue bootstrap makes it visible: draw the corpus's
+dialogues with replacement, as many as it has (each copy renamed ``ID~j``: ids stay unique),
+fit the domain's models to that corpus, and run the same policy in the refitted world; the
+spread of its mean reward over B such worlds is the corpus's sampling error.  The **corpus
+interval** is the fitted world's own reward ± 1.96 × that standard deviation
+(docs/grid.md, "The corpus's own sampling error").
+
+Every draw comes from the one generator the caller passes: the resampling of replicate b,
+then its evaluation seed.  The refitted models live in a temporary folder and go with it.
+"""
+
+from __future__ import annotations
+
+import math
+import tempfile
+from dataclasses import dataclass, replace
+from pathlib import Path
+from typing import Callable, Iterator, Sequence
+
+import numpy as np
+
+from ..domain.model import Domain
+from ..errors import SpecError
+
+Z = 1.959963984540054  # the normal distribution's 97.5 % point
+DIALOGUES = 500  # greedy dialogues per policy in each refitted world, by default
+
+__all__ = ["DIALOGUES", "CorpusInterval", "corpus_interval", "refitted_worlds", "resample"]
+
+
+@dataclass(frozen=True)
+class CorpusInterval:
+    """One policy's reward in the fitted world with the corpus's sampling error around it."""
+
+    reward: float  # in the world fitted to the corpus itself
+    replicates: tuple[float, ...]  # its mean reward in each refitted world
+    sd: float  # their standard deviation (n - 1)
+
+    @property
+    def low(self) -> float:
+        return self.reward - Z * self.sd
+
+    @property
+    def high(self) -> float:
+        return self.reward + Z * self.sd
+
+    def covers(self, value: float) -> bool:
+        return self.low <= value <= self.high
+
+    def as_dict(self) -> dict:
+        return {"replicates": [round(r, 6) for r in self.replicates], "sd": round(self.sd, 6),
+                "low": round(self.low, 6), "high": round(self.high, 6)}
+
+
+def corpus_interval(reward: float, replicates: Sequence[float]) -> CorpusInterval:
+    """The corpus interval of a fitted-world ``reward`` from its refitted worlds' means."""
+    values = tuple(float(r) for r in replicates)
+    if len(values) < 2:
+        raise ValueError("a corpus interval needs at least two refitted worlds")
+    sd = float(np.std(values, ddof=1))
+    if not math.isfinite(sd):
+        raise ValueError("the refitted worlds' rewards are not finite")
+    return CorpusInterval(float(reward), values, sd)
+
+
+def resample(turns: Sequence, rng: np.random.Generator) -> list:
+    """The turns of as many dialogues as ``turns`` holds, drawn with replacement (in the draw's
+    order, the j-th copy renamed ``ID~j``); ``turns`` are corpus Turns, dialogues contiguous."""
+    by: dict[str, list] = {}
+    for turn in turns:
+        by.setdefault(turn.dialogue, []).append(turn)
+    ids = list(by)
+    out = []
+    for j, k in enumerate(rng.integers(0, len(ids), size=len(ids)), start=1):
+        out.extend(replace(t, dialogue=f"{ids[k]}~{j}") for t in by[ids[k]])
+    return out
+
+
+def refitted_worlds(domain: Domain, replicates: int, rng: np.random.Generator, *,
+                    progress: Callable[[int, int], None] | None = None
+                    ) -> Iterator[tuple[Domain, object, int]]:
+    """For each of ``replicates`` resamplings of ``domain``'s corpus: (the domain pointing at
+    the resampled corpus and its models, the fitted models, an evaluation seed), fitted in a
+    temporary folder that is gone when the iteration ends."""
+    from ..models.corpus import load_corpus, write_corpus
+    from ..models.fit import fit_models
+    from ..models.fitted import read_fitted
+
+    spec = domain.models
+    if spec is None:
+        raise SpecError("the domain declares no learnt models", where=domain.source,
+                        expected="a 'models:' section naming a corpus")
+    corpus = load_corpus(spec.corpus, domain)
+    with tempfile.TemporaryDirectory(prefix="flexhrl-bootstrap-") as tmp:
+        for b in range(replicates):
+            turns = resample(corpus.turns, rng)
+            seed = int(rng.integers(0, 2**32))
+            path = Path(tmp) / f"corpus-{b}.jsonl"
+            write_corpus(path, corpus.header, turns, domain=domain)
+            refit = replace(domain, models=replace(spec, corpus=str(path),
+                                                   output=str(Path(tmp) / f"models-{b}")))
+            fit_models(refit)
+            yield refit, read_fitted(refit), seed
+            if progress is not None:
+                progress(b + 1, replicates)
