@@ -87,8 +87,8 @@ def t_figures(change: ChangeModel | None, network, turns, *, inputs: Sequence[st
         accuracy.append(hit)
         unseen.append(miss)
 
-    def mean(xs: list[float]) -> float:
-        return round(float(np.mean(xs)), 4) if xs else float("nan")
+    def mean(xs: list[float]) -> float | None:  # null: no held-out turn to judge T on
+        return round(float(np.mean(xs)), 4) if xs else None
 
     return {"turns": len(accuracy), "next_state_accuracy": mean(accuracy),
             "never_seen_rate": mean(unseen), "network_next_state_accuracy": mean(net_accuracy),

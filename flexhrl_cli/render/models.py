@@ -52,10 +52,13 @@ def fit_summary(domain: Domain, manifest: dict) -> Table:
         t = fidelity["transitions"]
         table.add_row("held out", f"every {held.get('every', '?')}th dialogue: "
                       f"{len(held.get('dialogues', []))} dialogues, {t['turns']} turns")
-        table.add_row("T fit", f"next-state accuracy {t['next_state_accuracy']:.3f}, never-seen "
-                      f"joint states {t['never_seen_rate']:.3f} (the network alone: "
-                      f"{t['network_next_state_accuracy']:.3f}, "
-                      f"{t['network_never_seen_rate']:.3f})")
+        if t["next_state_accuracy"] is None:
+            table.add_row("T fit", "not judged: no held-out turn")
+        else:
+            table.add_row("T fit", f"next-state accuracy {t['next_state_accuracy']:.3f}, "
+                          f"never-seen joint states {t['never_seen_rate']:.3f} (the network "
+                          f"alone: {t['network_next_state_accuracy']:.3f}, "
+                          f"{t['network_never_seen_rate']:.3f})")
     if "user" in fidelity:
         u = fidelity["user"]
         table.add_row("user fit", f"log-likelihood {u['log_likelihood']:.3f} per turn "
