@@ -1,5 +1,5 @@
 """flexhrl evaluate DOMAIN --policy P [--world ...] [--dialogues N] [--seed S] [--json]
-[--min-success X]"""
+[--min-success X] [--bootstrap B [--bootstrap-dialogues N]]"""
 
 from __future__ import annotations
 
@@ -29,6 +29,15 @@ def evaluate(
     ] = None,
     world: PolicyWorldOption = None,
     set_: WorldSetOption = None,
+    bootstrap: Annotated[int, typer.Option(
+        "--bootstrap", metavar="B",
+        help="Learnt world: also refit the models to B resamplings of the corpus (its "
+             "dialogues drawn with replacement) and run the policy in each; prints the "
+             "reward's corpus interval, what the corpus's chance alone moves it by "
+             "(docs/evaluation-format.md). 0: none; B ≥ 2 (20 is a sound choice).")] = 0,
+    bootstrap_dialogues: Annotated[int, typer.Option(
+        "--bootstrap-dialogues", metavar="N",
+        help="Greedy dialogues in each refitted world.")] = 500,
 ) -> None:
     """Judge a saved policy: success, reward, length and flexible transitions with 95 %
     intervals; exit 1 below --min-success."""
@@ -44,7 +53,8 @@ def evaluate(
     result = evaluate_policy(spec, policy, dialogues=dialogues, seed=seed,
                              world=world.value if world else None, min_success=min_success,
                              progress=lambda text: err.print(f"[cyan]{escape(text)}[/]"),
-                             overrides=set_ or ())
+                             overrides=set_ or (), bootstrap=bootstrap,
+                             bootstrap_dialogues=bootstrap_dialogues)
     data = result.as_dict()
     if json_:
         typer.echo(json.dumps(data, indent=2))

@@ -29,7 +29,8 @@ from ..errors import SpecError
 Z = 1.959963984540054  # the normal distribution's 97.5 % point
 DIALOGUES = 500  # greedy dialogues per policy in each refitted world, by default
 
-__all__ = ["DIALOGUES", "CorpusInterval", "corpus_interval", "refitted_worlds", "resample"]
+__all__ = ["DIALOGUES", "CorpusInterval", "corpus_interval", "policy_interval",
+           "refitted_worlds", "resample"]
 
 
 @dataclass(frozen=True)
@@ -107,3 +108,21 @@ def refitted_worlds(domain: Domain, replicates: int, rng: np.random.Generator, *
             yield refit, read_fitted(refit), seed
             if progress is not None:
                 progress(b + 1, replicates)
+
+
+def policy_interval(domain: Domain, policy: Path, control: str, reward: float, refits: int,
+                    dialogues: int, rng: np.random.Generator, *, overrides: Sequence[str] = (),
+                    progress: Callable[[int, int], None] | None = None) -> CorpusInterval:
+    """The corpus interval of ``policy`` (``reward``: its mean in ``domain``'s fitted world):
+    its mean reward over ``dialogues`` greedy dialogues in each of ``refits`` refitted worlds."""
+    from .policy import load_policy
+    from .train import make_learner
+
+    means = []
+    for refit, fitted, seed in refitted_worlds(domain, refits, rng, progress=progress):
+        learner, _ = make_learner(refit, control, np.random.default_rng(seed), world="learnt",
+                                  fitted=fitted)
+        load_policy(policy, learner, refit, overrides=overrides)
+        means.append(float(np.mean([learner.run_episode(0.0, learn=False).reward
+                                    for _ in range(dialogues)])))
+    return corpus_interval(reward, means)

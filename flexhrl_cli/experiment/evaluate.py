@@ -82,6 +82,8 @@ class Evaluation:
     trained_with: tuple[str, ...] = ()  # the policy's own --set
     support: tuple[int, int] | None = None  # learnt world: (steps, steps off the support)
     spec_hash: str = ""  # the domain's, as a policy file records it
+    corpus: object = None  # --bootstrap: the reward's CorpusInterval (experiment.bootstrap)
+    bootstrap_dialogues: int = 0
 
     @property
     def success_rate(self) -> float:
@@ -115,16 +117,22 @@ class Evaluation:
             "set": list(self.overrides), "trained_with": list(self.trained_with),
             "world_changes": list(self.changes),
             **({"support": support_dict(*self.support)} if self.support is not None else {}),
+            **({"corpus_interval": {"refits": len(self.corpus.replicates),
+                                    "dialogues": self.bootstrap_dialogues,
+                                    **self.corpus.as_dict()}} if self.corpus is not None else {}),
         }
 
 
 def evaluate_policy(domain: Domain, policy: Path, *, dialogues: int = 200, seed: int = 0,
                     world: str | None = None, min_success: float | None = None,
-                    progress=None, overrides: Sequence[str] = ()) -> Evaluation:
+                    progress=None, overrides: Sequence[str] = (), bootstrap: int = 0,
+                    bootstrap_dialogues: int = 500) -> Evaluation:
     """Run ``dialogues`` greedy dialogues of the saved ``policy`` (no learning).
 
     ``overrides``: the ``--set`` the domain was loaded with; the world knobs among them may
-    differ from the policy's training (``load_policy``), and the result records them."""
+    differ from the policy's training (``load_policy``), and the result records them.
+    ``bootstrap`` > 0 (learnt world): afterwards, from the same generator, the reward's corpus
+    interval over that many refitted worlds (``experiment.bootstrap``)."""
     from .policy import load_policy, read_policy_info
     from .runs import default_world, ensure_models
     from .train import make_learner
@@ -134,14 +142,25 @@ def evaluate_policy(domain: Domain, policy: Path, *, dialogues: int = 200, seed:
     if min_success is not None and not 0.0 <= min_success <= 1.0:
         raise UsageError("not a success rate", where="--min-success", found=min_success,
                          expected="a number from 0 to 1, e.g. 0.9")
+    if bootstrap == 1 or bootstrap < 0:
+        raise UsageError("a corpus interval needs at least two refitted worlds",
+                         where="--bootstrap", found=bootstrap, expected="0 (none) or 2 or more")
+    if bootstrap_dialogues < 1:
+        raise UsageError("at least one dialogue", where="--bootstrap-dialogues",
+                         found=bootstrap_dialogues)
     info = read_policy_info(policy)
     world = world or info.meta.get("world") or default_world(domain)
+    if bootstrap and world != "learnt":
+        raise UsageError("the corpus interval refits the learnt world's models",
+                         where="--bootstrap", found=f"{bootstrap} with --world {world}",
+                         expected="--world learnt, or no --bootstrap")
     if world == "learnt":
         if domain.models is None:
             raise UsageError("the domain has no 'models:' section, so no learnt world",
                              where="--world", found=world, expected="declared")
         ensure_models(domain, progress)
-    learner, env = make_learner(domain, info.control, np.random.default_rng(seed), world=world)
+    rng = np.random.default_rng(seed)  # the run's one generator: dialogues, then any refits
+    learner, env = make_learner(domain, info.control, rng, world=world)
     loaded = load_policy(policy, learner, domain, overrides=overrides)
     wins, rewards, lengths, flexible = 0, [], [], []
     for _ in range(dialogues):
@@ -153,10 +172,22 @@ def evaluate_policy(domain: Domain, policy: Path, *, dialogues: int = 200, seed:
     digest = hashlib.sha256(read_bytes(policy, what="policy file", error=PolicyFileError,
                                        max_bytes=MAX_NPZ_BYTES)).hexdigest()
     tally = env.support_tally() if hasattr(env, "support_tally") else None
+    corpus = None
+    if bootstrap:
+        from .bootstrap import policy_interval
+
+        def refitted(done: int, total: int) -> None:
+            if progress is not None:
+                progress(f"corpus interval: {done} of {total} refitted worlds")
+
+        corpus = policy_interval(domain, policy, info.control, float(np.mean(rewards)),
+                                 bootstrap, bootstrap_dialogues, rng, overrides=overrides,
+                                 progress=refitted)
     return Evaluation(domain.name, str(policy), info.control, world, seed, dialogues, wins,
                       rewards, lengths, flexible, min_success, digest, tuple(overrides),
                       loaded.changes, tuple(info.meta.get("overrides") or ()), support=tally,
-                      spec_hash=domain.spec_hash)
+                      spec_hash=domain.spec_hash, corpus=corpus,
+                      bootstrap_dialogues=bootstrap_dialogues if bootstrap else 0)
 
 
 def support_dict(steps: int, off: int) -> dict:

@@ -24,6 +24,11 @@ def evaluation_table(data: dict) -> Group:
         m = data[key]
         table.add_row(label, f"{m['mean']:.2f}", f"[{m['low']:.2f}, {m['high']:.2f}]",
                       "Student t")
+    corpus = data.get("corpus_interval")
+    if corpus is not None:
+        table.add_row("reward, corpus's chance", f"sd {corpus['sd']:.2f}",
+                      f"[{corpus['low']:.2f}, {corpus['high']:.2f}]",
+                      f"{corpus['refits']} refitted worlds × {corpus['dialogues']:,} dialogues")
     parts: list = [table, f"policy: {escape(data['policy'])}; domain spec hash "
                           f"{escape(data['spec_hash'])}"]
     if data.get("support") is not None:

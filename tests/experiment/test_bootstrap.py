@@ -138,3 +138,39 @@ def test_the_tiny_grid_counts_coverage_as_its_cells_say(booted: Path) -> None:
 def test_a_bootstrapped_grid_is_the_same_on_two_workers(booted: Path, tmp_path: Path) -> None:
     g.run_grid(read_grid(write(tmp_path, BOOT, "boot.yaml")), tmp_path / "out", jobs=2)
     assert outputs(tmp_path / "out") == outputs(booted)
+
+
+def test_evaluate_bootstrap_adds_the_interval_and_changes_nothing_else(tmp_path: Path) -> None:
+    import jsonschema
+    from typer.testing import CliRunner
+
+    from flexhrl_cli.cli.main import app
+    from flexhrl_cli.experiment import evaluate as ev
+    from flexhrl_cli.experiment.runs import train_and_save
+
+    from .test_copied_domain import copy_taxi
+
+    taxi = copy_taxi(tmp_path, name="taxi")
+    train_and_save(load_domain(taxi), "flexible", tmp_path / "run", episodes=30, seed=1,
+                   evaluate=0, world="learnt")
+
+    def evaluate(*extra) -> dict:
+        result = CliRunner().invoke(app, ["evaluate", str(taxi), "--policy",
+                                          str(tmp_path / "run" / "policy.npz"), "--json",
+                                          "--dialogues", "20", *extra])
+        assert result.exit_code == 0, result.output
+        return json.loads(result.stdout)
+
+    plain = evaluate()
+    boot = evaluate("--bootstrap", "2", "--bootstrap-dialogues", "5")
+    corpus = boot.pop("corpus_interval")
+    assert boot == plain  # the refits draw after the evaluation's own dialogues
+    assert corpus["refits"] == 2 and corpus["dialogues"] == 5 and len(corpus["replicates"]) == 2
+    sd = float(np.std(corpus["replicates"], ddof=1))
+    assert corpus["sd"] == pytest.approx(sd, abs=1e-5)
+    assert corpus["low"] == pytest.approx(plain["reward"]["mean"] - Z * sd, abs=1e-5)
+    again = evaluate("--bootstrap", "2", "--bootstrap-dialogues", "5")
+    assert again["corpus_interval"] == corpus  # one seed, the same refitted worlds
+    jsonschema.validate({**boot, "corpus_interval": corpus},
+                        json.loads(ev.SCHEMA.read_text(encoding="utf-8")),
+                        cls=jsonschema.Draft202012Validator)

@@ -108,7 +108,9 @@ def test_evaluate_means_are_the_dialogues(policies) -> None:
 
 
 @pytest.mark.parametrize("args", [("--min-success", 2), ("--min-success", -0.1),
-                                  ("--dialogues", 0)])
+                                  ("--dialogues", 0), ("--bootstrap", 1), ("--bootstrap", -3),
+                                  ("--bootstrap", 2),  # the policy's world is the declared one
+                                  ("--bootstrap", 2, "--bootstrap-dialogues", 0)])
 def test_evaluate_bad_options_are_one_line(policies, args) -> None:
     result = invoke("evaluate", TAXI, "--policy", policies["good"] / "policy.npz", *args)
     assert result.exit_code == 2, result.output
