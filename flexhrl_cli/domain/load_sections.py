@@ -42,6 +42,10 @@ _CHOICES = {
     "initiative": ("user", (("user", "the fitted user model says it"),
                             ("events", "the declared events at the fitted rates, every step")),
                    "unknown source of the person's initiative"),
+    "fallback_check": ("sets", (("sets", "an explanation checked on the variables it sets"),
+                                ("changes", "... and on the observed changes no effect of the "
+                                            "system act can make")),
+                       "unknown check of the fallback person's explanations"),
 }
 
 
@@ -55,8 +59,8 @@ class SectionsPart(HierarchyPart):
         spec = r.mapping(raw, path, required=("corpus", "output"), allowed=(
             "corpus", "output", "user", "transitions", "subtask_transitions", "recognition",
             "structure", "logged", "world", "memory", "support", "kinds", "fallback",
-            "subtask_fallback", "repeat_turns", "initiative"))
-        memory, world, fallback, subtask_fallback, repeat_turns, initiative = (
+            "subtask_fallback", "repeat_turns", "initiative", "fallback_check"))
+        memory, world, fallback, subtask_fallback, repeat_turns, initiative, fallback_check = (
             self._choice(spec, path, key, *rule) for key, rule in _CHOICES.items())
         parts, user_model = self._model_parts(spec, path)
         kinds = self._kinds(spec, path, user_model)
@@ -94,6 +98,7 @@ class SectionsPart(HierarchyPart):
             keep_choice=keep_choice, subtask_fallback=subtask_fallback,
             repeat_declared=repeat_declared, repeat_turns=repeat_turns,
             insist_declared=insist_declared, initiative=initiative,
+            fallback_check=fallback_check,
             corpus=str((base / r.name(spec["corpus"], path + ("corpus",))).resolve()),
             output=str((base / r.name(spec["output"], path + ("output",))).resolve()),
             error_rate=error_rate, user_model=user_model, logged=logged, memory=memory,

@@ -249,6 +249,9 @@ class ModelsSpec:
     initiative: str = "user"         # models.initiative: who says the person's initiative on
     #                                  the support, the fitted "user" model or the declared
     #                                  "events" at the fitted rates (docs/corpus-format.md)
+    fallback_check: str = "sets"     # models.fallback_check: the fallback fit's explanations must
+    #                                  set the observed variables they set ("sets"), and also
+    #                                  make the changes the system act cannot ("changes")
 
 
 @dataclass(frozen=True)

@@ -109,9 +109,16 @@ for _name in ("latent-2-fitted-person-keep-act-fitted-g",
 USER_MODELS["latent-3-fitted-person-keep-act-fitted-g-insist-declared-initiative-events"] = (
     *USER_MODELS["latent-3-fitted-person-keep-act-fitted-g-insist-declared"],
     "models.initiative=events")
+# the twelfth session's H (docs/user-model-selection.md): F with the fallback fit's check of
+# the observed changes
+USER_MODELS["latent-3-fitted-person-keep-act-fitted-g-insist-declared-initiative-events-"
+            "check-changes"] = (
+    *USER_MODELS["latent-3-fitted-person-keep-act-fitted-g-insist-declared-initiative-events"],
+    "models.fallback_check=changes")
 # options added after a value was named keep their earlier meaning in it (their old default)
 _LATER = {"models.support.repeat_declared": "false", "models.repeat_turns": "all",
-          "models.support.insist_declared": "false", "models.initiative": "user"}
+          "models.support.insist_declared": "false", "models.initiative": "user",
+          "models.fallback_check": "sets"}
 for _name, _sets in list(USER_MODELS.items()):
     _given = {s.split("=", 1)[0] for s in _sets}
     USER_MODELS[_name] = _sets + tuple(f"{k}={v}" for k, v in _LATER.items() if k not in _given)

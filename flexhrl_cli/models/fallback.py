@@ -19,7 +19,10 @@ fallback person"):
   run in declared order: a bookkeeping event (says nothing) runs when its ``when`` holds and
   its probability is at least 0.5; a fired event's ``when`` must be satisfiable with the
   observed variables the explanation's effects set still unknown; the observed variables they
-  set must end at the turn's ``after``.  An event is left out of a turn (neither opportunity
+  set must end at the turn's ``after`` (with ``models.fallback_check: changes``, also: every
+  observed variable the turn changes that no effect of its system act can set, or any when the
+  insisting rule held, must be set by a fired event; the empty explanation included).  An
+  event is left out of a turn (neither opportunity
   nor firing) when the system act's own effects, or the insisting rule, can say one of its
   acts: there the corpus cannot tell who spoke, and leaving it out depends on the system act
   only, not on what the person did;
@@ -132,6 +135,13 @@ class Replay:
         run_effects(c.effects(domain.start), self.start, _zero)
         self.actions = {a.name: c.effects(a.effects) for a in domain.actions}
         self.unresponsive = c.predicate(domain.unresponsive)
+        # models.fallback_check: changes: per system act, the observed variables any of its
+        # effects may set (a draw's included); a turn's other observed changes need an event
+        self.check_changes = domain.models is not None and \
+            domain.models.fallback_check == "changes"
+        self.may_set = {a.name: frozenset(c.index[n] for e in a.effects for n in _targets(e)
+                                          if n in c.index) & self.corpus_ix
+                        for a in domain.actions}
         insisting = {domain.unresponsive_act} if domain.unresponsive_act else set()
         # per system act: the events left out (the act's effects or insisting can say theirs)
         self.left_out = {a.name: frozenset(e.index for e in self.events if e.acts & (
@@ -168,8 +178,12 @@ class Replay:
         return False
 
     def _walk(self, events: list[_Ev], left: frozenset[int], kb: list[int], fired: tuple,
-              rates: Sequence[float], act: str) -> tuple[float, list, list[int]] | None:
-        """One explanation: (weight, [(event, fired)], the state after), or None."""
+              rates: Sequence[float], act: str, need: frozenset[int] = frozenset()
+              ) -> tuple[float, list, list[int]] | None:
+        """One explanation: (weight, [(event, fired)], the state after), or None.  ``need``:
+        the observed variables its fired events must set (``models.fallback_check``)."""
+        if need and not need <= set().union(*(e.touched for e in fired)):
+            return None
         state = list(kb)
         hits = {e.index for e in fired}
         unknown = set().union(*(e.touched for e in fired)) & self.corpus_ix if fired else set()
@@ -201,6 +215,14 @@ class Replay:
                 return None
         return weight, chances, state
 
+    def _unexplained(self, turn: Any, ignored: bool) -> frozenset[int]:
+        """The observed variables ``turn`` changes (not the focus) that no effect of its system
+        act can set (any of them, when the person ignored the act)."""
+        before, after = dict(turn.before), dict(turn.after)
+        changed = frozenset(i for i, name in self.corpus_vars
+                            if before[name] != after[name] and i != self.focus)
+        return changed if ignored else changed - self.may_set[turn.system_act]
+
     def dialogue(self, turns: Sequence[Any], rates: Sequence[float], fires: list[float],
                  chances: list[float], weight: float = 1.0,
                  visit: Callable[[Any, list[int]], None] | None = None) -> int:
@@ -214,6 +236,7 @@ class Replay:
             before = self._kb(turn.before, own)
             if self.unresponsive is None or not self.unresponsive(before):
                 run_effects(self.actions[turn.system_act], before, _zero)
+            ignored = self.unresponsive is not None and self.unresponsive(before)
             own = before  # the own variables after the system act
             kb = self._kb(turn.after, own)
             if self.focus is not None:
@@ -228,7 +251,9 @@ class Replay:
                 if MAX_FIRINGS >= 2:
                     options += [(e, c) for e in events[:events.index(c)]
                                 if e.acts and e.index not in left]
-            found = [w for w in (self._walk(events, left, kb, f, rates, act) for f in options)
+            need = self._unexplained(turn, ignored) if self.check_changes else frozenset()
+            found = [w for w in (self._walk(events, left, kb, f, rates, act, need)
+                                 for f in options)
                      if w is not None and w[0] > 0.0]
             if not found:
                 unexplained += 1

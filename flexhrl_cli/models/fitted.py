@@ -49,6 +49,11 @@ def inputs_hash(domain: Domain) -> str:
                                                    if spec.subtask_fallback == "fitted" else [])
                                                 + (["repeat_turns: same_subtask"]
                                                    if spec.repeat_turns == "same_subtask"
+                                                   else [])
+                                                + (["fallback_check: changes"]
+                                                   if spec.fallback_check == "changes"
+                                                   and "fitted" in (spec.fallback,
+                                                                    spec.subtask_fallback)
                                                    else [])}
     return hashlib.sha256(json.dumps(data, sort_keys=True).encode()).hexdigest()[:16]
 

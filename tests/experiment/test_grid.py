@@ -95,8 +95,10 @@ def test_every_user_model_of_the_grid_names_its_fallback_person() -> None:
         assert models.repeat_declared == ("repeat-declared" in name), name
         assert models.repeat_turns == ("same_subtask" if "same-subtask-repeats" in name
                                        else "all"), name
-        assert models.initiative == ("events" if name.endswith("initiative-events")
+        assert models.initiative == ("events" if "initiative-events" in name
                                      else "user"), name
+        assert models.fallback_check == ("changes" if name.endswith("check-changes")
+                                         else "sets"), name
 
 
 def test_seeds_are_paired_and_depend_on_the_index_only(tmp_path: Path) -> None:
