@@ -62,6 +62,7 @@ def main() -> None:
               f"{gaps.mean():>+8.1f} {len({r['cell'] for r in rows}):>6}  {held}")
     if args.figure:
         import matplotlib
+        import matplotlib.ticker
 
         matplotlib.use("Agg")
         import matplotlib.pyplot as plt
@@ -83,6 +84,7 @@ def main() -> None:
         ax.set_xscale("log")
         sizes = sorted({s for s, _ in table})
         ax.set_xticks(sizes, [str(s) for s in sizes])
+        ax.xaxis.set_minor_locator(matplotlib.ticker.NullLocator())  # no log minor labels
         ax.set_xlabel("dialogues in the corpus")
         ax.set_ylabel("fitted − source reward per dialogue")
         ax.set_title("Each policy's error in the fitted world, by corpus size", fontsize=11)
