@@ -6,8 +6,9 @@ groups the policies by corpus size and control, and prints per size: the policie
 and largest |fitted-world reward − source-world reward| per dialogue, how many are within 30,
 and the mean signed gap; with ``--figure PNG`` it draws each policy's gap against the size (log
 axis), strict and flexible apart. Cells of one size found in two folders are counted once
-(the first folder's). With ``--bootstrap``, the cells that carry corpus intervals
-(``budget.bootstrap``) also give how often the interval holds the source world's reward.
+(the first folder's). Cells that carry corpus intervals (``budget.bootstrap``) also give how
+often the interval holds the source world's reward, and the verdict's interval: each training
+run's lead of flexible over strict over the same refitted worlds.
 
 Run: python bench/corpus_size.py FOLDER [FOLDER ...] [--figure PNG]
 """
@@ -41,6 +42,33 @@ def policies(folders: list[Path]) -> dict[tuple[int, str], list[dict]]:
     return out
 
 
+def verdict_intervals(folders: list[Path]) -> dict[int, list[tuple[float, float, float]]]:
+    """Per corpus size: for every training run's strict and flexible policy of a cell whose
+    policies carry corpus intervals, (low, high) of the fitted lead flexible − strict ± 1.96 ×
+    the standard deviation of the lead over the same refitted worlds, and the source's lead."""
+    out: dict[int, list] = defaultdict(list)
+    seen: set[str] = set()
+    for folder in folders:
+        for path in sorted((folder / "cells").glob("*.json")):
+            data = json.loads(path.read_text(encoding="utf-8"))
+            if data["name"] in seen or not all("bootstrap" in p["fitted"]
+                                                 for p in data["policies"]):
+                continue
+            seen.add(data["name"])
+            by = {(p["control"], p["run"]): p for p in data["policies"]}
+            for (control, run), s in by.items():
+                if control != "strict" or ("flexible", run) not in by:
+                    continue
+                f = by[("flexible", run)]
+                lead = f["fitted"]["reward"] - s["fitted"]["reward"]
+                diffs = np.subtract(f["fitted"]["bootstrap"]["replicates"],
+                                    s["fitted"]["bootstrap"]["replicates"])
+                half = 1.959964 * float(np.std(diffs, ddof=1))
+                out[data["cell"]["size"]].append(
+                    (lead - half, lead + half, f["source"]["reward"] - s["source"]["reward"]))
+    return out
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("folders", nargs="+", type=Path)
@@ -60,6 +88,14 @@ def main() -> None:
         print(f"{size:>5} {control:>9} {len(rows):>8} {np.abs(gaps).mean():>10.1f} "
               f"{np.abs(gaps).max():>8.1f} {int((np.abs(gaps) <= BOUND).sum()):>6} of {len(rows):<3}"
               f"{gaps.mean():>+8.1f} {len({r['cell'] for r in rows}):>6}  {held}")
+    leads = verdict_intervals(args.folders)
+    for size in sorted(leads):
+        rows = leads[size]
+        print(f"{size:>5} the verdict (flexible − strict, paired by training run) in the corpus "
+              f"intervals: {len(rows)} pairs, the interval excludes 0 in "
+              f"{sum(lo > 0 or hi < 0 for lo, hi, _ in rows)}, holds the source's lead in "
+              f"{sum(lo <= src <= hi for lo, hi, src in rows)}, mean half-width "
+              f"{np.mean([(hi - lo) / 2 for lo, hi, _ in rows]):.1f}")
     if args.figure:
         import matplotlib
         import matplotlib.ticker
