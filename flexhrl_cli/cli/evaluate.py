@@ -10,7 +10,7 @@ import typer
 
 from ..readers import values
 from .common import (POLICY_HELP, DomainArgument, PolicyWorldOption, WorldSetOption,
-                     dialogues_option, guarded, real, seed_option)
+                     dialogues_option, guarded, real, seed_option, whole)
 
 DialoguesOption = dialogues_option("Greedy dialogues to run.")
 SeedOption = seed_option("Seed of the simulated users.")
@@ -30,13 +30,14 @@ def evaluate(
     world: PolicyWorldOption = None,
     set_: WorldSetOption = None,
     bootstrap: Annotated[int, typer.Option(
-        "--bootstrap", metavar="B",
+        "--bootstrap", metavar="B", parser=whole("--bootstrap", values.REFITS),
         help="Learnt world: also refit the models to B resamplings of the corpus (its "
              "dialogues drawn with replacement) and run the policy in each; prints the "
              "reward's corpus interval, what the corpus's chance alone moves it by "
              "(docs/evaluation-format.md). 0: none; B ≥ 2 (20 is a sound choice).")] = 0,
     bootstrap_dialogues: Annotated[int, typer.Option(
         "--bootstrap-dialogues", metavar="N",
+        parser=whole("--bootstrap-dialogues", values.DIALOGUES),
         help="Greedy dialogues in each refitted world.")] = 500,
 ) -> None:
     """Judge a saved policy: success, reward, length and flexible transitions with 95 %

@@ -325,8 +325,8 @@ def _budget(data: Any, key: tuple, fail) -> Budget:
     _keys(data, key, (*BUDGET, *BOOTSTRAP), BUDGET, fail)
     given = [_whole(data[k], (*key, k), fail, 1) for k in BUDGET]
     bootstrap = _whole(data.get("bootstrap", 0), (*key, "bootstrap"), fail, 0)
-    if bootstrap == 1:  # a standard deviation needs two
-        raise fail((*key, "bootstrap"), 1, "0 (none) or at least 2 refitted worlds")
+    if bootstrap == 1 or bootstrap > 1000:  # a standard deviation needs two; each is a fit
+        raise fail((*key, "bootstrap"), bootstrap, "0 (none) or 2 to 1000 refitted worlds")
     dialogues = _whole(data.get("bootstrap_dialogues", 500), (*key, "bootstrap_dialogues"),
                        fail, 1)
     return Budget(*given, bootstrap=bootstrap, bootstrap_dialogues=dialogues)

@@ -110,6 +110,7 @@ RUNS = Whole(1, 1_000)              # runs per control in one comparison
 EPISODES = Whole(1, 1_000_000)      # training dialogues of one run (a curve of about 60 MB)
 DIALOGUES = Whole(1, 1_000_000)     # dialogues to evaluate or simulate
 EVALUATE = Whole(0, 1_000_000)      # greedy dialogues after training (0: none)
+REFITS = Whole(0, 1_000)            # worlds refitted to resampled corpora (0: none; each a fit)
 WINDOW = Whole(1, 1_000_000)        # moving average of a curve
 JOBS = Whole(1, 256)                # worker processes
 SHOW = Whole(0, 10_000)             # dialogues printed in full

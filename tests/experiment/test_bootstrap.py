@@ -64,6 +64,7 @@ def test_without_the_option_a_grid_is_as_before(tmp_path: Path) -> None:
 
 
 @pytest.mark.parametrize("value, found", [("bootstrap: 1", 1), ("bootstrap: -2", -2),
+                                          ("bootstrap: 1001", 1001),
                                           ("bootstrap_dialogues: 0", 0)])
 def test_bad_bootstrap_values_name_the_key(tmp_path: Path, value: str, found: int) -> None:
     text = TINY.replace("dialogues: 4}", f"dialogues: 4, {value}}}")

@@ -109,6 +109,7 @@ def test_evaluate_means_are_the_dialogues(policies) -> None:
 
 @pytest.mark.parametrize("args", [("--min-success", 2), ("--min-success", -0.1),
                                   ("--dialogues", 0), ("--bootstrap", 1), ("--bootstrap", -3),
+                                  ("--bootstrap", "abc"), ("--bootstrap", 1001),
                                   ("--bootstrap", 2),  # the policy's world is the declared one
                                   ("--bootstrap", 2, "--bootstrap-dialogues", 0)])
 def test_evaluate_bad_options_are_one_line(policies, args) -> None:
