@@ -75,17 +75,7 @@ def test_bad_bootstrap_values_name_the_key(tmp_path: Path, value: str, found: in
 
 
 def test_refitted_worlds_come_from_the_one_generator(tmp_path: Path) -> None:
-    corpus = ROOT / "domains" / "quiz" / "corpus.jsonl"
-    small = tmp_path / "small.jsonl"
-    lines = corpus.read_text(encoding="utf-8").splitlines()
-    first = list(dict.fromkeys(json.loads(x)["dialogue"] for x in lines[1:]))[:5]
-    keep = [lines[0]] + [x for x in lines[1:] if json.loads(x)["dialogue"] in first]
-    small.write_text("\n".join(keep) + "\n", encoding="utf-8")
-    base = load_domain(QUIZ, overrides=["models.user=bigram", "models.fallback=declared",
-                                        "models.subtask_fallback=declared",
-                                        "models.initiative=user"])
-    domain = replace(base, models=replace(base.models, corpus=str(small),
-                                          output=str(tmp_path / "models")))
+    domain = small_quiz(tmp_path)
 
     def run(seed: int, replicates: int = 2) -> list:
         out = []
@@ -175,3 +165,42 @@ def test_evaluate_bootstrap_adds_the_interval_and_changes_nothing_else(tmp_path:
     jsonschema.validate({**boot, "corpus_interval": corpus},
                         json.loads(ev.SCHEMA.read_text(encoding="utf-8")),
                         cls=jsonschema.Draft202012Validator)
+
+
+def small_quiz(tmp_path: Path):
+    """The quiz fitted to the bundled corpus's first five dialogues (bigram user, declared
+    fallbacks: quick fits)."""
+    lines = (ROOT / "domains" / "quiz" / "corpus.jsonl").read_text(encoding="utf-8").splitlines()
+    first = list(dict.fromkeys(json.loads(x)["dialogue"] for x in lines[1:]))[:5]
+    small = tmp_path / "small.jsonl"
+    small.write_text("\n".join([lines[0]] + [x for x in lines[1:]
+                                             if json.loads(x)["dialogue"] in first]) + "\n",
+                     encoding="utf-8")
+    base = load_domain(QUIZ, overrides=["models.user=bigram", "models.fallback=declared",
+                                        "models.subtask_fallback=declared",
+                                        "models.initiative=user"])
+    return replace(base, models=replace(base.models, corpus=str(small),
+                                        output=str(tmp_path / "models")))
+
+
+def test_policy_interval_runs_the_policy_in_each_refitted_world(tmp_path: Path) -> None:
+    from flexhrl_cli.experiment.bootstrap import policy_interval
+    from flexhrl_cli.experiment.policy import load_policy
+    from flexhrl_cli.experiment.runs import train_and_save
+    from flexhrl_cli.experiment.train import make_learner
+
+    domain = small_quiz(tmp_path)
+    train_and_save(domain, "flexible", tmp_path / "run", episodes=20, seed=1, evaluate=0,
+                   world="learnt")
+    policy = tmp_path / "run" / "policy.npz"
+    ci = policy_interval(domain, policy, "flexible", 0.0, 2, 8, np.random.default_rng(9))
+    by_hand, original = [], []  # the same draws: each refitted world's own models and seed
+    for refit, fitted, seed in refitted_worlds(domain, 2, np.random.default_rng(9)):
+        for world, models, out in ((refit, fitted, by_hand), (domain, None, original)):
+            learner, _ = make_learner(world, "flexible", np.random.default_rng(seed),
+                                      world="learnt", fitted=models)
+            load_policy(policy, learner, world)
+            out.append(float(np.mean([learner.run_episode(0.0, learn=False).reward
+                                      for _ in range(8)])))
+    assert list(ci.replicates) == by_hand
+    assert by_hand != original  # the refitted worlds are not the corpus's own
