@@ -72,7 +72,7 @@ def main() -> None:
                         args.strict_every)
     started = time.perf_counter()
     original, DeclaredWorld.react = DeclaredWorld.react, counting_react
-    header, turns = make_corpus(load, people, dialogues=args.dialogues, seed=args.seed,
+    _, turns = make_corpus(load, people, dialogues=args.dialogues, seed=args.seed,
                                 error_rate=args.error_rate, randomness=args.randomness,
                                 follow=args.follow, description="bench", generator="bench")
     made = time.perf_counter() - started
