@@ -182,11 +182,12 @@ class Replay:
               ) -> tuple[float, list, list[int]] | None:
         """One explanation: (weight, [(event, fired)], the state after), or None.  ``need``:
         the observed variables its fired events must set (``models.fallback_check``)."""
-        if need and not need <= set().union(*(e.touched for e in fired)):
+        sets = set().union(*(e.touched for e in fired))  # what the fired events' effects set
+        if not need <= sets:
             return None
         state = list(kb)
         hits = {e.index for e in fired}
-        unknown = set().union(*(e.touched for e in fired)) & self.corpus_ix if fired else set()
+        unknown = sets & self.corpus_ix
         weight, chances, said = 1.0, [], []
         for ev in events:
             if not ev.acts:  # bookkeeping: says nothing, not fitted
@@ -210,8 +211,7 @@ class Replay:
             acts = [a for _, _, a in said if a]
             if not acts or acts[-1] != act:
                 return None
-            touched = set().union(*(e.touched for e in fired)) & self.corpus_ix
-            if any(state[i] != kb[i] for i in touched if i != self.focus):
+            if any(state[i] != kb[i] for i in sets & self.corpus_ix if i != self.focus):
                 return None
         return weight, chances, state
 
@@ -234,9 +234,9 @@ class Replay:
         unexplained = 0
         for turn in turns:
             before = self._kb(turn.before, own)
-            if self.unresponsive is None or not self.unresponsive(before):
-                run_effects(self.actions[turn.system_act], before, _zero)
             ignored = self.unresponsive is not None and self.unresponsive(before)
+            if not ignored:  # the person heard the act: its effects change their variables
+                run_effects(self.actions[turn.system_act], before, _zero)
             own = before  # the own variables after the system act
             kb = self._kb(turn.after, own)
             if self.focus is not None:

@@ -61,8 +61,11 @@ def fit_summary(domain: Domain, manifest: dict) -> Table:
                           f"{t['network_never_seen_rate']:.3f})")
     if "user" in fidelity:
         u = fidelity["user"]
-        table.add_row("user fit", f"log-likelihood {u['log_likelihood']:.3f} per turn "
-                      f"({u['model']}), bigram {u['bigram_log_likelihood']:.3f}")
+        if u["log_likelihood"] is None:
+            table.add_row("user fit", f"not judged: no held-out user turn ({u['model']})")
+        else:
+            table.add_row("user fit", f"log-likelihood {u['log_likelihood']:.3f} per turn "
+                          f"({u['model']}), bigram {u['bigram_log_likelihood']:.3f}")
     table.add_row("written", escape(str(Path(spec.output))))
     return table
 

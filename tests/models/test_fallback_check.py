@@ -118,3 +118,24 @@ def test_the_check_is_part_of_the_models_inputs() -> None:
     checked = load_domain(QUIZ, overrides=["models.fallback_check=changes"])
     same = load_domain(QUIZ, overrides=["models.fallback_check=sets"])
     assert inputs_hash(plain) == inputs_hash(same) != inputs_hash(checked)
+
+
+def test_the_replay_knows_when_the_person_ignored_the_act(corpus, monkeypatch) -> None:
+    """The check counts every change as the person's where the insisting rule held: the
+    replay's own state must say so on the turns where the person insisted (said `Insist`),
+    and on no turn but those and the ones where they gave up after insisting."""
+    turns, _ = corpus
+    replay = Replay(load_domain(QUIZ, overrides=["models.fallback_check=changes"]))
+    flags: list[bool] = []
+    original = replay._unexplained
+    monkeypatch.setattr(replay, "_unexplained",
+                        lambda turn, ignored: flags.append(ignored) or original(turn, ignored))
+    rates = [e.declared for e in replay.events]
+    for dialogue in _dialogues(turns):
+        replay.dialogue(dialogue, rates, [0.0] * len(rates), [0.0] * len(rates))
+    insisted = [t.user_act == "Insist" for t in turns]
+    assert len(flags) == len(turns) and sum(insisted) > 50
+    assert sum(f and i for f, i in zip(flags, insisted)) >= 0.99 * sum(insisted)
+    # the other turns it calls ignored are the person insisting and giving up in one step
+    others = {t.user_act for t, f, i in zip(turns, flags, insisted) if f and not i}
+    assert others == {"Accept"}
