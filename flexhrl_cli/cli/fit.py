@@ -23,6 +23,46 @@ def fit(
     manifest = fit_models(spec, progress=lambda text: err.print(f"[cyan]{text}[/]"))
     out.print(fit_summary(spec, manifest))
     _warn_support(spec)
+    _warn_few_firings(spec)
+
+
+SHOWN = 4  # the few-firings warning names this many rates, the fewest first
+
+
+def _warn_few_firings(spec) -> None:
+    """A warning when some of the fallback person's fitted rates rest on few firings
+    (``models.fallback: fitted``; docs/corpus-format.md, "Rates from few firings")."""
+    from pathlib import Path
+
+    from ..models.fallback import few_firings
+    from ..readers.json import read_json
+    from ..render.console import err
+    from ..world.fallbackperson import FILE
+
+    assert spec.models is not None
+    if spec.models.fallback != "fitted":
+        return
+    few, count = few_firings(read_json(Path(spec.models.output) / FILE,
+                                       what="fitted fallback person"))
+    if few:
+        err.print(f"[yellow]{few_firings_warning(few, count, spec.source)}[/]")
+
+
+def few_firings_warning(few: list[dict], count: int, source: str = "DOMAIN") -> str:
+    """The warning for :func:`flexhrl_cli.models.fallback.few_firings`'s ``few`` of ``count``
+    fitted rates."""
+    from ..models.fallback import FEW_FIRINGS
+
+    def one(r: dict) -> str:
+        kind = f"kind {r['kind']}, " if r["kind"] is not None else ""
+        return (f"{kind}events[{r['index']}] ({r['name']}) {r['firings']:.1f} firings in "
+                f"{r['opportunities']:.0f} chances")
+    shown = "; ".join(one(r) for r in few[:SHOWN]) + ("; ..." if len(few) > SHOWN else "")
+    return (f"warning: {len(few)} of the {count} fitted rates of the person rest on fewer than "
+            f"{FEW_FIRINGS:g} firings in the corpus ({shown}). A rate from n firings is uncertain "
+            f"by about 1/√n of itself (n = 4: by half), so what the fitted world pays a policy moves with the "
+            f"corpus's chance; `flexhrl evaluate {source} --policy POLICY --bootstrap 20` says "
+            f"by how much (docs/corpus-format.md, \"Rates from few firings\"). More dialogues would narrow it.")
 
 
 def _warn_support(spec) -> None:

@@ -51,6 +51,7 @@ from ..writers.files import write_json_atomic
 from .corpus import corpus_variables
 
 PRIOR_STRENGTH = 10.0  # opportunities the declared probability is worth
+FEW_FIRINGS = 10.0  # a fitted rate from fewer firings is known to worse than about 1/sqrt(10)
 ITERATIONS = 50
 TOLERANCE = 1e-6
 MAX_FIRINGS = 2
@@ -333,6 +334,20 @@ def document(replay: Replay, pooled: dict, kinds: Sequence[dict] | None = None,
                          "unexplained_turns": k["unexplained"], "rounds": k["rounds"]}
                         for w, k in zip(kind_weights or [], kinds)]
     return doc
+
+
+def few_firings(doc: dict, below: float = FEW_FIRINGS) -> tuple[list[dict], int]:
+    """The fitted rates of fallback.json ``doc`` that rest on fewer than ``below`` firings (per
+    kind when it has kinds, else pooled), fewest first, and how many fitted rates there are:
+    ([{"kind": k (from 1) or None, "index" (in the YAML's events), "name", "firings",
+    "opportunities"}], count)."""
+    groups = ([(None, doc["events"])] if not doc.get("kinds") else
+              [(k + 1, kind["events"]) for k, kind in enumerate(doc["kinds"])])
+    rates = [(k, e) for k, events in groups for e in events if e["fitted"]]
+    few = [{"kind": k, "index": e["index"], "name": e["name"], "firings": e["firings"],
+            "opportunities": e["opportunities"]} for k, e in rates if e["firings"] < below]
+    few.sort(key=lambda r: (r["firings"], r["kind"] or 0, r["name"]))
+    return few, len(rates)
 
 
 def fit_fallback(fitting: Any) -> dict:

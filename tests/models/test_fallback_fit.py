@@ -218,3 +218,33 @@ def test_a_bad_fallback_file_is_refused_in_one_error(fitted, change):
         build(domain, learnt=True,
               fitted=FittedModels(models.manifest, models.user, models.arrays, doc))
     assert "fallback.json" in info.value.line()
+
+
+def test_the_rates_on_few_firings_by_hand():
+    from flexhrl_cli.cli.fit import few_firings_warning
+    from flexhrl_cli.models.fallback import few_firings
+
+    def ev(index, name, fitted, firings, chances):
+        return {"index": index, "name": name, "declared": 0.1, "fitted": fitted,
+                "probability": 0.1, "firings": firings, "opportunities": chances}
+    pooled = [ev(0, "ask", True, 9.99, 100.0), ev(1, "stop", True, 10.0, 900.0),
+              ev(2, "met", False, 0.0, 0.0), ev(3, "give up", True, 0.0, 3.0)]
+    doc = {"events": pooled, "kinds": None}
+    few, count = few_firings(doc)
+    assert count == 3  # the unfitted event is no fitted rate
+    assert [(r["index"], r["kind"]) for r in few] == [(3, None), (0, None)]  # 10.0 is enough
+    kinds = [{"weight": 0.5, "events": [ev(0, "ask", True, 50.0, 100.0),
+                                        ev(1, "stop", True, 2.0, 300.0)]},
+             {"weight": 0.5, "events": [ev(0, "ask", True, 2.0, 10.0),
+                                        ev(1, "stop", True, 1.5, 300.0)]}]
+    few, count = few_firings({"events": pooled, "kinds": kinds})  # per kind, not pooled
+    assert count == 4
+    assert [(r["kind"], r["index"], r["firings"]) for r in few] == [
+        (2, 1, 1.5), (1, 1, 2.0), (2, 0, 2.0)]
+    assert few_firings({"events": pooled, "kinds": kinds}, below=1.5)[0] == []
+    text = few_firings_warning(few, count, "d.yaml")
+    assert text.startswith("warning: 3 of the 4 fitted rates of the person rest on fewer than 10")
+    assert "kind 2, events[1] (stop) 1.5 firings in 300 chances; kind 1, events[1]" in text
+    assert "..." not in text and "flexhrl evaluate d.yaml --policy POLICY --bootstrap 20" in text
+    many = few_firings_warning(few * 2, 8)
+    assert many.count(" chances") == 4 and "; ...)" in many
