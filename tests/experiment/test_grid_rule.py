@@ -77,3 +77,36 @@ def test_loading_the_script_leaves_spawned_workers_the_installed_flexhrl():
     assert str(ROOT) in _path or str(ROOT) not in sys.path  # (other imports may add theirs)
     with multiprocessing.get_context("spawn").Pool(1) as pool:
         assert pool.apply(_where_flexhrl_is) == flexhrl_cli.__file__
+
+
+_cspec = importlib.util.spec_from_file_location("grid_chance", ROOT / "bench" / "grid_chance.py")
+chance = importlib.util.module_from_spec(_cspec)
+_cspec.loader.exec_module(chance)  # it loads grid_rule by its path; sys.path is left alone
+
+
+def test_bias_and_chance_by_hand(tmp_path):
+    from statistics import NormalDist
+
+    a, b = tmp_path / "draw-a", tmp_path / "draw-b"
+    # one design, a corpus in each draw; strict gaps 10, 30 and -10, 50 (corpus means 20, 20),
+    # flexible gaps 0, 0 and 4, 4 (means 0, 4)
+    _cell(a, 0, "m", [("strict", 10.0, 0.0), ("flexible", 0.0, 0.0),
+                      ("strict", 30.0, 0.0), ("flexible", 0.0, 0.0)])
+    _cell(b, 0, "m", [("strict", -10.0, 0.0), ("flexible", 4.0, 0.0),
+                      ("strict", 50.0, 0.0), ("flexible", 4.0, 0.0)])
+    _cell(b, 1, "m", [("strict", 900.0, 0.0), ("flexible", 0.0, 0.0)], size=21)  # left out
+    d = chance.decompose([a, b], min_size=60, bound=30.0)
+    (design, per), = d["designs"].items()
+    assert design == (1.0, 0, 60, 0.2)
+    s, f = per["strict"], per["flexible"]
+    assert (s["corpora"], s["policies"], s["within"]) == (2, 4, 3)
+    assert math.isclose(s["bias"], 20.0) and math.isclose(s["se"], 0.0, abs_tol=1e-12)
+    sd = math.sqrt((10 ** 2 + 10 ** 2 + 30 ** 2 + 30 ** 2) / 3)
+    assert math.isclose(s["spread"], sd)
+    n = NormalDist(20.0, sd)
+    assert math.isclose(s["expected"], 4 * (n.cdf(30) - n.cdf(-30)))
+    z = NormalDist(0.0, sd)
+    assert math.isclose(s["unbiased"], 4 * (z.cdf(30) - z.cdf(-30)))
+    assert math.isclose(f["bias"], 2.0) and math.isclose(f["se"], math.sqrt(8) / math.sqrt(2))
+    assert f["within"] == 4 and math.isclose(f["spread"], math.sqrt(4 * 4 / 3))
+    assert d["totals"]["strict"]["within"] == 3 and d["totals"]["flexible"]["policies"] == 4
