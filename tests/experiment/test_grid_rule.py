@@ -110,3 +110,6 @@ def test_bias_and_chance_by_hand(tmp_path):
     assert math.isclose(f["bias"], 2.0) and math.isclose(f["se"], math.sqrt(8) / math.sqrt(2))
     assert f["within"] == 4 and math.isclose(f["spread"], math.sqrt(4 * 4 / 3))
     assert d["totals"]["strict"]["within"] == 3 and d["totals"]["flexible"]["policies"] == 4
+    # which world the spread comes from: the corpora's mean rewards (all source rewards are 0)
+    assert math.isclose(s["fitted_sd"], 0.0, abs_tol=1e-12) and s["source_sd"] == 0.0
+    assert math.isclose(f["fitted_sd"], math.sqrt(8)) and f["source_sd"] == 0.0
