@@ -59,10 +59,11 @@ def few_firings_warning(few: list[dict], count: int, source: str = "DOMAIN") -> 
                 f"{r['opportunities']:.0f} chances")
     shown = "; ".join(one(r) for r in few[:SHOWN]) + ("; ..." if len(few) > SHOWN else "")
     return (f"warning: {len(few)} of the {count} fitted rates of the person rest on fewer than "
-            f"{FEW_FIRINGS:g} firings in the corpus ({shown}). A rate from n firings is uncertain "
-            f"by about 1/√n of itself (n = 4: by half), so what the fitted world pays a policy moves with the "
-            f"corpus's chance; `flexhrl evaluate {source} --policy POLICY --bootstrap 20` says "
-            f"by how much (docs/corpus-format.md, \"Rates from few firings\"). More dialogues would narrow it.")
+            f"{FEW_FIRINGS:g} firings in the corpus ({shown}). A rate from n firings is "
+            f"uncertain by about 1/√n of itself (n = 4: by half), so what the fitted world pays "
+            f"a policy moves with the corpus's chance; `flexhrl evaluate {source} --policy "
+            f"POLICY --bootstrap 20` says by how much (docs/corpus-format.md, \"Rates from few "
+            f"firings\"). More dialogues would narrow it.")
 
 
 def _warn_support(spec) -> None:
