@@ -51,7 +51,7 @@ from ..writers.files import write_json_atomic
 from .corpus import corpus_variables
 
 PRIOR_STRENGTH = 10.0  # opportunities the declared probability is worth
-FEW_FIRINGS = 10.0  # a fitted rate from fewer firings is known to worse than about 1/sqrt(10)
+FEW_FIRINGS = 10.0  # a rate on fewer firings is uncertain by over about 1/sqrt(10) of itself
 ITERATIONS = 50
 TOLERANCE = 1e-6
 MAX_FIRINGS = 2
