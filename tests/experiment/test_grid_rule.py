@@ -81,7 +81,9 @@ def test_loading_the_script_leaves_spawned_workers_the_installed_flexhrl():
 
 _cspec = importlib.util.spec_from_file_location("grid_chance", ROOT / "bench" / "grid_chance.py")
 chance = importlib.util.module_from_spec(_cspec)
-_cspec.loader.exec_module(chance)  # it loads grid_rule by its path; sys.path is left alone
+_path_before_chance = list(sys.path)
+_cspec.loader.exec_module(chance)  # it loads grid_rule, which puts the checkout first again ...
+sys.path[:] = _path_before_chance  # ... and is put back, as above (CI's non-editable install failed without)
 
 
 def test_bias_and_chance_by_hand(tmp_path):
