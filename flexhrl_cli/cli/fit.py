@@ -11,7 +11,9 @@ def fit(
     domain: ModelsDomainArgument,
     set_: SetOption = None,
 ) -> None:
-    """Fit the user simulation and the T and G networks to the domain's corpus (pgmpy)."""
+    """Fit the user simulation and the T and G networks to the domain's corpus (pgmpy).
+
+    Warns when a random policy is much off the corpus's support, or rates rest on few firings."""
     from ..experiment.runs import check_models_folder
     from ..models.fit import fit_models
     from ..render.console import err, out
