@@ -25,3 +25,27 @@ def small_taxi(tmp_path: Path) -> Path:
     path = tmp_path / "taxi-small.yaml"
     path.write_text(yaml.safe_dump(data, sort_keys=False), encoding="utf-8")
     return path
+
+
+@pytest.fixture
+def quiz_on_first_dialogues(tmp_path: Path):
+    """A factory: the quiz domain with its corpus cut to the bundled corpus's first ``count``
+    dialogues (a file in ``tmp_path``) and its models to ``tmp_path / "models"``, loaded with
+    ``overrides``: quick fits."""
+    import json
+    from dataclasses import replace
+
+    from flexhrl_cli.domain import load_domain
+
+    def make(count: int, overrides=()):
+        lines = (ROOT / "domains" / "quiz" / "corpus.jsonl").read_text(
+            encoding="utf-8").splitlines()
+        first = list(dict.fromkeys(json.loads(x)["dialogue"] for x in lines[1:]))[:count]
+        small = tmp_path / f"first-{count}.jsonl"
+        small.write_text("\n".join([lines[0]] + [x for x in lines[1:]
+                                                 if json.loads(x)["dialogue"] in first]) + "\n",
+                         encoding="utf-8")
+        base = load_domain(ROOT / "domains" / "quiz.yaml", overrides=list(overrides))
+        return replace(base, models=replace(base.models, corpus=str(small),
+                                            output=str(tmp_path / "models")))
+    return make

@@ -18,7 +18,7 @@ from flexhrl_cli.experiment.bootstrap import Z, corpus_interval, refitted_worlds
 from flexhrl_cli.experiment.grid_spec import cells, read_grid, seeds
 from flexhrl_cli.models.corpus import load_corpus
 
-from .test_grid import QUIZ, TINY, outputs, write
+from .test_grid import TINY, outputs, write
 
 ROOT = Path(__file__).resolve().parents[2]
 BOOT = TINY.replace("budget: {runs: 2, episodes: 8, dialogues: 4}",
@@ -74,8 +74,9 @@ def test_bad_bootstrap_values_name_the_key(tmp_path: Path, value: str, found: in
     assert err.value.found == found
 
 
-def test_refitted_worlds_come_from_the_one_generator(tmp_path: Path) -> None:
-    domain = small_quiz(tmp_path)
+def test_refitted_worlds_come_from_the_one_generator(tmp_path: Path,
+                                                     quiz_on_first_dialogues) -> None:
+    domain = quiz_on_first_dialogues(5, QUICK)
 
     def run(seed: int, replicates: int = 2) -> list:
         out = []
@@ -167,29 +168,18 @@ def test_evaluate_bootstrap_adds_the_interval_and_changes_nothing_else(tmp_path:
                         cls=jsonschema.Draft202012Validator)
 
 
-def small_quiz(tmp_path: Path):
-    """The quiz fitted to the bundled corpus's first five dialogues (bigram user, declared
-    fallbacks: quick fits)."""
-    lines = (ROOT / "domains" / "quiz" / "corpus.jsonl").read_text(encoding="utf-8").splitlines()
-    first = list(dict.fromkeys(json.loads(x)["dialogue"] for x in lines[1:]))[:5]
-    small = tmp_path / "small.jsonl"
-    small.write_text("\n".join([lines[0]] + [x for x in lines[1:]
-                                             if json.loads(x)["dialogue"] in first]) + "\n",
-                     encoding="utf-8")
-    base = load_domain(QUIZ, overrides=["models.user=bigram", "models.fallback=declared",
-                                        "models.subtask_fallback=declared",
-                                        "models.initiative=user"])
-    return replace(base, models=replace(base.models, corpus=str(small),
-                                        output=str(tmp_path / "models")))
+QUICK = ["models.user=bigram", "models.fallback=declared", "models.subtask_fallback=declared",
+         "models.initiative=user"]  # the quiz fitted to five dialogues with these: quick fits
 
 
-def test_policy_interval_runs_the_policy_in_each_refitted_world(tmp_path: Path) -> None:
+def test_policy_interval_runs_the_policy_in_each_refitted_world(tmp_path: Path,
+                                                                quiz_on_first_dialogues) -> None:
     from flexhrl_cli.experiment.bootstrap import policy_interval
     from flexhrl_cli.experiment.policy import load_policy
     from flexhrl_cli.experiment.runs import train_and_save
     from flexhrl_cli.experiment.train import make_learner
 
-    domain = small_quiz(tmp_path)
+    domain = quiz_on_first_dialogues(5, QUICK)
     train_and_save(domain, "flexible", tmp_path / "run", episodes=20, seed=1, evaluate=0,
                    world="learnt")
     policy = tmp_path / "run" / "policy.npz"

@@ -51,14 +51,9 @@ def test_t_figures_on_a_tiny_corpus_by_hand():
     assert figures["data_never_seen_rate"] == pytest.approx(0.5)   # (0, 1) is new
 
 
-def test_t_figures_without_a_held_out_turn_are_null_and_fit_says_so(tmp_path):
+def test_t_figures_without_a_held_out_turn_are_null_and_fit_says_so(quiz_on_first_dialogues):
     """A corpus of fewer than five dialogues holds none out: the figures are null (JSON can hold
     them; NaN made fit refuse to write its manifest) and fit's table says T was not judged."""
-    import json
-    from dataclasses import replace
-    from pathlib import Path
-
-    from flexhrl_cli.domain import load_domain
     from flexhrl_cli.models.fit import fit_models
     from flexhrl_cli.render.console import out
     from flexhrl_cli.render.models import fit_summary
@@ -69,18 +64,8 @@ def test_t_figures_without_a_held_out_turn_are_null_and_fit_says_so(tmp_path):
                         network_inputs=["x0", "x1", "a_sys", "a_usr"], seen={(0, 0), (1, 1)})
     assert figures["turns"] == 0
     assert all(v is None for k, v in figures.items() if k != "turns")
-    root = Path(__file__).resolve().parents[2]
-    lines = (root / "domains" / "quiz" / "corpus.jsonl").read_text(encoding="utf-8").splitlines()
-    first = list(dict.fromkeys(json.loads(x)["dialogue"] for x in lines[1:]))[:3]
-    small = tmp_path / "three.jsonl"
-    small.write_text("\n".join([lines[0]] + [x for x in lines[1:]
-                                             if json.loads(x)["dialogue"] in first]) + "\n",
-                     encoding="utf-8")
-    base = load_domain(root / "domains" / "quiz.yaml",
-                       overrides=["models.user=bigram", "models.fallback=declared",
-                                  "models.subtask_fallback=declared"])
-    domain = replace(base, models=replace(base.models, corpus=str(small),
-                                          output=str(tmp_path / "models")))
+    domain = quiz_on_first_dialogues(3, ["models.user=bigram", "models.fallback=declared",
+                                         "models.subtask_fallback=declared"])
     manifest = fit_models(domain)
     assert manifest["fidelity"]["transitions"]["next_state_accuracy"] is None
     with out.capture() as captured:
