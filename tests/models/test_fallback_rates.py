@@ -176,3 +176,18 @@ def test_the_act_heard_is_the_last_one_said(tiny):
                            chances) == 1 and fires == [0.0] * 4
     assert replay.dialogue(turns(("wait", "Hey", "b", "b")), [0.2, 0.5, 1.0, 0.3], fires,
                            chances) == 0 and fires[3] == 1.0
+
+
+def test_an_act_the_insisting_person_ignores_changes_nothing_of_theirs(tiny):
+    """'calm' would settle what the person wants; on a turn where the insisting rule holds the
+    person ignores it, so their request is still pending there: give up's opportunity, not
+    ask's."""
+    path = Path(tiny.compiler.domain.source).with_name("calm.yaml")
+    path.write_text(TINY.replace(
+        "  offer: {effects:", "  calm: {effects: [{set: {wants: none}}]}\n  offer: {effects:")
+        .replace("actions: [go, wait, offer]", "actions: [go, wait, offer, calm]"),
+        encoding="utf-8")
+    replay = Replay(load_domain(path))
+    fit = fit_rates(replay, turns(("wait", "Ask", "a", "a"), ("calm", "Insist", "a", "a")))
+    assert fit["opportunities"][:2] == [1.0, 2.0] and fit["fires"][:2] == [1.0, 0.0]
+    assert fit["unexplained"] == 0
