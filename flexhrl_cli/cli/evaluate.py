@@ -1,5 +1,5 @@
 """flexhrl evaluate DOMAIN --policy P [--world ...] [--dialogues N] [--seed S] [--json]
-[--min-success X] [--bootstrap B [--bootstrap-dialogues N]]"""
+[--min-success X] [--against Q] [--bootstrap B [--bootstrap-dialogues N]]"""
 
 from __future__ import annotations
 
@@ -39,9 +39,15 @@ def evaluate(
         "--bootstrap-dialogues", metavar="N",
         parser=whole("--bootstrap-dialogues", values.DIALOGUES),
         help="Greedy dialogues in each refitted world.")] = 500,
+    against: Annotated[Optional[Path], typer.Option(
+        "--against", metavar="POLICY",
+        help="Another policy.npz of the domain (e.g. the strict one), run as many dialogues "
+             "in the same world: prints POLICY's lead over it with its interval and which is "
+             "ahead; with --bootstrap both run in the same refitted worlds, and the lead's "
+             "corpus interval decides.")] = None,
 ) -> None:
     """Judge a saved policy: success, reward, length and flexible transitions with 95 %
-    intervals; exit 1 below --min-success."""
+    intervals; exit 1 below --min-success. With --against, which of two policies is ahead."""
     import json
 
     from ..experiment.evaluate import evaluate_policy
@@ -55,7 +61,7 @@ def evaluate(
                              world=world.value if world else None, min_success=min_success,
                              progress=lambda text: err.print(f"[cyan]{escape(text)}[/]"),
                              overrides=set_ or (), bootstrap=bootstrap,
-                             bootstrap_dialogues=bootstrap_dialogues)
+                             bootstrap_dialogues=bootstrap_dialogues, against=against)
     data = result.as_dict()
     if json_:
         typer.echo(json.dumps(data, indent=2))

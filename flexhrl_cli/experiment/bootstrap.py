@@ -29,8 +29,8 @@ from ..errors import SpecError
 Z = 1.959963984540054  # the normal distribution's 97.5 % point
 DIALOGUES = 500  # greedy dialogues per policy in each refitted world, by default
 
-__all__ = ["DIALOGUES", "CorpusInterval", "corpus_interval", "policy_interval",
-           "refitted_worlds", "resample"]
+__all__ = ["DIALOGUES", "CorpusInterval", "corpus_interval", "lead_interval",
+           "paired_intervals", "policy_interval", "refitted_worlds", "resample"]
 
 
 @dataclass(frozen=True)
@@ -115,14 +115,35 @@ def policy_interval(domain: Domain, policy: Path, control: str, reward: float, r
                     progress: Callable[[int, int], None] | None = None) -> CorpusInterval:
     """The corpus interval of ``policy`` (``reward``: its mean in ``domain``'s fitted world):
     its mean reward over ``dialogues`` greedy dialogues in each of ``refits`` refitted worlds."""
+    return paired_intervals(domain, [(policy, control, reward)], refits, dialogues, rng,
+                            overrides=overrides, progress=progress)[0]
+
+
+def paired_intervals(domain: Domain, policies: Sequence[tuple[Path, str, float]], refits: int,
+                     dialogues: int, rng: np.random.Generator, *, overrides: Sequence[str] = (),
+                     progress: Callable[[int, int], None] | None = None
+                     ) -> list[CorpusInterval]:
+    """The corpus interval of each (policy file, control, fitted-world reward) over the same
+    ``refits`` refitted worlds, every policy's dialogues there drawn from that world's one
+    evaluation seed (common random numbers: the same policy twice gives the same means)."""
     from .policy import load_policy
     from .train import make_learner
 
-    means = []
+    means: list[list[float]] = [[] for _ in policies]
     for refit, fitted, seed in refitted_worlds(domain, refits, rng, progress=progress):
-        learner, _ = make_learner(refit, control, np.random.default_rng(seed), world="learnt",
-                                  fitted=fitted)
-        load_policy(policy, learner, refit, overrides=overrides)
-        means.append(float(np.mean([learner.run_episode(0.0, learn=False).reward
-                                    for _ in range(dialogues)])))
-    return corpus_interval(reward, means)
+        for (policy, control, _), out in zip(policies, means):
+            learner, _ = make_learner(refit, control, np.random.default_rng(seed),
+                                      world="learnt", fitted=fitted)
+            load_policy(policy, learner, refit, overrides=overrides)
+            out.append(float(np.mean([learner.run_episode(0.0, learn=False).reward
+                                      for _ in range(dialogues)])))
+    return [corpus_interval(reward, out) for (_, _, reward), out in zip(policies, means)]
+
+
+def lead_interval(first: CorpusInterval, second: CorpusInterval) -> CorpusInterval:
+    """The corpus interval of ``first``'s lead over ``second`` (reward minus reward), from the
+    two policies' means in the same refitted worlds (``paired_intervals``)."""
+    if len(first.replicates) != len(second.replicates):
+        raise ValueError("a lead needs the two policies' means in the same refitted worlds")
+    return corpus_interval(first.reward - second.reward,
+                           [a - b for a, b in zip(first.replicates, second.replicates)])

@@ -25,6 +25,7 @@ from ..errors import PolicyFileError, UsageError
 from ..readers import read_bytes
 from ..readers.limits import MAX_NPZ_BYTES
 from ..domain.model import Domain
+from .bootstrap import Z
 
 LEVEL = 0.95
 FORMAT, VERSION = "flexhrl-evaluation", 1
@@ -84,6 +85,8 @@ class Evaluation:
     spec_hash: str = ""  # the domain's, as a policy file records it
     corpus: object = None  # --bootstrap: the reward's CorpusInterval (experiment.bootstrap)
     bootstrap_dialogues: int = 0
+    against: "Evaluation | None" = None  # --against: the other policy, the same dialogues' run
+    lead_corpus: object = None  # --against with --bootstrap: the lead's CorpusInterval
 
     @property
     def success_rate(self) -> float:
@@ -117,25 +120,86 @@ class Evaluation:
             "set": list(self.overrides), "trained_with": list(self.trained_with),
             "world_changes": list(self.changes),
             **({"support": support_dict(*self.support)} if self.support is not None else {}),
-            **({"corpus_interval": {"refits": len(self.corpus.replicates),
-                                    "dialogues": self.bootstrap_dialogues,
-                                    **self.corpus.as_dict()}} if self.corpus is not None else {}),
+            **({"corpus_interval": self._corpus(self.corpus)} if self.corpus is not None
+               else {}),
+            **({"against": self.against.against_dict(), "lead": self.lead_dict()}
+               if self.against is not None else {}),
         }
+
+    def _corpus(self, interval) -> dict:
+        return {"refits": len(interval.replicates), "dialogues": self.bootstrap_dialogues,
+                **interval.as_dict()}
+
+    def against_dict(self) -> dict:
+        """This evaluation as ``against`` (the other policy of ``--against``): its own fields."""
+        data = self.as_dict()
+        return {k: data[k] for k in AGAINST if k in data}
+
+    def lead_dict(self) -> dict:
+        """``--against``: this policy's reward minus the other's, with the dialogues' Welch
+        interval and (``--bootstrap``) the corpus interval; which of the two is ahead is judged
+        by an interval holding every chance measured: the dialogues' (Welch) alone, or with
+        ``--bootstrap`` lead ± 1.96 × √(corpus sd² + the dialogues' standard error²)."""
+        assert self.against is not None
+        mean, low, high = welch_interval(self.rewards, self.against.rewards)
+        ends, by = (low, high), "the dialogues"
+        if self.lead_corpus is not None:
+            se = welch_se(self.rewards, self.against.rewards)
+            half = Z * math.sqrt(self.lead_corpus.sd ** 2 + se ** 2)
+            ends, by = (mean - half, mean + half), "the dialogues and the corpus"
+        return {"mean": round(mean, 6), "low": round(low, 6), "high": round(high, 6),
+                "interval": "welch t over the dialogues",
+                **({"corpus_interval": self._corpus(self.lead_corpus)}
+                   if self.lead_corpus is not None else {}),
+                "judged": {"by": by, "low": round(ends[0], 6), "high": round(ends[1], 6)},
+                "verdict": "policy" if ends[0] > 0 else "against" if ends[1] < 0
+                else "unsettled"}
+
+
+AGAINST = ("policy", "policy_sha256", "control", "success", "reward", "length",
+           "flexible_transitions", "trained_with", "world_changes", "support", "corpus_interval")
+
+
+def welch_se(first: Sequence[float], second: Sequence[float]) -> float:
+    """The standard error of mean(first) - mean(second), each sample's variance ddof 1 (0
+    for a sample of one)."""
+    return math.sqrt(sum(float(np.var(x, ddof=1)) / len(x) if len(x) > 1 else 0.0
+                         for x in (first, second)))
+
+
+def welch_interval(first: Sequence[float], second: Sequence[float],
+                   level: float = LEVEL) -> tuple[float, float, float]:
+    """(difference, low, high): Welch's t interval for mean(first) - mean(second); the
+    difference itself when either has fewer than two values or neither varies."""
+    a, b = np.asarray(first, dtype=float), np.asarray(second, dtype=float)
+    diff = float(a.mean() - b.mean())
+    if len(a) < 2 or len(b) < 2:
+        return diff, diff, diff
+    va, vb = float(a.var(ddof=1)) / len(a), float(b.var(ddof=1)) / len(b)
+    if va + vb == 0.0:
+        return diff, diff, diff
+    from scipy import stats
+
+    df = (va + vb) ** 2 / (va * va / (len(a) - 1) + vb * vb / (len(b) - 1))
+    half = float(stats.t.ppf(0.5 + level / 2, df)) * math.sqrt(va + vb)
+    return diff, diff - half, diff + half
 
 
 def evaluate_policy(domain: Domain, policy: Path, *, dialogues: int = 200, seed: int = 0,
                     world: str | None = None, min_success: float | None = None,
                     progress=None, overrides: Sequence[str] = (), bootstrap: int = 0,
-                    bootstrap_dialogues: int = 500) -> Evaluation:
+                    bootstrap_dialogues: int = 500, against: Path | None = None) -> Evaluation:
     """Run ``dialogues`` greedy dialogues of the saved ``policy`` (no learning).
 
     ``overrides``: the ``--set`` the domain was loaded with; the world knobs among them may
     differ from the policy's training (``load_policy``), and the result records them.
-    ``bootstrap`` > 0 (learnt world): afterwards, from the same generator, the reward's corpus
-    interval over that many refitted worlds (``experiment.bootstrap``)."""
-    from .policy import load_policy, read_policy_info
+    ``against``: another saved policy of the domain, run for as many dialogues in the same world
+    after the first from the same generator; the result's ``lead`` is the first's reward minus
+    its. ``bootstrap`` > 0 (learnt world): afterwards, from the same generator, the reward's
+    corpus interval over that many refitted worlds (``experiment.bootstrap``), both policies
+    run in the same refitted worlds from the same seeds when there are two."""
+    from .policy import read_policy_info
     from .runs import default_world, ensure_models
-    from .train import make_learner
 
     if dialogues < 1:
         raise UsageError("at least one dialogue", where="--dialogues", found=dialogues)
@@ -149,6 +213,7 @@ def evaluate_policy(domain: Domain, policy: Path, *, dialogues: int = 200, seed:
         raise UsageError("at least one dialogue", where="--bootstrap-dialogues",
                          found=bootstrap_dialogues)
     info = read_policy_info(policy)
+    other = read_policy_info(against) if against is not None else None
     world = world or info.meta.get("world") or default_world(domain)
     if bootstrap and world != "learnt":
         raise UsageError("the corpus interval refits the learnt world's models",
@@ -160,6 +225,45 @@ def evaluate_policy(domain: Domain, policy: Path, *, dialogues: int = 200, seed:
                              where="--world", found=world, expected="declared")
         ensure_models(domain, progress)
     rng = np.random.default_rng(seed)  # the run's one generator: dialogues, then any refits
+    runs = [_greedy(domain, policy, info, rng, world, dialogues, overrides)]
+    if against is not None:
+        runs.append(_greedy(domain, against, other, rng, world, dialogues, overrides))
+    corpus: list = [None] * len(runs)
+    if bootstrap:
+        from .bootstrap import paired_intervals
+
+        def refitted(done: int, total: int) -> None:
+            if progress is not None:
+                progress(f"corpus interval: {done} of {total} refitted worlds")
+
+        corpus = paired_intervals(domain, [(path, i.control, float(np.mean(r["rewards"])))
+                                           for path, i, r in zip((policy, against),
+                                                                 (info, other), runs)],
+                                  bootstrap, bootstrap_dialogues, rng, overrides=overrides,
+                                  progress=refitted)
+    results = [Evaluation(domain.name, str(path), i.control, world, seed, dialogues,
+                          min_success=min_success if path is policy else None,
+                          overrides=tuple(overrides),
+                          trained_with=tuple(i.meta.get("overrides") or ()),
+                          spec_hash=domain.spec_hash, corpus=interval,
+                          bootstrap_dialogues=bootstrap_dialogues if bootstrap else 0, **r)
+               for path, i, r, interval in zip((policy, against), (info, other), runs, corpus)]
+    if against is not None:
+        from .bootstrap import lead_interval
+
+        results[0].against = results[1]
+        if bootstrap:
+            results[0].lead_corpus = lead_interval(corpus[0], corpus[1])
+    return results[0]
+
+
+def _greedy(domain: Domain, policy: Path, info, rng: np.random.Generator, world: str,
+            dialogues: int, overrides: Sequence[str]) -> dict:
+    """``policy``'s ``dialogues`` greedy dialogues in ``world`` from ``rng``: the Evaluation
+    fields they give."""
+    from .policy import load_policy
+    from .train import make_learner
+
     learner, env = make_learner(domain, info.control, rng, world=world)
     loaded = load_policy(policy, learner, domain, overrides=overrides)
     wins, rewards, lengths, flexible = 0, [], [], []
@@ -172,22 +276,8 @@ def evaluate_policy(domain: Domain, policy: Path, *, dialogues: int = 200, seed:
     digest = hashlib.sha256(read_bytes(policy, what="policy file", error=PolicyFileError,
                                        max_bytes=MAX_NPZ_BYTES)).hexdigest()
     tally = env.support_tally() if hasattr(env, "support_tally") else None
-    corpus = None
-    if bootstrap:
-        from .bootstrap import policy_interval
-
-        def refitted(done: int, total: int) -> None:
-            if progress is not None:
-                progress(f"corpus interval: {done} of {total} refitted worlds")
-
-        corpus = policy_interval(domain, policy, info.control, float(np.mean(rewards)),
-                                 bootstrap, bootstrap_dialogues, rng, overrides=overrides,
-                                 progress=refitted)
-    return Evaluation(domain.name, str(policy), info.control, world, seed, dialogues, wins,
-                      rewards, lengths, flexible, min_success, digest, tuple(overrides),
-                      loaded.changes, tuple(info.meta.get("overrides") or ()), support=tally,
-                      spec_hash=domain.spec_hash, corpus=corpus,
-                      bootstrap_dialogues=bootstrap_dialogues if bootstrap else 0)
+    return {"successes": wins, "rewards": rewards, "lengths": lengths, "flexible": flexible,
+            "sha256": digest, "changes": loaded.changes, "support": tally}
 
 
 def support_dict(steps: int, off: int) -> dict:

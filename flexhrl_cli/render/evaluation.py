@@ -1,4 +1,5 @@
-"""What `flexhrl evaluate` prints: one table of estimates with 95 % intervals."""
+"""What `flexhrl evaluate` prints: a table of estimates with 95 % intervals per policy, and
+with ``--against`` the first policy's lead over the second."""
 
 from __future__ import annotations
 
@@ -9,9 +10,51 @@ from .console import escape
 
 
 def evaluation_table(data: dict) -> Group:
-    table = Table(title=f"{escape(data['domain'])}: {data['dialogues']:,} greedy dialogues, "
-                        f"{escape(data['control'])} control, {escape(data['world'])} world, "
-                        f"seed {data['seed']}", title_justify="left")
+    parts: list = [_table(data, data)]
+    if data.get("against") is not None:
+        parts += [_table({**data, **data["against"], "min_success": None}, data),
+                  lead_line(data)]
+    return Group(*parts)
+
+
+def lead_line(data: dict) -> Group:
+    """``--against``: the first policy's lead over the other, its intervals, and the verdict."""
+    lead, first, other = data["lead"], data["control"], data["against"]["control"]
+    names = ((escape(first), escape(other)) if first != other else
+             (escape(data["policy"]), escape(data["against"]["policy"])))
+    table = Table(title=f"the lead of {names[0]} over {names[1]} (reward per dialogue)",
+                  title_justify="left")
+    for column, justify in (("measure", "left"), ("estimate", "right"),
+                            (f"{data['level']:.0%} interval", "right"), ("method", "left")):
+        table.add_column(column, justify=justify, style="bold" if column == "measure" else None)
+    table.add_row("lead", f"{lead['mean']:+.2f}", f"[{lead['low']:.2f}, {lead['high']:.2f}]",
+                  "Welch t over the dialogues")
+    corpus = lead.get("corpus_interval")
+    if corpus is not None:
+        table.add_row("lead, corpus's chance", f"sd {corpus['sd']:.2f}",
+                      f"[{corpus['low']:.2f}, {corpus['high']:.2f}]",
+                      f"{corpus['refits']} refitted worlds × {corpus['dialogues']:,} dialogues")
+    judged = lead["judged"]
+    if corpus is not None:
+        table.add_row("lead, both chances", "", f"[{judged['low']:.2f}, {judged['high']:.2f}]",
+                      "√(corpus sd² + dialogues' se²)")
+    where = f"beyond the chance of {judged['by']}"
+    verdict = {"policy": f"[green]{names[0]} is ahead[/], {where}",
+               "against": f"[green]{names[1]} is ahead[/], {where}",
+               "unsettled": f"[yellow]neither is ahead[/] {where}" + (
+                   ": this corpus cannot tell them apart" if corpus is not None
+                   else ": run more dialogues")}[lead["verdict"]]
+    if corpus is None and data["world"] == "learnt":
+        verdict += ("; the corpus's own chance is not in it: add --bootstrap 20 "
+                    "(docs/evaluation-format.md)")
+    return Group(table, verdict)
+
+
+def _table(data: dict, run: dict) -> Group:
+    """One policy's table: ``data`` its fields, ``run`` the evaluation's (domain, world, seed)."""
+    table = Table(title=f"{escape(run['domain'])}: {run['dialogues']:,} greedy dialogues, "
+                        f"{escape(data['control'])} control, {escape(run['world'])} world, "
+                        f"seed {run['seed']}", title_justify="left")
     table.add_column("measure", style="bold")
     table.add_column("estimate", justify="right")
     table.add_column(f"{data['level']:.0%} interval", justify="right")

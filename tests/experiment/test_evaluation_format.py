@@ -58,7 +58,8 @@ def test_the_page_the_schema_and_the_output_name_the_same_fields(output) -> None
     documented = set()
     for cell in re.findall(r"^\| (`[^|]+`) \|", page, flags=re.M):
         documented |= set(re.findall(r"`(\w+)`", cell))
-    optional = {"support", "corpus_interval"}  # learnt world only; --bootstrap only
+    optional = {"support", "corpus_interval", "against", "lead"}  # learnt world; --bootstrap;
+    # --against
     properties, required = set(schema()["properties"]), set(schema()["required"])
     assert documented == properties == required | optional
     assert required <= set(output) <= properties
