@@ -191,3 +191,18 @@ def test_an_act_the_insisting_person_ignores_changes_nothing_of_theirs(tiny):
     fit = fit_rates(replay, turns(("wait", "Ask", "a", "a"), ("calm", "Insist", "a", "a")))
     assert fit["opportunities"][:2] == [1.0, 2.0] and fit["fires"][:2] == [1.0, 0.0]
     assert fit["unexplained"] == 0
+
+
+def test_an_act_the_person_hears_changes_what_they_want(tiny):
+    """'tease' makes the person want help when they hear it (the insisting rule does not hold
+    before it): that turn and the next are give up's opportunities, and the next turn's Insist
+    is the insisting rule's, not an unexplained act."""
+    path = Path(tiny.compiler.domain.source).with_name("tease.yaml")
+    path.write_text(TINY.replace(
+        "  offer: {effects:", "  tease: {effects: [{set: {wants: help}}]}\n  offer: {effects:")
+        .replace("actions: [go, wait, offer]", "actions: [go, wait, offer, tease]"),
+        encoding="utf-8")
+    replay = Replay(load_domain(path))
+    fit = fit_rates(replay, turns(("tease", "None", "a", "a"), ("wait", "Insist", "a", "a")))
+    assert fit["opportunities"][:2] == [0.0, 2.0] and fit["fires"][:2] == [0.0, 0.0]
+    assert fit["unexplained"] == 0
