@@ -2,10 +2,16 @@
 
 from __future__ import annotations
 
+import os
 from pathlib import Path
 
 import pytest
 import yaml
+
+# Every run prints at the width CI's piped output gets (render/console.py gives it 140 columns),
+# whatever the terminal pytest runs in and in pytest-xdist's workers, which are handed
+# COLUMNS=80: a test reading a printed path must not depend on where it was wrapped.
+os.environ["COLUMNS"] = "140"
 
 ROOT = Path(__file__).resolve().parent.parent
 TAXI = ROOT / "domains" / "taxi.yaml"

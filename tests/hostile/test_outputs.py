@@ -36,11 +36,13 @@ def test_plot_into_its_run_folder_keeps_the_curve(run: Path) -> None:
         assert (run / name.replace(".png", "-plotted.csv")).is_file()
 
 
-def test_plot_refuses_a_table_over_the_curve_it_read(run: Path, tmp_path: Path) -> None:
+def test_plot_refuses_a_table_over_the_curve_it_read(run: Path, tmp_path: Path,
+                                                    monkeypatch) -> None:
+    monkeypatch.chdir(tmp_path)  # short names: a long value is shown shortened in the middle
     curve = tmp_path / "x-plotted.csv"
     shutil.copy(run / "curve.csv", curve)
     before = curve.read_bytes()
-    one_line(invoke("plot", curve, "--out", tmp_path / "x.png"), "--out", "x-plotted.csv",
+    one_line(invoke("plot", "x-plotted.csv", "--out", "x.png"), "--out", "x-plotted.csv",
              "would write over a file this command read")
     assert curve.read_bytes() == before and not (tmp_path / "x.png").exists()
 
@@ -70,11 +72,12 @@ def test_what_an_earlier_command_read_is_not_this_commands_input(tmp_path: Path)
     assert (out / "policy.npz").is_file() and earlier.read_text() == "x"
 
 
-def test_compare_does_not_write_over_its_domain(tmp_path: Path) -> None:
+def test_compare_does_not_write_over_its_domain(tmp_path: Path, monkeypatch) -> None:
+    monkeypatch.chdir(tmp_path)  # short names: a long value is shown shortened in the middle
     domain = tmp_path / "summary.json"
     shutil.copy(make.small_taxi(tmp_path), domain)
     before = domain.read_bytes()
-    one_line(invoke("compare", domain, "--runs", 1, "--episodes", 3, "--out", tmp_path),
+    one_line(invoke("compare", "summary.json", "--runs", 1, "--episodes", 3, "--out", "."),
              "--out", "summary.json")
     assert domain.read_bytes() == before
 
