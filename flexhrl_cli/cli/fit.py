@@ -64,8 +64,9 @@ def few_firings_warning(few: list[dict], count: int, source: str = "DOMAIN") -> 
             f"{FEW_FIRINGS:g} firings in the corpus ({shown}). A rate from n firings is "
             f"uncertain by about 1/√n of itself (n = 4: by half), so what the fitted world pays "
             f"a policy moves with the corpus's chance; `flexhrl evaluate {source} --policy "
-            f"POLICY --bootstrap 20` says by how much (docs/corpus-format.md, \"Rates from few "
-            f"firings\"). More dialogues would narrow it.")
+            f"POLICY --bootstrap 20` says by how much, and with `--against OTHER` whether "
+            f"one policy's lead over another stands beyond it (docs/corpus-format.md, \"Rates "
+            f"from few firings\"). More dialogues would narrow it.")
 
 
 def _warn_support(spec) -> None:

@@ -377,7 +377,7 @@ def test_fit_prints_the_random_policys_share_and_warns_above_ten_percent(tiny, t
     # the six dialogues leave rates of the fitted person on few firings; the declared person
     # has no fitted rate, so no such warning
     assert "fitted rates of the person rest on fewer than 10 firings in the corpus" in text
-    assert "--bootstrap 20` says by how much" in text
+    assert "--bootstrap 20` says by how much" in text and "--against OTHER" in text
     assert "fewer than 10 firings" not in " ".join(declared.output.split())
     off = CliRunner().invoke(app, ["fit", str(QUIZ), *sets, "--set", "models.support.min_count=0"])
     assert off.exit_code == 0, off.output
