@@ -43,8 +43,8 @@ def evaluate(
         "--against", metavar="POLICY",
         help="Another policy.npz of the domain (e.g. the strict one), run as many dialogues "
              "in the same world: prints POLICY's lead over it with its interval and which is "
-             "ahead; with --bootstrap both run in the same refitted worlds, and the lead's "
-             "corpus interval decides.")] = None,
+             "ahead; with --bootstrap both also run in the same refitted worlds, and the "
+             "verdict holds the corpus's chance as well as the dialogues'.")] = None,
 ) -> None:
     """Judge a saved policy: success, reward, length and flexible transitions with 95 %
     intervals; exit 1 below --min-success. With --against, which of two policies is ahead."""
