@@ -176,3 +176,36 @@ def test_against_with_bootstrap_pairs_the_refitted_worlds(tmp_path: Path,
     itself = ev.evaluate_policy(domain, strict, dialogues=6, seed=2, bootstrap=2,
                                 bootstrap_dialogues=4, against=strict, overrides=QUICK)
     assert itself.as_dict()["lead"]["corpus_interval"]["sd"] == 0.0
+
+
+# ------------------------------------------------------------------------------ the bench table
+
+
+def test_the_bench_table_reads_the_lead_and_the_source_by_hand(tmp_path: Path) -> None:
+    import importlib.util
+    import sys
+
+    root = Path(__file__).resolve().parents[2]
+    spec = importlib.util.spec_from_file_location("against_table",
+                                                  root / "bench" / "against_table.py")
+    table = importlib.util.module_from_spec(spec)
+    path = list(sys.path)
+    spec.loader.exec_module(table)
+    sys.path[:] = path  # as for every bench script a test loads (test_grid_rule.py)
+    folder = tmp_path / "c1"
+    folder.mkdir()
+    flexible, strict = folder / "flexible" / "policy.npz", folder / "strict" / "policy.npz"
+    (folder / "against.json").write_text(json.dumps({
+        "policy": str(flexible), "against": {"policy": str(strict)},
+        "lead": {"mean": 50.0, "corpus_interval": {"sd": 12.0},
+                 "judged": {"by": "the dialogues and the corpus", "low": 20.0, "high": 80.0},
+                 "verdict": "policy"}}), encoding="utf-8")
+
+    def world(reward):
+        return {"corpus's world": {"average_reward": reward}}
+    (folder / "fidelity.json").write_text(json.dumps({"rows": [
+        {"policy": str(strict), "worlds": world(-70.0)},
+        {"policy": str(flexible), "worlds": world(15.0)}]}), encoding="utf-8")
+    row = table.row(folder)
+    assert row["source"] == pytest.approx(85.0) and row["fitted"] == 50.0
+    assert row["holds"] is False and row["agrees"] is True and row["corpus_sd"] == 12.0
