@@ -24,18 +24,12 @@ def lead_line(data: dict) -> Group:
              (escape(data["policy"]), escape(data["against"]["policy"])))
     table = Table(title=f"the lead of {names[0]} over {names[1]} (reward per dialogue)",
                   title_justify="left")
-    for column, justify in (("measure", "left"), ("estimate", "right"),
-                            (f"{data['level']:.0%} interval", "right"), ("method", "left")):
-        table.add_column(column, justify=justify, style="bold" if column == "measure" else None)
+    _columns(table, data["level"])
     table.add_row("lead", f"{lead['mean']:+.2f}", f"[{lead['low']:.2f}, {lead['high']:.2f}]",
                   "Welch t over the dialogues")
-    corpus = lead.get("corpus_interval")
+    corpus, judged = lead.get("corpus_interval"), lead["judged"]
     if corpus is not None:
-        table.add_row("lead, corpus's chance", f"sd {corpus['sd']:.2f}",
-                      f"[{corpus['low']:.2f}, {corpus['high']:.2f}]",
-                      f"{corpus['refits']} refitted worlds × {corpus['dialogues']:,} dialogues")
-    judged = lead["judged"]
-    if corpus is not None:
+        _corpus_row(table, "lead, corpus's chance", corpus)
         table.add_row("lead, both chances", "", f"[{judged['low']:.2f}, {judged['high']:.2f}]",
                       "√(corpus sd² + dialogues' se²)")
     where = f"beyond the chance of {judged['by']}"
@@ -50,15 +44,25 @@ def lead_line(data: dict) -> Group:
     return Group(table, verdict)
 
 
+def _columns(table: Table, level: float) -> None:
+    table.add_column("measure", style="bold")
+    table.add_column("estimate", justify="right")
+    table.add_column(f"{level:.0%} interval", justify="right")
+    table.add_column("method")
+
+
+def _corpus_row(table: Table, label: str, corpus: dict) -> None:
+    """A corpus interval's row (docs/evaluation-format.md, ``corpus_interval``)."""
+    table.add_row(label, f"sd {corpus['sd']:.2f}", f"[{corpus['low']:.2f}, {corpus['high']:.2f}]",
+                  f"{corpus['refits']} refitted worlds × {corpus['dialogues']:,} dialogues")
+
+
 def _table(data: dict, run: dict) -> Group:
     """One policy's table: ``data`` its fields, ``run`` the evaluation's (domain, world, seed)."""
     table = Table(title=f"{escape(run['domain'])}: {run['dialogues']:,} greedy dialogues, "
                         f"{escape(data['control'])} control, {escape(run['world'])} world, "
                         f"seed {run['seed']}", title_justify="left")
-    table.add_column("measure", style="bold")
-    table.add_column("estimate", justify="right")
-    table.add_column(f"{data['level']:.0%} interval", justify="right")
-    table.add_column("method")
+    _columns(table, data["level"])
     s = data["success"]
     table.add_row("success", f"{s['rate']:.1%}", f"[{s['low']:.1%}, {s['high']:.1%}]",
                   f"Wilson ({s['successes']} of {data['dialogues']})")
@@ -67,11 +71,8 @@ def _table(data: dict, run: dict) -> Group:
         m = data[key]
         table.add_row(label, f"{m['mean']:.2f}", f"[{m['low']:.2f}, {m['high']:.2f}]",
                       "Student t")
-    corpus = data.get("corpus_interval")
-    if corpus is not None:
-        table.add_row("reward, corpus's chance", f"sd {corpus['sd']:.2f}",
-                      f"[{corpus['low']:.2f}, {corpus['high']:.2f}]",
-                      f"{corpus['refits']} refitted worlds × {corpus['dialogues']:,} dialogues")
+    if data.get("corpus_interval") is not None:
+        _corpus_row(table, "reward, corpus's chance", data["corpus_interval"])
     parts: list = [table, f"policy: {escape(data['policy'])}; domain spec hash "
                           f"{escape(data['spec_hash'])}"]
     if data.get("support") is not None:

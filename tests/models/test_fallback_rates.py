@@ -178,16 +178,21 @@ def test_the_act_heard_is_the_last_one_said(tiny):
                            chances) == 0 and fires[3] == 1.0
 
 
+def with_act(tiny: Replay, name: str, sets: str) -> Replay:
+    """The tiny domain's replay with one more root action ``name`` that sets ``sets``."""
+    path = Path(tiny.compiler.domain.source).with_name(f"{name}.yaml")
+    path.write_text(TINY.replace(
+        "  offer: {effects:", f"  {name}: {{effects: [{{set: {{{sets}}}}}]}}\n  offer: {{effects:")
+        .replace("actions: [go, wait, offer]", f"actions: [go, wait, offer, {name}]"),
+        encoding="utf-8")
+    return Replay(load_domain(path))
+
+
 def test_an_act_the_insisting_person_ignores_changes_nothing_of_theirs(tiny):
     """'calm' would settle what the person wants; on a turn where the insisting rule holds the
     person ignores it, so their request is still pending there: give up's opportunity, not
     ask's."""
-    path = Path(tiny.compiler.domain.source).with_name("calm.yaml")
-    path.write_text(TINY.replace(
-        "  offer: {effects:", "  calm: {effects: [{set: {wants: none}}]}\n  offer: {effects:")
-        .replace("actions: [go, wait, offer]", "actions: [go, wait, offer, calm]"),
-        encoding="utf-8")
-    replay = Replay(load_domain(path))
+    replay = with_act(tiny, "calm", "wants: none")
     fit = fit_rates(replay, turns(("wait", "Ask", "a", "a"), ("calm", "Insist", "a", "a")))
     assert fit["opportunities"][:2] == [1.0, 2.0] and fit["fires"][:2] == [1.0, 0.0]
     assert fit["unexplained"] == 0
@@ -197,12 +202,7 @@ def test_an_act_the_person_hears_changes_what_they_want(tiny):
     """'tease' makes the person want help when they hear it (the insisting rule does not hold
     before it): that turn and the next are give up's opportunities, and the next turn's Insist
     is the insisting rule's, not an unexplained act."""
-    path = Path(tiny.compiler.domain.source).with_name("tease.yaml")
-    path.write_text(TINY.replace(
-        "  offer: {effects:", "  tease: {effects: [{set: {wants: help}}]}\n  offer: {effects:")
-        .replace("actions: [go, wait, offer]", "actions: [go, wait, offer, tease]"),
-        encoding="utf-8")
-    replay = Replay(load_domain(path))
+    replay = with_act(tiny, "tease", "wants: help")
     fit = fit_rates(replay, turns(("tease", "None", "a", "a"), ("wait", "Insist", "a", "a")))
     assert fit["opportunities"][:2] == [0.0, 2.0] and fit["fires"][:2] == [0.0, 0.0]
     assert fit["unexplained"] == 0
