@@ -1,5 +1,5 @@
 """flexhrl evaluate DOMAIN --policy P [--world ...] [--dialogues N] [--seed S] [--json]
-[--min-success X] [--against Q] [--bootstrap B [--bootstrap-dialogues N]]"""
+[--min-success X] [--against Q] [--bootstrap B [--bootstrap-dialogues N] [--jobs J]]"""
 
 from __future__ import annotations
 
@@ -45,10 +45,15 @@ def evaluate(
              "in the same world: prints POLICY's lead over it with its interval and which is "
              "ahead; with --bootstrap both also run in the same refitted worlds, and the "
              "verdict holds the corpus's chance as well as the dialogues'.")] = None,
+    jobs: Annotated[Optional[int], typer.Option(
+        "--jobs", "-j", metavar="N", parser=whole("--jobs", values.JOBS),
+        help="Worker processes for --bootstrap's refitted worlds; the figures do not depend on "
+             "it \\[default: all cores].")] = None,
 ) -> None:
     """Judge a saved policy: success, reward, length and flexible transitions with 95 %
     intervals; exit 1 below --min-success. With --against, which of two policies is ahead."""
     import json
+    import os
 
     from ..experiment.evaluate import evaluate_policy
     from ..render.dialogue import changed_world_line
@@ -61,7 +66,8 @@ def evaluate(
                              world=world.value if world else None, min_success=min_success,
                              progress=lambda text: err.print(f"[cyan]{escape(text)}[/]"),
                              overrides=set_ or (), bootstrap=bootstrap,
-                             bootstrap_dialogues=bootstrap_dialogues, against=against)
+                             bootstrap_dialogues=bootstrap_dialogues, against=against,
+                             jobs=jobs or os.cpu_count() or 1)
     data = result.as_dict()
     if json_:
         typer.echo(json.dumps(data, indent=2))

@@ -87,57 +87,120 @@ def refitted_worlds(domain: Domain, replicates: int, rng: np.random.Generator, *
     """For each of ``replicates`` resamplings of ``domain``'s corpus: (the domain pointing at
     the resampled corpus and its models, the fitted models, an evaluation seed), fitted in a
     temporary folder that is gone when the iteration ends."""
-    from ..models.corpus import load_corpus, write_corpus
-    from ..models.fit import fit_models
-    from ..models.fitted import read_fitted
-
-    spec = domain.models
-    if spec is None:
-        raise SpecError("the domain declares no learnt models", where=domain.source,
-                        expected="a 'models:' section naming a corpus")
-    corpus = load_corpus(spec.corpus, domain)
+    corpus = _corpus(domain)
     with tempfile.TemporaryDirectory(prefix="flexhrl-bootstrap-") as tmp:
         for b in range(replicates):
             turns = resample(corpus.turns, rng)
             seed = int(rng.integers(0, 2**32))
-            path = Path(tmp) / f"corpus-{b}.jsonl"
-            write_corpus(path, corpus.header, turns, domain=domain)
-            refit = replace(domain, models=replace(spec, corpus=str(path),
-                                                   output=str(Path(tmp) / f"models-{b}")))
-            fit_models(refit)
-            yield refit, read_fitted(refit), seed
+            yield (*_refit(domain, corpus.header, turns, Path(tmp) / str(b)), seed)
             if progress is not None:
                 progress(b + 1, replicates)
 
 
+def _corpus(domain: Domain):
+    from ..models.corpus import load_corpus
+
+    if domain.models is None:
+        raise SpecError("the domain declares no learnt models", where=domain.source,
+                        expected="a 'models:' section naming a corpus")
+    return load_corpus(domain.models.corpus, domain)
+
+
+def _refit(domain: Domain, header: dict, turns: list, folder: Path) -> tuple[Domain, object]:
+    """(``domain`` pointing at ``turns`` written to ``folder`` and its models there, the models
+    fitted to them)."""
+    from ..models.corpus import write_corpus
+    from ..models.fit import fit_models
+    from ..models.fitted import read_fitted
+
+    folder.mkdir(parents=True, exist_ok=True)
+    write_corpus(folder / "corpus.jsonl", header, turns, domain=domain)
+    refit = replace(domain, models=replace(domain.models, corpus=str(folder / "corpus.jsonl"),
+                                           output=str(folder / "models")))
+    fit_models(refit)
+    return refit, read_fitted(refit)
+
+
 def policy_interval(domain: Domain, policy: Path, control: str, reward: float, refits: int,
                     dialogues: int, rng: np.random.Generator, *, overrides: Sequence[str] = (),
-                    progress: Callable[[int, int], None] | None = None) -> CorpusInterval:
+                    progress: Callable[[int, int], None] | None = None, jobs: int = 1
+                    ) -> CorpusInterval:
     """The corpus interval of ``policy`` (``reward``: its mean in ``domain``'s fitted world):
     its mean reward over ``dialogues`` greedy dialogues in each of ``refits`` refitted worlds."""
     return paired_intervals(domain, [(policy, control, reward)], refits, dialogues, rng,
-                            overrides=overrides, progress=progress)[0]
+                            overrides=overrides, progress=progress, jobs=jobs)[0]
 
 
 def paired_intervals(domain: Domain, policies: Sequence[tuple[Path, str, float]], refits: int,
                      dialogues: int, rng: np.random.Generator, *, overrides: Sequence[str] = (),
-                     progress: Callable[[int, int], None] | None = None
+                     progress: Callable[[int, int], None] | None = None, jobs: int = 1
                      ) -> list[CorpusInterval]:
     """The corpus interval of each (policy file, control, fitted-world reward) over the same
     ``refits`` refitted worlds, every policy's dialogues there drawn from that world's one
-    evaluation seed (common random numbers: the same policy twice gives the same means)."""
+    evaluation seed (common random numbers: the same policy twice gives the same means).
+
+    The resamplings and seeds are drawn first, in ``refitted_worlds``' order; ``jobs`` > 1
+    refits and runs them in that many spawned processes, with the same figures."""
+    corpus = _corpus(domain)
+    draws = []
+    for _ in range(refits):
+        turns = resample(corpus.turns, rng)
+        draws.append((turns, int(rng.integers(0, 2**32))))
+    args = [(domain, corpus.header, turns, seed, list(policies), dialogues, list(overrides))
+            for turns, seed in draws]
+    means: list = [None] * refits
+    if jobs <= 1 or refits < 2:
+        for b, a in enumerate(args):
+            means[b] = _replicate(*a)
+            if progress is not None:
+                progress(b + 1, refits)
+    else:
+        _in_pool(args, means, min(jobs, refits), progress)
+    return [corpus_interval(reward, [m[i] for m in means])
+            for i, (_, _, reward) in enumerate(policies)]
+
+
+def _in_pool(args: list, means: list, jobs: int, progress) -> None:
+    import multiprocessing
+    import os
+    from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
+
+    from .compare import POLL_SECONDS, _init_worker, stop_pool
+
+    executor = ProcessPoolExecutor(max_workers=jobs, mp_context=multiprocessing.get_context(
+        "spawn"), initializer=_init_worker, initargs=(None, os.getpid()))
+    try:
+        pending = {executor.submit(_replicate, *a): b for b, a in enumerate(args)}
+        while pending:
+            finished, _ = wait(pending, timeout=POLL_SECONDS, return_when=FIRST_COMPLETED)
+            for future in finished:
+                means[pending.pop(future)] = future.result()
+                if progress is not None:
+                    progress(sum(m is not None for m in means), len(means))
+    except BaseException:
+        stop_pool(executor)
+        raise
+    executor.shutdown(wait=True)
+
+
+def _replicate(domain: Domain, header: dict, turns: list, seed: int,
+               policies: list[tuple[Path, str, float]], dialogues: int,
+               overrides: list[str]) -> list[float]:
+    """One refitted world (its corpus ``turns``) and each policy's mean reward over
+    ``dialogues`` greedy dialogues there, each from ``seed``."""
     from .policy import load_policy
     from .train import make_learner
 
-    means: list[list[float]] = [[] for _ in policies]
-    for refit, fitted, seed in refitted_worlds(domain, refits, rng, progress=progress):
-        for (policy, control, _), out in zip(policies, means):
+    out = []
+    with tempfile.TemporaryDirectory(prefix="flexhrl-bootstrap-") as tmp:
+        refit, fitted = _refit(domain, header, turns, Path(tmp))
+        for policy, control, _ in policies:
             learner, _ = make_learner(refit, control, np.random.default_rng(seed),
                                       world="learnt", fitted=fitted)
             load_policy(policy, learner, refit, overrides=overrides)
             out.append(float(np.mean([learner.run_episode(0.0, learn=False).reward
                                       for _ in range(dialogues)])))
-    return [corpus_interval(reward, out) for (_, _, reward), out in zip(policies, means)]
+    return out
 
 
 def lead_interval(first: CorpusInterval, second: CorpusInterval) -> CorpusInterval:

@@ -188,7 +188,8 @@ def welch_interval(first: Sequence[float], second: Sequence[float],
 def evaluate_policy(domain: Domain, policy: Path, *, dialogues: int = 200, seed: int = 0,
                     world: str | None = None, min_success: float | None = None,
                     progress=None, overrides: Sequence[str] = (), bootstrap: int = 0,
-                    bootstrap_dialogues: int = 500, against: Path | None = None) -> Evaluation:
+                    bootstrap_dialogues: int = 500, against: Path | None = None,
+                    jobs: int = 1) -> Evaluation:
     """Run ``dialogues`` greedy dialogues of the saved ``policy`` (no learning).
 
     ``overrides``: the ``--set`` the domain was loaded with; the world knobs among them may
@@ -197,7 +198,8 @@ def evaluate_policy(domain: Domain, policy: Path, *, dialogues: int = 200, seed:
     after the first from the same generator; the result's ``lead`` is the first's reward minus
     its. ``bootstrap`` > 0 (learnt world): afterwards, from the same generator, the reward's
     corpus interval over that many refitted worlds (``experiment.bootstrap``), both policies
-    run in the same refitted worlds from the same seeds when there are two."""
+    run in the same refitted worlds from the same seeds when there are two, in ``jobs``
+    processes (the same figures on any number)."""
     from .policy import read_policy_info
     from .runs import default_world, ensure_models
 
@@ -240,7 +242,7 @@ def evaluate_policy(domain: Domain, policy: Path, *, dialogues: int = 200, seed:
                                            for path, i, r in zip((policy, against),
                                                                  (info, other), runs)],
                                   bootstrap, bootstrap_dialogues, rng, overrides=overrides,
-                                  progress=refitted)
+                                  progress=refitted, jobs=jobs)
     results = [Evaluation(domain.name, str(path), i.control, world, seed, dialogues,
                           min_success=min_success if path is policy else None,
                           overrides=tuple(overrides),

@@ -176,6 +176,10 @@ def test_against_with_bootstrap_pairs_the_refitted_worlds(tmp_path: Path,
     itself = ev.evaluate_policy(domain, strict, dialogues=6, seed=2, bootstrap=2,
                                 bootstrap_dialogues=4, against=strict, overrides=QUICK)
     assert itself.as_dict()["lead"]["corpus_interval"]["sd"] == 0.0
+    # the refitted worlds in two spawned processes: the same figures to the digit
+    pooled = ev.evaluate_policy(domain, flexible, dialogues=6, seed=2, bootstrap=2,
+                                bootstrap_dialogues=4, against=strict, overrides=QUICK, jobs=2)
+    assert pooled.as_dict() == data
 
 
 # ------------------------------------------------------------------------------ the bench table
