@@ -89,12 +89,18 @@ def refitted_worlds(domain: Domain, replicates: int, rng: np.random.Generator, *
     temporary folder that is gone when the iteration ends."""
     corpus = _corpus(domain)
     with tempfile.TemporaryDirectory(prefix="flexhrl-bootstrap-") as tmp:
-        for b in range(replicates):
-            turns = resample(corpus.turns, rng)
-            seed = int(rng.integers(0, 2**32))
+        for b, (turns, seed) in enumerate(_draws(corpus, replicates, rng)):
             yield (*_refit(domain, corpus.header, turns, Path(tmp) / str(b)), seed)
             if progress is not None:
                 progress(b + 1, replicates)
+
+
+def _draws(corpus, replicates: int, rng: np.random.Generator) -> Iterator[tuple[list, int]]:
+    """Each refitted world's draws from ``rng``, in this order: its resampled corpus turns, then
+    its evaluation seed."""
+    for _ in range(replicates):
+        turns = resample(corpus.turns, rng)
+        yield turns, int(rng.integers(0, 2**32))
 
 
 def _corpus(domain: Domain):
@@ -139,15 +145,11 @@ def paired_intervals(domain: Domain, policies: Sequence[tuple[Path, str, float]]
     ``refits`` refitted worlds, every policy's dialogues there drawn from that world's one
     evaluation seed (common random numbers: the same policy twice gives the same means).
 
-    The resamplings and seeds are drawn first, in ``refitted_worlds``' order; ``jobs`` > 1
+    The resamplings and seeds are drawn first (``_draws``, as ``refitted_worlds``); ``jobs`` > 1
     refits and runs them in that many spawned processes, with the same figures."""
     corpus = _corpus(domain)
-    draws = []
-    for _ in range(refits):
-        turns = resample(corpus.turns, rng)
-        draws.append((turns, int(rng.integers(0, 2**32))))
     args = [(domain, corpus.header, turns, seed, list(policies), dialogues, list(overrides))
-            for turns, seed in draws]
+            for turns, seed in _draws(corpus, refits, rng)]
     means: list = [None] * refits
     if jobs <= 1 or refits < 2:
         for b, a in enumerate(args):

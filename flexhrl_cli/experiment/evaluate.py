@@ -230,6 +230,7 @@ def evaluate_policy(domain: Domain, policy: Path, *, dialogues: int = 200, seed:
     runs = [_greedy(domain, policy, info, rng, world, dialogues, overrides)]
     if against is not None:
         runs.append(_greedy(domain, against, other, rng, world, dialogues, overrides))
+    each = list(zip((policy, against), (info, other), runs))  # (path, its info, its run)
     corpus: list = [None] * len(runs)
     if bootstrap:
         from .bootstrap import paired_intervals
@@ -239,8 +240,7 @@ def evaluate_policy(domain: Domain, policy: Path, *, dialogues: int = 200, seed:
                 progress(f"corpus interval: {done} of {total} refitted worlds")
 
         corpus = paired_intervals(domain, [(path, i.control, float(np.mean(r["rewards"])))
-                                           for path, i, r in zip((policy, against),
-                                                                 (info, other), runs)],
+                                           for path, i, r in each],
                                   bootstrap, bootstrap_dialogues, rng, overrides=overrides,
                                   progress=refitted, jobs=jobs)
     results = [Evaluation(domain.name, str(path), i.control, world, seed, dialogues,
@@ -249,7 +249,7 @@ def evaluate_policy(domain: Domain, policy: Path, *, dialogues: int = 200, seed:
                           trained_with=tuple(i.meta.get("overrides") or ()),
                           spec_hash=domain.spec_hash, corpus=interval,
                           bootstrap_dialogues=bootstrap_dialogues if bootstrap else 0, **r)
-               for path, i, r, interval in zip((policy, against), (info, other), runs, corpus)]
+               for (path, i, r), interval in zip(each, corpus)]
     if against is not None:
         from .bootstrap import lead_interval
 

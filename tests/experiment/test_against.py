@@ -24,9 +24,9 @@ from flexhrl_cli.experiment.policy import load_policy, read_policy_info
 from flexhrl_cli.experiment.runs import train_and_save
 from flexhrl_cli.experiment.train import make_learner
 
+from .test_bootstrap import QUICK
+
 TAXI = Path(__file__).resolve().parents[2] / "domains" / "taxi.yaml"
-QUICK = ["models.user=bigram", "models.fallback=declared", "models.subtask_fallback=declared",
-         "models.initiative=user"]  # the quiz fitted to five dialogues with these: quick fits
 
 
 def invoke(*args) -> dict:
